@@ -1,0 +1,110 @@
+//! The flags that choose an environment and a scripted policy, shared by
+//! `rollout` and `render`, and the loop that plays one episode with them.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use lunarlab_env::{
+    Action, BaselinePolicy, LunarLander, LunarLanderConfig, Observation, Step,
+    RANDOM_POLICY_SEED_OFFSET,
+};
+
+use crate::actions_file;
+
+/// Which environment to build and who flies the lander.
+#[derive(Debug, Args)]
+pub struct EpisodeArgs {
+    /// Seed passed to reset, as `env.reset(seed=S)` in gymnasium.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Scripted policy: heuristic (gymnasium's controller), random or noop.
+    #[arg(long, default_value = "heuristic", value_parser = ["heuristic", "random", "noop"])]
+    pub policy: String,
+    /// Seed of the random policy's own stream [default: seed + 1000000].
+    #[arg(long)]
+    pub policy_seed: Option<u64>,
+    /// Replay actions from a file instead of a policy: one per line, an
+    /// integer 0..=3, or two floats separated by a space for --continuous.
+    #[arg(long, value_name = "FILE", conflicts_with = "policy")]
+    pub actions: Option<PathBuf>,
+    /// Continuous actions (LunarLanderContinuous).
+    #[arg(long)]
+    pub continuous: bool,
+    /// Gravity, strictly between -12 and 0.
+    #[arg(long, default_value_t = -10.0, allow_negative_numbers = true)]
+    pub gravity: f64,
+    /// Enable wind with this peak force (0..=20).
+    #[arg(long, value_name = "W")]
+    pub wind: Option<f64>,
+    /// Turbulence peak torque (0..=2); enables wind (power 15 unless --wind).
+    #[arg(long, value_name = "T")]
+    pub turbulence: Option<f64>,
+    /// Time limit in steps (gymnasium's TimeLimit).
+    #[arg(long, default_value_t = 1000)]
+    pub max_steps: u32,
+}
+
+impl EpisodeArgs {
+    /// The environment configuration these flags describe.
+    pub fn config(&self) -> LunarLanderConfig {
+        let defaults = LunarLanderConfig::default();
+        LunarLanderConfig {
+            continuous: self.continuous,
+            gravity: self.gravity,
+            enable_wind: self.wind.is_some() || self.turbulence.is_some(),
+            wind_power: self.wind.unwrap_or(defaults.wind_power),
+            turbulence_power: self.turbulence.unwrap_or(defaults.turbulence_power),
+            max_episode_steps: self.max_steps,
+        }
+    }
+}
+
+/// Where the actions of an episode come from.
+enum Pilot {
+    Policy(BaselinePolicy),
+    Replay(std::vec::IntoIter<Action>),
+}
+
+/// Plays one episode, calling `on_reset` with the first observation and
+/// `on_step` after every step. Stops when the episode ends or a replayed
+/// action file runs out.
+pub fn play(
+    args: &EpisodeArgs,
+    mut on_reset: impl FnMut(&LunarLander, &Observation) -> Result<()>,
+    mut on_step: impl FnMut(&LunarLander, &Action, &Step) -> Result<()>,
+) -> Result<()> {
+    let config = args.config();
+    let mut env = LunarLander::new(config)?;
+    let mut pilot = match &args.actions {
+        Some(path) => Pilot::Replay(actions_file::read(path, config.continuous)?.into_iter()),
+        None => {
+            let seed = args
+                .policy_seed
+                .unwrap_or(args.seed.wrapping_add(RANDOM_POLICY_SEED_OFFSET));
+            Pilot::Policy(
+                BaselinePolicy::by_name(&args.policy, seed)
+                    .with_context(|| format!("unknown policy {:?}", args.policy))?,
+            )
+        }
+    };
+    let mut obs = env.reset(Some(args.seed));
+    on_reset(&env, &obs)?;
+    loop {
+        let action = match &mut pilot {
+            Pilot::Policy(policy) => policy.act(&obs, config.continuous),
+            Pilot::Replay(actions) => match actions.next() {
+                Some(action) => action,
+                None => return Ok(()),
+            },
+        };
+        let step = env
+            .step(action)
+            .with_context(|| format!("step {}", env.elapsed_steps() + 1))?;
+        on_step(&env, &action, &step)?;
+        if step.done() {
+            return Ok(());
+        }
+        obs = step.obs;
+    }
+}

@@ -1,0 +1,44 @@
+//! `lunarlab`: the command line. A thin layer over the library crates: it
+//! parses flags, builds library objects and prints what they return.
+
+mod actions_file;
+mod episode;
+mod render;
+mod rollout;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Reinforcement learning on gymnasium's Lunar Lander, in Rust.
+#[derive(Debug, Parser)]
+#[command(name = "lunarlab", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Play one episode and print it as JSON lines (one object per step).
+    #[command(after_help = rollout::EXAMPLES)]
+    Rollout(rollout::RolloutArgs),
+    /// Play one episode and write it as an animated GIF and/or a PNG frame strip.
+    #[command(after_help = render::EXAMPLES)]
+    Render(render::RenderArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Rollout(args) => rollout::run(&args),
+        Command::Render(args) => render::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

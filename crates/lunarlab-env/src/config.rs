@@ -1,0 +1,70 @@
+//! Environment configuration, validated the way gymnasium validates it (and a
+//! little stricter: values gymnasium only warns about are refused here).
+
+use crate::EnvError;
+
+/// The knobs of `gymnasium.make("LunarLander-v3", ...)`, plus the `TimeLimit`
+/// wrapper's `max_episode_steps`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LunarLanderConfig {
+    /// Continuous actions (two throttles) instead of the four discrete ones.
+    pub continuous: bool,
+    /// Gravity along y, strictly inside (-12, 0). Gymnasium's default is -10.
+    pub gravity: f64,
+    /// Whether wind and turbulence act on the lander while no leg touches.
+    pub enable_wind: bool,
+    /// Peak linear wind force, in [0, 20] (gymnasium only warns outside it).
+    pub wind_power: f64,
+    /// Peak turbulence torque, in [0, 2] (gymnasium only warns outside it).
+    pub turbulence_power: f64,
+    /// Episode length after which `truncated` is set (gymnasium's `TimeLimit`).
+    pub max_episode_steps: u32,
+}
+
+impl Default for LunarLanderConfig {
+    fn default() -> Self {
+        LunarLanderConfig {
+            continuous: false,
+            gravity: -10.0,
+            enable_wind: false,
+            wind_power: 15.0,
+            turbulence_power: 1.5,
+            max_episode_steps: 1000,
+        }
+    }
+}
+
+impl LunarLanderConfig {
+    /// Checks every field and says which one is wrong and what is allowed.
+    pub fn validate(&self) -> Result<(), EnvError> {
+        if !(self.gravity > -12.0 && self.gravity < 0.0) {
+            return Err(EnvError::Config {
+                field: "gravity",
+                value: self.gravity,
+                allowed: "strictly between -12 and 0 (gymnasium asserts this)",
+            });
+        }
+        if !(0.0..=20.0).contains(&self.wind_power) {
+            return Err(EnvError::Config {
+                field: "wind_power",
+                value: self.wind_power,
+                allowed: "between 0 and 20 (gymnasium's recommended range)",
+            });
+        }
+        if !(0.0..=2.0).contains(&self.turbulence_power) {
+            return Err(EnvError::Config {
+                field: "turbulence_power",
+                value: self.turbulence_power,
+                allowed: "between 0 and 2 (gymnasium's recommended range)",
+            });
+        }
+        if self.max_episode_steps == 0 {
+            return Err(EnvError::Config {
+                field: "max_episode_steps",
+                value: 0.0,
+                allowed: "at least 1",
+            });
+        }
+        Ok(())
+    }
+}

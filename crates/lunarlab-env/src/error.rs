@@ -1,0 +1,48 @@
+//! The one error type of the environment crate.
+
+use thiserror::Error;
+
+/// Everything that can go wrong when building or stepping a Lunar Lander.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum EnvError {
+    /// A configuration value is out of range.
+    #[error("invalid config: {field} = {value} is out of range; allowed: {allowed}")]
+    Config {
+        /// The offending field's name.
+        field: &'static str,
+        /// The value that was given.
+        value: f64,
+        /// What would have been accepted.
+        allowed: &'static str,
+    },
+    /// A discrete action outside 0..=3.
+    #[error("invalid action {0}: discrete actions are 0 (noop), 1 (left), 2 (main), 3 (right)")]
+    DiscreteActionOutOfRange(i64),
+    /// A continuous action with a NaN or infinite component.
+    #[error("invalid action [{0}, {1}]: continuous actions must be finite numbers")]
+    NonFiniteAction(f32, f32),
+    /// A discrete action given to a continuous environment or the reverse.
+    #[error("wrong action kind: this environment is {expected}, got a {got} action")]
+    WrongActionKind {
+        /// The environment's action kind.
+        expected: &'static str,
+        /// The kind of action that was passed.
+        got: &'static str,
+    },
+    /// `step` was called before the first `reset`.
+    #[error("step called before reset: call reset(seed) first")]
+    StepBeforeReset,
+    /// `step` was called after the episode ended.
+    #[error("the episode is over (terminated or truncated): call reset before stepping again")]
+    EpisodeOver,
+    /// A vector environment got the wrong number of actions or seeds.
+    #[error("expected {expected} {what} (one per sub-environment), got {got}")]
+    BatchSize {
+        /// What was counted ("actions" or "seeds").
+        what: &'static str,
+        /// Number of sub-environments.
+        expected: usize,
+        /// Number given.
+        got: usize,
+    },
+}

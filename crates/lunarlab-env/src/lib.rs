@@ -1,0 +1,29 @@
+//! Gymnasium's `LunarLander-v3` in Rust, on Box2D 2.3 (through `wrapped2d`).
+//!
+//! * [`LunarLander`]: one environment, Gymnasium-style `reset` / `step`, with
+//!   `terminated` and `truncated` kept apart. `reset(Some(seed))` starts the
+//!   same episode as `env.reset(seed=seed)` in gymnasium: the random stream is
+//!   numpy's (see `lunarlab-rng`) and is drawn in gymnasium's order.
+//! * [`VectorEnv`]: N copies stepped as a batch with gymnasium's auto-reset.
+//! * [`heuristic_action`]: gymnasium's hand-written landing controller.
+//! * [`Scene`]: what a renderer needs; this crate draws nothing itself.
+//!
+//! The crate knows nothing of agents: it is the world they act in.
+
+mod baseline;
+mod config;
+pub mod consts;
+mod error;
+mod heuristic;
+mod lander;
+mod physics;
+pub mod scene;
+mod vector;
+
+pub use baseline::{BaselinePolicy, RANDOM_POLICY_SEED_OFFSET};
+pub use config::LunarLanderConfig;
+pub use error::EnvError;
+pub use heuristic::heuristic_action;
+pub use lander::{Action, LunarLander, Observation, Step, Termination};
+pub use scene::{EngineFire, EngineKind, Scene};
+pub use vector::{AutoresetMode, VectorEnv, VectorStep};

@@ -1,0 +1,182 @@
+//! [`VectorEnv`]: N Lunar Landers stepped as one batch, auto-reset the way
+//! gymnasium's vector environments do, optionally on several threads.
+
+use rayon::prelude::*;
+
+use crate::{Action, EnvError, LunarLander, LunarLanderConfig, Observation, Step};
+
+/// When a finished sub-environment is reset, as in gymnasium's `AutoresetMode`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AutoresetMode {
+    /// Gymnasium's default (`NEXT_STEP`): the step after an episode ends
+    /// ignores that copy's action, resets it and returns the reset
+    /// observation with reward 0 and both flags false.
+    #[default]
+    NextStep,
+    /// Gymnasium's `SAME_STEP`: the copy is reset within the step that ended
+    /// it; `obs` is the new episode's first observation and the last
+    /// observation of the old one is in [`VectorStep::final_obs`].
+    SameStep,
+}
+
+/// The batch a [`VectorEnv::step`] returns: one [`Step`] per copy.
+#[derive(Debug, Clone, Default)]
+pub struct VectorStep {
+    /// Each copy's step, in order.
+    pub steps: Vec<Step>,
+    /// In [`AutoresetMode::SameStep`], the final observation of each copy
+    /// whose episode ended in this step (its `steps[i].obs` already belongs
+    /// to the next episode); `None` otherwise.
+    pub final_obs: Vec<Option<Observation>>,
+}
+
+/// N copies of one configuration, stepped together.
+///
+/// Seeding follows gymnasium: `reset(Some(seed))` seeds copy `i` with
+/// `seed + i`; automatic resets continue each copy's own random stream.
+pub struct VectorEnv {
+    envs: Vec<LunarLander>,
+    needs_reset: Vec<bool>,
+    mode: AutoresetMode,
+    pool: Option<rayon::ThreadPool>,
+    out: VectorStep,
+}
+
+impl VectorEnv {
+    /// `num_envs` copies; `threads` > 1 steps them on a private thread pool
+    /// (worth it from a few copies per thread: one step is ~30 µs of work).
+    pub fn new(
+        config: LunarLanderConfig,
+        num_envs: usize,
+        mode: AutoresetMode,
+        threads: usize,
+    ) -> Result<VectorEnv, EnvError> {
+        if num_envs == 0 {
+            return Err(EnvError::Config {
+                field: "num_envs",
+                value: 0.0,
+                allowed: "at least 1",
+            });
+        }
+        let envs = (0..num_envs)
+            .map(|_| LunarLander::new(config))
+            .collect::<Result<Vec<_>, _>>()?;
+        let pool = (threads > 1)
+            .then(|| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .thread_name(|i| format!("lunarlab-vec-{i}"))
+                    .build()
+                    .ok()
+            })
+            .flatten();
+        Ok(VectorEnv {
+            envs,
+            needs_reset: vec![false; num_envs],
+            mode,
+            pool,
+            out: VectorStep::default(),
+        })
+    }
+
+    /// Number of copies.
+    pub fn num_envs(&self) -> usize {
+        self.envs.len()
+    }
+
+    /// The copies' shared configuration.
+    pub fn config(&self) -> &LunarLanderConfig {
+        self.envs[0].config()
+    }
+
+    /// Resets every copy (copy `i` with `seed + i`, as gymnasium seeds them)
+    /// and returns their first observations.
+    pub fn reset(&mut self, seed: Option<u64>) -> Vec<Observation> {
+        self.needs_reset.iter_mut().for_each(|r| *r = false);
+        self.envs
+            .iter_mut()
+            .enumerate()
+            .map(|(i, env)| env.reset(seed.map(|s| s.wrapping_add(i as u64))))
+            .collect()
+    }
+
+    /// Steps every copy with its action, auto-resetting finished copies.
+    ///
+    /// All actions are checked before any copy moves, so an error leaves the
+    /// batch untouched.
+    pub fn step(&mut self, actions: &[Action]) -> Result<&VectorStep, EnvError> {
+        if actions.len() != self.envs.len() {
+            return Err(EnvError::BatchSize {
+                what: "actions",
+                expected: self.envs.len(),
+                got: actions.len(),
+            });
+        }
+        for (env, &action) in self.envs.iter().zip(actions) {
+            env.check_action(action)?;
+            if env.elapsed_steps() == 0 && env.scene().is_none() {
+                return Err(EnvError::StepBeforeReset);
+            }
+        }
+        let n = self.envs.len();
+        let mode = self.mode;
+        self.out.steps.resize(n, blank_step());
+        self.out.final_obs.resize(n, None);
+        let work = self
+            .envs
+            .iter_mut()
+            .zip(self.needs_reset.iter_mut())
+            .zip(actions)
+            .zip(self.out.steps.iter_mut().zip(self.out.final_obs.iter_mut()));
+        let step_one = |(((env, needs_reset), &action), (step, final_obs)): (
+            ((&mut LunarLander, &mut bool), &Action),
+            (&mut Step, &mut Option<Observation>),
+        )| {
+            *final_obs = None;
+            if *needs_reset {
+                *needs_reset = false;
+                *step = Step {
+                    obs: env.reset(None),
+                    ..blank_step()
+                };
+                return;
+            }
+            *step = env.step(action).expect("actions were checked and the copy is live");
+            if step.done() {
+                match mode {
+                    AutoresetMode::NextStep => *needs_reset = true,
+                    AutoresetMode::SameStep => {
+                        *final_obs = Some(step.obs);
+                        step.obs = env.reset(None);
+                    }
+                }
+            }
+        };
+        match &self.pool {
+            Some(pool) => {
+                let per_thread = n.div_ceil(pool.current_num_threads()).max(1);
+                let work: Vec<_> = work.collect();
+                pool.install(|| {
+                    work.into_par_iter()
+                        .with_min_len(per_thread)
+                        .for_each(step_one)
+                });
+            }
+            None => work.for_each(step_one),
+        }
+        Ok(&self.out)
+    }
+}
+
+/// A step with no reward and no flags: what an auto-reset step reports.
+fn blank_step() -> Step {
+    Step {
+        obs: [0.0; 8],
+        reward: 0.0,
+        terminated: false,
+        truncated: false,
+        termination: None,
+        main_power: 0.0,
+        side_power: 0.0,
+    }
+}
