@@ -191,6 +191,11 @@ impl LunarLander {
         Ok(step)
     }
 
+    /// Whether `reset` has been called at least once.
+    pub fn has_episode(&self) -> bool {
+        self.episode.is_some()
+    }
+
     /// Steps taken in the current episode (the TimeLimit's counter).
     pub fn elapsed_steps(&self) -> u32 {
         self.episode.as_ref().map_or(0, |e| e.elapsed_steps)

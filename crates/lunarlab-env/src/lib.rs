@@ -26,4 +26,7 @@ pub use error::EnvError;
 pub use heuristic::heuristic_action;
 pub use lander::{Action, LunarLander, Observation, Step, Termination};
 pub use scene::{EngineFire, EngineKind, Scene};
+/// Time spent inside Box2D, for measuring the environment's own overhead.
+#[cfg(feature = "profile")]
+pub use physics::profile;
 pub use vector::{AutoresetMode, VectorEnv, VectorStep};

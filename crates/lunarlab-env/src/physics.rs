@@ -227,7 +227,11 @@ impl Physics {
     /// One Box2D step at gymnasium's 50 FPS with 180 velocity and 60
     /// position iterations.
     pub fn step(&mut self) {
+        #[cfg(feature = "profile")]
+        let started = std::time::Instant::now();
         self.world.step((1.0 / FPS) as f32, 6 * 30, 2 * 30);
+        #[cfg(feature = "profile")]
+        profile::record(started.elapsed());
     }
 
     /// Whether each leg currently touches the ground.
@@ -241,5 +245,25 @@ impl Physics {
     /// Whether the hull has touched the ground since reset.
     pub fn game_over(&self) -> bool {
         self.flags.game_over.load(Ordering::Relaxed)
+    }
+}
+
+/// Time spent inside Box2D's `world.Step` on this thread (feature `profile`).
+#[cfg(feature = "profile")]
+pub mod profile {
+    use std::cell::Cell;
+    use std::time::Duration;
+
+    thread_local! {
+        static WORLD_STEP_TIME: Cell<Duration> = const { Cell::new(Duration::ZERO) };
+    }
+
+    pub(crate) fn record(elapsed: Duration) {
+        WORLD_STEP_TIME.with(|t| t.set(t.get() + elapsed));
+    }
+
+    /// Total time this thread has spent in `world.Step` so far.
+    pub fn world_step_time() -> Duration {
+        WORLD_STEP_TIME.with(Cell::get)
     }
 }

@@ -114,7 +114,7 @@ impl VectorEnv {
         }
         for (env, &action) in self.envs.iter().zip(actions) {
             env.check_action(action)?;
-            if env.elapsed_steps() == 0 && env.scene().is_none() {
+            if !env.has_episode() {
                 return Err(EnvError::StepBeforeReset);
             }
         }
@@ -122,50 +122,57 @@ impl VectorEnv {
         let mode = self.mode;
         self.out.steps.resize(n, blank_step());
         self.out.final_obs.resize(n, None);
-        let work = self
-            .envs
-            .iter_mut()
-            .zip(self.needs_reset.iter_mut())
-            .zip(actions)
-            .zip(self.out.steps.iter_mut().zip(self.out.final_obs.iter_mut()));
-        let step_one = |(((env, needs_reset), &action), (step, final_obs)): (
-            ((&mut LunarLander, &mut bool), &Action),
-            (&mut Step, &mut Option<Observation>),
-        )| {
-            *final_obs = None;
-            if *needs_reset {
-                *needs_reset = false;
-                *step = Step {
-                    obs: env.reset(None),
-                    ..blank_step()
-                };
-                return;
+        let Some(pool) = &self.pool else {
+            for i in 0..n {
+                (self.out.steps[i], self.out.final_obs[i]) =
+                    step_one(&mut self.envs[i], &mut self.needs_reset[i], actions[i], mode);
             }
-            *step = env.step(action).expect("actions were checked and the copy is live");
-            if step.done() {
-                match mode {
-                    AutoresetMode::NextStep => *needs_reset = true,
-                    AutoresetMode::SameStep => {
-                        *final_obs = Some(step.obs);
-                        step.obs = env.reset(None);
-                    }
-                }
-            }
+            return Ok(&self.out);
         };
-        match &self.pool {
-            Some(pool) => {
-                let per_thread = n.div_ceil(pool.current_num_threads()).max(1);
-                let work: Vec<_> = work.collect();
-                pool.install(|| {
-                    work.into_par_iter()
-                        .with_min_len(per_thread)
-                        .for_each(step_one)
-                });
-            }
-            None => work.for_each(step_one),
-        }
+        // One contiguous chunk of copies per thread: a step is ~10 µs of
+        // work, too little to hand out copy by copy.
+        let chunk = n.div_ceil(pool.current_num_threads());
+        let envs = self.envs.par_chunks_mut(chunk).zip(self.needs_reset.par_chunks_mut(chunk));
+        let outputs = self.out.steps.par_chunks_mut(chunk).zip(self.out.final_obs.par_chunks_mut(chunk));
+        pool.install(|| {
+            envs.zip(actions.par_chunks(chunk)).zip(outputs).for_each(
+                |(((envs, needs_reset), actions), (steps, final_obs))| {
+                    for i in 0..envs.len() {
+                        (steps[i], final_obs[i]) =
+                            step_one(&mut envs[i], &mut needs_reset[i], actions[i], mode);
+                    }
+                },
+            )
+        });
         Ok(&self.out)
     }
+}
+
+/// Steps one copy, or resets it if its episode ended in the previous step;
+/// returns its step and, in same-step mode, the final observation.
+fn step_one(
+    env: &mut LunarLander,
+    needs_reset: &mut bool,
+    action: Action,
+    mode: AutoresetMode,
+) -> (Step, Option<Observation>) {
+    if *needs_reset {
+        *needs_reset = false;
+        let obs = env.reset(None);
+        return (Step { obs, ..blank_step() }, None);
+    }
+    let mut step = env.step(action).expect("actions were checked and the copy is live");
+    let mut final_obs = None;
+    if step.done() {
+        match mode {
+            AutoresetMode::NextStep => *needs_reset = true,
+            AutoresetMode::SameStep => {
+                final_obs = Some(step.obs);
+                step.obs = env.reset(None);
+            }
+        }
+    }
+    (step, final_obs)
 }
 
 /// A step with no reward and no flags: what an auto-reset step reports.

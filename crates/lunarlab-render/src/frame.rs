@@ -200,6 +200,8 @@ pub(crate) fn write_png_atomic(path: &Path, frame: &Frame) -> Result<(), RenderE
         writer.finish().map_err(png_err)?;
     }
     out.flush().map_err(|e| io_error(path, e))?;
-    let file = out.into_inner().map_err(|e| io_error(path, e.into_error()))?;
+    let file = out
+        .into_inner()
+        .map_err(|e| io_error(path, e.into_error()))?;
     temp.commit(file)
 }

@@ -15,6 +15,8 @@
 //!
 //! [`Scene`]: lunarlab_env::Scene
 
+#![warn(missing_docs)]
+
 mod atomic;
 mod error;
 mod font;

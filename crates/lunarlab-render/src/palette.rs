@@ -31,12 +31,20 @@ impl Palette {
     /// poles) until 255 entries are used.
     pub(crate) fn new() -> Self {
         let mut colors: Vec<[u8; 3]> = Vec::with_capacity(256);
-        let mut push = |colors: &mut Vec<[u8; 3]>, c: [u8; 3]| {
+        let push = |colors: &mut Vec<[u8; 3]>, c: [u8; 3]| {
             if colors.len() < usize::from(TRANSPARENT) && !colors.contains(&c) {
                 colors.push(c);
             }
         };
-        for c in [SKY, MOON, LANDER_FILL, LANDER_OUTLINE, FLAG, POLE, LEG_CONTACT_FILL] {
+        for c in [
+            SKY,
+            MOON,
+            LANDER_FILL,
+            LANDER_OUTLINE,
+            FLAG,
+            POLE,
+            LEG_CONTACT_FILL,
+        ] {
             push(&mut colors, c);
         }
         // Particle colours at full power, frame by frame (ttl 0.85 ... 0.10).
@@ -54,8 +62,8 @@ impl Palette {
                 }
             }
         }
-        for k in 0..=255u8 {
-            push(&mut colors, [k, k, k]);
+        for v in (0..32u8).map(|k| 8 * k + 4).chain((0..32u8).map(|k| 8 * k)) {
+            push(&mut colors, [v, v, v]);
         }
         let mut lut = vec![UNSET; 1 << 15];
         for (i, c) in colors.iter().enumerate().take(exact) {
@@ -115,7 +123,15 @@ mod tests {
         let mut p = Palette::new();
         assert_eq!(p.colors.len(), 255);
         assert_eq!(p.gif_bytes().len(), 768);
-        for c in [SKY, MOON, LANDER_FILL, LANDER_OUTLINE, FLAG, POLE, LEG_CONTACT_FILL] {
+        for c in [
+            SKY,
+            MOON,
+            LANDER_FILL,
+            LANDER_OUTLINE,
+            FLAG,
+            POLE,
+            LEG_CONTACT_FILL,
+        ] {
             let i = p.index(c);
             assert_eq!(p.color(i), c);
         }
@@ -131,10 +147,19 @@ mod tests {
     #[test]
     fn blends_map_close() {
         let mut p = Palette::new();
-        for c in [[128u8, 128, 128], [100, 90, 200], [30, 30, 60], [250, 240, 10]] {
-            let m = p.color(p.index(c));
+        for c in [
+            [128u8, 128, 128],
+            [100, 90, 200],
+            [30, 30, 60],
+            [250, 240, 10],
+        ] {
+            let i = p.index(c);
+            let m = p.color(i);
             for k in 0..3 {
-                assert!((i32::from(m[k]) - i32::from(c[k])).abs() <= 40, "{c:?} -> {m:?}");
+                assert!(
+                    (i32::from(m[k]) - i32::from(c[k])).abs() <= 40,
+                    "{c:?} -> {m:?}"
+                );
             }
         }
     }

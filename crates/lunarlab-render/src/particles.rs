@@ -170,7 +170,11 @@ mod tests {
             let (g, _) = ground_at(&terrain, p.pos.0).unwrap();
             assert!(p.pos.1 >= g, "{:?} under ground {g}", p.pos);
         }
-        assert!(p.vel.1.abs() < 5.0, "should have lost its speed: {:?}", p.vel);
+        assert!(
+            p.vel.1.abs() < 5.0,
+            "should have lost its speed: {:?}",
+            p.vel
+        );
     }
 
     #[test]

@@ -71,16 +71,16 @@ impl Renderer {
     /// existing particles are moved through them too (their spawns are lost,
     /// since the skipped scenes are unknown).
     pub fn update(&mut self, scene: &Scene) {
-        let new_episode =
-            scene.step == 0 || self.last_step.is_some_and(|last| scene.step < last);
-        let elapsed = match self.last_step {
-            _ if new_episode => {
-                self.particles.clear();
-                1
+        let new_episode = scene.step == 0 || self.last_step.is_some_and(|last| scene.step < last);
+        let elapsed = if new_episode {
+            self.particles.clear();
+            1
+        } else {
+            match self.last_step {
+                Some(last) if last == scene.step => return,
+                Some(last) => scene.step - last,
+                None => 1,
             }
-            Some(last) if last == scene.step => return,
-            Some(last) => scene.step - last,
-            None => 1,
         };
         let terrain: Vec<(f64, f64)> = scene
             .terrain
@@ -117,7 +117,13 @@ impl Renderer {
             let (x, y) = to_px((p.pos.0 as f32, p.pos.1 as f32));
             if let Some(circle) = PathBuilder::from_circle(x, y, RADIUS as f32 * SCALE) {
                 let paint = paint(particle_color(p.ttl));
-                pixmap.fill_path(&circle, &paint, FillRule::Winding, Transform::identity(), None);
+                pixmap.fill_path(
+                    &circle,
+                    &paint,
+                    FillRule::Winding,
+                    Transform::identity(),
+                    None,
+                );
             }
         }
         draw_body(&mut pixmap, &scene.hull, LANDER_FILL);
@@ -138,12 +144,14 @@ impl Renderer {
 
 /// World metres to pixel coordinates, y flipped.
 ///
-/// Pygame addresses pixel `i` by the integer `i` and gymnasium flips the
-/// 400-row surface at the end; in tiny-skia's continuous coordinates, where
-/// pixel `i` spans `[i, i + 1)`, that puts world `x` at `30 x + 0.5` and
-/// world `y` at `399.5 - 30 y`.
+/// Tiny-skia's pixel `i` spans `[i, i + 1)`. Gymnasium's 1 px vertical lines
+/// at world `x` cover column `floor(30 x)`, so `x` maps to that column's
+/// centre, `30 x + 0.5`. Pygame fills polygons including their boundary
+/// pixels before flipping the 400-row surface, which leaves a horizontal edge
+/// at world `y` exactly on the pixel boundary `400 - 30 y`; mapping `y` there
+/// keeps the flat helipad crisp instead of a half-covered grey row.
 fn to_px((x, y): (f32, f32)) -> (f32, f32) {
-    (x * SCALE + 0.5, VIEWPORT_H as f32 - 0.5 - y * SCALE)
+    (x * SCALE + 0.5, VIEWPORT_H as f32 - y * SCALE)
 }
 
 /// An anti-aliased solid paint.
@@ -184,7 +192,13 @@ fn draw_sky(pixmap: &mut Pixmap, terrain: &[(f32, f32)]) {
         .chain(pts.iter().copied())
         .chain([(right, last.1), (right, -margin), (left, -margin)]);
     if let Some(path) = polygon(outline) {
-        pixmap.fill_path(&path, &paint(SKY), FillRule::Winding, Transform::identity(), None);
+        pixmap.fill_path(
+            &path,
+            &paint(SKY),
+            FillRule::Winding,
+            Transform::identity(),
+            None,
+        );
     }
 }
 
@@ -194,12 +208,24 @@ fn draw_body(pixmap: &mut Pixmap, vertices: &[(f32, f32)], fill: [u8; 3]) {
     let Some(path) = polygon(vertices.iter().copied().map(to_px)) else {
         return;
     };
-    pixmap.fill_path(&path, &paint(fill), FillRule::Winding, Transform::identity(), None);
+    pixmap.fill_path(
+        &path,
+        &paint(fill),
+        FillRule::Winding,
+        Transform::identity(),
+        None,
+    );
     let stroke = Stroke {
         width: 1.0,
         ..Stroke::default()
     };
-    pixmap.stroke_path(&path, &paint(LANDER_OUTLINE), &stroke, Transform::identity(), None);
+    pixmap.stroke_path(
+        &path,
+        &paint(LANDER_OUTLINE),
+        &stroke,
+        Transform::identity(),
+        None,
+    );
 }
 
 /// A 50 px white pole rising from the helipad at `x`, with a yellow pennant
@@ -219,7 +245,13 @@ fn draw_flag(pixmap: &mut Pixmap, x: f32, helipad_y: f32) {
         pixmap.stroke_path(&pole, &paint(POLE), &stroke, Transform::identity(), None);
     }
     if let Some(flag) = polygon([(px, top), (px, top + 10.0), (px + 25.0, top + 5.0)]) {
-        pixmap.fill_path(&flag, &paint(FLAG), FillRule::Winding, Transform::identity(), None);
+        pixmap.fill_path(
+            &flag,
+            &paint(FLAG),
+            FillRule::Winding,
+            Transform::identity(),
+            None,
+        );
     }
 }
 
