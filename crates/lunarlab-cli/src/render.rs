@@ -1,23 +1,104 @@
 //! `lunarlab render`: one scripted episode as a GIF and/or a PNG strip.
 
-use anyhow::Result;
-use clap::Args;
+use std::cell::RefCell;
+use std::path::PathBuf;
 
-use crate::episode::EpisodeArgs;
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use lunarlab_env::LunarLander;
+use lunarlab_render::{write_strip, Frame, GifRecorder, Renderer};
+
+use crate::episode::{self, EpisodeArgs};
 
 /// Examples shown by `lunarlab render --help`.
 pub const EXAMPLES: &str = "Examples:
-  lunarlab render --seed 0 --policy heuristic --gif lander.gif --strip lander.png --every 40";
+  lunarlab render --seed 0 --policy heuristic --gif lander.gif --strip lander.png --every 40
+  lunarlab render --seed 4 --policy random --continuous --gif random.gif
+
+The strip holds frames 0, K, 2K, ... and the episode's last frame, labelled
+with their step, as the paper's figures show them.";
 
 /// Flags of `lunarlab render`.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
     #[command(flatten)]
     episode: EpisodeArgs,
+    /// Write the whole episode as an animated GIF (50 frames per second).
+    #[arg(long, value_name = "FILE")]
+    gif: Option<PathBuf>,
+    /// Write a PNG strip of every K-th frame (see --every).
+    #[arg(long, value_name = "FILE")]
+    strip: Option<PathBuf>,
+    /// Step between strip frames.
+    #[arg(long, value_name = "K", default_value_t = 40, value_parser = clap::value_parser!(u32).range(1..))]
+    every: u32,
+    /// Frames per row in the strip.
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u16).range(1..))]
+    columns: u16,
+}
+
+/// What is collected while the episode plays.
+struct Outputs {
+    renderer: Renderer,
+    gif: Option<GifRecorder>,
+    strip: Vec<(u32, Frame)>,
+    last: Option<(u32, Frame)>,
+    every: u32,
+}
+
+impl Outputs {
+    fn frame(&mut self, env: &LunarLander) -> Result<()> {
+        let scene = env.scene().context("no episode to draw")?;
+        let frame = self.renderer.draw(&scene);
+        if let Some(gif) = &mut self.gif {
+            gif.push(&frame)?;
+        }
+        let step = scene.step;
+        if step % self.every == 0 {
+            self.strip.push((step, frame));
+            self.last = None;
+        } else {
+            self.last = Some((step, frame));
+        }
+        Ok(())
+    }
 }
 
 /// Runs `lunarlab render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
-    let _ = &args.episode;
-    anyhow::bail!("render: being written")
+    if args.gif.is_none() && args.strip.is_none() {
+        bail!("nothing to write: give --gif FILE and/or --strip FILE");
+    }
+    let gif = args.gif.as_ref().map(GifRecorder::create).transpose()?;
+    let outputs = RefCell::new(Outputs {
+        renderer: Renderer::new(),
+        gif,
+        strip: Vec::new(),
+        last: None,
+        every: args.every,
+    });
+    let mut total_reward = 0.0;
+    let mut steps = 0;
+    episode::play(
+        &args.episode,
+        |env, _| outputs.borrow_mut().frame(env),
+        |env, _, step| {
+            total_reward += step.reward;
+            steps += 1;
+            outputs.borrow_mut().frame(env)
+        },
+    )?;
+    let mut outputs = outputs.into_inner();
+    if let Some(gif) = outputs.gif.take() {
+        let path = gif.path().to_path_buf();
+        let frames = gif.finish()?;
+        eprintln!("wrote {} ({frames} frames)", path.display());
+    }
+    if let Some(path) = &args.strip {
+        outputs.strip.extend(outputs.last.take());
+        write_strip(path, &outputs.strip, usize::from(args.columns))?;
+        eprintln!("wrote {} ({} frames)", path.display(), outputs.strip.len());
+    }
+    eprintln!("episode: {steps} steps, return {total_reward:.2}");
+    Ok(())
 }
