@@ -32,7 +32,9 @@ fn parse_line(line: &str, continuous: bool) -> Result<Action> {
             bail!("expected two floats (main lateral) for a continuous action");
         };
         let parse = |s: &str| -> Result<f32> {
-            let v: f32 = s.parse().with_context(|| format!("{s:?} is not a number"))?;
+            let v: f32 = s
+                .parse()
+                .with_context(|| format!("{s:?} is not a number"))?;
             if !v.is_finite() {
                 bail!("{s:?} is not a finite number");
             }

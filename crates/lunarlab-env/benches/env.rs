@@ -14,7 +14,11 @@ fn step_random_autoreset(c: &mut Criterion) {
     c.bench_function("step (random actions, auto-reset)", |b| {
         b.iter(|| {
             let step = env.step(policy.act(&obs, false)).unwrap();
-            obs = if step.done() { env.reset(None) } else { step.obs };
+            obs = if step.done() {
+                env.reset(None)
+            } else {
+                step.obs
+            };
         })
     });
 }

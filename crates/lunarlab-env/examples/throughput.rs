@@ -55,7 +55,11 @@ fn single_env(budget: Duration) -> (u64, Duration) {
     while started.elapsed() < budget {
         for _ in 0..256 {
             let step = env.step(policy.act(&obs, false)).expect("valid action");
-            obs = if step.done() { env.reset(None) } else { step.obs };
+            obs = if step.done() {
+                env.reset(None)
+            } else {
+                step.obs
+            };
         }
         steps += 256;
     }

@@ -38,10 +38,9 @@ impl BaselinePolicy {
     pub fn act(&mut self, obs: &Observation, continuous: bool) -> Action {
         match self {
             BaselinePolicy::Heuristic => heuristic_action(obs, continuous),
-            BaselinePolicy::Random(rng) if continuous => Action::Continuous([
-                rng.uniform(-1.0, 1.0) as f32,
-                rng.uniform(-1.0, 1.0) as f32,
-            ]),
+            BaselinePolicy::Random(rng) if continuous => {
+                Action::Continuous([rng.uniform(-1.0, 1.0) as f32, rng.uniform(-1.0, 1.0) as f32])
+            }
             BaselinePolicy::Random(rng) => Action::Discrete(rng.integers(0, 4) as u8),
             BaselinePolicy::Noop => Action::noop(continuous),
         }

@@ -282,7 +282,10 @@ impl LunarLander {
         let tip = (angle.sin(), angle.cos());
         let side = (-tip.1, tip.0);
         // Drawn every step, whether or not an engine fires.
-        let dispersion = [rng.uniform(-1.0, 1.0) / SCALE, rng.uniform(-1.0, 1.0) / SCALE];
+        let dispersion = [
+            rng.uniform(-1.0, 1.0) / SCALE,
+            rng.uniform(-1.0, 1.0) / SCALE,
+        ];
 
         episode.fires = [None, None];
         let mut main_power = 0.0;
@@ -405,7 +408,9 @@ fn throttles(action: Action) -> (Option<f64>, Option<(f64, f64)>) {
 }
 
 fn engine_fire(kind: EngineKind, at: (f64, f64), offset: (f64, f64), power: f64) -> EngineFire {
-    let norm = (offset.0 * offset.0 + offset.1 * offset.1).sqrt().max(1e-12);
+    let norm = (offset.0 * offset.0 + offset.1 * offset.1)
+        .sqrt()
+        .max(1e-12);
     EngineFire {
         kind,
         position: (at.0 as f32, at.1 as f32),

@@ -18,6 +18,7 @@ mod heuristic;
 mod lander;
 mod physics;
 pub mod scene;
+mod spin_pool;
 mod vector;
 
 pub use baseline::{BaselinePolicy, RANDOM_POLICY_SEED_OFFSET};
@@ -25,8 +26,8 @@ pub use config::LunarLanderConfig;
 pub use error::EnvError;
 pub use heuristic::heuristic_action;
 pub use lander::{Action, LunarLander, Observation, Step, Termination};
-pub use scene::{EngineFire, EngineKind, Scene};
 /// Time spent inside Box2D, for measuring the environment's own overhead.
 #[cfg(feature = "profile")]
 pub use physics::profile;
+pub use scene::{EngineFire, EngineKind, Scene};
 pub use vector::{AutoresetMode, VectorEnv, VectorStep};

@@ -82,7 +82,11 @@ impl Terrain {
         for i in 0..CHUNKS {
             chunk_x[i] = W / (CHUNKS as f64 - 1.0) * i as f64;
             // Python's height[i - 1] wraps to height[-1] = height[11] for i = 0.
-            let prev = if i == 0 { height[CHUNKS] } else { height[i - 1] };
+            let prev = if i == 0 {
+                height[CHUNKS]
+            } else {
+                height[i - 1]
+            };
             smooth_y[i] = 0.33 * (prev + height[i] + height[i + 1]);
         }
         Terrain { chunk_x, smooth_y }
@@ -178,7 +182,8 @@ impl Physics {
             });
             {
                 let mut body = world.body_mut(leg);
-                let shape = b2::PolygonShape::new_box((LEG_W / SCALE) as f32, (LEG_H / SCALE) as f32);
+                let shape =
+                    b2::PolygonShape::new_box((LEG_W / SCALE) as f32, (LEG_H / SCALE) as f32);
                 let mut def = b2::FixtureDef {
                     density: 1.0,
                     restitution: 0.0,
@@ -191,7 +196,11 @@ impl Physics {
                 };
                 body.create_fixture(&shape, &mut def);
             }
-            let (lower, upper) = if i < 0.0 { (0.9 - 0.5, 0.9) } else { (-0.9, -0.9 + 0.5) };
+            let (lower, upper) = if i < 0.0 {
+                (0.9 - 0.5, 0.9)
+            } else {
+                (-0.9, -0.9 + 0.5)
+            };
             let mut joint = b2::RevoluteJointDef::new(hull, leg);
             joint.local_anchor_a = vec2(0.0, 0.0);
             joint.local_anchor_b = vec2(i * LEG_AWAY / SCALE, LEG_DOWN / SCALE);

@@ -1,8 +1,9 @@
 //! [`VectorEnv`]: N Lunar Landers stepped as one batch, auto-reset the way
 //! gymnasium's vector environments do, optionally on several threads.
 
-use rayon::prelude::*;
+use std::sync::Mutex;
 
+use crate::spin_pool::SpinPool;
 use crate::{Action, EnvError, LunarLander, LunarLanderConfig, Observation, Step};
 
 /// When a finished sub-environment is reset, as in gymnasium's `AutoresetMode`.
@@ -30,6 +31,13 @@ pub struct VectorStep {
     pub final_obs: Vec<Option<Observation>>,
 }
 
+/// One thread's share of a batch: its copies, their reset flags, actions
+/// and output slots.
+type Share<'a> = (
+    ((&'a mut [LunarLander], &'a mut [bool]), &'a [Action]),
+    (&'a mut [Step], &'a mut [Option<Observation>]),
+);
+
 /// N copies of one configuration, stepped together.
 ///
 /// Seeding follows gymnasium: `reset(Some(seed))` seeds copy `i` with
@@ -38,13 +46,13 @@ pub struct VectorEnv {
     envs: Vec<LunarLander>,
     needs_reset: Vec<bool>,
     mode: AutoresetMode,
-    pool: Option<rayon::ThreadPool>,
+    pool: Option<SpinPool>,
     out: VectorStep,
 }
 
 impl VectorEnv {
-    /// `num_envs` copies; `threads` > 1 steps them on a private thread pool
-    /// (worth it from a few copies per thread: one step is ~30 µs of work).
+    /// `num_envs` copies; `threads` > 1 steps them on that many threads (the
+    /// caller and `threads - 1` workers that spin briefly between batches).
     pub fn new(
         config: LunarLanderConfig,
         num_envs: usize,
@@ -61,15 +69,9 @@ impl VectorEnv {
         let envs = (0..num_envs)
             .map(|_| LunarLander::new(config))
             .collect::<Result<Vec<_>, _>>()?;
-        let pool = (threads > 1)
-            .then(|| {
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .thread_name(|i| format!("lunarlab-vec-{i}"))
-                    .build()
-                    .ok()
-            })
-            .flatten();
+        // The calling thread steps one share itself, so the pool needs one
+        // thread fewer than `threads`.
+        let pool = (threads > 1).then(|| SpinPool::new(threads - 1));
         Ok(VectorEnv {
             envs,
             needs_reset: vec![false; num_envs],
@@ -123,28 +125,56 @@ impl VectorEnv {
         self.out.steps.resize(n, blank_step());
         self.out.final_obs.resize(n, None);
         let Some(pool) = &self.pool else {
-            for i in 0..n {
-                (self.out.steps[i], self.out.final_obs[i]) =
-                    step_one(&mut self.envs[i], &mut self.needs_reset[i], actions[i], mode);
-            }
+            step_slice(
+                &mut self.envs,
+                &mut self.needs_reset,
+                actions,
+                &mut self.out.steps,
+                &mut self.out.final_obs,
+                mode,
+            );
             return Ok(&self.out);
         };
-        // One contiguous chunk of copies per thread: a step is ~10 µs of
-        // work, too little to hand out copy by copy.
-        let chunk = n.div_ceil(pool.current_num_threads());
-        let envs = self.envs.par_chunks_mut(chunk).zip(self.needs_reset.par_chunks_mut(chunk));
-        let outputs = self.out.steps.par_chunks_mut(chunk).zip(self.out.final_obs.par_chunks_mut(chunk));
-        pool.install(|| {
-            envs.zip(actions.par_chunks(chunk)).zip(outputs).for_each(
-                |(((envs, needs_reset), actions), (steps, final_obs))| {
-                    for i in 0..envs.len() {
-                        (steps[i], final_obs[i]) =
-                            step_one(&mut envs[i], &mut needs_reset[i], actions[i], mode);
-                    }
-                },
+        // One contiguous chunk of copies per share; the calling thread steps
+        // the first while the pool's workers take the others.
+        let chunk = n.div_ceil(pool.shares());
+        let shares: Vec<Mutex<Option<Share>>> = self
+            .envs
+            .chunks_mut(chunk)
+            .zip(self.needs_reset.chunks_mut(chunk))
+            .zip(actions.chunks(chunk))
+            .zip(
+                self.out
+                    .steps
+                    .chunks_mut(chunk)
+                    .zip(self.out.final_obs.chunks_mut(chunk)),
             )
+            .map(|share| Mutex::new(Some(share)))
+            .collect();
+        pool.run(&|index| {
+            let share = shares.get(index).and_then(|s| s.lock().ok()?.take());
+            if let Some((((envs, needs_reset), actions), (steps, final_obs))) = share {
+                step_slice(envs, needs_reset, actions, steps, final_obs, mode);
+            }
         });
         Ok(&self.out)
+    }
+}
+
+/// Steps a run of copies in order, writing their results side by side.
+fn step_slice(
+    envs: &mut [LunarLander],
+    needs_reset: &mut [bool],
+    actions: &[Action],
+    steps: &mut [Step],
+    final_obs: &mut [Option<Observation>],
+    mode: AutoresetMode,
+) {
+    let copies = envs.iter_mut().zip(needs_reset).zip(actions);
+    for (((env, needs_reset), &action), (step, final_obs)) in
+        copies.zip(steps.iter_mut().zip(final_obs))
+    {
+        (*step, *final_obs) = step_one(env, needs_reset, action, mode);
     }
 }
 
@@ -159,9 +189,17 @@ fn step_one(
     if *needs_reset {
         *needs_reset = false;
         let obs = env.reset(None);
-        return (Step { obs, ..blank_step() }, None);
+        return (
+            Step {
+                obs,
+                ..blank_step()
+            },
+            None,
+        );
     }
-    let mut step = env.step(action).expect("actions were checked and the copy is live");
+    let mut step = env
+        .step(action)
+        .expect("actions were checked and the copy is live");
     let mut final_obs = None;
     if step.done() {
         match mode {

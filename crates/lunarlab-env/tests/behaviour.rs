@@ -18,12 +18,21 @@ fn play(env: &mut LunarLander, seed: Option<u64>, actions: &[Action]) -> Vec<Ste
 fn bits(steps: &[Step]) -> Vec<([u32; 8], u64, bool, bool)> {
     steps
         .iter()
-        .map(|s| (s.obs.map(f32::to_bits), s.reward.to_bits(), s.terminated, s.truncated))
+        .map(|s| {
+            (
+                s.obs.map(f32::to_bits),
+                s.reward.to_bits(),
+                s.terminated,
+                s.truncated,
+            )
+        })
         .collect()
 }
 
 fn some_actions() -> Vec<Action> {
-    (0..400).map(|i| Action::Discrete(((i * 7 + i / 13) % 4) as u8)).collect()
+    (0..400)
+        .map(|i| Action::Discrete(((i * 7 + i / 13) % 4) as u8))
+        .collect()
 }
 
 #[test]
@@ -45,7 +54,10 @@ fn same_seed_and_actions_give_the_same_episode_whatever_ran_before() {
 #[test]
 fn reset_without_seed_continues_the_stream_like_gymnasium() {
     let config = LunarLanderConfig::default();
-    let (mut a, mut b) = (LunarLander::new(config).unwrap(), LunarLander::new(config).unwrap());
+    let (mut a, mut b) = (
+        LunarLander::new(config).unwrap(),
+        LunarLander::new(config).unwrap(),
+    );
     let first = a.reset(Some(3));
     b.reset(Some(3));
     let (second_a, second_b) = (a.reset(None), b.reset(None));
@@ -53,7 +65,11 @@ fn reset_without_seed_continues_the_stream_like_gymnasium() {
     assert_ne!(second_a, first, "the next episode is a new one");
     let mut unseeded = LunarLander::new(config).unwrap();
     let mut unseeded_too = LunarLander::new(config).unwrap();
-    assert_ne!(unseeded.reset(None), unseeded_too.reset(None), "fresh entropy per env");
+    assert_ne!(
+        unseeded.reset(None),
+        unseeded_too.reset(None),
+        "fresh entropy per env"
+    );
 }
 
 #[test]
@@ -92,7 +108,10 @@ fn engine_power_is_reported_for_the_fuel_metric() {
     let mut env = LunarLander::new(config).unwrap();
     env.reset(Some(0));
     let both = env.step(Action::Continuous([0.5, -0.8])).unwrap();
-    assert_eq!((both.main_power, both.side_power), (0.75, f64::from(0.8f32)));
+    assert_eq!(
+        (both.main_power, both.side_power),
+        (0.75, f64::from(0.8f32))
+    );
     let clipped = env.step(Action::Continuous([7.0, -3.0])).unwrap();
     assert_eq!((clipped.main_power, clipped.side_power), (1.0, 1.0));
     let idle = env.step(Action::Continuous([0.0, 0.5])).unwrap();
@@ -108,7 +127,10 @@ fn bad_actions_are_refused_and_change_nothing() {
     env.reset(Some(5));
     let mut steps = Vec::new();
     for &a in &actions {
-        assert_eq!(env.step(Action::Discrete(4)), Err(EnvError::DiscreteActionOutOfRange(4)));
+        assert_eq!(
+            env.step(Action::Discrete(4)),
+            Err(EnvError::DiscreteActionOutOfRange(4))
+        );
         assert!(matches!(
             env.step(Action::Continuous([0.0, 0.0])),
             Err(EnvError::WrongActionKind { .. })
@@ -127,7 +149,11 @@ fn bad_actions_are_refused_and_change_nothing() {
     })
     .unwrap();
     continuous.reset(Some(0));
-    for bad in [[f32::NAN, 0.0], [0.0, f32::INFINITY], [f32::NEG_INFINITY, f32::NAN]] {
+    for bad in [
+        [f32::NAN, 0.0],
+        [0.0, f32::INFINITY],
+        [f32::NEG_INFINITY, f32::NAN],
+    ] {
         let err = continuous.step(Action::Continuous(bad)).unwrap_err();
         assert!(matches!(err, EnvError::NonFiniteAction(..)), "{err}");
         assert!(err.to_string().contains("finite"));
@@ -147,20 +173,85 @@ fn step_before_reset_is_an_error() {
 fn configs_out_of_gymnasiums_ranges_are_refused_with_the_field_named() {
     let base = LunarLanderConfig::default();
     let cases = [
-        ("gravity", LunarLanderConfig { gravity: -12.0, ..base }),
-        ("gravity", LunarLanderConfig { gravity: 0.0, ..base }),
-        ("gravity", LunarLanderConfig { gravity: 3.0, ..base }),
-        ("gravity", LunarLanderConfig { gravity: f64::NAN, ..base }),
-        ("wind_power", LunarLanderConfig { wind_power: 20.5, ..base }),
-        ("wind_power", LunarLanderConfig { wind_power: -1.0, ..base }),
-        ("wind_power", LunarLanderConfig { wind_power: f64::INFINITY, ..base }),
-        ("turbulence_power", LunarLanderConfig { turbulence_power: 2.1, ..base }),
-        ("turbulence_power", LunarLanderConfig { turbulence_power: f64::NAN, ..base }),
-        ("max_episode_steps", LunarLanderConfig { max_episode_steps: 0, ..base }),
+        (
+            "gravity",
+            LunarLanderConfig {
+                gravity: -12.0,
+                ..base
+            },
+        ),
+        (
+            "gravity",
+            LunarLanderConfig {
+                gravity: 0.0,
+                ..base
+            },
+        ),
+        (
+            "gravity",
+            LunarLanderConfig {
+                gravity: 3.0,
+                ..base
+            },
+        ),
+        (
+            "gravity",
+            LunarLanderConfig {
+                gravity: f64::NAN,
+                ..base
+            },
+        ),
+        (
+            "wind_power",
+            LunarLanderConfig {
+                wind_power: 20.5,
+                ..base
+            },
+        ),
+        (
+            "wind_power",
+            LunarLanderConfig {
+                wind_power: -1.0,
+                ..base
+            },
+        ),
+        (
+            "wind_power",
+            LunarLanderConfig {
+                wind_power: f64::INFINITY,
+                ..base
+            },
+        ),
+        (
+            "turbulence_power",
+            LunarLanderConfig {
+                turbulence_power: 2.1,
+                ..base
+            },
+        ),
+        (
+            "turbulence_power",
+            LunarLanderConfig {
+                turbulence_power: f64::NAN,
+                ..base
+            },
+        ),
+        (
+            "max_episode_steps",
+            LunarLanderConfig {
+                max_episode_steps: 0,
+                ..base
+            },
+        ),
     ];
     for (field, config) in cases {
-        let err = LunarLander::new(config).err().unwrap_or_else(|| panic!("{config:?} accepted"));
-        assert!(matches!(err, EnvError::Config { field: f, .. } if f == field), "{err}");
+        let err = LunarLander::new(config)
+            .err()
+            .unwrap_or_else(|| panic!("{config:?} accepted"));
+        assert!(
+            matches!(err, EnvError::Config { field: f, .. } if f == field),
+            "{err}"
+        );
         assert!(err.to_string().contains(field), "{err}");
     }
     for gravity in [-11.99, -0.01, -10.0] {

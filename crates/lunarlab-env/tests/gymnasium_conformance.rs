@@ -58,7 +58,12 @@ fn outcome(termination: Option<Termination>, truncated: bool) -> &'static str {
 fn replay(ep: &Episode) -> Replay {
     let mut env = LunarLander::new(ep.config()).expect("recorded config is valid");
     let obs = env.reset(Some(ep.seed));
-    assert_eq!(obs.map(f32::to_bits), ep.obs_f32(0).map(f32::to_bits), "{}: reset obs", ep.id);
+    assert_eq!(
+        obs.map(f32::to_bits),
+        ep.obs_f32(0).map(f32::to_bits),
+        "{}: reset obs",
+        ep.id
+    );
     let contact = ep.first_contact_step.unwrap_or(usize::MAX);
     let mut exact_steps = 0;
     let mut max_drift: f64 = 0.0;
@@ -68,9 +73,21 @@ fn replay(ep: &Episode) -> Replay {
         let step = env.step(ep.action(t)).expect("recorded action is valid");
         let expected = ep.obs_f32(t + 1);
         if t + 1 < contact {
-            let ctx = format!("{} step {} (before first contact at {contact})", ep.id, t + 1);
-            assert_eq!(step.obs.map(f32::to_bits), expected.map(f32::to_bits), "{ctx}: obs");
-            assert_eq!(step.reward.to_bits(), ep.rewards[t].to_bits(), "{ctx}: reward");
+            let ctx = format!(
+                "{} step {} (before first contact at {contact})",
+                ep.id,
+                t + 1
+            );
+            assert_eq!(
+                step.obs.map(f32::to_bits),
+                expected.map(f32::to_bits),
+                "{ctx}: obs"
+            );
+            assert_eq!(
+                step.reward.to_bits(),
+                ep.rewards[t].to_bits(),
+                "{ctx}: reward"
+            );
             assert_eq!(step.terminated, ep.terminated[t], "{ctx}: terminated");
             assert_eq!(step.truncated, ep.truncated[t], "{ctx}: truncated");
             exact_steps += 1;
@@ -105,7 +122,10 @@ fn recorded_episodes_cover_what_the_issue_asks_for() {
         assert!(n >= 5, "only {n} {outcome} episodes");
     }
     for policy in ["heuristic", "random", "noop"] {
-        assert!(eps.iter().any(|e| e.policy == policy), "no {policy} episode");
+        assert!(
+            eps.iter().any(|e| e.policy == policy),
+            "no {policy} episode"
+        );
     }
     assert!(eps.iter().any(|e| e.continuous) && eps.iter().any(|e| !e.continuous));
     assert!(eps.iter().any(|e| e.enable_wind) && eps.iter().any(|e| !e.enable_wind));
@@ -126,7 +146,10 @@ fn replays_match_gymnasium() {
         if r.outcome == ep.outcome {
             same_outcome += 1;
         } else {
-            println!("{}: outcome {} here, {} in gymnasium", ep.id, r.outcome, ep.outcome);
+            println!(
+                "{}: outcome {} here, {} in gymnasium",
+                ep.id, r.outcome, ep.outcome
+            );
         }
         assert!(
             r.early_drift <= EARLY_DRIFT_BOUND,
@@ -154,11 +177,18 @@ fn replays_match_gymnasium() {
         worst_drift.0,
         worst_drift.1
     );
-    assert!(exact_steps > 20_000, "only {exact_steps} steps compared bit for bit");
+    assert!(
+        exact_steps > 20_000,
+        "only {exact_steps} steps compared bit for bit"
+    );
     assert!(
         drifted.len() * 100 <= eps.len() * 5,
         "{} episodes drifted beyond {EPISODE_DRIFT_BOUND:e}: {drifted:?}",
         drifted.len()
     );
-    assert!(same_outcome * 100 >= eps.len() * 95, "same outcome in only {same_outcome} of {}", eps.len());
+    assert!(
+        same_outcome * 100 >= eps.len() * 95,
+        "same outcome in only {same_outcome} of {}",
+        eps.len()
+    );
 }

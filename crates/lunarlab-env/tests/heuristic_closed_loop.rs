@@ -52,12 +52,23 @@ fn check(continuous: bool, recorded: &Recorded) {
         returns.push(total);
         lengths.push(f64::from(env.elapsed_steps()));
     }
-    let successes = |rs: &[f64]| rs.iter().map(|&r| f64::from(u8::from(r > 200.0))).collect::<Vec<_>>();
+    let successes = |rs: &[f64]| {
+        rs.iter()
+            .map(|&r| f64::from(u8::from(r > 200.0)))
+            .collect::<Vec<_>>()
+    };
     let label = if continuous { "continuous" } else { "discrete" };
-    println!("{label}: {identical} of {} seeds give gymnasium's return to the bit", returns.len());
+    println!(
+        "{label}: {identical} of {} seeds give gymnasium's return to the bit",
+        returns.len()
+    );
     for (name, ours, theirs) in [
         ("mean return", &returns, &recorded.returns),
-        ("success rate", &successes(&returns), &successes(&recorded.returns)),
+        (
+            "success rate",
+            &successes(&returns),
+            &successes(&recorded.returns),
+        ),
         ("mean length", &lengths, &recorded.lengths),
     ] {
         let (ours, _) = mean_and_half_width(ours);

@@ -29,14 +29,16 @@ fn config() -> impl Strategy<Value = LunarLanderConfig> {
         prop_oneof![Just(0.0), Just(20.0), 0.0f64..20.0],
         prop_oneof![Just(0.0), Just(2.0), 0.0f64..2.0],
     )
-        .prop_map(|(continuous, gravity, enable_wind, wind_power, turbulence_power)| LunarLanderConfig {
-            continuous,
-            gravity,
-            enable_wind,
-            wind_power,
-            turbulence_power,
-            max_episode_steps: 1000,
-        })
+        .prop_map(
+            |(continuous, gravity, enable_wind, wind_power, turbulence_power)| LunarLanderConfig {
+                continuous,
+                gravity,
+                enable_wind,
+                wind_power,
+                turbulence_power,
+                max_episode_steps: 1000,
+            },
+        )
 }
 
 fn fly(config: LunarLanderConfig, seed: u64, actions: &[Action]) -> Result<(), TestCaseError> {
@@ -45,7 +47,11 @@ fn fly(config: LunarLanderConfig, seed: u64, actions: &[Action]) -> Result<(), T
     prop_assert!(obs.iter().all(|v| v.is_finite()));
     for (t, &action) in actions.iter().cycle().take(4000).enumerate() {
         let step = env.step(action).unwrap();
-        prop_assert!(step.obs.iter().all(|v| v.is_finite()), "step {t}: {:?}", step.obs);
+        prop_assert!(
+            step.obs.iter().all(|v| v.is_finite()),
+            "step {t}: {:?}",
+            step.obs
+        );
         prop_assert!(step.reward.is_finite(), "step {t}: reward {}", step.reward);
         if step.done() {
             env.reset(None);

@@ -38,11 +38,17 @@ fn follow_copy_zero(mode: AutoresetMode) {
         if single_needs_reset {
             single_needs_reset = false;
             assert_eq!(got.obs, single.reset(None));
-            assert_eq!((got.reward, got.terminated, got.truncated), (0.0, false, false));
+            assert_eq!(
+                (got.reward, got.terminated, got.truncated),
+                (0.0, false, false)
+            );
             continue;
         }
         let want = single.step(actions[0]).unwrap();
-        assert_eq!((got.reward, got.terminated, got.truncated), (want.reward, want.terminated, want.truncated));
+        assert_eq!(
+            (got.reward, got.terminated, got.truncated),
+            (want.reward, want.terminated, want.truncated)
+        );
         if want.done() {
             episodes_ended += 1;
             match mode {
@@ -85,7 +91,12 @@ fn threads_do_not_change_results() {
         for _ in 0..300 {
             let actions = random_actions(&mut policy, 7);
             let batch = vec.step(&actions).unwrap();
-            trace.extend(batch.steps.iter().map(|s| (s.obs.map(f32::to_bits), s.reward.to_bits())));
+            trace.extend(
+                batch
+                    .steps
+                    .iter()
+                    .map(|s| (s.obs.map(f32::to_bits), s.reward.to_bits())),
+            );
         }
         trace
     };
@@ -97,14 +108,32 @@ fn threads_do_not_change_results() {
 fn bad_batches_are_refused_before_anything_moves() {
     let config = LunarLanderConfig::default();
     let mut vec = VectorEnv::new(config, 2, AutoresetMode::NextStep, 1).unwrap();
-    assert_eq!(vec.step(&[Action::Discrete(0); 2]).unwrap_err(), EnvError::StepBeforeReset);
+    assert_eq!(
+        vec.step(&[Action::Discrete(0); 2]).unwrap_err(),
+        EnvError::StepBeforeReset
+    );
     let first = vec.reset(Some(1));
     let err = vec.step(&[Action::Discrete(0)]).unwrap_err();
-    assert!(matches!(err, EnvError::BatchSize { expected: 2, got: 1, .. }), "{err}");
-    assert!(vec.step(&[Action::Discrete(0), Action::Discrete(9)]).is_err());
+    assert!(
+        matches!(
+            err,
+            EnvError::BatchSize {
+                expected: 2,
+                got: 1,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(vec
+        .step(&[Action::Discrete(0), Action::Discrete(9)])
+        .is_err());
     let mut single = LunarLander::new(config).unwrap();
     assert_eq!(single.reset(Some(1)), first[0]);
     let step = single.step(Action::Discrete(0)).unwrap();
-    assert_eq!(vec.step(&[Action::Discrete(0); 2]).unwrap().steps[0].obs, step.obs);
+    assert_eq!(
+        vec.step(&[Action::Discrete(0); 2]).unwrap().steps[0].obs,
+        step.obs
+    );
     assert!(VectorEnv::new(config, 0, AutoresetMode::NextStep, 1).is_err());
 }

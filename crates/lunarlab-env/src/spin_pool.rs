@@ -1,0 +1,194 @@
+//! A minimal fork-join pool for [`crate::VectorEnv`], built for latency.
+//!
+//! A vector step is a few hundred microseconds of work split across cores.
+//! Rayon's workers sleep on a futex between batches, and waking them took
+//! 50 µs or more per batch on this project's 2-core VMs, which ate most of
+//! the gain (16 copies on 2 threads ran 1.25x a single env). Here the workers
+//! spin for a short while after each batch, so the next batch starts at
+//! once, and park only when no batch comes for [`SPIN`]. The calling thread
+//! always takes the first share of the work itself.
+
+use std::cell::UnsafeCell;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering::*};
+use std::sync::{Arc, Condvar, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// How long an idle worker spins before it parks.
+const SPIN: Duration = Duration::from_micros(200);
+
+/// A job: called once with each share index 0..=workers.
+type Job = dyn Fn(usize) + Sync;
+
+struct Shared {
+    /// Bumped once per batch; workers run the job when it changes.
+    epoch: AtomicU64,
+    /// The current batch's job. Written by `run` before `epoch` is bumped
+    /// and only read by workers after they see the new epoch.
+    job: UnsafeCell<Option<&'static Job>>,
+    /// Workers that have not finished the current batch.
+    pending: AtomicUsize,
+    /// Workers currently parked (or about to park) on `wake`.
+    sleepers: AtomicUsize,
+    /// A worker's share panicked in this batch.
+    panicked: AtomicBool,
+    shutdown: AtomicBool,
+    lock: Mutex<()>,
+    wake: Condvar,
+}
+
+// SAFETY: `job` is written only by `SpinPool::run` while no worker reads it
+// (all workers have finished the previous batch: `pending` is 0) and read
+// only after the Release/Acquire pair on `epoch`; everything else is atomic
+// or behind the mutex.
+unsafe impl Sync for Shared {}
+
+/// Worker threads that run one job per batch alongside the caller.
+pub(crate) struct SpinPool {
+    shared: Arc<Shared>,
+    workers: Vec<JoinHandle<()>>,
+}
+
+impl SpinPool {
+    /// A pool of `workers` threads (the caller makes one more).
+    pub fn new(workers: usize) -> SpinPool {
+        let shared = Arc::new(Shared {
+            epoch: AtomicU64::new(0),
+            job: UnsafeCell::new(None),
+            pending: AtomicUsize::new(0),
+            sleepers: AtomicUsize::new(0),
+            panicked: AtomicBool::new(false),
+            shutdown: AtomicBool::new(false),
+            lock: Mutex::new(()),
+            wake: Condvar::new(),
+        });
+        let workers = (0..workers)
+            .map(|i| {
+                let shared = Arc::clone(&shared);
+                std::thread::Builder::new()
+                    .name(format!("lunarlab-vec-{i}"))
+                    .spawn(move || worker(&shared, i + 1))
+                    .expect("spawn a vector env worker")
+            })
+            .collect();
+        SpinPool { shared, workers }
+    }
+
+    /// Number of shares a job is split into: the workers plus the caller.
+    pub fn shares(&self) -> usize {
+        self.workers.len() + 1
+    }
+
+    /// Runs `job(0)` on this thread and `job(1..=workers)` on the workers,
+    /// and returns when all are done. A panic in any share is re-raised here.
+    pub fn run<'job>(&self, job: &'job (dyn Fn(usize) + Sync + 'job)) {
+        let shared = &*self.shared;
+        // SAFETY: the reference is only used by workers during this call,
+        // which does not return before `pending` drops to 0.
+        let job_static: &'static Job = unsafe {
+            std::mem::transmute::<&'job (dyn Fn(usize) + Sync + 'job), &'static Job>(job)
+        };
+        unsafe { *shared.job.get() = Some(job_static) };
+        shared.pending.store(self.workers.len(), SeqCst);
+        shared.epoch.fetch_add(1, SeqCst);
+        if shared.sleepers.load(SeqCst) > 0 {
+            let _guard = shared.lock.lock().unwrap_or_else(|e| e.into_inner());
+            shared.wake.notify_all();
+        }
+        let mine = catch_unwind(AssertUnwindSafe(|| job(0)));
+        let mut spins = 0u32;
+        while shared.pending.load(Acquire) != 0 {
+            spins = spins.wrapping_add(1);
+            if spins.is_multiple_of(1024) {
+                std::thread::yield_now();
+            } else {
+                std::hint::spin_loop();
+            }
+        }
+        if let Err(panic) = mine {
+            std::panic::resume_unwind(panic);
+        }
+        if shared.panicked.swap(false, SeqCst) {
+            panic!("a vector env worker panicked");
+        }
+    }
+}
+
+fn worker(shared: &Shared, share: usize) {
+    let mut seen = 0;
+    loop {
+        let idle_since = Instant::now();
+        let mut spins = 0u32;
+        loop {
+            let epoch = shared.epoch.load(Acquire);
+            if epoch != seen {
+                seen = epoch;
+                break;
+            }
+            if shared.shutdown.load(Acquire) {
+                return;
+            }
+            spins = spins.wrapping_add(1);
+            if !spins.is_multiple_of(64) || idle_since.elapsed() < SPIN {
+                std::hint::spin_loop();
+                continue;
+            }
+            let guard = shared.lock.lock().unwrap_or_else(|e| e.into_inner());
+            shared.sleepers.fetch_add(1, SeqCst);
+            if shared.epoch.load(SeqCst) == seen && !shared.shutdown.load(SeqCst) {
+                // The timeout is only a safety net: `run` notifies sleepers.
+                let _ = shared.wake.wait_timeout(guard, Duration::from_millis(50));
+            }
+            shared.sleepers.fetch_sub(1, SeqCst);
+        }
+        // SAFETY: written by `run` before the epoch we just observed.
+        let job = unsafe { (*shared.job.get()).expect("a job comes with every epoch") };
+        if catch_unwind(AssertUnwindSafe(|| job(share))).is_err() {
+            shared.panicked.store(true, SeqCst);
+        }
+        shared.pending.fetch_sub(1, Release);
+    }
+}
+
+impl Drop for SpinPool {
+    fn drop(&mut self) {
+        self.shared.shutdown.store(true, SeqCst);
+        {
+            let _guard = self.shared.lock.lock().unwrap_or_else(|e| e.into_inner());
+            self.shared.wake.notify_all();
+        }
+        for worker in self.workers.drain(..) {
+            let _ = worker.join();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_share_runs_once_per_batch() {
+        let pool = SpinPool::new(3);
+        let counts: Vec<AtomicUsize> = (0..pool.shares()).map(|_| AtomicUsize::new(0)).collect();
+        for _ in 0..1000 {
+            pool.run(&|share| {
+                counts[share].fetch_add(1, SeqCst);
+            });
+        }
+        std::thread::sleep(SPIN * 2);
+        pool.run(&|share| {
+            counts[share].fetch_add(1, SeqCst);
+        });
+        assert!(counts.iter().all(|c| c.load(SeqCst) == 1001));
+    }
+
+    #[test]
+    fn a_panicking_share_is_reported_to_the_caller() {
+        let pool = SpinPool::new(1);
+        let result = catch_unwind(AssertUnwindSafe(|| pool.run(&|share| assert_eq!(share, 0))));
+        assert!(result.is_err());
+        pool.run(&|_| {});
+    }
+}
