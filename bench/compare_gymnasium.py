@@ -30,14 +30,14 @@ VECTOR_ENVS = 2  # one worker per core of the reference machine
 ACTION_BLOCK = 1000  # random actions are drawn in advance, this many at a time
 RESET_BATCH = 100  # reset() calls per timed batch
 
-THROUGHPUT_EXAMPLE = ["-p", "lunarlab-env", "--example", "throughput"]
+THROUGHPUT_EXAMPLE = ["-p", "lunarlab-env", "--features", "profile", "--example", "throughput"]
 LUNARLAB_KEYS = (
     "single_steps_per_s",
     "reset_us",
     "vector_steps_per_s",
     "vector_envs",
     "threads",
-    "physics_only_steps_per_s",
+    "world_step_share",
 )
 
 
@@ -235,8 +235,14 @@ def print_table(machine, gym_results, lunar_results, ratio):
          cell(lunar_results, "vector_steps_per_s", ",.0f"), "vector_steps_per_s"),
         (f"gymnasium sync vector env, {VECTOR_ENVS} envs, steps/s (reference)",
          cell(gym_results, "vector_sync_steps_per_s", ",.0f"), "-", None),
-        ("lunarlab physics only, steps/s", "-", cell(lunar_results, "physics_only_steps_per_s", ",.0f"), None),
     ]
+    if lunar_results is not None:
+        scaling = lunar_results["vector_steps_per_s"] / lunar_results["single_steps_per_s"]
+        overhead = 100.0 * (1.0 - lunar_results["world_step_share"])
+        rows += [
+            (f"lunarlab vector env / single env ({lunar_results['threads']} threads)", "-", f"{scaling:.2f}x", None),
+            ("lunarlab time outside Box2D's world.Step, %", "-", f"{overhead:.1f}", None),
+        ]
     print(f"machine: {machine['cpu']}, {machine['cores']} cores "
           f"(load average at start {machine['load_average_at_start'][0]})")
     widths = [max(len(r[i]) for r in rows) for i in range(3)]
@@ -244,7 +250,7 @@ def print_table(machine, gym_results, lunar_results, ratio):
     print(f"{'metric':<{widths[0]}} | {'gymnasium':>{widths[1]}} | {'lunarlab':>{widths[2]}} | ratio")
     print("-" * (sum(widths) + 15))
     for metric, gym_cell, lunar_cell, ratio_key in rows:
-        ratio_cell = f"{ratio[ratio_key]:.1f}x" if ratio and ratio_key else "-"
+        ratio_cell = f"{ratio[ratio_key]:.2f}x" if ratio and ratio_key else "-"
         print(f"{metric:<{widths[0]}} | {gym_cell:>{widths[1]}} | {lunar_cell:>{widths[2]}} | {ratio_cell}")
     print("ratio = lunarlab speed / gymnasium speed (reset: gymnasium us / lunarlab us)")
 

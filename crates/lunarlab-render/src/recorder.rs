@@ -98,7 +98,7 @@ impl GifRecorder {
         self.check_size(frame)?;
         let index = self.pushed;
         self.pushed += 1;
-        if index % u64::from(self.keep_every) != 0 {
+        if !index.is_multiple_of(u64::from(self.keep_every)) {
             self.held = Some(frame.clone());
             return Ok(());
         }
