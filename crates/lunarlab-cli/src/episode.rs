@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 use lunarlab_env::{
-    Action, BaselinePolicy, LunarLander, LunarLanderConfig, Observation, Step,
+    Action, BaselinePolicy, EnvError, LunarLander, LunarLanderConfig, Observation, Step,
     RANDOM_POLICY_SEED_OFFSET,
 };
 
@@ -35,10 +35,10 @@ pub struct EpisodeArgs {
     #[arg(long, default_value_t = -10.0, allow_negative_numbers = true)]
     pub gravity: f64,
     /// Enable wind with this peak force (0..=20).
-    #[arg(long, value_name = "W")]
+    #[arg(long, value_name = "W", allow_negative_numbers = true)]
     pub wind: Option<f64>,
     /// Turbulence peak torque (0..=2); enables wind (power 15 unless --wind).
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub turbulence: Option<f64>,
     /// Time limit in steps (gymnasium's TimeLimit).
     #[arg(long, default_value_t = 1000)]
@@ -60,6 +60,25 @@ impl EpisodeArgs {
     }
 }
 
+/// Prefixes a configuration error with the flag that set the field, since
+/// the environment names its own field (`wind_power`), not the flag (`--wind`).
+fn flag_error(err: EnvError) -> anyhow::Error {
+    let flag = match &err {
+        EnvError::Config { field, .. } => match *field {
+            "gravity" => Some("--gravity"),
+            "wind_power" => Some("--wind"),
+            "turbulence_power" => Some("--turbulence"),
+            "max_episode_steps" => Some("--max-steps"),
+            _ => None,
+        },
+        _ => None,
+    };
+    match flag {
+        Some(flag) => anyhow::Error::new(err).context(flag),
+        None => err.into(),
+    }
+}
+
 /// Where the actions of an episode come from.
 enum Pilot {
     Policy(BaselinePolicy),
@@ -75,7 +94,7 @@ pub fn play(
     mut on_step: impl FnMut(&LunarLander, &Action, &Step) -> Result<()>,
 ) -> Result<()> {
     let config = args.config();
-    let mut env = LunarLander::new(config)?;
+    let mut env = LunarLander::new(config).map_err(flag_error)?;
     let mut pilot = match &args.actions {
         Some(path) => Pilot::Replay(actions_file::read(path, config.continuous)?.into_iter()),
         None => {

@@ -50,8 +50,32 @@ struct StepLine<'a> {
     truncated: bool,
 }
 
-/// Runs `lunarlab rollout`.
+/// Runs `lunarlab rollout`. A reader that stops early (`lunarlab rollout |
+/// head`) ends the episode quietly rather than as an error.
 pub fn run(args: &RolloutArgs) -> Result<()> {
+    match write_episode(args) {
+        Err(err) if is_broken_pipe(&err) => Ok(()),
+        result => result,
+    }
+}
+
+/// Whether `err` comes from writing to a pipe whose reader has gone.
+fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|cause| {
+        let kind = cause
+            .downcast_ref::<std::io::Error>()
+            .map(std::io::Error::kind)
+            .or_else(|| {
+                cause
+                    .downcast_ref::<serde_json::Error>()
+                    .and_then(serde_json::Error::io_error_kind)
+            });
+        kind == Some(std::io::ErrorKind::BrokenPipe)
+    })
+}
+
+/// Plays the episode and prints every line.
+fn write_episode(args: &RolloutArgs) -> Result<()> {
     let out = RefCell::new(BufWriter::new(std::io::stdout().lock()));
     episode::play(
         &args.episode,

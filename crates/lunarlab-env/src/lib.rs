@@ -10,6 +10,8 @@
 //!
 //! The crate knows nothing of agents: it is the world they act in.
 
+#![warn(missing_docs)]
+
 mod baseline;
 mod config;
 pub mod consts;

@@ -8,6 +8,17 @@
 
 use crate::{particle_color, FLAG, LANDER_FILL, LANDER_OUTLINE, LEG_CONTACT_FILL, MOON, POLE, SKY};
 
+/// The flat colours a scene is painted in; the palette maps each exactly.
+const SCENE_COLORS: [[u8; 3]; 7] = [
+    SKY,
+    MOON,
+    LANDER_FILL,
+    LANDER_OUTLINE,
+    FLAG,
+    POLE,
+    LEG_CONTACT_FILL,
+];
+
 /// Palette index that GIF frames use for "unchanged since the last frame".
 pub(crate) const TRANSPARENT: u8 = 255;
 /// Marks a lookup-table slot that has not been computed yet.
@@ -36,15 +47,7 @@ impl Palette {
                 colors.push(c);
             }
         };
-        for c in [
-            SKY,
-            MOON,
-            LANDER_FILL,
-            LANDER_OUTLINE,
-            FLAG,
-            POLE,
-            LEG_CONTACT_FILL,
-        ] {
+        for c in SCENE_COLORS {
             push(&mut colors, c);
         }
         // Particle colours at full power, frame by frame (ttl 0.85 ... 0.10).
@@ -123,15 +126,7 @@ mod tests {
         let mut p = Palette::new();
         assert_eq!(p.colors.len(), 255);
         assert_eq!(p.gif_bytes().len(), 768);
-        for c in [
-            SKY,
-            MOON,
-            LANDER_FILL,
-            LANDER_OUTLINE,
-            FLAG,
-            POLE,
-            LEG_CONTACT_FILL,
-        ] {
+        for c in SCENE_COLORS {
             let i = p.index(c);
             assert_eq!(p.color(i), c);
         }

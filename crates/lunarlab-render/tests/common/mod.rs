@@ -1,21 +1,12 @@
 //! Hand-built scenes shaped like the environment's, for tests and examples.
 
-use lunarlab_env::{EngineFire, EngineKind, Scene};
+use lunarlab_env::{consts, EngineFire, EngineKind, Scene};
 
-/// Gymnasium's hull outline in pixels, relative to the hull's centre.
-const LANDER_POLY: [(f32, f32); 6] = [
-    (-14.0, 17.0),
-    (-17.0, 0.0),
-    (-17.0, -10.0),
-    (17.0, -10.0),
-    (17.0, 0.0),
-    (14.0, 17.0),
-];
-const SCALE: f32 = 30.0;
+const SCALE: f32 = consts::SCALE as f32;
 /// World height of the viewport in metres.
-pub const H: f32 = 400.0 / SCALE;
+pub const H: f32 = consts::H as f32;
 /// Helipad height (gymnasium's `H / 4`).
-pub const HELIPAD_Y: f32 = H / 4.0;
+pub const HELIPAD_Y: f32 = consts::HELIPAD_Y as f32;
 
 fn rotate((x, y): (f32, f32), angle: f32) -> (f32, f32) {
     let (s, c) = angle.sin_cos();
@@ -46,7 +37,7 @@ pub fn scene(pos: (f32, f32), angle: f32, fires: Vec<EngineFire>, step: u32) -> 
         let r = rotate((p.0 / SCALE, p.1 / SCALE), angle);
         (pos.0 + r.0, pos.1 + r.1)
     };
-    let hull = LANDER_POLY.map(place);
+    let hull = consts::LANDER_POLY.map(|(x, y)| place((x as f32, y as f32)));
     let legs = [-1.0f32, 1.0].map(|i| {
         let leg_angle = angle - i * 0.4;
         let anchor = rotate((i * 20.0 / SCALE, 18.0 / SCALE), leg_angle);
