@@ -1,0 +1,1 @@
+//! Being written: see the API in the tabular/deep prompts.
