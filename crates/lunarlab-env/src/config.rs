@@ -1,11 +1,16 @@
 //! Environment configuration, validated the way gymnasium validates it (and a
 //! little stricter: values gymnasium only warns about are refused here).
 
+use serde::{Deserialize, Serialize};
+
 use crate::EnvError;
 
 /// The knobs of `gymnasium.make("LunarLander-v3", ...)`, plus the `TimeLimit`
 /// wrapper's `max_episode_steps`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Serialisable (for run folders and TOML configs); unknown keys are refused
+/// and missing ones take gymnasium's defaults.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct LunarLanderConfig {
     /// Continuous actions (two throttles) instead of the four discrete ones.
     pub continuous: bool,

@@ -1,1 +1,440 @@
-//! Being written.
+//! Evaluation shared by every agent: the paper's four metrics over held-out
+//! episodes, and aggregation across training seeds with the interquartile
+//! mean and stratified-bootstrap intervals, as rliable computes them.
+//!
+//! The paper's metrics (its "Metrics" section), over N episodes:
+//! * **average score**: mean episode return;
+//! * **probability of success**: fraction of episodes whose return exceeds 200;
+//! * **average fuel consumption**: mean number of steps that fire an engine;
+//! * **average terminal score**: mean reward of an episode's last step
+//!   (+100 at rest, -100 crashed or out of bounds, a shaping difference if the
+//!   time limit ended it).
+//!
+//! Evaluation episodes use seeds `seed_base + i` with [`EVAL_SEED_BASE`] =
+//! 2^40 by default; training loops seed their environment once with a run
+//! seed below 2^32 and continue its stream, so the two never share a seed.
+
+#![warn(missing_docs)]
+
+use lunarlab_env::{
+    Action, EnvError, LunarLander, LunarLanderConfig, Observation, Step, Termination,
+};
+use lunarlab_rng::Generator;
+use serde::{Deserialize, Serialize};
+
+/// Anything that picks an action for an observation: a trained agent, the
+/// heuristic, a random policy.
+pub trait Policy {
+    /// The action to take in `obs`.
+    fn act(&mut self, obs: &Observation) -> Action;
+}
+
+/// First seed of the held-out evaluation episodes (2^40).
+pub const EVAL_SEED_BASE: u64 = 1 << 40;
+
+/// Score above which an episode counts as a success (gymnasium's "solved").
+pub const SUCCESS_SCORE: f64 = 200.0;
+
+/// What one episode amounted to.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeSummary {
+    /// The return: sum of the environment's rewards.
+    pub score: f64,
+    /// Steps taken.
+    pub length: u32,
+    /// Steps in which any engine fired (the paper's fuel).
+    pub fuel: u32,
+    /// Steps in which the main engine fired.
+    pub main_engine_steps: u32,
+    /// Steps in which a side engine fired.
+    pub side_engine_steps: u32,
+    /// Reward of the last step.
+    pub terminal_reward: f64,
+    /// Why the episode terminated, if it did.
+    #[serde(with = "termination_name")]
+    pub termination: Option<Termination>,
+    /// Whether the time limit ended it.
+    pub truncated: bool,
+}
+
+impl EpisodeSummary {
+    /// Return above 200.
+    pub fn success(&self) -> bool {
+        self.score > SUCCESS_SCORE
+    }
+}
+
+/// Adds up an episode step by step; training loops use it for their logs.
+#[derive(Debug, Clone, Default)]
+pub struct EpisodeTracker {
+    score: f64,
+    length: u32,
+    fuel: u32,
+    main_engine_steps: u32,
+    side_engine_steps: u32,
+    terminal_reward: f64,
+    termination: Option<Termination>,
+    truncated: bool,
+}
+
+impl EpisodeTracker {
+    /// An empty episode.
+    pub fn new() -> EpisodeTracker {
+        EpisodeTracker::default()
+    }
+
+    /// Counts one step.
+    pub fn record(&mut self, step: &Step) {
+        self.score += step.reward;
+        self.length += 1;
+        self.fuel += u32::from(step.fired_engine());
+        self.main_engine_steps += u32::from(step.main_power > 0.0);
+        self.side_engine_steps += u32::from(step.side_power > 0.0);
+        self.terminal_reward = step.reward;
+        self.termination = step.termination;
+        self.truncated = step.truncated;
+    }
+
+    /// The episode so far.
+    pub fn finish(&self) -> EpisodeSummary {
+        EpisodeSummary {
+            score: self.score,
+            length: self.length,
+            fuel: self.fuel,
+            main_engine_steps: self.main_engine_steps,
+            side_engine_steps: self.side_engine_steps,
+            terminal_reward: self.terminal_reward,
+            termination: self.termination,
+            truncated: self.truncated,
+        }
+    }
+}
+
+/// A mean and a standard deviation (population, ddof = 0, as numpy's default).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Stat {
+    /// Mean.
+    pub mean: f64,
+    /// Standard deviation.
+    pub std: f64,
+}
+
+impl Stat {
+    /// Mean and standard deviation of `values` (NaN for none).
+    pub fn of(values: impl IntoIterator<Item = f64>) -> Stat {
+        let values: Vec<f64> = values.into_iter().collect();
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+        Stat {
+            mean,
+            std: var.sqrt(),
+        }
+    }
+}
+
+/// The paper's four metrics over a set of episodes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PaperMetrics {
+    /// Episode return.
+    pub average_score: Stat,
+    /// Success indicator (return > 200): its mean is the probability.
+    pub probability_of_success: Stat,
+    /// Steps firing an engine.
+    pub average_fuel: Stat,
+    /// Reward of the last step.
+    pub average_terminal_score: Stat,
+    /// Number of episodes.
+    pub episodes: usize,
+}
+
+impl PaperMetrics {
+    /// The four metrics of `episodes`.
+    pub fn from_episodes(episodes: &[EpisodeSummary]) -> PaperMetrics {
+        PaperMetrics {
+            average_score: Stat::of(episodes.iter().map(|e| e.score)),
+            probability_of_success: Stat::of(
+                episodes.iter().map(|e| f64::from(u8::from(e.success()))),
+            ),
+            average_fuel: Stat::of(episodes.iter().map(|e| f64::from(e.fuel))),
+            average_terminal_score: Stat::of(episodes.iter().map(|e| e.terminal_reward)),
+            episodes: episodes.len(),
+        }
+    }
+}
+
+/// Which held-out episodes to play.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EvalConfig {
+    /// Number of episodes (the paper: 100).
+    pub episodes: usize,
+    /// Seed of the first episode; episode `i` uses `seed_base + i`.
+    pub seed_base: u64,
+    /// The environment to evaluate in.
+    pub env: LunarLanderConfig,
+}
+
+impl Default for EvalConfig {
+    fn default() -> Self {
+        EvalConfig {
+            episodes: 100,
+            seed_base: EVAL_SEED_BASE,
+            env: LunarLanderConfig::default(),
+        }
+    }
+}
+
+/// Every evaluation episode and the paper's metrics over them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Evaluation {
+    /// One summary per episode, in seed order.
+    pub episodes: Vec<EpisodeSummary>,
+    /// The four metrics.
+    pub metrics: PaperMetrics,
+}
+
+/// Plays one episode from `env.reset(Some(seed))` to its end.
+pub fn run_episode(
+    env: &mut LunarLander,
+    seed: u64,
+    policy: &mut dyn Policy,
+) -> Result<EpisodeSummary, EnvError> {
+    let mut obs = env.reset(Some(seed));
+    let mut tracker = EpisodeTracker::new();
+    loop {
+        let step = env.step(policy.act(&obs))?;
+        tracker.record(&step);
+        if step.done() {
+            return Ok(tracker.finish());
+        }
+        obs = step.obs;
+    }
+}
+
+/// Plays `config.episodes` held-out episodes with `policy`.
+pub fn evaluate(policy: &mut dyn Policy, config: &EvalConfig) -> Result<Evaluation, EnvError> {
+    let mut env = LunarLander::new(config.env)?;
+    let episodes = (0..config.episodes as u64)
+        .map(|i| run_episode(&mut env, config.seed_base + i, policy))
+        .collect::<Result<Vec<_>, _>>()?;
+    let metrics = PaperMetrics::from_episodes(&episodes);
+    Ok(Evaluation { episodes, metrics })
+}
+
+/// A statistic across training runs, with 95% bootstrap intervals.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Aggregate {
+    /// Number of runs.
+    pub n: usize,
+    /// Mean over runs.
+    pub mean: f64,
+    /// Interquartile mean: the mean of the middle 50% (rliable's IQM,
+    /// `scipy.stats.trim_mean(x, 0.25)`).
+    pub iqm: f64,
+    /// 95% percentile-bootstrap interval of the mean.
+    pub mean_ci: (f64, f64),
+    /// 95% percentile-bootstrap interval of the IQM.
+    pub iqm_ci: (f64, f64),
+}
+
+/// rliable's interquartile mean: sort, drop `floor(n / 4)` values at each
+/// end, average the rest.
+pub fn interquartile_mean(values: &[f64]) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let cut = sorted.len() / 4;
+    let middle = &sorted[cut..sorted.len() - cut];
+    middle.iter().sum::<f64>() / middle.len() as f64
+}
+
+fn mean(values: &[f64]) -> f64 {
+    values.iter().sum::<f64>() / values.len() as f64
+}
+
+/// Aggregates one value per run (one task) over `resamples` bootstrap
+/// resamples drawn from a stream seeded with `seed`.
+pub fn aggregate(values: &[f64], resamples: usize, seed: u64) -> Aggregate {
+    aggregate_tasks(&[values.to_vec()], resamples, seed)
+}
+
+/// Aggregates a score matrix given task by task (`tasks[t][r]` = run `r` on
+/// task `t`) like rliable: point estimates over all scores, and a 95%
+/// stratified bootstrap that resamples runs with replacement independently
+/// within each task; the interval is the 2.5th and 97.5th percentiles.
+///
+/// # Panics
+/// If there are no tasks or a task has no runs.
+pub fn aggregate_tasks(tasks: &[Vec<f64>], resamples: usize, seed: u64) -> Aggregate {
+    assert!(
+        !tasks.is_empty() && tasks.iter().all(|t| !t.is_empty()),
+        "no scores to aggregate"
+    );
+    let all: Vec<f64> = tasks.iter().flatten().copied().collect();
+    let mut rng = Generator::from_seed(seed);
+    let mut means = Vec::with_capacity(resamples);
+    let mut iqms = Vec::with_capacity(resamples);
+    let mut sample = Vec::with_capacity(all.len());
+    for _ in 0..resamples {
+        sample.clear();
+        for task in tasks {
+            for _ in 0..task.len() {
+                sample.push(task[rng.integers(0, task.len() as i64) as usize]);
+            }
+        }
+        means.push(mean(&sample));
+        iqms.push(interquartile_mean(&sample));
+    }
+    Aggregate {
+        n: all.len(),
+        mean: mean(&all),
+        iqm: interquartile_mean(&all),
+        mean_ci: percentile_interval(&mut means),
+        iqm_ci: percentile_interval(&mut iqms),
+    }
+}
+
+/// The 2.5th and 97.5th percentiles (linear interpolation, numpy's default);
+/// NaN without resamples.
+fn percentile_interval(values: &mut [f64]) -> (f64, f64) {
+    if values.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    values.sort_by(f64::total_cmp);
+    let at = |q: f64| {
+        let pos = q * (values.len() - 1) as f64;
+        let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+        values[lo] + (values[hi] - values[lo]) * (pos - lo as f64)
+    };
+    (at(0.025), at(0.975))
+}
+
+/// Serialises a termination as "crashed", "out_of_bounds", "rested" or null.
+mod termination_name {
+    use lunarlab_env::Termination;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(t: &Option<Termination>, s: S) -> Result<S::Ok, S::Error> {
+        t.map(|t| match t {
+            Termination::Crashed => "crashed",
+            Termination::OutOfBounds => "out_of_bounds",
+            Termination::Rested => "rested",
+        })
+        .serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Termination>, D::Error> {
+        let name: Option<String> = Option::deserialize(d)?;
+        name.map(|n| match n.as_str() {
+            "crashed" => Ok(Termination::Crashed),
+            "out_of_bounds" => Ok(Termination::OutOfBounds),
+            "rested" => Ok(Termination::Rested),
+            other => Err(serde::de::Error::custom(format!(
+                "unknown termination {other:?}"
+            ))),
+        })
+        .transpose()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lunarlab_env::heuristic_action;
+
+    struct Heuristic;
+    impl Policy for Heuristic {
+        fn act(&mut self, obs: &Observation) -> Action {
+            heuristic_action(obs, false)
+        }
+    }
+
+    #[test]
+    fn iqm_drops_a_quarter_at_each_end() {
+        assert_eq!(interquartile_mean(&[1.0, 2.0, 3.0, 4.0, 100.0]), 3.0);
+        assert_eq!(
+            interquartile_mean(&[5.0, 1.0, 9.0, 3.0, 7.0, 100.0, -50.0, 4.0]),
+            4.75
+        );
+        assert_eq!(interquartile_mean(&[2.0, 4.0]), 3.0);
+    }
+
+    #[test]
+    fn bootstrap_intervals_bracket_the_estimates_and_are_deterministic() {
+        let runs = [180.0, 210.0, 250.0, 240.0, 199.0];
+        let a = aggregate(&runs, 2000, 7);
+        assert_eq!(a, aggregate(&runs, 2000, 7));
+        assert!((a.mean - 215.8).abs() < 1e-9);
+        assert!(a.mean_ci.0 < a.mean && a.mean < a.mean_ci.1);
+        assert!(a.mean_ci.0 >= 180.0 && a.mean_ci.1 <= 250.0);
+        assert!(a.iqm_ci.0 <= a.iqm && a.iqm <= a.iqm_ci.1);
+        let constant = aggregate(&[3.0; 4], 100, 1);
+        assert_eq!(
+            (constant.mean_ci, constant.iqm_ci),
+            ((3.0, 3.0), (3.0, 3.0))
+        );
+    }
+
+    #[test]
+    fn stratified_bootstrap_keeps_each_tasks_run_count() {
+        // Two tasks with very different scales: if resampling mixed tasks the
+        // interval of the mean would widen far beyond the within-task spread.
+        let tasks = vec![vec![0.0, 1.0, 2.0], vec![1000.0, 1001.0, 1002.0]];
+        let a = aggregate_tasks(&tasks, 2000, 3);
+        assert!((a.mean - 501.0).abs() < 1e-9);
+        assert!(
+            a.mean_ci.0 >= 500.0 && a.mean_ci.1 <= 502.0,
+            "{:?}",
+            a.mean_ci
+        );
+    }
+
+    #[test]
+    fn metrics_follow_the_papers_definitions() {
+        let ep = |score: f64, fuel: u32, terminal: f64| EpisodeSummary {
+            score,
+            length: 100,
+            fuel,
+            main_engine_steps: fuel,
+            side_engine_steps: 0,
+            terminal_reward: terminal,
+            termination: None,
+            truncated: false,
+        };
+        let m = PaperMetrics::from_episodes(&[ep(250.0, 100, 100.0), ep(150.0, 300, -100.0)]);
+        assert_eq!(
+            m.average_score,
+            Stat {
+                mean: 200.0,
+                std: 50.0
+            }
+        );
+        assert_eq!(m.probability_of_success.mean, 0.5);
+        assert_eq!(m.average_fuel.mean, 200.0);
+        assert_eq!(m.average_terminal_score.mean, 0.0);
+    }
+
+    #[test]
+    fn evaluating_gymnasiums_heuristic_reproduces_its_known_numbers() {
+        // Seeds 0..99 of gymnasium's heuristic: mean 252.83, 91 successes
+        // (fixtures/gymnasium/heuristic_0_999.json).
+        let config = EvalConfig {
+            episodes: 100,
+            seed_base: 0,
+            ..EvalConfig::default()
+        };
+        let eval = evaluate(&mut Heuristic, &config).unwrap();
+        assert_eq!(eval.episodes.len(), 100);
+        assert!(
+            (eval.metrics.average_score.mean - 252.83).abs() < 1.0,
+            "{:?}",
+            eval.metrics
+        );
+        assert!((eval.metrics.probability_of_success.mean - 0.91).abs() <= 0.02);
+        let first = &eval.episodes[0];
+        assert_eq!(
+            (first.length, first.terminal_reward, first.termination),
+            (152, 100.0, Some(Termination::Rested))
+        );
+        assert!(first.fuel > 0 && first.fuel == first.main_engine_steps + first.side_engine_steps);
+    }
+}
