@@ -19,7 +19,7 @@ pub fn read(path: &Path, continuous: bool) -> Result<Vec<Action>> {
             continue;
         }
         let action = parse_line(line, continuous)
-            .with_context(|| format!("{}:{}: {line:?}", path.display(), index + 1))?;
+            .with_context(|| format!("{}:{}", path.display(), index + 1))?;
         actions.push(action);
     }
     Ok(actions)

@@ -25,7 +25,9 @@ pub struct EpisodeArgs {
     #[arg(long)]
     pub policy_seed: Option<u64>,
     /// Replay actions from a file instead of a policy: one per line, an
-    /// integer 0..=3, or two floats separated by a space for --continuous.
+    /// integer 0..=3, or two floats separated by a space for --continuous
+    /// (blank lines and # comments are skipped). The episode stops when it
+    /// ends or the file runs out; extra actions are ignored.
     #[arg(long, value_name = "FILE", conflicts_with = "policy")]
     pub actions: Option<PathBuf>,
     /// Continuous actions (LunarLanderContinuous).
@@ -94,6 +96,9 @@ pub fn play(
     mut on_step: impl FnMut(&LunarLander, &Action, &Step) -> Result<()>,
 ) -> Result<()> {
     let config = args.config();
+    if args.policy_seed.is_some() && (args.policy != "random" || args.actions.is_some()) {
+        anyhow::bail!("--policy-seed only applies to --policy random");
+    }
     let mut env = LunarLander::new(config).map_err(flag_error)?;
     let mut pilot = match &args.actions {
         Some(path) => Pilot::Replay(actions_file::read(path, config.continuous)?.into_iter()),

@@ -456,6 +456,9 @@ fn bad_command_lines_are_refused() {
 
     let stderr = stderr_of_failure(&["render", "--every", "0", "--gif", "x.gif"]);
     assert_mentions(&stderr, &["--every", "0"]);
+
+    let stderr = stderr_of_failure(&["rollout", "--policy", "heuristic", "--policy-seed", "3"]);
+    assert_mentions(&stderr, &["--policy-seed", "--policy random"]);
 }
 
 #[test]
