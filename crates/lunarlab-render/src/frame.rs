@@ -3,7 +3,7 @@
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
-use crate::atomic::{io_error, TempPath};
+use crate::atomic::{create, io_error};
 use crate::font::{self, ADVANCE, GLYPH_H, GLYPH_W};
 use crate::RenderError;
 
@@ -185,7 +185,7 @@ impl Frame {
 
 /// Encodes `frame` to a temporary file beside `path`, then renames it.
 pub(crate) fn write_png_atomic(path: &Path, frame: &Frame) -> Result<(), RenderError> {
-    let (temp, file) = TempPath::create(path)?;
+    let file = create(path)?;
     let png_err = |source| RenderError::Png {
         path: path.to_path_buf(),
         source,
@@ -203,5 +203,5 @@ pub(crate) fn write_png_atomic(path: &Path, frame: &Frame) -> Result<(), RenderE
     let file = out
         .into_inner()
         .map_err(|e| io_error(path, e.into_error()))?;
-    temp.commit(file)
+    file.commit().map_err(|e| io_error(path, e))
 }

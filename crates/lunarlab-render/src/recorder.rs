@@ -1,11 +1,13 @@
 //! Streaming frames into an animated GIF.
 
 use std::borrow::Cow;
-use std::fs::File;
-use std::io::{BufWriter, Write};
-use std::path::Path;
 
-use crate::atomic::{io_error, TempPath};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use lunarlab_io::AtomicFile;
+
+use crate::atomic::{create, io_error};
 use crate::palette::{Palette, TRANSPARENT};
 use crate::{Frame, RenderError, FPS};
 
@@ -25,10 +27,10 @@ const CS_PER_STEP: u32 = 100 / FPS;
 /// after the first stores only the rectangle that changed, with unchanged
 /// pixels inside it transparent.
 pub struct GifRecorder {
-    encoder: Option<gif::Encoder<BufWriter<File>>>,
+    encoder: Option<gif::Encoder<BufWriter<AtomicFile>>>,
     /// The opened temporary file until the first frame fixes the size.
-    file: Option<File>,
-    temp: TempPath,
+    file: Option<AtomicFile>,
+    dest: PathBuf,
     palette: Palette,
     keep_every: u32,
     pushed: u64,
@@ -45,7 +47,7 @@ pub struct GifRecorder {
 impl std::fmt::Debug for GifRecorder {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("GifRecorder")
-            .field("path", &self.temp.dest())
+            .field("path", &self.dest.as_path())
             .field("keep_every", &self.keep_every)
             .field("size", &self.size)
             .field("pushed", &self.pushed)
@@ -58,11 +60,11 @@ impl GifRecorder {
     /// Starts a GIF destined for `path`. Fails at once (leaving nothing
     /// behind) if the directory does not exist or is not writable.
     pub fn create(path: impl AsRef<Path>) -> Result<Self, RenderError> {
-        let (temp, file) = TempPath::create(path.as_ref())?;
+        let file = create(path.as_ref())?;
         Ok(GifRecorder {
             encoder: None,
             file: Some(file),
-            temp,
+            dest: path.as_ref().to_path_buf(),
             palette: Palette::new(),
             keep_every: 1,
             pushed: 0,
@@ -85,7 +87,7 @@ impl GifRecorder {
 
     /// The destination path given to [`GifRecorder::create`].
     pub fn path(&self) -> &Path {
-        self.temp.dest()
+        self.dest.as_path()
     }
 
     /// Frames pushed so far, kept or not.
@@ -113,7 +115,7 @@ impl GifRecorder {
         if let Some(held) = self.held.take() {
             self.encode(&held)?;
         }
-        let path = self.temp.dest().to_path_buf();
+        let path = self.dest.as_path().to_path_buf();
         let Some(encoder) = self.encoder.take() else {
             return Err(RenderError::NoFrames { path });
         };
@@ -122,9 +124,8 @@ impl GifRecorder {
         let file = out
             .into_inner()
             .map_err(|e| io_error(&path, e.into_error()))?;
-        let written = self.written;
-        self.temp.commit(file)?;
-        Ok(written)
+        file.commit().map_err(|e| io_error(&path, e))?;
+        Ok(self.written)
     }
 
     /// Fixes the size on the first frame (and starts the encoder); rejects
@@ -141,7 +142,7 @@ impl GifRecorder {
         if got.0 == 0 || got.1 == 0 || got.0 > limit || got.1 > limit {
             return Err(self.size_error((limit, limit), got));
         }
-        let path = self.temp.dest().to_path_buf();
+        let path = self.dest.as_path().to_path_buf();
         let file = self
             .file
             .take()
@@ -166,7 +167,7 @@ impl GifRecorder {
 
     fn size_error(&self, expected: (u32, u32), got: (u32, u32)) -> RenderError {
         RenderError::FrameSize {
-            path: self.temp.dest().to_path_buf(),
+            path: self.dest.as_path().to_path_buf(),
             expected,
             got,
         }
@@ -221,7 +222,7 @@ impl GifRecorder {
         encoder
             .write_frame(&out)
             .map_err(|source| RenderError::Gif {
-                path: self.temp.dest().to_path_buf(),
+                path: self.dest.as_path().to_path_buf(),
                 source,
             })?;
         self.prev.copy_from_slice(rgb);

@@ -3,8 +3,6 @@
 use lunarlab_env::{consts, EngineFire, EngineKind, Scene};
 
 const SCALE: f32 = consts::SCALE as f32;
-/// World height of the viewport in metres.
-pub const H: f32 = consts::H as f32;
 /// Helipad height (gymnasium's `H / 4`).
 pub const HELIPAD_Y: f32 = consts::HELIPAD_Y as f32;
 
