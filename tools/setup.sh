@@ -1,12 +1,21 @@
 #!/usr/bin/env bash
-# Makes sure the one build tool lunarlab needs beyond Rust and gcc is there:
-# `cmake`, which the `wrapped2d` crate uses to build Box2D 2.3.
+# Makes sure what lunarlab needs beyond Rust, gcc and Python is there:
+# `cmake`, which the `wrapped2d` crate uses to build Box2D 2.3, and a
+# TrueType font for the text in plots (Debian's fonts-dejavu-core).
 #
 # Tries, in order: a cmake already on PATH; Debian's package (apt, as root);
 # PyPI's `cmake` wheel (pip), linked into cargo's bin folder so that cargo's
 # build scripts find it. PyPI's cmake 4.x needs CMAKE_POLICY_VERSION_MINIMUM,
 # which .cargo/config.toml sets for every build.
 set -euo pipefail
+
+# The font is optional at build time: only plots need it, and they say so.
+if [ ! -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ] && [ -z "${LUNARLAB_FONT:-}" ] &&
+   [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+  echo "setup: installing fonts-dejavu-core for plot labels" >&2
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -q fonts-dejavu-core >/dev/null 2>&1 ||
+    echo "setup: could not install fonts-dejavu-core; plots will ask for LUNARLAB_FONT" >&2
+fi
 
 if command -v cmake >/dev/null 2>&1; then
   exit 0
