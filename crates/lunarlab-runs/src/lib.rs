@@ -1,0 +1,334 @@
+//! Run folders: everything needed to reproduce, resume, evaluate and plot a
+//! training run, in one directory.
+//!
+//! ```text
+//! runs/NAME/
+//!   run.toml            manifest: algorithm, seeds, lunarlab version, git commit, command
+//!   config.toml         the fully resolved configuration
+//!   seed-0/
+//!     episodes.csv      per-episode training log
+//!     episodes.jsonl    the same, one JSON object per line
+//!     checkpoint.bin    the agent's checkpoint (format owned by the agent crate)
+//!     eval.json         evaluation results
+//!   summary.json        what the terminal printed at the end
+//! ```
+//!
+//! Every file is written atomically (through `lunarlab-io`), so a crash or
+//! Ctrl-C leaves the previous version or the new one, never a torn file. The
+//! logs are rewritten whole at each checkpoint, so they always agree with the
+//! checkpoint a resumed run starts from. An existing run is never replaced
+//! unless asked.
+
+#![warn(missing_docs)]
+
+use std::path::{Path, PathBuf};
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// The manifest file of a run folder.
+pub const MANIFEST: &str = "run.toml";
+/// The resolved configuration of a run.
+pub const CONFIG: &str = "config.toml";
+
+/// What went wrong with a run folder, always naming the path.
+#[derive(Debug, Error)]
+pub enum RunError {
+    /// The folder exists and holds a run (or other files).
+    #[error("{path} already exists; choose another --out, or pass --force to replace it")]
+    Exists {
+        /// The folder.
+        path: PathBuf,
+    },
+    /// No run at this path.
+    #[error(
+        "no run at {path}: {MANIFEST} is missing (create one with `lunarlab train --out {path}`)"
+    )]
+    Missing {
+        /// The folder.
+        path: PathBuf,
+    },
+    /// Reading or writing failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A file exists but does not parse.
+    #[error("{path} is not a valid {what}: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// What it should have been.
+        what: &'static str,
+        /// The parser's message.
+        message: String,
+    },
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Who made a run and with what.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// Algorithm name as given to `--algo`.
+    pub algo: String,
+    /// Heuristic mode (`off`, `vanishing`, `potential`).
+    pub heuristic: String,
+    /// Preset the configuration started from, if any.
+    pub preset: Option<String>,
+    /// Training seeds.
+    pub seeds: Vec<u64>,
+    /// Version of lunarlab that made it.
+    pub lunarlab_version: String,
+    /// Git commit of the source it was built from ("unknown" outside git).
+    pub git_commit: String,
+    /// The command line.
+    pub command: Vec<String>,
+}
+
+/// A run folder on disk.
+#[derive(Debug, Clone)]
+pub struct RunDir {
+    path: PathBuf,
+}
+
+impl RunDir {
+    /// Creates a new run folder. An existing non-empty folder is refused
+    /// unless `force`, in which case its contents are removed first.
+    pub fn create(path: impl AsRef<Path>, force: bool) -> Result<RunDir, RunError> {
+        let path = path.as_ref().to_path_buf();
+        let occupied = std::fs::read_dir(&path).is_ok_and(|mut entries| entries.next().is_some());
+        if occupied {
+            if !force {
+                return Err(RunError::Exists { path });
+            }
+            std::fs::remove_dir_all(&path).map_err(io(&path))?;
+        }
+        std::fs::create_dir_all(&path).map_err(io(&path))?;
+        Ok(RunDir { path })
+    }
+
+    /// Opens an existing run (it must have a manifest).
+    pub fn open(path: impl AsRef<Path>) -> Result<RunDir, RunError> {
+        let path = path.as_ref().to_path_buf();
+        if !path.join(MANIFEST).is_file() {
+            return Err(RunError::Missing { path });
+        }
+        Ok(RunDir { path })
+    }
+
+    /// The folder.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The folder of one seed, created if needed.
+    pub fn seed_dir(&self, seed: u64) -> Result<PathBuf, RunError> {
+        let dir = self.path.join(format!("seed-{seed}"));
+        std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+        Ok(dir)
+    }
+
+    /// Writes `value` as TOML to `name` in the run folder.
+    pub fn write_toml<T: Serialize>(&self, name: &str, value: &T) -> Result<(), RunError> {
+        let path = self.path.join(name);
+        let text = toml::to_string_pretty(value).map_err(|e| RunError::Parse {
+            path: path.clone(),
+            what: "TOML value",
+            message: e.to_string(),
+        })?;
+        lunarlab_io::write_atomic(&path, text.as_bytes()).map_err(io(&path))
+    }
+
+    /// Reads `name` from the run folder as TOML.
+    pub fn read_toml<T: DeserializeOwned>(&self, name: &str) -> Result<T, RunError> {
+        let path = self.path.join(name);
+        let text = std::fs::read_to_string(&path).map_err(io(&path))?;
+        toml::from_str(&text).map_err(|e| RunError::Parse {
+            path,
+            what: "TOML file",
+            message: e.to_string(),
+        })
+    }
+
+    /// The manifest.
+    pub fn manifest(&self) -> Result<Manifest, RunError> {
+        self.read_toml(MANIFEST)
+    }
+
+    /// Writes `value` as pretty JSON to the relative path `name`.
+    pub fn write_json<T: Serialize>(
+        &self,
+        name: impl AsRef<Path>,
+        value: &T,
+    ) -> Result<(), RunError> {
+        let path = self.path.join(name);
+        let mut text = serde_json::to_string_pretty(value).map_err(|e| RunError::Parse {
+            path: path.clone(),
+            what: "JSON value",
+            message: e.to_string(),
+        })?;
+        text.push('\n');
+        lunarlab_io::write_atomic(&path, text.as_bytes()).map_err(io(&path))
+    }
+
+    /// Reads the relative path `name` as JSON.
+    pub fn read_json<T: DeserializeOwned>(&self, name: impl AsRef<Path>) -> Result<T, RunError> {
+        let path = self.path.join(name);
+        let text = std::fs::read_to_string(&path).map_err(io(&path))?;
+        serde_json::from_str(&text).map_err(|e| RunError::Parse {
+            path,
+            what: "JSON file",
+            message: e.to_string(),
+        })
+    }
+
+    /// Rewrites a seed's training log whole, as `episodes.csv` and
+    /// `episodes.jsonl`, atomically.
+    pub fn write_log<T: Serialize>(&self, seed: u64, rows: &[T]) -> Result<(), RunError> {
+        let dir = self.seed_dir(seed)?;
+        let csv_path = dir.join("episodes.csv");
+        let mut csv = csv::Writer::from_writer(Vec::new());
+        for row in rows {
+            csv.serialize(row).map_err(|e| RunError::Parse {
+                path: csv_path.clone(),
+                what: "CSV row",
+                message: e.to_string(),
+            })?;
+        }
+        let bytes = csv.into_inner().map_err(|e| RunError::Parse {
+            path: csv_path.clone(),
+            what: "CSV file",
+            message: e.to_string(),
+        })?;
+        lunarlab_io::write_atomic(&csv_path, &bytes).map_err(io(&csv_path))?;
+
+        let jsonl_path = dir.join("episodes.jsonl");
+        let mut lines = Vec::new();
+        for row in rows {
+            serde_json::to_writer(&mut lines, row).map_err(|e| RunError::Parse {
+                path: jsonl_path.clone(),
+                what: "JSON line",
+                message: e.to_string(),
+            })?;
+            lines.push(b'\n');
+        }
+        lunarlab_io::write_atomic(&jsonl_path, &lines).map_err(io(&jsonl_path))
+    }
+
+    /// Reads a seed's training log from `episodes.jsonl`.
+    pub fn read_log<T: DeserializeOwned>(&self, seed: u64) -> Result<Vec<T>, RunError> {
+        let path = self
+            .path
+            .join(format!("seed-{seed}"))
+            .join("episodes.jsonl");
+        let text = std::fs::read_to_string(&path).map_err(io(&path))?;
+        text.lines()
+            .enumerate()
+            .filter(|(_, line)| !line.trim().is_empty())
+            .map(|(i, line)| {
+                serde_json::from_str(line).map_err(|e| RunError::Parse {
+                    path: path.clone(),
+                    what: "log line",
+                    message: format!("line {}: {e}", i + 1),
+                })
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, PartialEq, Serialize, Deserialize)]
+    struct Row {
+        episode: u64,
+        score: f64,
+        loss: Option<f64>,
+    }
+
+    fn manifest() -> Manifest {
+        Manifest {
+            algo: "dqn".into(),
+            heuristic: "vanishing".into(),
+            preset: Some("table1-dqn-heuristic".into()),
+            seeds: vec![0, 1],
+            lunarlab_version: "0.1.0".into(),
+            git_commit: "abc".into(),
+            command: vec!["lunarlab".into(), "train".into()],
+        }
+    }
+
+    #[test]
+    fn a_run_round_trips_its_manifest_and_logs() {
+        let dir = tempfile::tempdir().unwrap();
+        let run = RunDir::create(dir.path().join("r"), false).unwrap();
+        run.write_toml(MANIFEST, &manifest()).unwrap();
+        let rows = vec![
+            Row {
+                episode: 0,
+                score: -120.5,
+                loss: None,
+            },
+            Row {
+                episode: 1,
+                score: 33.25,
+                loss: Some(0.5),
+            },
+        ];
+        run.write_log(0, &rows).unwrap();
+        let reopened = RunDir::open(run.path()).unwrap();
+        assert_eq!(reopened.manifest().unwrap(), manifest());
+        assert_eq!(reopened.read_log::<Row>(0).unwrap(), rows);
+        let csv = std::fs::read_to_string(run.path().join("seed-0/episodes.csv")).unwrap();
+        assert_eq!(csv, "episode,score,loss\n0,-120.5,\n1,33.25,0.5\n");
+    }
+
+    #[test]
+    fn existing_runs_are_kept_unless_forced_and_missing_ones_are_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("r");
+        let run = RunDir::create(&path, false).unwrap();
+        run.write_toml(MANIFEST, &manifest()).unwrap();
+        let err = RunDir::create(&path, false).unwrap_err();
+        assert!(err.to_string().contains("--force"), "{err}");
+        assert!(
+            path.join(MANIFEST).exists(),
+            "refusing leaves the run untouched"
+        );
+        RunDir::create(&path, true).unwrap();
+        assert!(!path.join(MANIFEST).exists());
+        let err = RunDir::open(dir.path().join("nope")).unwrap_err();
+        assert!(
+            err.to_string().contains("nope") && err.to_string().contains(MANIFEST),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn corrupt_files_are_reported_with_their_path() {
+        let dir = tempfile::tempdir().unwrap();
+        let run = RunDir::create(dir.path().join("r"), false).unwrap();
+        std::fs::write(run.path().join(MANIFEST), "algo = [").unwrap();
+        let err = run.manifest().unwrap_err();
+        assert!(err.to_string().contains("run.toml"), "{err}");
+        run.seed_dir(3).unwrap();
+        std::fs::write(
+            run.path().join("seed-3/episodes.jsonl"),
+            "{\"episode\":0,\"score\":1.0,\"loss\":null}\n{bad\n",
+        )
+        .unwrap();
+        let err = run.read_log::<Row>(3).unwrap_err();
+        assert!(err.to_string().contains("line 2"), "{err}");
+    }
+}
