@@ -10,6 +10,8 @@ use lunarlab_env::{
     RANDOM_POLICY_SEED_OFFSET,
 };
 
+use lunarlab_eval::Policy;
+
 use crate::actions_file;
 
 /// Which environment to build and who flies the lander.
@@ -82,27 +84,34 @@ fn flag_error(err: EnvError) -> anyhow::Error {
 }
 
 /// Where the actions of an episode come from.
-enum Pilot {
+enum Pilot<'a> {
     Policy(BaselinePolicy),
     Replay(std::vec::IntoIter<Action>),
+    Agent(&'a mut dyn Policy),
 }
+
+/// A trained agent to fly instead of the scripted policy, and the
+/// environment it was trained in.
+pub type Agent<'a> = (&'a mut dyn Policy, LunarLanderConfig);
 
 /// Plays one episode, calling `on_reset` with the first observation and
 /// `on_step` after every step. Stops when the episode ends or a replayed
 /// action file runs out.
 pub fn play(
     args: &EpisodeArgs,
+    agent: Option<Agent>,
     mut on_reset: impl FnMut(&LunarLander, &Observation) -> Result<()>,
     mut on_step: impl FnMut(&LunarLander, &Action, &Step) -> Result<()>,
 ) -> Result<()> {
-    let config = args.config();
+    let config = agent.as_ref().map_or_else(|| args.config(), |(_, config)| *config);
     if args.policy_seed.is_some() && (args.policy != "random" || args.actions.is_some()) {
         anyhow::bail!("--policy-seed only applies to --policy random");
     }
     let mut env = LunarLander::new(config).map_err(flag_error)?;
-    let mut pilot = match &args.actions {
-        Some(path) => Pilot::Replay(actions_file::read(path, config.continuous)?.into_iter()),
-        None => {
+    let mut pilot = match (&args.actions, agent) {
+        (_, Some((policy, _))) => Pilot::Agent(policy),
+        (Some(path), None) => Pilot::Replay(actions_file::read(path, config.continuous)?.into_iter()),
+        (None, None) => {
             let seed = args
                 .policy_seed
                 .unwrap_or(args.seed.wrapping_add(RANDOM_POLICY_SEED_OFFSET));
@@ -117,6 +126,7 @@ pub fn play(
     loop {
         let action = match &mut pilot {
             Pilot::Policy(policy) => policy.act(&obs, config.continuous),
+            Pilot::Agent(policy) => policy.act(&obs),
             Pilot::Replay(actions) => match actions.next() {
                 Some(action) => action,
                 None => return Ok(()),

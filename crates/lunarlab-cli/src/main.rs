@@ -2,9 +2,16 @@
 //! parses flags, builds library objects and prints what they return.
 
 mod actions_file;
+mod agents;
+mod config;
 mod episode;
+mod evaluate;
+mod interrupt;
+mod plot;
+mod progress;
 mod render;
 mod rollout;
+mod train;
 
 use std::process::ExitCode;
 
@@ -26,6 +33,20 @@ enum Command {
     /// Play one episode and write it as an animated GIF and/or a PNG frame strip.
     #[command(after_help = render::EXAMPLES)]
     Render(render::RenderArgs),
+    /// Train an agent on one or more seeds into a run folder.
+    #[command(after_help = train::EXAMPLES)]
+    Train(train::TrainArgs),
+    /// Evaluate a trained run with the paper's four metrics.
+    #[command(after_help = evaluate::EXAMPLES)]
+    Eval(evaluate::EvalArgs),
+    /// Draw learning curves of one or more runs, with a band across seeds.
+    #[command(after_help = plot::PLOT_EXAMPLES)]
+    Plot(plot::PlotArgs),
+    /// Draw a trained agent's Q-values over x and y, one heat map per action.
+    #[command(after_help = plot::QSURFACE_EXAMPLES)]
+    Qsurface(plot::QSurfaceArgs),
+    /// List the presets: every configuration the paper reports.
+    Presets,
 }
 
 fn main() -> ExitCode {
@@ -33,6 +54,16 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Rollout(args) => rollout::run(&args),
         Command::Render(args) => render::run(&args),
+        Command::Train(args) => train::run(&args),
+        Command::Eval(args) => evaluate::run(&args),
+        Command::Plot(args) => plot::plot(&args),
+        Command::Qsurface(args) => plot::qsurface(&args),
+        Command::Presets => {
+            for (family, name, text) in config::PRESETS {
+                println!("{name:<28} {family:<8} {}", config::describe(text));
+            }
+            Ok(())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

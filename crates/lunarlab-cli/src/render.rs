@@ -6,14 +6,18 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use lunarlab_env::LunarLander;
+use lunarlab_eval::Policy;
+use lunarlab_runs::RunDir;
 use lunarlab_render::{write_strip, Frame, GifRecorder, Renderer};
 
+use crate::agents::load_seed;
 use crate::episode::{self, EpisodeArgs};
 
 /// Examples shown by `lunarlab render --help`.
 pub const EXAMPLES: &str = "Examples:
   lunarlab render --seed 0 --policy heuristic --gif lander.gif --strip lander.png --every 40
   lunarlab render --seed 4 --policy random --continuous --gif random.gif
+  lunarlab render runs/dqn-h --seed 7 --gif agent.gif --strip agent.png
 
 The strip holds frames 0, K, 2K, ... and the episode's last frame, labelled
 with their step, as the paper's figures show them.";
@@ -21,6 +25,12 @@ with their step, as the paper's figures show them.";
 /// Flags of `lunarlab render`.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
+    /// A trained run to fly (instead of --policy); its environment settings
+    /// replace the environment flags.
+    run: Option<PathBuf>,
+    /// Which seed of the run.
+    #[arg(long, default_value_t = 0, requires = "run")]
+    run_seed: u64,
     #[command(flatten)]
     episode: EpisodeArgs,
     /// Write the whole episode as an animated GIF (50 frames per second).
@@ -79,8 +89,15 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     });
     let mut total_reward = 0.0;
     let mut steps = 0;
+    let trained = match &args.run {
+        Some(path) => Some(load_seed(&RunDir::open(path)?, args.run_seed)?),
+        None => None,
+    };
+    let mut policy = trained.as_ref().map(|t| (t.policy(0.0), t.env_config()));
+    let agent = policy.as_mut().map(|(p, config)| (p.as_mut() as &mut dyn Policy, *config));
     episode::play(
         &args.episode,
+        agent,
         |env, _| outputs.borrow_mut().frame(env),
         |env, _, step| {
             total_reward += step.reward;

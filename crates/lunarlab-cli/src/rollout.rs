@@ -79,6 +79,7 @@ fn write_episode(args: &RolloutArgs) -> Result<()> {
     let out = RefCell::new(BufWriter::new(std::io::stdout().lock()));
     episode::play(
         &args.episode,
+        None,
         |_, obs| write_line(&out, &ResetLine { t: 0, obs }),
         |env, action, step| {
             let action = match *action {

@@ -1,0 +1,124 @@
+//! `lunarlab eval`: the paper's four metrics for every seed of a trained run,
+//! with standard deviations and bootstrap intervals across seeds.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::Args;
+use lunarlab_eval::{aggregate, Aggregate, EvalConfig, PaperMetrics, EVAL_SEED_BASE};
+use lunarlab_runs::RunDir;
+use serde::Serialize;
+
+use crate::agents::load_seed;
+
+/// Examples shown by `lunarlab eval --help`.
+pub const EXAMPLES: &str = "Examples:
+  lunarlab eval runs/dqn-h
+  lunarlab eval runs/q --episodes 200 --epsilon 0.05";
+
+/// Flags of `lunarlab eval`.
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// The run folder.
+    run: PathBuf,
+    /// Held-out episodes per seed.
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
+    episodes: u64,
+    /// First evaluation seed is 2^40 + OFFSET (keeps them apart from training seeds).
+    #[arg(long, default_value_t = 0)]
+    seed_offset: u64,
+    /// Exploration during evaluation (tabular agents; the paper's epsilon table).
+    #[arg(long, default_value_t = 0.0)]
+    epsilon: f64,
+}
+
+#[derive(Serialize)]
+struct SeedMetrics {
+    seed: u64,
+    metrics: PaperMetrics,
+}
+
+#[derive(Serialize)]
+struct EvalReport {
+    episodes_per_seed: u64,
+    first_seed: u64,
+    epsilon: f64,
+    per_seed: Vec<SeedMetrics>,
+    average_score: Aggregate,
+    probability_of_success: Aggregate,
+    average_fuel: Aggregate,
+    average_terminal_score: Aggregate,
+}
+
+/// Runs `lunarlab eval`.
+pub fn run(args: &EvalArgs) -> Result<()> {
+    if !(0.0..=1.0).contains(&args.epsilon) {
+        anyhow::bail!("--epsilon {} is out of range; allowed: 0 to 1", args.epsilon);
+    }
+    let run = RunDir::open(&args.run)?;
+    let manifest = run.manifest()?;
+    let first_seed = EVAL_SEED_BASE + args.seed_offset;
+    let mut per_seed = Vec::new();
+    for &seed in &manifest.seeds {
+        let agent = load_seed(&run, seed)?;
+        let config = EvalConfig {
+            episodes: args.episodes as usize,
+            seed_base: first_seed,
+            env: agent.env_config(),
+        };
+        let metrics = agent.evaluate(&config, args.epsilon)?.metrics;
+        per_seed.push(SeedMetrics { seed, metrics });
+    }
+    let across = |f: fn(&PaperMetrics) -> f64| {
+        let values: Vec<f64> = per_seed.iter().map(|s| f(&s.metrics)).collect();
+        aggregate(&values, 2000, 0)
+    };
+    let report = EvalReport {
+        episodes_per_seed: args.episodes,
+        first_seed,
+        epsilon: args.epsilon,
+        average_score: across(|m| m.average_score.mean),
+        probability_of_success: across(|m| m.probability_of_success.mean),
+        average_fuel: across(|m| m.average_fuel.mean),
+        average_terminal_score: across(|m| m.average_terminal_score.mean),
+        per_seed,
+    };
+    println!(
+        "{} ({}), {} held-out episodes per seed from seed 2^40+{}, epsilon {}",
+        run.path().display(),
+        manifest.algo,
+        args.episodes,
+        args.seed_offset,
+        args.epsilon
+    );
+    println!("{:<6} {:>16} {:>16} {:>16} {:>16}", "seed", "average score", "success", "fuel", "terminal score");
+    for s in &report.per_seed {
+        let m = &s.metrics;
+        println!(
+            "{:<6} {:>8.2} ± {:<6.2} {:>8.2} ± {:<5.2} {:>8.1} ± {:<5.1} {:>8.2} ± {:<5.2}",
+            s.seed,
+            m.average_score.mean,
+            m.average_score.std,
+            m.probability_of_success.mean,
+            m.probability_of_success.std,
+            m.average_fuel.mean,
+            m.average_fuel.std,
+            m.average_terminal_score.mean,
+            m.average_terminal_score.std
+        );
+    }
+    for (name, a) in [
+        ("average score", &report.average_score),
+        ("success", &report.probability_of_success),
+        ("fuel", &report.average_fuel),
+        ("terminal score", &report.average_terminal_score),
+    ] {
+        println!(
+            "across seeds, {name}: mean {:.2} (95% CI {:.2} to {:.2}), IQM {:.2}",
+            a.mean, a.mean_ci.0, a.mean_ci.1, a.iqm
+        );
+    }
+    run.write_json("eval.json", &report)?;
+    eprintln!("wrote {}", run.path().join("eval.json").display());
+    Ok(())
+}

@@ -1,0 +1,111 @@
+//! `lunarlab plot` (learning curves across runs) and `lunarlab qsurface`
+//! (the paper's Q-value surfaces of a trained agent).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use lunarlab_plot::{learning_curves, q_surface_heatmaps, QSurface, Series};
+use lunarlab_runs::RunDir;
+
+use crate::agents::{family_of_run, load_seed, Log};
+
+/// Examples shown by `lunarlab plot --help`.
+pub const PLOT_EXAMPLES: &str = "Examples:
+  lunarlab plot runs/dqn runs/dqn-h --out curves.png
+  lunarlab plot runs/fig2-dqn runs/fig2-dqn-h --window 100 --title 'Batch 1024'";
+
+/// Examples shown by `lunarlab qsurface --help`.
+pub const QSURFACE_EXAMPLES: &str = "Examples:
+  lunarlab qsurface runs/dqn-h --out q.png --csv q.csv";
+
+/// Flags of `lunarlab plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// Run folders; each becomes one line with a band across its seeds.
+    #[arg(required = true)]
+    runs: Vec<PathBuf>,
+    /// The PNG to write.
+    #[arg(long)]
+    out: PathBuf,
+    /// Episodes in the moving average.
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
+    window: u64,
+    /// Title of the chart.
+    #[arg(long, default_value = "Training return per episode")]
+    title: String,
+}
+
+/// Flags of `lunarlab qsurface`.
+#[derive(Debug, Args)]
+pub struct QSurfaceArgs {
+    /// The run folder.
+    run: PathBuf,
+    /// Which of the run's seeds to draw.
+    #[arg(long, default_value_t = 0)]
+    run_seed: u64,
+    /// The PNG to write (one heat map per action).
+    #[arg(long)]
+    out: PathBuf,
+    /// Also write the values as CSV (x, y, q0..q3).
+    #[arg(long)]
+    csv: Option<PathBuf>,
+}
+
+/// Runs `lunarlab plot`.
+pub fn plot(args: &PlotArgs) -> Result<()> {
+    let mut series = Vec::new();
+    for path in &args.runs {
+        let run = RunDir::open(path)?;
+        let manifest = run.manifest()?;
+        let family = family_of_run(&manifest)?;
+        let mut runs = Vec::new();
+        for &seed in &manifest.seeds {
+            let log = Log::read(family, &run, seed)
+                .with_context(|| format!("{} seed {seed} has no training log yet", path.display()))?;
+            runs.push(log.scores());
+        }
+        let label = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+        series.push(Series { label, runs });
+    }
+    learning_curves(&args.out, &args.title, &series, args.window as usize)?;
+    eprintln!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// Runs `lunarlab qsurface`: Q(x, y, 0, 0, 0, 0, 0, 0; a) for x, y in
+/// [-1, 1] with step 0.1, as the paper's Visualization section plots it.
+pub fn qsurface(args: &QSurfaceArgs) -> Result<()> {
+    let run = RunDir::open(&args.run)?;
+    let agent = load_seed(&run, args.run_seed)?;
+    let coords: Vec<f64> = (0..=20).map(|i| -1.0 + 0.1 * f64::from(i)).collect();
+    let mut q = vec![vec![vec![0.0; coords.len()]; coords.len()]; 4];
+    let mut csv = String::from("x,y,q0,q1,q2,q3\n");
+    for (iy, &y) in coords.iter().enumerate() {
+        for (ix, &x) in coords.iter().enumerate() {
+            let values = agent.q_values(&[x as f32, y as f32, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+            for (a, v) in values.iter().enumerate() {
+                q[a][iy][ix] = *v;
+            }
+            writeln!(csv, "{x:.1},{y:.1},{},{},{},{}", values[0], values[1], values[2], values[3]).unwrap();
+        }
+    }
+    let manifest = run.manifest()?;
+    let surface = QSurface {
+        xs: coords.clone(),
+        ys: coords,
+        q,
+        action_names: ["action 0: noop", "action 1: left engine", "action 2: main engine", "action 3: right engine"]
+            .map(String::from)
+            .to_vec(),
+    };
+    let title = format!("Q(x, y, 0, 0, 0, 0, 0, 0; a): {} seed {}", manifest.algo, args.run_seed);
+    q_surface_heatmaps(&args.out, &title, &surface)?;
+    eprintln!("wrote {}", args.out.display());
+    if let Some(path) = &args.csv {
+        lunarlab_io::write_atomic(path, csv.as_bytes()).with_context(|| format!("cannot write {}", path.display()))?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,104 @@
+//! Progress for long jobs: an indicatif bar per seed on a terminal, plain
+//! periodic lines otherwise (CI logs).
+
+use std::io::IsTerminal;
+use std::time::{Duration, Instant};
+
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+/// Live numbers of one training run.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Snapshot {
+    /// Episodes completed.
+    pub episode: u64,
+    /// Environment steps taken.
+    pub env_steps: u64,
+    /// Mean return of the last 100 episodes.
+    pub mean_100: f64,
+    /// Current exploration rate.
+    pub epsilon: f64,
+}
+
+/// The bars of a job with several seeds.
+pub struct Progress {
+    bars: Option<MultiProgress>,
+    started: Instant,
+}
+
+/// One seed's bar (or its plain-line reporter).
+pub struct SeedProgress {
+    bar: Option<ProgressBar>,
+    label: String,
+    started: Instant,
+    last_line: Instant,
+}
+
+impl Progress {
+    /// Bars on a terminal, plain lines when stderr is not one.
+    pub fn new() -> Progress {
+        let bars = std::io::stderr()
+            .is_terminal()
+            .then(|| MultiProgress::with_draw_target(ProgressDrawTarget::stderr_with_hz(8)));
+        Progress {
+            bars,
+            started: Instant::now(),
+        }
+    }
+
+    /// A bar for `label` that runs to `total` episodes.
+    pub fn seed(&self, label: String, total: u64) -> SeedProgress {
+        let bar = self.bars.as_ref().map(|bars| {
+            let bar = bars.add(ProgressBar::new(total));
+            bar.set_style(
+                ProgressStyle::with_template(
+                    "{prefix:>14} {bar:24.cyan/blue} {pos:>5}/{len} ep  {msg}  {elapsed_precise} (ETA {eta})",
+                )
+                .expect("a valid template")
+                .progress_chars("=> "),
+            );
+            bar.set_prefix(label.clone());
+            bar
+        });
+        SeedProgress {
+            bar,
+            label,
+            started: Instant::now(),
+            last_line: Instant::now(),
+        }
+    }
+
+    /// Time since the job started.
+    pub fn elapsed(&self) -> Duration {
+        self.started.elapsed()
+    }
+}
+
+impl SeedProgress {
+    /// Shows the latest numbers (plain lines at most every 10 seconds).
+    pub fn update(&mut self, s: &Snapshot) {
+        let rate = s.env_steps as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
+        let msg = format!(
+            "{} steps, {:.0} steps/s, mean100 {:.1}, eps {:.3}",
+            s.env_steps, rate, s.mean_100, s.epsilon
+        );
+        match &self.bar {
+            Some(bar) => {
+                bar.set_position(s.episode);
+                bar.set_message(msg);
+            }
+            None if self.last_line.elapsed() >= Duration::from_secs(10) => {
+                eprintln!("{}: episode {}: {msg}", self.label, s.episode);
+                self.last_line = Instant::now();
+            }
+            None => {}
+        }
+    }
+
+    /// Ends the bar with a final message.
+    pub fn finish(&self, message: &str) {
+        match &self.bar {
+            Some(bar) => bar.finish_with_message(message.to_string()),
+            None => eprintln!("{}: {message}", self.label),
+        }
+    }
+}
