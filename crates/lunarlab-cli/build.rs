@@ -12,7 +12,9 @@ fn main() {
     for family in ["tabular", "dqn"] {
         let dir = configs.join(family);
         println!("cargo:rerun-if-changed={}", dir.display());
-        let Ok(entries) = std::fs::read_dir(&dir) else { continue };
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            continue;
+        };
         for entry in entries.flatten() {
             let path = entry.path();
             if path.extension().is_some_and(|e| e == "toml") {
@@ -25,7 +27,12 @@ fn main() {
     presets.sort();
     let mut code = String::from("/// Every preset: (family, name, TOML text).\npub const PRESETS: &[(&str, &str, &str)] = &[\n");
     for (family, name, path) in &presets {
-        writeln!(code, "    ({family:?}, {name:?}, include_str!({:?})),", path.display().to_string()).unwrap();
+        writeln!(
+            code,
+            "    ({family:?}, {name:?}, include_str!({:?})),",
+            path.display().to_string()
+        )
+        .unwrap();
     }
     code.push_str("];\n");
     let out = Path::new(&std::env::var("OUT_DIR").unwrap()).join("presets.rs");

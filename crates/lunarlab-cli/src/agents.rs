@@ -111,7 +111,10 @@ impl Log {
 /// One seed's training run, of either family.
 pub enum SeedRun {
     /// A tabular trainer and its log.
-    Tabular(Box<lunarlab_tabular::Trainer<LunarLander>>, Vec<lunarlab_tabular::EpisodeLog>),
+    Tabular(
+        Box<lunarlab_tabular::Trainer<LunarLander>>,
+        Vec<lunarlab_tabular::EpisodeLog>,
+    ),
     /// A DQN trainer (it keeps its own log).
     Dqn(Box<lunarlab_dqn::Trainer>),
 }
@@ -128,7 +131,10 @@ impl SeedRun {
             Family::Tabular => {
                 let config = lunarlab_tabular::TabularConfig::from_toml_str(config, "config.toml")?;
                 let env = LunarLander::new(config.env)?;
-                SeedRun::Tabular(Box::new(lunarlab_tabular::Trainer::new(config, seed, env)?), Vec::new())
+                SeedRun::Tabular(
+                    Box::new(lunarlab_tabular::Trainer::new(config, seed, env)?),
+                    Vec::new(),
+                )
             }
             Family::Dqn => {
                 let config = lunarlab_dqn::DqnConfig::from_toml_str(config)?;
@@ -143,23 +149,33 @@ impl SeedRun {
         let path = checkpoint_path(&run.seed_dir(seed)?);
         Ok(match family {
             Family::Tabular => {
-                let expected = lunarlab_tabular::TabularConfig::from_toml_str(config, "config.toml")?;
+                let expected =
+                    lunarlab_tabular::TabularConfig::from_toml_str(config, "config.toml")?;
                 let checkpoint = lunarlab_tabular::Checkpoint::load(&path)?;
                 if checkpoint.config != expected {
-                    bail!("{} was written with a different configuration than config.toml", path.display());
+                    bail!(
+                        "{} was written with a different configuration than config.toml",
+                        path.display()
+                    );
                 }
                 let env = LunarLander::new(expected.env)?;
                 let log: Vec<lunarlab_tabular::EpisodeLog> = run.read_log(seed)?;
                 let trainer = lunarlab_tabular::Trainer::resume(checkpoint, env)?;
                 let done = trainer.episodes_completed() as usize;
                 if log.len() < done {
-                    bail!("{}: the log has {} episodes but the checkpoint {done}", path.display(), log.len());
+                    bail!(
+                        "{}: the log has {} episodes but the checkpoint {done}",
+                        path.display(),
+                        log.len()
+                    );
                 }
                 SeedRun::Tabular(Box::new(trainer), log[..done].to_vec())
             }
             Family::Dqn => {
                 let expected = lunarlab_dqn::DqnConfig::from_toml_str(config)?;
-                SeedRun::Dqn(Box::new(lunarlab_dqn::Trainer::resume_expecting(&path, &expected)?))
+                SeedRun::Dqn(Box::new(lunarlab_dqn::Trainer::resume_expecting(
+                    &path, &expected,
+                )?))
             }
         })
     }
@@ -225,14 +241,17 @@ impl SeedRun {
         }
     }
 
-    /// Writes the checkpoint, then the log that matches it.
+    /// Writes the log, then the checkpoint. In that order a crash between
+    /// the two leaves a log that is ahead of the checkpoint, which `resume`
+    /// cuts back, never one that is behind it.
     pub fn save(&self, run: &RunDir, seed: u64) -> Result<()> {
+        self.log().write(run, seed)?;
         let path = checkpoint_path(&run.seed_dir(seed)?);
         match self {
             SeedRun::Tabular(t, _) => t.checkpoint().save(&path)?,
             SeedRun::Dqn(t) => t.save_checkpoint(&path)?,
         }
-        self.log().write(run, seed)
+        Ok(())
     }
 
     /// Writes the final model beside the checkpoint (DQN weights as
@@ -290,14 +309,23 @@ pub fn family_of_run(manifest: &lunarlab_runs::Manifest) -> Result<Family> {
         .iter()
         .find(|(name, _, _)| *name == manifest.algo)
         .map(|a| a.1)
-        .with_context(|| format!("the run's algorithm {:?} is not one this lunarlab knows", manifest.algo))
+        .with_context(|| {
+            format!(
+                "the run's algorithm {:?} is not one this lunarlab knows",
+                manifest.algo
+            )
+        })
 }
 
 /// Loads the final (or latest) state of one seed of a run.
 pub fn load_seed(run: &RunDir, seed: u64) -> Result<SeedRun> {
     let manifest = run.manifest()?;
     if !manifest.seeds.contains(&seed) {
-        bail!("{} has no seed {seed}; its seeds are {:?}", run.path().display(), manifest.seeds);
+        bail!(
+            "{} has no seed {seed}; its seeds are {:?}",
+            run.path().display(),
+            manifest.seeds
+        );
     }
     let config_path = run.path().join(lunarlab_runs::CONFIG);
     let config = std::fs::read_to_string(&config_path)

@@ -16,7 +16,11 @@ include!(concat!(env!("OUT_DIR"), "/presets.rs"));
 pub fn preset(name: &str) -> Result<(Family, &'static str)> {
     for &(family, preset, text) in PRESETS {
         if preset == name {
-            let family = if family == "tabular" { Family::Tabular } else { Family::Dqn };
+            let family = if family == "tabular" {
+                Family::Tabular
+            } else {
+                Family::Dqn
+            };
             return Ok((family, text));
         }
     }
@@ -65,7 +69,8 @@ pub struct Resolved {
 }
 
 fn parse_table(text: &str, origin: &str) -> Result<Table> {
-    text.parse::<Table>().with_context(|| format!("{origin} is not valid TOML"))
+    text.parse::<Table>()
+        .with_context(|| format!("{origin} is not valid TOML"))
 }
 
 /// Merges `over` into `base`: tables recursively, other values replaced.
@@ -83,10 +88,15 @@ fn merge(base: &mut Table, over: Table) {
 /// Sets the dotted `key` (e.g. `heuristic.decay`) to `value`.
 fn set_path(table: &mut Table, key: &str, value: Value) -> Result<()> {
     let mut parts: Vec<&str> = key.split('.').collect();
-    let last = parts.pop().filter(|s| !s.is_empty()).with_context(|| format!("--set {key:?}: empty key"))?;
+    let last = parts
+        .pop()
+        .filter(|s| !s.is_empty())
+        .with_context(|| format!("--set {key:?}: empty key"))?;
     let mut at = table;
     for part in parts {
-        let entry = at.entry(part.to_string()).or_insert_with(|| Value::Table(Table::new()));
+        let entry = at
+            .entry(part.to_string())
+            .or_insert_with(|| Value::Table(Table::new()));
         at = match entry {
             Value::Table(t) => t,
             _ => bail!("--set {key}: {part} is not a table"),
@@ -99,9 +109,9 @@ fn set_path(table: &mut Table, key: &str, value: Value) -> Result<()> {
 /// Parses `--set key=value`: the value as TOML (`0.5`, `true`, `[64, 64]`,
 /// `"text"`), or as a bare string when it is not TOML (`vanishing`).
 fn parse_set(assignment: &str) -> Result<(String, Value)> {
-    let (key, raw) = assignment
-        .split_once('=')
-        .with_context(|| format!("--set {assignment:?}: expected key=value, e.g. --set learning_rate=1e-3"))?;
+    let (key, raw) = assignment.split_once('=').with_context(|| {
+        format!("--set {assignment:?}: expected key=value, e.g. --set learning_rate=1e-3")
+    })?;
     let key = key.trim();
     let raw = raw.trim();
     let value = format!("v = {raw}")
@@ -119,7 +129,10 @@ fn family_of_algo(algo: &str) -> Result<(Family, &'static str)> {
         .map(|&(_, family, value)| (family, value))
         .with_context(|| {
             let names: Vec<&str> = ALGORITHMS.iter().map(|a| a.0).collect();
-            format!("unknown --algo {algo:?}; choose one of {}", names.join(", "))
+            format!(
+                "unknown --algo {algo:?}; choose one of {}",
+                names.join(", ")
+            )
         })
 }
 
@@ -133,16 +146,24 @@ pub fn resolve(o: &Overrides) -> Result<Resolved> {
         family = Some(preset_family);
     }
     if let Some(path) = o.file {
-        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read config {}", path.display()))?;
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read config {}", path.display()))?;
         merge(&mut table, parse_table(&text, &path.display().to_string())?);
     }
     if let Some(algo) = o.algo {
         let (algo_family, value) = family_of_algo(algo)?;
         if family.is_some_and(|f| f != algo_family) {
-            bail!("--algo {algo} does not fit preset {:?} (a {:?} preset)", o.preset.unwrap_or(""), family.unwrap());
+            bail!(
+                "--algo {algo} does not fit preset {:?} (a {:?} preset)",
+                o.preset.unwrap_or(""),
+                family.unwrap()
+            );
         }
         family = Some(algo_family);
-        table.insert(algo_family.algorithm_key().into(), Value::String(value.into()));
+        table.insert(
+            algo_family.algorithm_key().into(),
+            Value::String(value.into()),
+        );
     }
     let family = match family {
         Some(f) => f,
@@ -151,7 +172,11 @@ pub fn resolve(o: &Overrides) -> Result<Resolved> {
         None => bail!("say which algorithm to train: --algo NAME, or --preset NAME (`lunarlab presets` lists them)"),
     };
     if let Some(mode) = o.heuristic {
-        set_path(&mut table, &format!("{}.mode", family.heuristic_table()), Value::String(mode.into()))?;
+        set_path(
+            &mut table,
+            &format!("{}.mode", family.heuristic_table()),
+            Value::String(mode.into()),
+        )?;
     }
     for assignment in o.sets {
         let (key, value) = parse_set(assignment)?;
@@ -188,9 +213,23 @@ mod tests {
 
     #[test]
     fn set_values_parse_as_toml_or_strings() {
-        assert_eq!(parse_set("a.b=0.5").unwrap(), ("a.b".into(), Value::Float(0.5)));
-        assert_eq!(parse_set("mode=vanishing").unwrap().1, Value::String("vanishing".into()));
-        assert_eq!(parse_set("hidden=[64, 32]").unwrap().1.as_array().unwrap().len(), 2);
+        assert_eq!(
+            parse_set("a.b=0.5").unwrap(),
+            ("a.b".into(), Value::Float(0.5))
+        );
+        assert_eq!(
+            parse_set("mode=vanishing").unwrap().1,
+            Value::String("vanishing".into())
+        );
+        assert_eq!(
+            parse_set("hidden=[64, 32]")
+                .unwrap()
+                .1
+                .as_array()
+                .unwrap()
+                .len(),
+            2
+        );
         assert!(parse_set("nokey").is_err());
     }
 
@@ -199,6 +238,9 @@ mod tests {
         let mut base = parse_table("a = 1\n[t]\nx = 1\ny = 2\n", "base").unwrap();
         merge(&mut base, parse_table("[t]\ny = 3\n", "over").unwrap());
         set_path(&mut base, "t.z", Value::Integer(4)).unwrap();
-        assert_eq!(toml::to_string(&base).unwrap(), "a = 1\n\n[t]\nx = 1\ny = 3\nz = 4\n");
+        assert_eq!(
+            toml::to_string(&base).unwrap(),
+            "a = 1\n\n[t]\nx = 1\ny = 3\nz = 4\n"
+        );
     }
 }

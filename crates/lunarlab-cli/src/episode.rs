@@ -103,14 +103,18 @@ pub fn play(
     mut on_reset: impl FnMut(&LunarLander, &Observation) -> Result<()>,
     mut on_step: impl FnMut(&LunarLander, &Action, &Step) -> Result<()>,
 ) -> Result<()> {
-    let config = agent.as_ref().map_or_else(|| args.config(), |(_, config)| *config);
+    let config = agent
+        .as_ref()
+        .map_or_else(|| args.config(), |(_, config)| *config);
     if args.policy_seed.is_some() && (args.policy != "random" || args.actions.is_some()) {
         anyhow::bail!("--policy-seed only applies to --policy random");
     }
     let mut env = LunarLander::new(config).map_err(flag_error)?;
     let mut pilot = match (&args.actions, agent) {
         (_, Some((policy, _))) => Pilot::Agent(policy),
-        (Some(path), None) => Pilot::Replay(actions_file::read(path, config.continuous)?.into_iter()),
+        (Some(path), None) => {
+            Pilot::Replay(actions_file::read(path, config.continuous)?.into_iter())
+        }
         (None, None) => {
             let seed = args
                 .policy_seed

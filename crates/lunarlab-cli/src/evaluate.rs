@@ -53,7 +53,10 @@ struct EvalReport {
 /// Runs `lunarlab eval`.
 pub fn run(args: &EvalArgs) -> Result<()> {
     if !(0.0..=1.0).contains(&args.epsilon) {
-        anyhow::bail!("--epsilon {} is out of range; allowed: 0 to 1", args.epsilon);
+        anyhow::bail!(
+            "--epsilon {} is out of range; allowed: 0 to 1",
+            args.epsilon
+        );
     }
     let run = RunDir::open(&args.run)?;
     let manifest = run.manifest()?;
@@ -91,7 +94,10 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         args.seed_offset,
         args.epsilon
     );
-    println!("{:<6} {:>16} {:>16} {:>16} {:>16}", "seed", "average score", "success", "fuel", "terminal score");
+    println!(
+        "{:<6} {:>16} {:>16} {:>16} {:>16}",
+        "seed", "average score", "success", "fuel", "terminal score"
+    );
     for s in &report.per_seed {
         let m = &s.metrics;
         println!(

@@ -62,11 +62,15 @@ pub fn plot(args: &PlotArgs) -> Result<()> {
         let family = family_of_run(&manifest)?;
         let mut runs = Vec::new();
         for &seed in &manifest.seeds {
-            let log = Log::read(family, &run, seed)
-                .with_context(|| format!("{} seed {seed} has no training log yet", path.display()))?;
+            let log = Log::read(family, &run, seed).with_context(|| {
+                format!("{} seed {seed} has no training log yet", path.display())
+            })?;
             runs.push(log.scores());
         }
-        let label = path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+        let label = path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
         series.push(Series { label, runs });
     }
     learning_curves(&args.out, &args.title, &series, args.window as usize)?;
@@ -88,7 +92,12 @@ pub fn qsurface(args: &QSurfaceArgs) -> Result<()> {
             for (a, v) in values.iter().enumerate() {
                 q[a][iy][ix] = *v;
             }
-            writeln!(csv, "{x:.1},{y:.1},{},{},{},{}", values[0], values[1], values[2], values[3]).unwrap();
+            writeln!(
+                csv,
+                "{x:.1},{y:.1},{},{},{},{}",
+                values[0], values[1], values[2], values[3]
+            )
+            .unwrap();
         }
     }
     let manifest = run.manifest()?;
@@ -96,15 +105,24 @@ pub fn qsurface(args: &QSurfaceArgs) -> Result<()> {
         xs: coords.clone(),
         ys: coords,
         q,
-        action_names: ["action 0: noop", "action 1: left engine", "action 2: main engine", "action 3: right engine"]
-            .map(String::from)
-            .to_vec(),
+        action_names: [
+            "action 0: noop",
+            "action 1: left engine",
+            "action 2: main engine",
+            "action 3: right engine",
+        ]
+        .map(String::from)
+        .to_vec(),
     };
-    let title = format!("Q(x, y, 0, 0, 0, 0, 0, 0; a): {} seed {}", manifest.algo, args.run_seed);
+    let title = format!(
+        "Q(x, y, 0, 0, 0, 0, 0, 0; a): {} seed {}",
+        manifest.algo, args.run_seed
+    );
     q_surface_heatmaps(&args.out, &title, &surface)?;
     eprintln!("wrote {}", args.out.display());
     if let Some(path) = &args.csv {
-        lunarlab_io::write_atomic(path, csv.as_bytes()).with_context(|| format!("cannot write {}", path.display()))?;
+        lunarlab_io::write_atomic(path, csv.as_bytes())
+            .with_context(|| format!("cannot write {}", path.display()))?;
         eprintln!("wrote {}", path.display());
     }
     Ok(())

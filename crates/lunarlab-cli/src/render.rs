@@ -7,8 +7,8 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use lunarlab_env::LunarLander;
 use lunarlab_eval::Policy;
-use lunarlab_runs::RunDir;
 use lunarlab_render::{write_strip, Frame, GifRecorder, Renderer};
+use lunarlab_runs::RunDir;
 
 use crate::agents::load_seed;
 use crate::episode::{self, EpisodeArgs};
@@ -94,7 +94,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         None => None,
     };
     let mut policy = trained.as_ref().map(|t| (t.policy(0.0), t.env_config()));
-    let agent = policy.as_mut().map(|(p, config)| (p.as_mut() as &mut dyn Policy, *config));
+    let agent = policy
+        .as_mut()
+        .map(|(p, config)| (p.as_mut() as &mut dyn Policy, *config));
     episode::play(
         &args.episode,
         agent,

@@ -70,12 +70,19 @@ pub struct TrainArgs {
 
 /// Parses `0..5`, `1,3,7` or `4`.
 pub fn parse_seeds(text: &str) -> Result<Vec<u64>> {
-    let bad = || format!("--seeds {text:?}: expected a range like 0..5, a list like 1,3,7, or one seed");
+    let bad =
+        || format!("--seeds {text:?}: expected a range like 0..5, a list like 1,3,7, or one seed");
     let seeds: Vec<u64> = if let Some((a, b)) = text.split_once("..") {
-        let (a, b): (u64, u64) = (a.trim().parse().with_context(bad)?, b.trim().parse().with_context(bad)?);
+        let (a, b): (u64, u64) = (
+            a.trim().parse().with_context(bad)?,
+            b.trim().parse().with_context(bad)?,
+        );
         (a..b).collect()
     } else {
-        text.split(',').map(|s| s.trim().parse()).collect::<Result<_, _>>().with_context(bad)?
+        text.split(',')
+            .map(|s| s.trim().parse())
+            .collect::<Result<_, _>>()
+            .with_context(bad)?
     };
     if seeds.is_empty() {
         bail!("{}", bad());
@@ -152,10 +159,15 @@ fn train_seed(
     while !trainer.finished() {
         if interrupt::requested() {
             trainer.save(run, seed)?;
-            bar.finish(&format!("interrupted at episode {}, checkpoint written", trainer.episodes()));
+            bar.finish(&format!(
+                "interrupted at episode {}, checkpoint written",
+                trainer.episodes()
+            ));
             return Ok(Ended::Interrupted);
         }
-        let info = trainer.train_episode().with_context(|| format!("seed {seed}, episode {}", trainer.episodes() + 1))?;
+        let info = trainer
+            .train_episode()
+            .with_context(|| format!("seed {seed}, episode {}", trainer.episodes() + 1))?;
         epsilon = info.epsilon;
         window.push_back(info.score);
         if window.len() > 100 {
@@ -234,7 +246,8 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             })?;
             let seeds = parse_seeds(&args.seeds)?;
             let out = args.out.clone().unwrap_or_else(|| {
-                PathBuf::from("runs").join(args.preset.clone().unwrap_or_else(|| resolved.algo.clone()))
+                PathBuf::from("runs")
+                    .join(args.preset.clone().unwrap_or_else(|| resolved.algo.clone()))
             });
             let run = RunDir::create(&out, args.force)?;
             let manifest = Manifest {
@@ -274,15 +287,27 @@ pub fn run(args: &TrainArgs) -> Result<()> {
                     let mut mine = Vec::new();
                     loop {
                         let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                        let Some(&seed) = manifest.seeds.get(i) else { break };
-                        let ended = train_seed(family, &config, &run, seed, &progress, (args.checkpoint_every, args.eval_episodes));
+                        let Some(&seed) = manifest.seeds.get(i) else {
+                            break;
+                        };
+                        let ended = train_seed(
+                            family,
+                            &config,
+                            &run,
+                            seed,
+                            &progress,
+                            (args.checkpoint_every, args.eval_episodes),
+                        );
                         mine.push((i, ended));
                     }
                     mine
                 })
             })
             .collect();
-        workers.into_iter().flat_map(|w| w.join().expect("a training thread panicked")).collect()
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().expect("a training thread panicked"))
+            .collect()
     });
     let mut outcomes = outcomes;
     outcomes.sort_by_key(|(i, _)| *i);
@@ -340,9 +365,9 @@ fn print_summary(s: &Summary, elapsed: std::time::Duration) {
         );
     }
     for r in s.per_seed {
-        let solved = r
-            .solved_at
-            .map_or("not reached".to_string(), |(e, steps)| format!("episode {e} ({steps} steps)"));
+        let solved = r.solved_at.map_or("not reached".to_string(), |(e, steps)| {
+            format!("episode {e} ({steps} steps)")
+        });
         println!(
             "  seed {:<3} {:>5} episodes {:>8} steps  score {:>7.2}  success {:.2}  mean100 >= 200: {solved}",
             r.seed, r.episodes, r.env_steps, r.evaluation.metrics.average_score.mean, r.evaluation.metrics.probability_of_success.mean

@@ -1,0 +1,436 @@
+//! End-to-end tests of training and what comes after it, driving the real
+//! binary: every algorithm trains a few episodes; eval, render, plot and
+//! qsurface read the run; Ctrl-C and `--resume` give the same final weights
+//! as an uninterrupted run; bad input fails cleanly and touches nothing.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use assert_cmd::cargo::CommandCargoExt;
+
+fn lunarlab() -> Command {
+    Command::cargo_bin("lunarlab").unwrap()
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = lunarlab().args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "lunarlab {args:?} failed:\n{stderr}");
+    String::from_utf8_lossy(&out.stdout).into_owned() + &stderr
+}
+
+fn fails(args: &[&str]) -> String {
+    let out = lunarlab().args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        !out.status.success(),
+        "lunarlab {args:?} should have failed"
+    );
+    assert!(
+        !stderr.contains("panicked"),
+        "lunarlab {args:?} panicked:\n{stderr}"
+    );
+    assert!(stderr.contains("error: "), "lunarlab {args:?}: {stderr}");
+    stderr
+}
+
+fn path(dir: &Path, name: &str) -> String {
+    dir.join(name).display().to_string()
+}
+
+#[test]
+fn every_algorithm_trains_and_its_run_can_be_evaluated_rendered_and_plotted() {
+    let dir = tempfile::tempdir().unwrap();
+    let short = [
+        ("q-learning", "episodes=4"),
+        ("sarsa", "episodes=4"),
+        ("mc-first-visit", "episodes=4"),
+        ("mc-every-visit", "episodes=4"),
+        ("dqn", "max_episodes=4"),
+        ("double-dqn", "max_episodes=4"),
+        ("clipped-dqn", "max_episodes=4"),
+    ];
+    for (algo, budget) in short {
+        let out = path(dir.path(), algo);
+        let text = ok(&[
+            "train",
+            "--algo",
+            algo,
+            "--set",
+            budget,
+            "--seeds",
+            "0..2",
+            "--eval-episodes",
+            "3",
+            "--out",
+            &out,
+        ]);
+        assert!(text.contains("average score"), "{text}");
+        for file in [
+            "run.toml",
+            "config.toml",
+            "summary.json",
+            "seed-0/episodes.csv",
+            "seed-1/episodes.jsonl",
+            "seed-1/checkpoint.bin",
+            "seed-0/result.json",
+        ] {
+            assert!(
+                dir.path().join(algo).join(file).is_file(),
+                "{algo}: {file} missing"
+            );
+        }
+        let csv =
+            std::fs::read_to_string(dir.path().join(algo).join("seed-0/episodes.csv")).unwrap();
+        assert_eq!(csv.lines().count(), 5, "{algo}: header + 4 episodes");
+    }
+    assert!(dir.path().join("dqn/seed-0/model.safetensors").is_file());
+
+    let eval = ok(&["eval", &path(dir.path(), "dqn"), "--episodes", "3"]);
+    assert!(eval.contains("across seeds, average score"), "{eval}");
+    assert!(dir.path().join("dqn/eval.json").is_file());
+    ok(&[
+        "eval",
+        &path(dir.path(), "q-learning"),
+        "--episodes",
+        "2",
+        "--epsilon",
+        "0.05",
+    ]);
+
+    let gif = path(dir.path(), "agent.gif");
+    let strip = path(dir.path(), "agent.png");
+    ok(&[
+        "render",
+        &path(dir.path(), "sarsa"),
+        "--run-seed",
+        "1",
+        "--gif",
+        &gif,
+        "--strip",
+        &strip,
+    ]);
+    assert!(std::fs::read(&gif).unwrap().starts_with(b"GIF89a"));
+
+    let curves = path(dir.path(), "curves.png");
+    ok(&[
+        "plot",
+        &path(dir.path(), "dqn"),
+        &path(dir.path(), "q-learning"),
+        "--out",
+        &curves,
+        "--window",
+        "2",
+    ]);
+    assert!(std::fs::read(&curves).unwrap().starts_with(b"\x89PNG"));
+    let q = path(dir.path(), "q.png");
+    let q_csv = path(dir.path(), "q.csv");
+    ok(&[
+        "qsurface",
+        &path(dir.path(), "dqn"),
+        "--out",
+        &q,
+        "--csv",
+        &q_csv,
+    ]);
+    assert_eq!(
+        std::fs::read_to_string(&q_csv).unwrap().lines().count(),
+        1 + 21 * 21
+    );
+}
+
+fn wait_for(file: &Path, timeout: Duration) {
+    let start = Instant::now();
+    while !file.exists() {
+        assert!(
+            start.elapsed() < timeout,
+            "{} did not appear",
+            file.display()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// The DQN log without its wall-clock column, which differs between runs.
+fn log_without_timing(run: &Path) -> Vec<String> {
+    let csv = std::fs::read_to_string(run.join("seed-0/episodes.csv")).unwrap();
+    csv.lines()
+        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+        .collect()
+}
+
+#[test]
+fn ctrl_c_checkpoints_and_resume_matches_an_uninterrupted_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = [
+        "train",
+        "--algo",
+        "dqn",
+        "--heuristic",
+        "vanishing",
+        "--set",
+        "max_episodes=40",
+        "--checkpoint-every",
+        "2",
+        "--eval-episodes",
+        "2",
+    ];
+    let whole = dir.path().join("whole");
+    ok(&[&base[..], &["--out", &whole.display().to_string()]].concat());
+
+    let cut = dir.path().join("cut");
+    let child = lunarlab()
+        .args(base)
+        .args(["--out", &cut.display().to_string()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for(&cut.join("seed-0/checkpoint.bin"), Duration::from_secs(60));
+    std::thread::sleep(Duration::from_millis(100));
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if out.status.success() {
+        // The run finished before the signal landed: nothing to resume.
+        assert!(cut.join("seed-0/result.json").exists());
+    } else {
+        assert_eq!(out.status.code(), Some(130), "{stderr}");
+        assert!(stderr.contains("lunarlab train --resume"), "{stderr}");
+        assert!(!cut.join("seed-0/result.json").exists());
+        ok(&["train", "--resume", &cut.display().to_string()]);
+    }
+    assert_eq!(
+        std::fs::read(whole.join("seed-0/model.safetensors")).unwrap(),
+        std::fs::read(cut.join("seed-0/model.safetensors")).unwrap(),
+        "resumed weights differ from the uninterrupted run's"
+    );
+    assert!(!std::fs::read_dir(cut.join("seed-0")).unwrap().any(|e| e
+        .unwrap()
+        .file_name()
+        .to_string_lossy()
+        .ends_with(".tmp")));
+    assert_eq!(log_without_timing(&whole), log_without_timing(&cut));
+}
+
+#[test]
+fn a_crashed_tabular_run_resumes_from_its_checkpoint_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = [
+        "train",
+        "--algo",
+        "sarsa",
+        "--set",
+        "episodes=1500",
+        "--checkpoint-every",
+        "50",
+        "--eval-episodes",
+        "2",
+    ];
+    let whole = dir.path().join("whole");
+    ok(&[&base[..], &["--out", &whole.display().to_string()]].concat());
+
+    // SIGKILL: no handler runs, as in a power cut; only the atomic
+    // checkpoints and logs written so far survive.
+    let cut = dir.path().join("cut");
+    let mut child = lunarlab()
+        .args(base)
+        .args(["--out", &cut.display().to_string()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for(&cut.join("seed-0/checkpoint.bin"), Duration::from_secs(60));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    if !cut.join("seed-0/result.json").exists() {
+        ok(&["train", "--resume", &cut.display().to_string()]);
+    }
+    for file in [
+        "seed-0/checkpoint.bin",
+        "seed-0/episodes.jsonl",
+        "seed-0/episodes.csv",
+    ] {
+        assert_eq!(
+            std::fs::read(whole.join(file)).unwrap(),
+            std::fs::read(cut.join(file)).unwrap(),
+            "{file} differs after crash and resume"
+        );
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(cut.join("seed-0"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(
+        leftovers.is_empty() || leftovers.len() == 1,
+        "temporary files left: {leftovers:?}"
+    );
+}
+
+#[test]
+fn resume_refuses_a_checkpoint_of_another_configuration() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    ok(&[
+        "train",
+        "--algo",
+        "sarsa",
+        "--set",
+        "episodes=10",
+        "--eval-episodes",
+        "2",
+        "--out",
+        &run.display().to_string(),
+    ]);
+    std::fs::remove_file(run.join("seed-0/result.json")).unwrap();
+    let config = std::fs::read_to_string(run.join("config.toml")).unwrap();
+    std::fs::write(
+        run.join("config.toml"),
+        config.replace("\nepisodes = 10\n", "\nepisodes = 20\n"),
+    )
+    .unwrap();
+    let err = fails(&["train", "--resume", &run.display().to_string()]);
+    assert!(err.contains("different configuration"), "{err}");
+}
+
+#[test]
+fn bad_input_fails_cleanly_and_leaves_files_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let run_s = run.display().to_string();
+    ok(&[
+        "train",
+        "--algo",
+        "q-learning",
+        "--set",
+        "episodes=3",
+        "--eval-episodes",
+        "2",
+        "--out",
+        &run_s,
+    ]);
+    let manifest = std::fs::read(run.join("run.toml")).unwrap();
+
+    let err = fails(&[
+        "train",
+        "--algo",
+        "q-learning",
+        "--set",
+        "episodes=3",
+        "--out",
+        &run_s,
+    ]);
+    assert!(err.contains("--force"), "{err}");
+    assert_eq!(
+        std::fs::read(run.join("run.toml")).unwrap(),
+        manifest,
+        "refusing must not touch the run"
+    );
+
+    let err = fails(&[
+        "train",
+        "--preset",
+        "no-such-preset",
+        "--out",
+        &path(dir.path(), "x"),
+    ]);
+    assert!(
+        err.contains("unknown preset") && err.contains("lunarlab presets"),
+        "{err}"
+    );
+    let err = fails(&[
+        "train",
+        "--algo",
+        "dqn",
+        "--set",
+        "learning_rat=0.1",
+        "--out",
+        &path(dir.path(), "y"),
+    ]);
+    assert!(err.contains("learning_rat"), "{err}");
+    let err = fails(&[
+        "train",
+        "--algo",
+        "dqn",
+        "--set",
+        "learning_rate=5",
+        "--out",
+        &path(dir.path(), "z"),
+    ]);
+    assert!(err.contains("learning_rate"), "{err}");
+    let err = fails(&[
+        "train",
+        "--algo",
+        "dqn",
+        "--set",
+        "nokey",
+        "--out",
+        &path(dir.path(), "w"),
+    ]);
+    assert!(err.contains("key=value"), "{err}");
+    let err = fails(&[
+        "train",
+        "--algo",
+        "warp-drive",
+        "--out",
+        &path(dir.path(), "v"),
+    ]);
+    assert!(err.contains("warp-drive"), "{err}");
+    for name in ["x", "y", "z", "w", "v"] {
+        assert!(
+            !dir.path().join(name).exists(),
+            "a refused run left {name} behind"
+        );
+    }
+
+    let err = fails(&["eval", &path(dir.path(), "missing-run")]);
+    assert!(
+        err.contains("missing-run") && err.contains("run.toml"),
+        "{err}"
+    );
+
+    let checkpoint = run.join("seed-0/checkpoint.bin");
+    let bytes = std::fs::read(&checkpoint).unwrap();
+    std::fs::write(&checkpoint, &bytes[..bytes.len() / 2]).unwrap();
+    let err = fails(&["eval", &run_s]);
+    assert!(err.contains("checkpoint.bin"), "{err}");
+    std::fs::write(&checkpoint, b"not a checkpoint at all").unwrap();
+    let err = fails(&["eval", &run_s]);
+    assert!(err.contains("checkpoint.bin"), "{err}");
+    assert_eq!(
+        std::fs::read(&checkpoint).unwrap(),
+        b"not a checkpoint at all"
+    );
+}
+
+#[test]
+fn presets_list_every_paper_configuration() {
+    let text = ok(&["presets"]);
+    for name in [
+        "table1-q-learning",
+        "table1-sarsa",
+        "table1-monte-carlo",
+        "tiles-t2-res1",
+        "tiles-t8-res2",
+        "epsilon-0.05",
+        "dqn",
+        "dqn-heuristic",
+        "double-dqn",
+        "clipped-dqn-heuristic",
+        "fig2-dqn-b1024",
+        "fig2-dqn-heuristic-b1024",
+    ] {
+        assert!(
+            text.lines()
+                .any(|l| l.split_whitespace().next() == Some(name)),
+            "{name} missing:\n{text}"
+        );
+    }
+    let _ = PathBuf::new();
+}

@@ -1,0 +1,218 @@
+//! [`DqnAgent`]: the online and target networks, Adam, and one update.
+//!
+//! One update, for every target rule:
+//! 1. value `x'`: `Q(x', .; theta')` and, if the rule needs it, `Q(x', .; theta)`;
+//! 2. targets `y = r + gamma * (1 - terminated) * V(x')` ([`td_targets`]);
+//! 3. loss `mean_i (Q(x_i, a_i; theta) - y_i)^2` and its gradient;
+//! 4. backprop, one Adam step, soft update of `theta'`.
+
+use lunarlab_env::{Action, Observation};
+use lunarlab_eval::Policy;
+use lunarlab_rng::Generator;
+
+use crate::mlp::{Mlp, Workspace};
+use crate::optim::Adam;
+use crate::replay::Batch;
+use crate::target::{argmax, td_targets};
+use crate::{DqnConfig, DqnError, FlushDenormals, TargetRule};
+
+/// Number of discrete actions.
+pub const ACTIONS: usize = 4;
+
+/// What one update measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UpdateStats {
+    /// Mean squared TD error of the batch, before the step.
+    pub loss: f32,
+    /// Mean `Q(x, a; theta)` over the batch, before the step.
+    pub mean_q: f32,
+}
+
+/// The learner: online network `theta`, target network `theta'`, Adam, and
+/// preallocated buffers for one batch size, so an update allocates nothing.
+#[derive(Debug, Clone)]
+pub struct DqnAgent {
+    rule: TargetRule,
+    gamma: f32,
+    tau: f32,
+    flush_denormals: bool,
+    pub(crate) online: Mlp,
+    pub(crate) target: Mlp,
+    pub(crate) adam: Adam,
+    ws_train: Workspace,
+    ws_next: Workspace,
+    ws_act: Workspace,
+    q_next_target: Vec<f32>,
+    q_next_online: Vec<f32>,
+    targets: Vec<f32>,
+    d_out: Vec<f32>,
+    grads: Vec<f32>,
+}
+
+impl DqnAgent {
+    /// A fresh agent: the online network initialised from `rng` (PyTorch's
+    /// `nn.Linear` scheme), the target network a copy of it.
+    pub fn new(config: &DqnConfig, rng: &mut Generator) -> Result<DqnAgent, DqnError> {
+        config.validate()?;
+        let online = Mlp::new(&config.layer_sizes(), rng)?;
+        Ok(DqnAgent::from_network(config, online))
+    }
+
+    /// An agent around a given online network (the target starts as a copy).
+    pub fn from_network(config: &DqnConfig, online: Mlp) -> DqnAgent {
+        let sizes = online.sizes().to_vec();
+        let b = config.batch_size;
+        let n = online.params().len();
+        DqnAgent {
+            rule: config.target_rule,
+            gamma: config.gamma as f32,
+            tau: config.tau as f32,
+            flush_denormals: config.flush_denormals,
+            target: online.clone(),
+            adam: Adam::new(n, config.learning_rate as f32),
+            ws_train: Workspace::new(&sizes, b),
+            ws_next: Workspace::new(&sizes, b),
+            ws_act: Workspace::new(&sizes, 1),
+            q_next_target: vec![0.0; b * ACTIONS],
+            q_next_online: vec![0.0; b * ACTIONS],
+            targets: vec![0.0; b],
+            d_out: vec![0.0; b * ACTIONS],
+            grads: vec![0.0; n],
+            online,
+        }
+    }
+
+    /// The online network `theta`.
+    pub fn online(&self) -> &Mlp {
+        &self.online
+    }
+
+    /// The target network `theta'`.
+    pub fn target(&self) -> &Mlp {
+        &self.target
+    }
+
+    /// Adam's state.
+    pub fn adam(&self) -> &Adam {
+        &self.adam
+    }
+
+    /// Mutable access to the online network (to load weights, or to test
+    /// how training reacts to a broken one).
+    pub fn online_mut(&mut self) -> &mut Mlp {
+        &mut self.online
+    }
+
+    /// The target rule.
+    pub fn rule(&self) -> TargetRule {
+        self.rule
+    }
+
+    /// `Q(obs, .; theta)`.
+    pub fn q_values(&mut self, obs: &Observation) -> [f32; ACTIONS] {
+        let _ftz = FlushDenormals::new(self.flush_denormals);
+        let out = self.online.forward(obs, 1, &mut self.ws_act);
+        out.try_into().expect("4 outputs")
+    }
+
+    /// `argmax_a Q(obs, a; theta)` (first on ties).
+    pub fn greedy_action(&mut self, obs: &Observation) -> u8 {
+        argmax(&self.q_values(obs)) as u8
+    }
+
+    /// One gradient step on `batch`, whose `rewards` are the rewards to use
+    /// in the targets (already shaped, if a heuristic is on).
+    pub fn update(&mut self, batch: &Batch) -> UpdateStats {
+        let _ftz = FlushDenormals::new(self.flush_denormals);
+        let b = batch.len();
+        assert!(
+            b <= self.targets.len(),
+            "batch {b} larger than the agent's buffers"
+        );
+
+        // 1. Value x' with the target network, and the online one if needed.
+        let q_next = self.target.forward(&batch.next_obs, b, &mut self.ws_next);
+        self.q_next_target[..b * ACTIONS].copy_from_slice(q_next);
+        if self.rule.needs_online_next() {
+            let q_next = self.online.forward(&batch.next_obs, b, &mut self.ws_next);
+            self.q_next_online[..b * ACTIONS].copy_from_slice(q_next);
+        }
+
+        // 2. TD targets.
+        td_targets(
+            self.rule,
+            self.gamma,
+            &batch.rewards,
+            &batch.terminated,
+            &self.q_next_target[..b * ACTIONS],
+            &self.q_next_online[..b * ACTIONS],
+            &mut self.targets[..b],
+        );
+
+        // 3. Q(x, a; theta), the MSE loss and dLoss/dQ (nonzero only at a).
+        let q = self.online.forward(&batch.obs, b, &mut self.ws_train);
+        let d_out = &mut self.d_out[..b * ACTIONS];
+        d_out.fill(0.0);
+        let (mut loss, mut sum_q) = (0.0f64, 0.0f64);
+        for i in 0..b {
+            let k = i * ACTIONS + batch.actions[i] as usize;
+            let diff = q[k] - self.targets[i];
+            loss += f64::from(diff) * f64::from(diff);
+            sum_q += f64::from(q[k]);
+            d_out[k] = 2.0 * diff / b as f32;
+        }
+
+        // 4. Backprop, Adam, soft update of the target network.
+        self.online
+            .backward(d_out, &mut self.ws_train, &mut self.grads);
+        self.adam.step_and_soft_update(
+            self.online.params_mut(),
+            &self.grads,
+            self.target.params_mut(),
+            self.tau,
+        );
+
+        UpdateStats {
+            loss: (loss / b as f64) as f32,
+            mean_q: (sum_q / b as f64) as f32,
+        }
+    }
+
+    /// A greedy policy on a copy of the online network, for evaluation.
+    pub fn greedy_policy(&self) -> GreedyPolicy {
+        GreedyPolicy::new(self.online.clone(), self.flush_denormals)
+    }
+}
+
+/// Acts greedily with respect to a Q-network: `argmax_a Q(obs, a)`.
+#[derive(Debug, Clone)]
+pub struct GreedyPolicy {
+    net: Mlp,
+    ws: Workspace,
+    flush_denormals: bool,
+}
+
+impl GreedyPolicy {
+    /// A policy around `net` (8 inputs, 4 outputs).
+    pub fn new(net: Mlp, flush_denormals: bool) -> GreedyPolicy {
+        let ws = Workspace::new(net.sizes(), 1);
+        GreedyPolicy {
+            net,
+            ws,
+            flush_denormals,
+        }
+    }
+
+    /// The network.
+    pub fn network(&self) -> &Mlp {
+        &self.net
+    }
+}
+
+impl Policy for GreedyPolicy {
+    fn act(&mut self, obs: &Observation) -> Action {
+        let _ftz = FlushDenormals::new(self.flush_denormals);
+        let q = self.net.forward(obs, 1, &mut self.ws);
+        Action::Discrete(argmax(q) as u8)
+    }
+}

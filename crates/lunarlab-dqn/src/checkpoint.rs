@@ -1,0 +1,418 @@
+//! Checkpoints and weight files, both in the safetensors format.
+//!
+//! A **checkpoint** holds everything a run needs to continue bit for bit:
+//! online and target weights, Adam's moments and step count, the replay
+//! buffer, the agent's random state, the counters and the log. Its tensors
+//! are `online`, `target`, `adam.m`, `adam.v` (flat f32, in
+//! [`Mlp::params`] order) and `replay.{obs,next_obs,actions,rewards,terminated}`;
+//! its metadata has `format` = [`CHECKPOINT_FORMAT`], `version` =
+//! [`CHECKPOINT_VERSION`], `state` (JSON: config, seed, counters, random
+//! state, log) and `checksum` (FNV-1a 64 over every tensor's bytes, in name
+//! order). Training checkpoints only between episodes, where the
+//! environment holds no state that the next episode's seed does not reset.
+//!
+//! A **weights file** holds one network as `layers.{i}.weight`
+//! (`[fan_in, fan_out]`) and `layers.{i}.bias`.
+//!
+//! Files are written to `<path>.tmp`, synced, then renamed over `path`, so a
+//! crash leaves either the old file or the new one.
+
+use std::collections::{BTreeMap, HashMap};
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use lunarlab_rng::{Generator, Pcg64State};
+use safetensors::tensor::{Dtype, SafeTensors, TensorView};
+use serde::{Deserialize, Serialize};
+
+use crate::agent::DqnAgent;
+use crate::mlp::Mlp;
+use crate::replay::{ReplayBuffer, ReplayParts};
+use crate::train::{EpisodeLog, Solved, Trainer};
+use crate::{DqnConfig, DqnError};
+
+/// The `format` metadata value of a checkpoint.
+pub const CHECKPOINT_FORMAT: &str = "lunarlab-dqn-checkpoint";
+/// The checkpoint format version this build writes and reads.
+pub const CHECKPOINT_VERSION: u32 = 1;
+
+#[derive(Serialize, Deserialize)]
+struct State {
+    config: DqnConfig,
+    seed: u64,
+    layer_sizes: Vec<usize>,
+    episodes_done: u64,
+    env_steps: u64,
+    updates: u64,
+    adam_t: u64,
+    /// PCG64 state and increment as hex strings (u128 does not fit JSON numbers).
+    rng_state: String,
+    rng_inc: String,
+    rng_has_uint32: bool,
+    rng_uinteger: u32,
+    replay_len: usize,
+    replay_next: usize,
+    solved: Option<Solved>,
+    log: Vec<EpisodeLog>,
+}
+
+fn bad(path: &Path, reason: impl Into<String>) -> DqnError {
+    DqnError::Checkpoint {
+        path: path.to_path_buf(),
+        reason: reason.into(),
+    }
+}
+
+fn fnv1a(hash: u64, bytes: &[u8]) -> u64 {
+    bytes.iter().fold(hash, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
+    })
+}
+
+fn checksum<'a>(tensors: impl Iterator<Item = &'a [u8]>) -> u64 {
+    tensors.fold(0xcbf2_9ce4_8422_2325, fnv1a)
+}
+
+/// Writes `bytes` to `path` atomically: `<path>.tmp`, fsync, rename.
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DqnError> {
+    let io = |source| DqnError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        fs::create_dir_all(dir).map_err(io)?;
+    }
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    let mut file = fs::File::create(&tmp).map_err(io)?;
+    file.write_all(bytes).map_err(io)?;
+    file.sync_all().map_err(io)?;
+    drop(file);
+    fs::rename(&tmp, path).map_err(io)
+}
+
+fn serialize(
+    tensors: &BTreeMap<&str, (Dtype, Vec<usize>, &[u8])>,
+    metadata: HashMap<String, String>,
+) -> Vec<u8> {
+    let views = tensors.iter().map(|(name, (dtype, shape, data))| {
+        let view = TensorView::new(*dtype, shape.clone(), data).expect("shape matches data");
+        (name.to_string(), view)
+    });
+    let bytes =
+        safetensors::tensor::serialize(views, &Some(metadata)).expect("valid tensors serialise");
+    canonical_header(bytes)
+}
+
+/// Rewrites a safetensors file's JSON header with its keys sorted.
+///
+/// `safetensors` takes the metadata as a `HashMap`, whose iteration order
+/// changes from process to process, so the same weights would give
+/// different bytes; sorting the header (serde_json's map is ordered) makes
+/// the same state give the same file, bit for bit. The header stays padded
+/// with spaces to a multiple of 8 bytes, as the format requires.
+fn canonical_header(bytes: Vec<u8>) -> Vec<u8> {
+    let len = u64::from_le_bytes(bytes[..8].try_into().expect("an 8-byte length")) as usize;
+    let header: serde_json::Value =
+        serde_json::from_slice(&bytes[8..8 + len]).expect("safetensors writes JSON");
+    let mut json = serde_json::to_vec(&header).expect("JSON serialises");
+    while !json.len().is_multiple_of(8) {
+        json.push(b' ');
+    }
+    let mut out = Vec::with_capacity(8 + json.len() + bytes.len() - 8 - len);
+    out.extend_from_slice(&(json.len() as u64).to_le_bytes());
+    out.extend_from_slice(&json);
+    out.extend_from_slice(&bytes[8 + len..]);
+    out
+}
+
+fn read(path: &Path) -> Result<Vec<u8>, DqnError> {
+    fs::read(path).map_err(|source| DqnError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+fn f32s(path: &Path, st: &SafeTensors, name: &str, len: usize) -> Result<Vec<f32>, DqnError> {
+    let t = st
+        .tensor(name)
+        .map_err(|e| bad(path, format!("tensor {name}: {e}")))?;
+    if t.dtype() != Dtype::F32 || t.data().len() != len * 4 {
+        return Err(bad(
+            path,
+            format!(
+                "tensor {name} is {:?} {:?}, expected F32 with {len} values",
+                t.dtype(),
+                t.shape()
+            ),
+        ));
+    }
+    Ok(t.data()
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")))
+        .collect())
+}
+
+fn u8s(path: &Path, st: &SafeTensors, name: &str, len: usize) -> Result<Vec<u8>, DqnError> {
+    let t = st
+        .tensor(name)
+        .map_err(|e| bad(path, format!("tensor {name}: {e}")))?;
+    if t.dtype() != Dtype::U8 || t.data().len() != len {
+        return Err(bad(
+            path,
+            format!(
+                "tensor {name} is {:?} {:?}, expected U8 with {len} values",
+                t.dtype(),
+                t.shape()
+            ),
+        ));
+    }
+    Ok(t.data().to_vec())
+}
+
+fn le_bytes(values: &[f32]) -> Vec<u8> {
+    if cfg!(target_endian = "little") {
+        bytemuck::cast_slice(values).to_vec()
+    } else {
+        values.iter().flat_map(|v| v.to_le_bytes()).collect()
+    }
+}
+
+impl Trainer {
+    /// Writes a checkpoint of the whole run to `path` (atomically).
+    pub fn save_checkpoint(&self, path: &Path) -> Result<(), DqnError> {
+        let rng: Pcg64State = self.rng.state();
+        let state = State {
+            config: self.config.clone(),
+            seed: self.seed,
+            layer_sizes: self.agent.online.sizes().to_vec(),
+            episodes_done: self.episodes_done,
+            env_steps: self.env_steps,
+            updates: self.updates,
+            adam_t: self.agent.adam.t,
+            rng_state: format!("{:x}", rng.state),
+            rng_inc: format!("{:x}", rng.inc),
+            rng_has_uint32: rng.has_uint32,
+            rng_uinteger: rng.uinteger,
+            replay_len: self.replay.len(),
+            replay_next: self.replay.write_index(),
+            solved: self.solved,
+            log: self.log.clone(),
+        };
+        let n = self.agent.online.params().len();
+        let cap = self.replay.capacity();
+        let blobs = [
+            le_bytes(self.agent.online.params()),
+            le_bytes(self.agent.target.params()),
+            le_bytes(&self.agent.adam.m),
+            le_bytes(&self.agent.adam.v),
+            le_bytes(&self.replay.obs),
+            le_bytes(&self.replay.next_obs),
+            le_bytes(&self.replay.rewards),
+        ];
+        let mut tensors: BTreeMap<&str, (Dtype, Vec<usize>, &[u8])> = BTreeMap::new();
+        tensors.insert("online", (Dtype::F32, vec![n], &blobs[0]));
+        tensors.insert("target", (Dtype::F32, vec![n], &blobs[1]));
+        tensors.insert("adam.m", (Dtype::F32, vec![n], &blobs[2]));
+        tensors.insert("adam.v", (Dtype::F32, vec![n], &blobs[3]));
+        tensors.insert("replay.obs", (Dtype::F32, vec![cap, 8], &blobs[4]));
+        tensors.insert("replay.next_obs", (Dtype::F32, vec![cap, 8], &blobs[5]));
+        tensors.insert("replay.rewards", (Dtype::F32, vec![cap], &blobs[6]));
+        tensors.insert(
+            "replay.actions",
+            (Dtype::U8, vec![cap], &self.replay.actions),
+        );
+        tensors.insert(
+            "replay.terminated",
+            (Dtype::U8, vec![cap], &self.replay.terminated),
+        );
+        let sum = checksum(tensors.values().map(|(_, _, d)| *d));
+        let metadata = HashMap::from([
+            ("format".to_string(), CHECKPOINT_FORMAT.to_string()),
+            ("version".to_string(), CHECKPOINT_VERSION.to_string()),
+            ("checksum".to_string(), format!("{sum:016x}")),
+            (
+                "state".to_string(),
+                serde_json::to_string(&state).expect("state serialises"),
+            ),
+        ]);
+        write_atomic(path, &serialize(&tensors, metadata))
+    }
+
+    /// Continues a run from a checkpoint written by [`Trainer::save_checkpoint`].
+    pub fn resume(path: &Path) -> Result<Trainer, DqnError> {
+        Trainer::resume_checked(path, None)
+    }
+
+    /// Like [`Trainer::resume`], but refuses a checkpoint whose network shape
+    /// differs from `expected`'s.
+    pub fn resume_expecting(path: &Path, expected: &DqnConfig) -> Result<Trainer, DqnError> {
+        Trainer::resume_checked(path, Some(expected))
+    }
+
+    fn resume_checked(path: &Path, expected: Option<&DqnConfig>) -> Result<Trainer, DqnError> {
+        let bytes = read(path)?;
+        let st = SafeTensors::deserialize(&bytes).map_err(|e| {
+            bad(
+                path,
+                format!("not a complete safetensors file (truncated or corrupt?): {e}"),
+            )
+        })?;
+        let (_, meta) = SafeTensors::read_metadata(&bytes).map_err(|e| bad(path, e.to_string()))?;
+        let meta = meta.metadata().clone().unwrap_or_default();
+        let get = |k: &str| {
+            meta.get(k)
+                .ok_or_else(|| bad(path, format!("metadata has no `{k}`")))
+        };
+        if get("format")? != CHECKPOINT_FORMAT {
+            return Err(bad(
+                path,
+                format!("format is `{}`, not a DQN checkpoint", get("format")?),
+            ));
+        }
+        if get("version")? != &CHECKPOINT_VERSION.to_string() {
+            return Err(bad(
+                path,
+                format!(
+                    "format version {} (this build reads version {CHECKPOINT_VERSION})",
+                    get("version")?
+                ),
+            ));
+        }
+        let mut names: Vec<&String> = st.names();
+        names.sort();
+        let tensors: Vec<&[u8]> = names
+            .iter()
+            .map(|n| st.tensor(n).map(|t| t.data()))
+            .collect::<Result<_, _>>()
+            .map_err(|e| bad(path, e.to_string()))?;
+        if &format!("{:016x}", checksum(tensors.into_iter())) != get("checksum")? {
+            return Err(bad(path, "checksum mismatch: the file is corrupt"));
+        }
+        let state: State =
+            serde_json::from_str(get("state")?).map_err(|e| bad(path, format!("state: {e}")))?;
+        state.config.validate()?;
+        let sizes = state.config.layer_sizes();
+        if sizes != state.layer_sizes {
+            return Err(bad(path, "layer sizes disagree with the stored config"));
+        }
+        if let Some(expected) = expected {
+            if expected.layer_sizes() != sizes {
+                return Err(DqnError::Shape(format!(
+                    "checkpoint {} holds a {:?} network, this run expects {:?}",
+                    path.display(),
+                    sizes,
+                    expected.layer_sizes()
+                )));
+            }
+        }
+
+        let mut online = Mlp::zeros(&sizes)?;
+        let n = online.params().len();
+        online
+            .params_mut()
+            .copy_from_slice(&f32s(path, &st, "online", n)?);
+        let mut agent = DqnAgent::from_network(&state.config, online);
+        agent
+            .target
+            .params_mut()
+            .copy_from_slice(&f32s(path, &st, "target", n)?);
+        agent.adam.m = f32s(path, &st, "adam.m", n)?;
+        agent.adam.v = f32s(path, &st, "adam.v", n)?;
+        agent.adam.t = state.adam_t;
+
+        let parse =
+            |s: &str| u128::from_str_radix(s, 16).map_err(|e| bad(path, format!("rng state: {e}")));
+        let rng = Generator::from_state(Pcg64State {
+            state: parse(&state.rng_state)?,
+            inc: parse(&state.rng_inc)?,
+            has_uint32: state.rng_has_uint32,
+            uinteger: state.rng_uinteger,
+        });
+
+        let cap = state.config.replay_capacity;
+        let parts = ReplayParts {
+            obs: f32s(path, &st, "replay.obs", cap * 8)?,
+            next_obs: f32s(path, &st, "replay.next_obs", cap * 8)?,
+            actions: u8s(path, &st, "replay.actions", cap)?,
+            rewards: f32s(path, &st, "replay.rewards", cap)?,
+            terminated: u8s(path, &st, "replay.terminated", cap)?,
+        };
+        let replay = ReplayBuffer::from_parts(cap, state.replay_len, state.replay_next, parts)
+            .ok_or_else(|| bad(path, "replay buffer counters are inconsistent"))?;
+
+        let mut trainer = Trainer::assemble(state.config, state.seed, agent, rng)?;
+        trainer.replay = replay;
+        trainer.episodes_done = state.episodes_done;
+        trainer.env_steps = state.env_steps;
+        trainer.updates = state.updates;
+        trainer.solved = state.solved;
+        trainer.log = state.log;
+        trainer.rebuild_window();
+        Ok(trainer)
+    }
+}
+
+/// Saves one network as a safetensors weights file (atomically).
+pub fn save_weights(net: &Mlp, path: &Path) -> Result<(), DqnError> {
+    let tensors = net.tensors();
+    let blobs: Vec<Vec<u8>> = tensors.iter().map(|(_, _, v)| le_bytes(v)).collect();
+    let map: BTreeMap<&str, (Dtype, Vec<usize>, &[u8])> = tensors
+        .iter()
+        .zip(&blobs)
+        .map(|((name, shape, _), blob)| {
+            (name.as_str(), (Dtype::F32, shape.clone(), blob.as_slice()))
+        })
+        .collect();
+    let sizes = serde_json::to_string(net.sizes()).expect("sizes serialise");
+    let metadata = HashMap::from([
+        ("format".to_string(), "lunarlab-dqn-weights".to_string()),
+        ("layer_sizes".to_string(), sizes),
+    ]);
+    write_atomic(path, &serialize(&map, metadata))
+}
+
+/// Loads a weights file into a network of `sizes`; refuses another shape.
+pub fn load_weights(path: &Path, sizes: &[usize]) -> Result<Mlp, DqnError> {
+    let bytes = read(path)?;
+    let st = SafeTensors::deserialize(&bytes).map_err(|e| {
+        bad(
+            path,
+            format!("not a complete safetensors file (truncated or corrupt?): {e}"),
+        )
+    })?;
+    let mut net = Mlp::zeros(sizes)?;
+    let wanted: Vec<(String, Vec<usize>)> =
+        net.tensors().into_iter().map(|(n, s, _)| (n, s)).collect();
+    if st.len() != wanted.len() {
+        return Err(DqnError::Shape(format!(
+            "{} has {} tensors, a {sizes:?} network has {}",
+            path.display(),
+            st.len(),
+            wanted.len()
+        )));
+    }
+    let mut values = Vec::with_capacity(net.params().len());
+    for (name, shape) in wanted {
+        let t = st
+            .tensor(&name)
+            .map_err(|e| DqnError::Shape(format!("{}: tensor {name}: {e}", path.display())))?;
+        if t.shape() != shape.as_slice() || t.dtype() != Dtype::F32 {
+            return Err(DqnError::Shape(format!(
+                "{}: {name} is {:?} {:?}, a {sizes:?} network needs F32 {shape:?}",
+                path.display(),
+                t.dtype(),
+                t.shape()
+            )));
+        }
+        values.extend(
+            t.data()
+                .chunks_exact(4)
+                .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes"))),
+        );
+    }
+    net.params_mut().copy_from_slice(&values);
+    Ok(net)
+}

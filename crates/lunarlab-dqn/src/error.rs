@@ -1,0 +1,71 @@
+//! [`DqnError`]: everything that can go wrong in this crate, said plainly.
+
+use std::path::PathBuf;
+
+use lunarlab_env::EnvError;
+use lunarlab_shaping::ShapingError;
+use thiserror::Error;
+
+/// An error of configuration, training, or checkpoint I/O.
+#[derive(Debug, Error)]
+pub enum DqnError {
+    /// A configuration value is out of range.
+    #[error("invalid DQN config: {key} = {value} is out of range; allowed: {allowed}")]
+    Config {
+        /// The offending key, as written in TOML.
+        key: &'static str,
+        /// The value given.
+        value: String,
+        /// What is accepted.
+        allowed: &'static str,
+    },
+    /// The TOML could not be parsed (unknown key, wrong type, syntax).
+    #[error("cannot parse DQN config: {0}")]
+    ConfigParse(String),
+    /// The heuristic configuration is out of range.
+    #[error(transparent)]
+    Shaping(#[from] ShapingError),
+    /// The environment refused a step.
+    #[error("environment error: {0}")]
+    Env(#[from] EnvError),
+    /// A network of the wrong shape was given or loaded.
+    #[error("network shape mismatch: {0}")]
+    Shape(String),
+    /// The loss became NaN or infinite; training stopped.
+    #[error(
+        "training diverged: the loss became {loss} at update {update} (episode {episode}, env step {env_step}); \
+         the last checkpoint written, if any, is the last good state"
+    )]
+    NonFiniteLoss {
+        /// The loss value (NaN or infinite).
+        loss: f32,
+        /// Updates done before this one.
+        update: u64,
+        /// The episode in progress (0-based).
+        episode: u64,
+        /// Environment steps taken so far.
+        env_step: u64,
+    },
+    /// A checkpoint or weights file is unreadable, truncated, corrupt, of
+    /// another format version, or does not fit this run.
+    #[error("bad checkpoint {path}: {reason}")]
+    Checkpoint {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A file could not be read or written.
+    #[error("I/O error on {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The run seed is out of range.
+    #[error(
+        "run seed {0} is out of range: training seeds must be below 2^20 (see `train_env_seed`)"
+    )]
+    Seed(u64),
+}

@@ -1,0 +1,426 @@
+//! A small fully connected network with ReLU, manual backprop, on `sgemm`.
+//!
+//! Parameters live in one flat `Vec<f32>` (for each layer: the weight matrix,
+//! `fan_in x fan_out` row-major, then the bias), so Adam, the soft update and
+//! checkpoints are single loops over one slice. Forward and backward write
+//! into a [`Workspace`] allocated once for the largest batch used, so an
+//! update allocates nothing.
+//!
+//! Layer `l` computes `A_l = relu(A_{l-1} W_l + b_l)` (no ReLU on the last
+//! layer); backward is the textbook chain rule:
+//! `dW_l = A_{l-1}^T dZ_l`, `db_l = sum_rows dZ_l`,
+//! `dZ_{l-1} = (dZ_l W_l^T) * [A_{l-1} > 0]`.
+
+use lunarlab_rng::Generator;
+
+use crate::DqnError;
+
+/// Where one layer's weights and bias sit in the flat parameter vector.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Layer {
+    fan_in: usize,
+    fan_out: usize,
+    /// Offset of `W` (`fan_in * fan_out` values, row `i` = input `i`).
+    w: usize,
+    /// Offset of `b` (`fan_out` values).
+    b: usize,
+}
+
+/// A fully connected ReLU network: `sizes[0]` inputs, `sizes[last]` outputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mlp {
+    sizes: Vec<usize>,
+    layers: Vec<Layer>,
+    params: Vec<f32>,
+}
+
+/// Preallocated activations and deltas for batches up to `capacity` rows.
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    capacity: usize,
+    batch: usize,
+    /// `acts[0]` is the input, `acts[l]` the output of layer `l`.
+    acts: Vec<Vec<f32>>,
+    /// `deltas[l]` is dL/dZ for layer `l + 1`'s pre-activation.
+    deltas: Vec<Vec<f32>>,
+}
+
+impl Workspace {
+    /// Buffers for a network of the given layer sizes and batches up to `capacity`.
+    pub fn new(sizes: &[usize], capacity: usize) -> Workspace {
+        Workspace {
+            capacity,
+            batch: 0,
+            acts: sizes.iter().map(|&n| vec![0.0; n * capacity]).collect(),
+            deltas: sizes[1..]
+                .iter()
+                .map(|&n| vec![0.0; n * capacity])
+                .collect(),
+        }
+    }
+
+    /// The largest batch these buffers hold.
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    /// The network output of the last forward pass, `batch x outputs` row-major.
+    pub fn output(&self) -> &[f32] {
+        let last = self.acts.last().expect("a network has layers");
+        &last[..self.batch * (last.len() / self.capacity)]
+    }
+}
+
+impl Mlp {
+    /// A network with PyTorch's `nn.Linear` initialisation: every weight and
+    /// bias drawn from `U(-1/sqrt(fan_in), 1/sqrt(fan_in))`.
+    pub fn new(sizes: &[usize], rng: &mut Generator) -> Result<Mlp, DqnError> {
+        let mut mlp = Mlp::zeros(sizes)?;
+        for layer in mlp.layers.clone() {
+            let bound = 1.0 / (layer.fan_in as f64).sqrt();
+            let end = layer.b + layer.fan_out;
+            for p in &mut mlp.params[layer.w..end] {
+                *p = rng.uniform(-bound, bound) as f32;
+            }
+        }
+        Ok(mlp)
+    }
+
+    /// A network of the given shape with every parameter zero.
+    pub fn zeros(sizes: &[usize]) -> Result<Mlp, DqnError> {
+        if sizes.len() < 2 || sizes.contains(&0) {
+            return Err(DqnError::Shape(format!(
+                "a network needs at least an input and an output size, all positive; got {sizes:?}"
+            )));
+        }
+        let mut layers = Vec::with_capacity(sizes.len() - 1);
+        let mut offset = 0;
+        for pair in sizes.windows(2) {
+            let (fan_in, fan_out) = (pair[0], pair[1]);
+            layers.push(Layer {
+                fan_in,
+                fan_out,
+                w: offset,
+                b: offset + fan_in * fan_out,
+            });
+            offset += fan_in * fan_out + fan_out;
+        }
+        Ok(Mlp {
+            sizes: sizes.to_vec(),
+            layers,
+            params: vec![0.0; offset],
+        })
+    }
+
+    /// Layer sizes, input first.
+    pub fn sizes(&self) -> &[usize] {
+        &self.sizes
+    }
+
+    /// Number of inputs.
+    pub fn inputs(&self) -> usize {
+        self.sizes[0]
+    }
+
+    /// Number of outputs.
+    pub fn outputs(&self) -> usize {
+        *self.sizes.last().expect("at least two sizes")
+    }
+
+    /// All parameters, flat (layer by layer: weights row-major, then bias).
+    pub fn params(&self) -> &[f32] {
+        &self.params
+    }
+
+    /// All parameters, mutable.
+    pub fn params_mut(&mut self) -> &mut [f32] {
+        &mut self.params
+    }
+
+    /// Multiply-adds of one forward pass per input row.
+    pub fn macs_per_row(&self) -> usize {
+        self.layers.iter().map(|l| l.fan_in * l.fan_out).sum()
+    }
+
+    /// `(name, shape, values)` of each tensor: `layers.{i}.weight` with shape
+    /// `[fan_in, fan_out]` (the transpose of PyTorch's `nn.Linear.weight`)
+    /// and `layers.{i}.bias` with shape `[fan_out]`.
+    pub fn tensors(&self) -> Vec<(String, Vec<usize>, &[f32])> {
+        let mut out = Vec::with_capacity(2 * self.layers.len());
+        for (i, l) in self.layers.iter().enumerate() {
+            out.push((
+                format!("layers.{i}.weight"),
+                vec![l.fan_in, l.fan_out],
+                &self.params[l.w..l.b],
+            ));
+            out.push((
+                format!("layers.{i}.bias"),
+                vec![l.fan_out],
+                &self.params[l.b..l.b + l.fan_out],
+            ));
+        }
+        out
+    }
+
+    /// Forward pass on `batch` rows of `input` (row-major); the result is
+    /// [`Workspace::output`]. Keeps every activation for [`Mlp::backward`].
+    pub fn forward<'w>(&self, input: &[f32], batch: usize, ws: &'w mut Workspace) -> &'w [f32] {
+        assert!(
+            batch <= ws.capacity,
+            "batch {batch} exceeds workspace capacity {}",
+            ws.capacity
+        );
+        assert_eq!(input.len(), batch * self.inputs(), "input length");
+        ws.batch = batch;
+        ws.acts[0][..input.len()].copy_from_slice(input);
+        let last = self.layers.len() - 1;
+        for (l, layer) in self.layers.iter().enumerate() {
+            let (before, after) = ws.acts.split_at_mut(l + 1);
+            let a = &before[l][..batch * layer.fan_in];
+            let z = &mut after[0][..batch * layer.fan_out];
+            let w = &self.params[layer.w..layer.b];
+            let b = &self.params[layer.b..layer.b + layer.fan_out];
+            // Z = A W, then + b and ReLU in one pass.
+            sgemm(
+                batch,
+                layer.fan_in,
+                layer.fan_out,
+                a,
+                Trans::No,
+                w,
+                Trans::No,
+                z,
+            );
+            for row in z.chunks_exact_mut(layer.fan_out) {
+                if l == last {
+                    row.iter_mut().zip(b).for_each(|(v, &bias)| *v += bias);
+                } else {
+                    row.iter_mut()
+                        .zip(b)
+                        .for_each(|(v, &bias)| *v = relu(*v + bias));
+                }
+            }
+        }
+        ws.output()
+    }
+
+    /// Backward pass for the last [`Mlp::forward`] in `ws`: given dL/d(output)
+    /// (`batch x outputs`), writes dL/d(params) into `grads` (overwriting it).
+    pub fn backward(&self, d_output: &[f32], ws: &mut Workspace, grads: &mut [f32]) {
+        let batch = ws.batch;
+        assert_eq!(d_output.len(), batch * self.outputs(), "d_output length");
+        assert_eq!(grads.len(), self.params.len(), "grads length");
+        let last = self.layers.len() - 1;
+        ws.deltas[last][..d_output.len()].copy_from_slice(d_output);
+        for l in (0..self.layers.len()).rev() {
+            let layer = self.layers[l];
+            let (lower, upper) = ws.deltas.split_at_mut(l);
+            let dz = &upper[0][..batch * layer.fan_out];
+            let a_prev = &ws.acts[l][..batch * layer.fan_in];
+            // dW = A_prev^T dZ
+            let (gw, gb) = grads[layer.w..layer.b + layer.fan_out].split_at_mut(layer.b - layer.w);
+            sgemm(
+                layer.fan_in,
+                batch,
+                layer.fan_out,
+                a_prev,
+                Trans::Yes,
+                dz,
+                Trans::No,
+                gw,
+            );
+            // db = column sums of dZ
+            gb.copy_from_slice(&dz[..layer.fan_out]);
+            for row in dz.chunks_exact(layer.fan_out).skip(1) {
+                gb.iter_mut().zip(row).for_each(|(g, &d)| *g += d);
+            }
+            if l > 0 {
+                // dZ_prev = (dZ W^T) * relu'(Z_prev); relu' read off A_prev > 0.
+                let w = &self.params[layer.w..layer.b];
+                let dz_prev = &mut lower[l - 1][..batch * layer.fan_in];
+                sgemm(
+                    batch,
+                    layer.fan_out,
+                    layer.fan_in,
+                    dz,
+                    Trans::No,
+                    w,
+                    Trans::Yes,
+                    dz_prev,
+                );
+                // A select, not a conditional store, so that it vectorises.
+                dz_prev
+                    .iter_mut()
+                    .zip(a_prev)
+                    .for_each(|(d, &a)| *d = if a > 0.0 { *d } else { 0.0 });
+            }
+        }
+    }
+
+    /// Copies another network's parameters; errors if the shapes differ.
+    pub fn copy_from(&mut self, other: &Mlp) -> Result<(), DqnError> {
+        if self.sizes != other.sizes {
+            return Err(DqnError::Shape(format!(
+                "cannot copy a {:?} network into a {:?} one",
+                other.sizes, self.sizes
+            )));
+        }
+        self.params.copy_from_slice(&other.params);
+        Ok(())
+    }
+}
+
+/// ReLU that keeps NaN (as PyTorch's does), so a diverged network shows
+/// up in the loss instead of being silently zeroed (`f32::max` drops NaN).
+#[inline]
+fn relu(v: f32) -> f32 {
+    if v < 0.0 {
+        0.0
+    } else {
+        v
+    }
+}
+
+/// Whether a matrix operand is used as stored or transposed.
+#[derive(Clone, Copy)]
+enum Trans {
+    No,
+    Yes,
+}
+
+/// Up to this many rows, [`sgemm`] skips `matrixmultiply` (whose packing of
+/// B costs more than the product itself at batch 1).
+const SMALL_M: usize = 4;
+
+/// `C (m x n) = op(A) (m x k) * op(B) (k x n)`, all stored row-major, through
+/// `matrixmultiply::sgemm` (single-threaded), or a plain loop for tiny `m`.
+#[allow(clippy::too_many_arguments)]
+fn sgemm(m: usize, k: usize, n: usize, a: &[f32], ta: Trans, b: &[f32], tb: Trans, c: &mut [f32]) {
+    assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n);
+    if m <= SMALL_M && matches!((ta, tb), (Trans::No, Trans::No)) {
+        // A few rows (acting): sum rows of B scaled by A, no packing.
+        for (a_row, c_row) in a.chunks_exact(k).zip(c.chunks_exact_mut(n)).take(m) {
+            c_row.fill(0.0);
+            for (&x, b_row) in a_row.iter().zip(b.chunks_exact(n)) {
+                c_row.iter_mut().zip(b_row).for_each(|(c, &w)| *c += x * w);
+            }
+        }
+        return;
+    }
+    // Row-major op(A)[i][p]: stored A is m x k (rs k, cs 1) or k x m (rs 1, cs m).
+    let (rsa, csa) = match ta {
+        Trans::No => (k as isize, 1),
+        Trans::Yes => (1, m as isize),
+    };
+    let (rsb, csb) = match tb {
+        Trans::No => (n as isize, 1),
+        Trans::Yes => (1, k as isize),
+    };
+    // SAFETY: the asserts above bound every index sgemm reads (A: m*k, B:
+    // k*n) or writes (C: m*n) for these strides; C does not alias A or B
+    // because it is a distinct `&mut` borrow.
+    unsafe {
+        matrixmultiply::sgemm(
+            m,
+            k,
+            n,
+            1.0,
+            a.as_ptr(),
+            rsa,
+            csa,
+            b.as_ptr(),
+            rsb,
+            csb,
+            0.0,
+            c.as_mut_ptr(),
+            n as isize,
+            1,
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn loss(net: &Mlp, x: &[f32], batch: usize, g: &[f32], ws: &mut Workspace) -> f64 {
+        // L = sum_i g_i * out_i + 0.5 * sum out_i^2: exercises every output.
+        let out = net.forward(x, batch, ws);
+        out.iter()
+            .zip(g)
+            .map(|(&o, &gi)| gi as f64 * o as f64 + 0.5 * (o as f64).powi(2))
+            .sum()
+    }
+
+    #[test]
+    fn gradient_matches_finite_differences() {
+        let sizes = [5, 7, 6, 3];
+        let mut rng = Generator::from_seed(3);
+        let net = Mlp::new(&sizes, &mut rng).unwrap();
+        let batch = 4;
+        let x: Vec<f32> = (0..batch * 5)
+            .map(|_| rng.uniform(-2.0, 2.0) as f32)
+            .collect();
+        let g: Vec<f32> = (0..batch * 3)
+            .map(|_| rng.uniform(-1.0, 1.0) as f32)
+            .collect();
+        let mut ws = Workspace::new(&sizes, batch);
+        let out = net.forward(&x, batch, &mut ws).to_vec();
+        let d_out: Vec<f32> = out.iter().zip(&g).map(|(&o, &gi)| gi + o).collect();
+        let mut grads = vec![0.0; net.params().len()];
+        net.backward(&d_out, &mut ws, &mut grads);
+
+        let h = 1e-2f32;
+        let mut worst = 0.0f64;
+        for (i, &analytic) in grads.iter().enumerate() {
+            let mut plus = net.clone();
+            plus.params_mut()[i] += h;
+            let mut minus = net.clone();
+            minus.params_mut()[i] -= h;
+            let numeric = (loss(&plus, &x, batch, &g, &mut ws)
+                - loss(&minus, &x, batch, &g, &mut ws))
+                / (2.0 * h as f64);
+            let err = (numeric - analytic as f64).abs() / (1.0 + numeric.abs());
+            worst = worst.max(err);
+        }
+        assert!(worst < 2e-3, "worst relative gradient error {worst}");
+    }
+
+    #[test]
+    fn forward_matches_naive_loops() {
+        let sizes = [3, 4, 2];
+        let mut rng = Generator::from_seed(9);
+        let net = Mlp::new(&sizes, &mut rng).unwrap();
+        let x = [0.5f32, -1.0, 2.0, 1.5, 0.25, -0.75];
+        let mut ws = Workspace::new(&sizes, 2);
+        let out = net.forward(&x, 2, &mut ws).to_vec();
+        let p = net.params();
+        for r in 0..2 {
+            let mut h = [0.0f32; 4];
+            for (j, hj) in h.iter_mut().enumerate() {
+                let mut z = p[12 + j];
+                for i in 0..3 {
+                    z += x[r * 3 + i] * p[i * 4 + j];
+                }
+                *hj = z.max(0.0);
+            }
+            for k in 0..2 {
+                let mut z = p[16 + 8 + k];
+                for (j, hj) in h.iter().enumerate() {
+                    z += hj * p[16 + j * 2 + k];
+                }
+                assert!((z - out[r * 2 + k]).abs() < 1e-5);
+            }
+        }
+    }
+
+    #[test]
+    fn rejects_degenerate_shapes() {
+        assert!(Mlp::zeros(&[8]).is_err());
+        assert!(Mlp::zeros(&[8, 0, 4]).is_err());
+        assert_eq!(
+            Mlp::zeros(&[8, 256, 128, 64, 4]).unwrap().params().len(),
+            43_716
+        );
+    }
+}

@@ -1,0 +1,194 @@
+//! Adam (Kingma and Ba 2015, Algorithm 1, in PyTorch's arithmetic order) and
+//! the soft target update `theta' <- tau * theta + (1 - tau) * theta'`.
+
+/// Adam's state: first and second moment estimates and the step count.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Adam {
+    /// Step size.
+    pub lr: f32,
+    /// Decay of the first moment (0.9).
+    pub beta1: f32,
+    /// Decay of the second moment (0.999).
+    pub beta2: f32,
+    /// Added to the denominator (1e-8).
+    pub eps: f32,
+    /// First moment estimate, one per parameter.
+    pub m: Vec<f32>,
+    /// Second moment estimate, one per parameter.
+    pub v: Vec<f32>,
+    /// Steps taken so far.
+    pub t: u64,
+}
+
+impl Adam {
+    /// Fresh state for `n` parameters, PyTorch's default betas and eps.
+    pub fn new(n: usize, lr: f32) -> Adam {
+        Adam {
+            lr,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-8,
+            m: vec![0.0; n],
+            v: vec![0.0; n],
+            t: 0,
+        }
+    }
+
+    /// One step:
+    /// `m = b1 m + (1 - b1) g`, `v = b2 v + (1 - b2) g^2`,
+    /// `p -= lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)`,
+    /// which is the published rule with PyTorch's placement of `eps`.
+    pub fn step(&mut self, params: &mut [f32], grads: &[f32]) {
+        assert_eq!(
+            params.len(),
+            self.m.len(),
+            "Adam state is for another network"
+        );
+        assert_eq!(grads.len(), params.len(), "one gradient per parameter");
+        self.t += 1;
+        let t = self.t as i32;
+        let bias1 = 1.0 - (self.beta1 as f64).powi(t);
+        let bias2 = 1.0 - (self.beta2 as f64).powi(t);
+        let step_size = (self.lr as f64 / bias1) as f32;
+        let bias2_sqrt = bias2.sqrt() as f32;
+        let (b1, b2, eps) = (self.beta1, self.beta2, self.eps);
+        for (((p, &g), m), v) in params
+            .iter_mut()
+            .zip(grads)
+            .zip(self.m.iter_mut())
+            .zip(self.v.iter_mut())
+        {
+            *m = b1 * *m + (1.0 - b1) * g;
+            *v = b2 * *v + (1.0 - b2) * g * g;
+            *p -= step_size * *m / (v.sqrt() / bias2_sqrt + eps);
+        }
+    }
+}
+
+impl Adam {
+    /// [`Adam::step`] on `params`, then [`soft_update`] of `target` towards
+    /// the new `params`, in one pass over memory; the same bits as the two
+    /// calls in turn.
+    pub fn step_and_soft_update(
+        &mut self,
+        params: &mut [f32],
+        grads: &[f32],
+        target: &mut [f32],
+        tau: f32,
+    ) {
+        assert_eq!(
+            params.len(),
+            self.m.len(),
+            "Adam state is for another network"
+        );
+        assert_eq!(grads.len(), params.len(), "one gradient per parameter");
+        assert_eq!(
+            target.len(),
+            params.len(),
+            "soft update between different networks"
+        );
+        self.t += 1;
+        let t = self.t as i32;
+        let bias1 = 1.0 - (self.beta1 as f64).powi(t);
+        let bias2 = 1.0 - (self.beta2 as f64).powi(t);
+        let step_size = (self.lr as f64 / bias1) as f32;
+        let bias2_sqrt = bias2.sqrt() as f32;
+        let (b1, b2, eps, keep) = (self.beta1, self.beta2, self.eps, 1.0 - tau);
+        for ((((p, &g), m), v), q) in params
+            .iter_mut()
+            .zip(grads)
+            .zip(self.m.iter_mut())
+            .zip(self.v.iter_mut())
+            .zip(target.iter_mut())
+        {
+            *m = b1 * *m + (1.0 - b1) * g;
+            *v = b2 * *v + (1.0 - b2) * g * g;
+            *p -= step_size * *m / (v.sqrt() / bias2_sqrt + eps);
+            *q = tau * *p + keep * *q;
+        }
+    }
+}
+
+/// `target <- tau * online + (1 - tau) * target`, element by element.
+pub fn soft_update(target: &mut [f32], online: &[f32], tau: f32) {
+    assert_eq!(
+        target.len(),
+        online.len(),
+        "soft update between different networks"
+    );
+    let keep = 1.0 - tau;
+    for (t, &o) in target.iter_mut().zip(online) {
+        *t = tau * o + keep * *t;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn adam_matches_the_published_rule() {
+        // Three steps on two parameters, computed by hand in f64 from
+        // Kingma & Ba's Algorithm 1 (eps added to sqrt(v_hat)).
+        let grads = [[0.5f32, -2.0], [0.1, 1.0], [-0.3, 0.0]];
+        let mut adam = Adam::new(2, 0.01);
+        let mut params = [1.0f32, -1.0];
+        let (mut m, mut v, mut p) = ([0.0f64; 2], [0.0f64; 2], [1.0f64, -1.0]);
+        for (step, g) in grads.iter().enumerate() {
+            adam.step(&mut params, g);
+            let t = step as i32 + 1;
+            for i in 0..2 {
+                let gi = g[i] as f64;
+                m[i] = 0.9 * m[i] + 0.1 * gi;
+                v[i] = 0.999 * v[i] + 0.001 * gi * gi;
+                let m_hat = m[i] / (1.0 - 0.9f64.powi(t));
+                let v_hat = v[i] / (1.0 - 0.999f64.powi(t));
+                p[i] -= 0.01 * m_hat / (v_hat.sqrt() + 1e-8);
+            }
+            for i in 0..2 {
+                assert!(
+                    (params[i] as f64 - p[i]).abs() < 1e-6,
+                    "step {t}: {params:?} vs {p:?}"
+                );
+            }
+        }
+        assert_eq!(adam.t, 3);
+    }
+
+    #[test]
+    fn first_adam_step_is_lr_times_sign() {
+        let mut adam = Adam::new(3, 1e-3);
+        let mut p = [0.0f32, 0.0, 0.0];
+        adam.step(&mut p, &[4.0, -0.25, 0.0]);
+        assert!((p[0] + 1e-3).abs() < 1e-8);
+        assert!((p[1] - 1e-3).abs() < 1e-8);
+        assert_eq!(p[2], 0.0);
+    }
+
+    #[test]
+    fn fused_step_gives_the_same_bits() {
+        let grads = [0.3f32, -1.5, 2e-3, 0.0, 7.0];
+        let (mut a, mut b) = (Adam::new(5, 5e-4), Adam::new(5, 5e-4));
+        let (mut pa, mut pb) = ([0.1f32, -0.2, 0.3, 0.0, 1.0], [0.1f32, -0.2, 0.3, 0.0, 1.0]);
+        let (mut ta, mut tb) = ([0.5f32; 5], [0.5f32; 5]);
+        for _ in 0..3 {
+            a.step(&mut pa, &grads);
+            soft_update(&mut ta, &pa, 1e-3);
+            b.step_and_soft_update(&mut pb, &grads, &mut tb, 1e-3);
+        }
+        assert_eq!((pa, ta, a), (pb, tb, b));
+    }
+
+    #[test]
+    fn soft_update_arithmetic() {
+        let mut target = [1.0f32, -2.0, 0.0];
+        soft_update(&mut target, &[3.0, 2.0, 1.0], 0.25);
+        assert_eq!(target, [1.5, -1.0, 0.25]);
+        let mut t = [0.0f32];
+        for _ in 0..1000 {
+            soft_update(&mut t, &[1.0], 1e-3);
+        }
+        // 1 - (1 - tau)^1000 = 0.6323...
+        assert!((t[0] as f64 - (1.0 - 0.999f64.powi(1000))).abs() < 1e-4);
+    }
+}

@@ -1,0 +1,307 @@
+//! [`TabularConfig`]: every hyperparameter of a tabular run in one struct,
+//! loaded from TOML and validated key by key.
+//!
+//! Missing keys take the defaults of the paper's Table 1 (Q-learning, one
+//! grid of resolution res1, `alpha_0 = 0.9` decayed as `5 / (5 + t)` every
+//! 1000 episodes, `gamma = 0.9`, 5000 episodes, greedy evaluation on 100
+//! held-out episodes); unknown keys are errors, so a typo cannot silently
+//! fall back to a default.
+
+use std::path::Path;
+
+use lunarlab_env::{EnvError, LunarLanderConfig};
+use lunarlab_shaping::{HeuristicConfig, Shaping};
+use serde::{Deserialize, Serialize};
+
+use crate::{Preset, Resolution, TabularError, TieBreak, DEFAULT_CLIP_HIGH, DEFAULT_CLIP_LOW};
+
+/// Which of the paper's algorithms to train.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// The paper's Algorithm "Q Learning": off-policy one-step TD.
+    QLearning,
+    /// The paper's Algorithm "SARSA": on-policy TD, updated one step late.
+    Sarsa,
+    /// "Monte Carlo - First Visit": the return from each state-action's first
+    /// occurrence in the episode.
+    McFirstVisit,
+    /// "Monte Carlo - Every Visit": the average of the returns from every
+    /// occurrence in the episode, one update per state-action.
+    McEveryVisit,
+}
+
+/// Which tile coder holds the Q-values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CoderKind {
+    /// The paper's GetFromTile / UpdateTile ([`crate::PaperTileCoder`]).
+    Paper,
+    /// The tiles3-style hashed coder ([`crate::HashedTileCoder`]).
+    Hashed,
+}
+
+/// The tile coder's shape.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CoderConfig {
+    /// `paper` or `hashed`.
+    pub kind: CoderKind,
+    /// Number of tilings (the paper's `k`, its tables' `T`).
+    pub tilings: usize,
+    /// Tile widths: `"res1"`, `"res2"`, `"res3"` or 8 numbers.
+    pub resolution: Resolution,
+    /// Hashed coder only: slots in the index table.
+    pub table_size: usize,
+    /// Hashed coder only: lower ends of the input clipping ranges.
+    pub clip_low: [f64; 8],
+    /// Hashed coder only: upper ends of the input clipping ranges.
+    pub clip_high: [f64; 8],
+}
+
+impl Default for CoderConfig {
+    fn default() -> Self {
+        CoderConfig {
+            kind: CoderKind::Paper,
+            tilings: 1,
+            resolution: Resolution::preset(Preset::Res1),
+            table_size: 1 << 20,
+            clip_low: DEFAULT_CLIP_LOW,
+            clip_high: DEFAULT_CLIP_HIGH,
+        }
+    }
+}
+
+/// The paper's learning rate `alpha_t = alpha_0 * c / (c + t)`, where `t`
+/// counts completed periods of `decay_every` episodes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LearningRate {
+    /// `alpha_0` (paper: 0.9).
+    pub alpha0: f64,
+    /// The constant `c` (paper: 5).
+    pub c: f64,
+    /// Episodes per decay period (paper: 1000).
+    pub decay_every: u64,
+}
+
+impl Default for LearningRate {
+    fn default() -> Self {
+        LearningRate {
+            alpha0: 0.9,
+            c: 5.0,
+            decay_every: 1000,
+        }
+    }
+}
+
+impl LearningRate {
+    /// `alpha_t` for an episode that starts after `episodes_completed`.
+    pub fn at(&self, episodes_completed: u64) -> f64 {
+        let t = (episodes_completed / self.decay_every) as f64;
+        self.alpha0 * self.c / (self.c + t)
+    }
+}
+
+/// Training exploration: epsilon, optionally moved linearly to a final value.
+///
+/// The paper gives no training epsilon (it says only that a high one is not
+/// needed, because start states are random); the default, 0.01 constant,
+/// was chosen by the sweep in `configs/tabular/README.md` (Q-learning on
+/// Table 1's setting: 0.2, 0.1, 0.05 and 0.02 did clearly worse; 0, 0.003
+/// and 0.01 were within noise of each other).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Exploration {
+    /// Epsilon of the first episode.
+    pub epsilon: f64,
+    /// Epsilon reached after `decay_episodes` episodes (used only when
+    /// `decay_episodes > 0`).
+    pub epsilon_final: f64,
+    /// Episodes over which epsilon moves linearly to `epsilon_final`; 0
+    /// keeps it constant.
+    pub decay_episodes: u64,
+}
+
+impl Default for Exploration {
+    fn default() -> Self {
+        Exploration {
+            epsilon: 0.01,
+            epsilon_final: 0.01,
+            decay_episodes: 0,
+        }
+    }
+}
+
+impl Exploration {
+    /// Epsilon for an episode that starts after `episodes_completed`.
+    pub fn at(&self, episodes_completed: u64) -> f64 {
+        if self.decay_episodes == 0 {
+            return self.epsilon;
+        }
+        let progress = (episodes_completed as f64 / self.decay_episodes as f64).min(1.0);
+        self.epsilon + (self.epsilon_final - self.epsilon) * progress
+    }
+}
+
+/// How the trained agent is evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EvalSettings {
+    /// Held-out episodes (paper: 100), seeds `EVAL_SEED_BASE + i`.
+    pub episodes: usize,
+    /// The policy's epsilon during evaluation (the paper's epsilon table).
+    pub epsilon: f64,
+}
+
+impl Default for EvalSettings {
+    fn default() -> Self {
+        EvalSettings {
+            episodes: 100,
+            epsilon: 0.0,
+        }
+    }
+}
+
+/// Every hyperparameter of one tabular run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TabularConfig {
+    /// A name for tables and logs.
+    pub name: String,
+    /// What the run reproduces or tests, for people reading the config.
+    pub description: String,
+    /// Q-learning, SARSA, or one of the Monte Carlo variants.
+    pub algorithm: Algorithm,
+    /// Training episodes (paper: 5000).
+    pub episodes: u64,
+    /// Discount factor (the paper's "decay factor gamma": 0.9).
+    pub gamma: f64,
+    /// How argmax ties are broken.
+    pub tie_break: TieBreak,
+    /// The learning-rate schedule.
+    pub learning_rate: LearningRate,
+    /// Training epsilon.
+    pub exploration: Exploration,
+    /// The tile coder.
+    pub coder: CoderConfig,
+    /// The heuristic (off by default, as in the paper's tabular runs).
+    pub shaping: HeuristicConfig,
+    /// The environment (gymnasium's defaults).
+    pub env: LunarLanderConfig,
+    /// Evaluation.
+    pub eval: EvalSettings,
+}
+
+impl Default for TabularConfig {
+    fn default() -> Self {
+        TabularConfig {
+            name: "q-learning".into(),
+            description: String::new(),
+            algorithm: Algorithm::QLearning,
+            episodes: 5000,
+            gamma: 0.9,
+            tie_break: TieBreak::Lowest,
+            learning_rate: LearningRate::default(),
+            exploration: Exploration::default(),
+            coder: CoderConfig::default(),
+            shaping: HeuristicConfig::default(),
+            env: LunarLanderConfig::default(),
+            eval: EvalSettings::default(),
+        }
+    }
+}
+
+fn range_error(key: &str, value: impl ToString, allowed: &str) -> TabularError {
+    TabularError::Config {
+        key: key.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
+}
+
+fn check_unit(key: &str, value: f64) -> Result<(), TabularError> {
+    if (0.0..=1.0).contains(&value) {
+        Ok(())
+    } else {
+        Err(range_error(key, value, "a number from 0 to 1"))
+    }
+}
+
+fn check_positive(key: &str, value: f64) -> Result<(), TabularError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(range_error(key, value, "a finite number > 0"))
+    }
+}
+
+impl TabularConfig {
+    /// Parses TOML text (`origin` names it in errors) and validates it.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<TabularConfig, TabularError> {
+        let config: TabularConfig =
+            toml::from_str(text).map_err(|e| TabularError::ConfigParse {
+                path: origin.into(),
+                message: e.to_string(),
+            })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Reads, parses and validates a TOML file.
+    pub fn load(path: &Path) -> Result<TabularConfig, TabularError> {
+        let text = std::fs::read_to_string(path).map_err(|source| TabularError::Io {
+            action: "cannot read config",
+            path: path.to_path_buf(),
+            source,
+        })?;
+        TabularConfig::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// The configuration as TOML (what a run folder records).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("every field serialises to TOML")
+    }
+
+    /// Checks every value; the error names the key and the allowed range.
+    pub fn validate(&self) -> Result<(), TabularError> {
+        if !(1..=1_000_000_000).contains(&self.episodes) {
+            return Err(range_error(
+                "episodes",
+                self.episodes,
+                "an integer from 1 to 10^9",
+            ));
+        }
+        check_unit("gamma", self.gamma)?;
+        check_positive("learning_rate.alpha0", self.learning_rate.alpha0)?;
+        check_positive("learning_rate.c", self.learning_rate.c)?;
+        if self.learning_rate.decay_every == 0 {
+            return Err(range_error(
+                "learning_rate.decay_every",
+                0,
+                "an integer >= 1 (episodes per decay period)",
+            ));
+        }
+        check_unit("exploration.epsilon", self.exploration.epsilon)?;
+        check_unit("exploration.epsilon_final", self.exploration.epsilon_final)?;
+        check_unit("eval.epsilon", self.eval.epsilon)?;
+        if self.eval.episodes == 0 {
+            return Err(range_error("eval.episodes", 0, "an integer >= 1"));
+        }
+        crate::agent::Coder::new(&self.coder)?;
+        Shaping::new(self.shaping).map_err(|e| TabularError::Config {
+            key: format!("shaping.{}", e.key),
+            value: e.value.to_string(),
+            allowed: e.allowed.into(),
+        })?;
+        self.env.validate().map_err(|e| match e {
+            EnvError::Config {
+                field,
+                value,
+                allowed,
+            } => range_error(&format!("env.{field}"), value, allowed),
+            other => TabularError::Env(other),
+        })?;
+        Ok(())
+    }
+}
