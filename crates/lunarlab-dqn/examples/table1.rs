@@ -151,17 +151,21 @@ fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
             .map(|(stem, ..)| root.join(format!("{stem}.toml")))
             .collect(),
     };
-    let agents: Vec<(String, DqnConfig)> = configs
-        .iter()
-        .map(|p| {
-            let stem = p
-                .file_stem()
-                .expect("a config file name")
-                .to_string_lossy()
-                .into_owned();
-            DqnConfig::from_toml_file(p).map(|c| (stem, c))
-        })
-        .collect::<Result<_, _>>()?;
+    let threshold: Option<f64> = flag("--solve-threshold").map(|s| s.parse()).transpose()?;
+    let max_episodes: Option<u64> = flag("--max-episodes").map(|s| s.parse()).transpose()?;
+    let mut agents: Vec<(String, DqnConfig)> = Vec::new();
+    for path in &configs {
+        let stem = path
+            .file_stem()
+            .expect("a config file name")
+            .to_string_lossy()
+            .into_owned();
+        let mut config = DqnConfig::from_toml_file(path)?;
+        config.solve_threshold = threshold.unwrap_or(config.solve_threshold);
+        config.max_episodes = max_episodes.unwrap_or(config.max_episodes);
+        config.validate()?;
+        agents.push((stem, config));
+    }
     let jobs: Vec<(usize, u64)> = (0..agents.len())
         .flat_map(|a| (0..seeds).map(move |s| (a, s)))
         .collect();

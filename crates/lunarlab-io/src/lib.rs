@@ -37,10 +37,16 @@ impl AtomicFile {
             _ => PathBuf::from("."),
         };
         let prefix = format!(".{}.", name.to_string_lossy());
-        let temp = tempfile::Builder::new()
-            .prefix(&prefix)
-            .suffix(".tmp")
-            .tempfile_in(dir)?;
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".tmp");
+        // Temporary files are private (0600) by default; the outputs are
+        // ordinary files that others may read, as `File::create` makes them.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o644));
+        }
+        let temp = builder.tempfile_in(dir)?;
         Ok(AtomicFile { temp, dest })
     }
 
