@@ -100,7 +100,7 @@ fn run(
     save_weights(trainer.agent().online(), &dir.join("online.safetensors"))?;
     let surface = QSurface::paper(trainer.agent().online());
     surface.write_csv(&dir.join("q_surface.csv"))?;
-    surface.write_png(&dir.join("q_surface.png"), 12)?;
+    surface.write_png(&dir.join("q_surface.png"), "Q(x, y, 0, 0, 0, 0, 0, 0; a)")?;
 
     let eval_config = EvalConfig {
         env: LunarLanderConfig {

@@ -19,8 +19,7 @@
 
 use std::collections::{BTreeMap, HashMap};
 use std::fs;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use lunarlab_rng::{Generator, Pcg64State};
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
@@ -74,7 +73,8 @@ fn checksum<'a>(tensors: impl Iterator<Item = &'a [u8]>) -> u64 {
     tensors.fold(0xcbf2_9ce4_8422_2325, fnv1a)
 }
 
-/// Writes `bytes` to `path` atomically: `<path>.tmp`, fsync, rename.
+/// Writes `bytes` to `path` atomically (through `lunarlab-io`), creating
+/// its folder if needed.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DqnError> {
     let io = |source| DqnError::Io {
         path: path.to_path_buf(),
@@ -83,14 +83,7 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DqnError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         fs::create_dir_all(dir).map_err(io)?;
     }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    let mut file = fs::File::create(&tmp).map_err(io)?;
-    file.write_all(bytes).map_err(io)?;
-    file.sync_all().map_err(io)?;
-    drop(file);
-    fs::rename(&tmp, path).map_err(io)
+    lunarlab_io::write_atomic(path, bytes).map_err(io)
 }
 
 fn serialize(

@@ -1,7 +1,6 @@
 //! The Q-value surface of the paper's Visualization section:
 //! `Q(x, y, 0, 0, 0, 0, 0, 0; a)` for `x, y` in `[-1, 1]` with step 0.1.
 
-use std::io::Write;
 use std::path::Path;
 
 use crate::mlp::{Mlp, Workspace};
@@ -69,50 +68,36 @@ impl QSurface {
         s
     }
 
-    /// One heat map per action, side by side, as a PNG: `cell` pixels per
-    /// grid point, y up, one shared colour scale (dark blue = lowest Q,
-    /// yellow = highest), a 4-pixel gap between actions.
-    pub fn write_png(&self, path: &Path, cell: u32) -> Result<(), DqnError> {
-        let n = self.coords.len() as u32;
-        let gap = 4;
-        let panels = self.values.len() as u32;
-        let (w, h) = (panels * n * cell + (panels - 1) * gap, n * cell);
-        let all = self.values.iter().flatten().flatten();
-        let lo = all.clone().copied().fold(f32::INFINITY, f32::min);
-        let hi = all.copied().fold(f32::NEG_INFINITY, f32::max);
-        let mut pixels = vec![255u8; (w * h * 3) as usize];
-        for (a, grid) in self.values.iter().enumerate() {
-            for py in 0..h {
-                let iy = (n - 1 - py / cell) as usize;
-                for px in 0..n * cell {
-                    let ix = (px / cell) as usize;
-                    let t = if hi > lo {
-                        (grid[iy][ix] - lo) / (hi - lo)
-                    } else {
-                        0.5
-                    };
-                    let x = a as u32 * (n * cell + gap) + px;
-                    let i = ((py * w + x) * 3) as usize;
-                    pixels[i..i + 3].copy_from_slice(&colour(t));
-                }
-            }
-        }
-        let io = |source| DqnError::Io {
-            path: path.to_path_buf(),
-            source,
+    /// One heat map per action on a shared colour scale, drawn by
+    /// `lunarlab-plot` (the same picture `lunarlab qsurface` makes).
+    pub fn write_png(&self, path: &Path, title: &str) -> Result<(), DqnError> {
+        let coords: Vec<f64> = self.coords.iter().map(|&c| f64::from(c)).collect();
+        let q = self
+            .values
+            .iter()
+            .map(|grid| {
+                grid.iter()
+                    .map(|row| row.iter().map(|&v| f64::from(v)).collect())
+                    .collect()
+            })
+            .collect();
+        let surface = lunarlab_plot::QSurface {
+            xs: coords.clone(),
+            ys: coords,
+            q,
+            action_names: [
+                "action 0: noop",
+                "action 1: left engine",
+                "action 2: main engine",
+                "action 3: right engine",
+            ]
+            .map(String::from)
+            .to_vec(),
         };
-        let file = std::fs::File::create(path).map_err(io)?;
-        let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w, h);
-        encoder.set_color(png::ColorType::Rgb);
-        encoder.set_depth(png::BitDepth::Eight);
-        let png_err = |e: png::EncodingError| DqnError::Io {
+        lunarlab_plot::q_surface_heatmaps(path, title, &surface).map_err(|e| DqnError::Io {
             path: path.to_path_buf(),
-            source: std::io::Error::other(e),
-        };
-        let mut writer = encoder.write_header().map_err(png_err)?;
-        writer.write_image_data(&pixels).map_err(png_err)?;
-        writer.finish().map_err(png_err)?;
-        Ok(())
+            source: std::io::Error::other(e.to_string()),
+        })
     }
 
     /// Writes [`QSurface::to_csv`] to a file.
@@ -121,25 +106,8 @@ impl QSurface {
             path: path.to_path_buf(),
             source,
         };
-        std::fs::File::create(path)
-            .and_then(|mut f| f.write_all(self.to_csv().as_bytes()))
-            .map_err(io)
+        lunarlab_io::write_atomic(path, self.to_csv().as_bytes()).map_err(io)
     }
-}
-
-/// A blue-to-yellow ramp through teal and green, `t` in [0, 1].
-fn colour(t: f32) -> [u8; 3] {
-    const STOPS: [[f32; 3]; 4] = [
-        [68.0, 1.0, 84.0],
-        [49.0, 104.0, 142.0],
-        [53.0, 183.0, 121.0],
-        [253.0, 231.0, 37.0],
-    ];
-    let t = t.clamp(0.0, 1.0) * 3.0;
-    let k = (t as usize).min(2);
-    let f = t - k as f32;
-    let mix = |c: usize| (STOPS[k][c] + f * (STOPS[k + 1][c] - STOPS[k][c])).round() as u8;
-    [mix(0), mix(1), mix(2)]
 }
 
 #[cfg(test)]
