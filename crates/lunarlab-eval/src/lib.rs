@@ -11,8 +11,10 @@
 //!   time limit ended it).
 //!
 //! Evaluation episodes use seeds `seed_base + i` with [`EVAL_SEED_BASE`] =
-//! 2^40 by default; training loops seed their environment once with a run
-//! seed below 2^32 and continue its stream, so the two never share a seed.
+//! 2^40 by default. Training loops seed every episode below 2^40 (the
+//! tabular trainer draws episode seeds from its run's stream in [0, 2^32);
+//! the DQN trainer uses `run_seed * 2^20 + episode`), so training and
+//! evaluation never share an episode.
 
 #![warn(missing_docs)]
 
