@@ -22,10 +22,15 @@
 //!   in the ball `B` of radius `pad_radius` around the pad, `k2 * phi`
 //!   outside it. The paper's inequality says `k1 << k2` while its setup says
 //!   `k1 = 1, k2 = 0.1`; we take the setup's numbers as defaults.
-//! * The paper gives neither `p` nor the radius of `B`; the defaults here
-//!   (`decay = 0.9`, `pad_radius = 0.2`, the pad's half-width in observation
-//!   units) are starting points, to be settled by the experiments reported in
-//!   the README.
+//! * The paper gives neither `p` nor the radius of `B`. The defaults here,
+//!   `decay = 0.9` and `pad_radius = 0.2` (the pad's half-width in
+//!   observation units), came out of two small sweeps: for tabular
+//!   Q-learning (p in {0.9, 0.97, 0.99} x radius in {0.1, 0.2, 0.4}, 3 seeds)
+//!   p = 0.9 was best and the radius made no difference beyond seed noise
+//!   (0.4 led by 20 points on the sweep seeds and by none on fresh ones); for
+//!   DQN (p in {0.5, 0.7, 0.9}, 2 seeds) all three gave the same greedy score
+//!   within noise (171, 173, 171). `configs/tabular/README.md` and
+//!   `crates/lunarlab-dqn/README.md` have the tables.
 //!
 //! The potential is `Phi(x) = -k(x) * phi(x)` with the same `k1`/`k2` ball
 //! rule applied to `x` itself, and `Phi` of a terminal state is 0, as
