@@ -101,22 +101,10 @@ pub fn qsurface(args: &QSurfaceArgs) -> Result<()> {
         }
     }
     let manifest = run.manifest()?;
-    let surface = QSurface {
-        xs: coords.clone(),
-        ys: coords,
-        q,
-        action_names: [
-            "action 0: noop",
-            "action 1: left engine",
-            "action 2: main engine",
-            "action 3: right engine",
-        ]
-        .map(String::from)
-        .to_vec(),
-    };
+    let surface = QSurface::lander(coords, q);
     let title = format!(
-        "Q(x, y, 0, 0, 0, 0, 0, 0; a): {} seed {}",
-        manifest.algo, args.run_seed
+        "Q(x, y, 0, 0, 0, 0, 0, 0; a): {} (heuristic {}), seed {}",
+        manifest.algo, manifest.heuristic, args.run_seed
     );
     q_surface_heatmaps(&args.out, &title, &surface)?;
     eprintln!("wrote {}", args.out.display());

@@ -81,19 +81,7 @@ impl QSurface {
                     .collect()
             })
             .collect();
-        let surface = lunarlab_plot::QSurface {
-            xs: coords.clone(),
-            ys: coords,
-            q,
-            action_names: [
-                "action 0: noop",
-                "action 1: left engine",
-                "action 2: main engine",
-                "action 3: right engine",
-            ]
-            .map(String::from)
-            .to_vec(),
-        };
+        let surface = lunarlab_plot::QSurface::lander(coords, q);
         lunarlab_plot::q_surface_heatmaps(path, title, &surface).map_err(|e| DqnError::Io {
             path: path.to_path_buf(),
             source: std::io::Error::other(e.to_string()),

@@ -290,6 +290,27 @@ pub struct QSurface {
     pub action_names: Vec<String>,
 }
 
+/// Lunar Lander's four discrete actions, as the heat maps label them.
+pub const LANDER_ACTIONS: [&str; 4] = [
+    "action 0: noop",
+    "action 1: left engine",
+    "action 2: main engine",
+    "action 3: right engine",
+];
+
+impl QSurface {
+    /// A surface of Lunar Lander's four actions on the square grid `coords`
+    /// (`q[action][iy][ix]`).
+    pub fn lander(coords: Vec<f64>, q: Vec<Vec<Vec<f64>>>) -> QSurface {
+        QSurface {
+            xs: coords.clone(),
+            ys: coords,
+            q,
+            action_names: LANDER_ACTIONS.map(String::from).to_vec(),
+        }
+    }
+}
+
 /// Draws one heat map per action on a shared colour scale, with a colour bar:
 /// the paper's Q-value surfaces seen from above.
 pub fn q_surface_heatmaps(
