@@ -23,7 +23,6 @@
 //! their bits, so a round trip is exact; entries are sorted, so the same
 //! table always gives the same bytes.
 
-use std::io::Write;
 use std::path::Path;
 
 use lunarlab_rng::Pcg64State;
@@ -322,34 +321,15 @@ impl Checkpoint {
         })
     }
 
-    /// Writes the checkpoint atomically: to a temporary file in the same
-    /// folder, flushed to disk, then renamed over `path`, so a crash leaves
-    /// either the old file or the new one, never half of one.
+    /// Writes the checkpoint atomically (through `lunarlab-io`): a crash
+    /// leaves either the old file or the new one, never half of one.
     pub fn save(&self, path: &Path) -> Result<(), TabularError> {
         let io = |source| TabularError::Io {
             action: "cannot write checkpoint",
             path: path.to_path_buf(),
             source,
         };
-        let file_name = path.file_name().ok_or_else(|| {
-            io(std::io::Error::new(
-                std::io::ErrorKind::InvalidInput,
-                "the path has no file name",
-            ))
-        })?;
-        let mut temp_name = file_name.to_os_string();
-        temp_name.push(format!(".tmp{}", std::process::id()));
-        let temp = path.with_file_name(temp_name);
-        let result = (|| {
-            let mut file = std::fs::File::create(&temp)?;
-            file.write_all(&self.to_bytes())?;
-            file.sync_all()?;
-            std::fs::rename(&temp, path)
-        })();
-        if result.is_err() {
-            let _ = std::fs::remove_file(&temp);
-        }
-        result.map_err(io)
+        lunarlab_io::write_atomic(path, &self.to_bytes()).map_err(io)
     }
 
     /// Reads and decodes a checkpoint file.
