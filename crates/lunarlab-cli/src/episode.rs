@@ -10,16 +10,17 @@ use lunarlab_env::{
     RANDOM_POLICY_SEED_OFFSET,
 };
 
-use lunarlab_eval::Policy;
+use lunarlab_eval::{Policy, EVAL_SEED_BASE};
 
 use crate::actions_file;
 
 /// Which environment to build and who flies the lander.
 #[derive(Debug, Args)]
 pub struct EpisodeArgs {
-    /// Seed passed to reset, as `env.reset(seed=S)` in gymnasium.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// Seed passed to reset, as `env.reset(seed=S)` in gymnasium
+    /// [default: 0; for a trained run, 2^40, the first held-out seed].
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Scripted policy: heuristic (gymnasium's controller), random or noop.
     #[arg(long, default_value = "heuristic", value_parser = ["heuristic", "random", "noop"])]
     pub policy: String,
@@ -110,6 +111,9 @@ pub fn play(
         anyhow::bail!("--policy-seed only applies to --policy random");
     }
     let mut env = LunarLander::new(config).map_err(flag_error)?;
+    let seed = args
+        .seed
+        .unwrap_or(if agent.is_some() { EVAL_SEED_BASE } else { 0 });
     let mut pilot = match (&args.actions, agent) {
         (_, Some((policy, _))) => Pilot::Agent(policy),
         (Some(path), None) => {
@@ -118,14 +122,14 @@ pub fn play(
         (None, None) => {
             let seed = args
                 .policy_seed
-                .unwrap_or(args.seed.wrapping_add(RANDOM_POLICY_SEED_OFFSET));
+                .unwrap_or(seed.wrapping_add(RANDOM_POLICY_SEED_OFFSET));
             Pilot::Policy(
                 BaselinePolicy::by_name(&args.policy, seed)
                     .with_context(|| format!("unknown policy {:?}", args.policy))?,
             )
         }
     };
-    let mut obs = env.reset(Some(args.seed));
+    let mut obs = env.reset(Some(seed));
     on_reset(&env, &obs)?;
     loop {
         let action = match &mut pilot {
