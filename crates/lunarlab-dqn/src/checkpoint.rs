@@ -121,6 +121,16 @@ fn canonical_header(bytes: Vec<u8>) -> Vec<u8> {
     out
 }
 
+/// Parses a safetensors file, saying "truncated or corrupt" when it is not one.
+fn parse_safetensors<'a>(path: &Path, bytes: &'a [u8]) -> Result<SafeTensors<'a>, DqnError> {
+    SafeTensors::deserialize(bytes).map_err(|e| {
+        bad(
+            path,
+            format!("not a complete safetensors file (truncated or corrupt?): {e}"),
+        )
+    })
+}
+
 fn read(path: &Path) -> Result<Vec<u8>, DqnError> {
     fs::read(path).map_err(|source| DqnError::Io {
         path: path.to_path_buf(),
@@ -247,12 +257,7 @@ impl Trainer {
 
     fn resume_checked(path: &Path, expected: Option<&DqnConfig>) -> Result<Trainer, DqnError> {
         let bytes = read(path)?;
-        let st = SafeTensors::deserialize(&bytes).map_err(|e| {
-            bad(
-                path,
-                format!("not a complete safetensors file (truncated or corrupt?): {e}"),
-            )
-        })?;
+        let st = parse_safetensors(path, &bytes)?;
         let (_, meta) = SafeTensors::read_metadata(&bytes).map_err(|e| bad(path, e.to_string()))?;
         let meta = meta.metadata().clone().unwrap_or_default();
         let get = |k: &str| {
@@ -370,12 +375,7 @@ pub fn save_weights(net: &Mlp, path: &Path) -> Result<(), DqnError> {
 /// Loads a weights file into a network of `sizes`; refuses another shape.
 pub fn load_weights(path: &Path, sizes: &[usize]) -> Result<Mlp, DqnError> {
     let bytes = read(path)?;
-    let st = SafeTensors::deserialize(&bytes).map_err(|e| {
-        bad(
-            path,
-            format!("not a complete safetensors file (truncated or corrupt?): {e}"),
-        )
-    })?;
+    let st = parse_safetensors(path, &bytes)?;
     let mut net = Mlp::zeros(sizes)?;
     let wanted: Vec<(String, Vec<usize>)> =
         net.tensors().into_iter().map(|(n, s, _)| (n, s)).collect();

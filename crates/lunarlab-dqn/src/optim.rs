@@ -21,6 +21,16 @@ pub struct Adam {
 }
 
 impl Adam {
+    /// Counts one more step and returns its bias-corrected step size
+    /// `lr / (1 - beta1^t)` and `sqrt(1 - beta2^t)`, computed in f64.
+    fn next_step(&mut self) -> (f32, f32) {
+        self.t += 1;
+        let t = self.t as i32;
+        let bias1 = 1.0 - (self.beta1 as f64).powi(t);
+        let bias2 = 1.0 - (self.beta2 as f64).powi(t);
+        ((self.lr as f64 / bias1) as f32, bias2.sqrt() as f32)
+    }
+
     /// Fresh state for `n` parameters, PyTorch's default betas and eps.
     pub fn new(n: usize, lr: f32) -> Adam {
         Adam {
@@ -45,12 +55,7 @@ impl Adam {
             "Adam state is for another network"
         );
         assert_eq!(grads.len(), params.len(), "one gradient per parameter");
-        self.t += 1;
-        let t = self.t as i32;
-        let bias1 = 1.0 - (self.beta1 as f64).powi(t);
-        let bias2 = 1.0 - (self.beta2 as f64).powi(t);
-        let step_size = (self.lr as f64 / bias1) as f32;
-        let bias2_sqrt = bias2.sqrt() as f32;
+        let (step_size, bias2_sqrt) = self.next_step();
         let (b1, b2, eps) = (self.beta1, self.beta2, self.eps);
         for (((p, &g), m), v) in params
             .iter_mut()
@@ -87,12 +92,7 @@ impl Adam {
             params.len(),
             "soft update between different networks"
         );
-        self.t += 1;
-        let t = self.t as i32;
-        let bias1 = 1.0 - (self.beta1 as f64).powi(t);
-        let bias2 = 1.0 - (self.beta2 as f64).powi(t);
-        let step_size = (self.lr as f64 / bias1) as f32;
-        let bias2_sqrt = bias2.sqrt() as f32;
+        let (step_size, bias2_sqrt) = self.next_step();
         let (b1, b2, eps, keep) = (self.beta1, self.beta2, self.eps, 1.0 - tau);
         for ((((p, &g), m), v), q) in params
             .iter_mut()
