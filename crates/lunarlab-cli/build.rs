@@ -1,4 +1,5 @@
-//! Embeds every preset under `configs/<family>/<name>.toml` into the binary,
+//! Embeds every preset under `configs/<family>/<name>.toml` (and the
+//! `reproduce` presets under `configs/reproduce/`) into the binary,
 //! so `lunarlab train --preset NAME` works from any directory, and records
 //! the git commit the binary was built from for run manifests.
 
@@ -30,6 +31,30 @@ fn main() {
         writeln!(
             code,
             "    ({family:?}, {name:?}, include_str!({:?})),",
+            path.display().to_string()
+        )
+        .unwrap();
+    }
+    code.push_str("];\n");
+    let reproduce = configs.join("reproduce");
+    println!("cargo:rerun-if-changed={}", reproduce.display());
+    let mut plans = Vec::new();
+    if let Ok(entries) = std::fs::read_dir(&reproduce) {
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                println!("cargo:rerun-if-changed={}", path.display());
+                let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+                plans.push((name, path.canonicalize().unwrap()));
+            }
+        }
+    }
+    plans.sort();
+    code.push_str("/// Every `reproduce` preset: (name, TOML text).\npub const REPRODUCE_PRESETS: &[(&str, &str)] = &[\n");
+    for (name, path) in &plans {
+        writeln!(
+            code,
+            "    ({name:?}, include_str!({:?})),",
             path.display().to_string()
         )
         .unwrap();

@@ -91,6 +91,32 @@ impl Log {
         }
     }
 
+    /// The columns both families log, per episode, in order.
+    pub fn rows(&self) -> Vec<LogRow> {
+        match self {
+            Log::Tabular(rows) => rows
+                .iter()
+                .map(|r| LogRow {
+                    score: r.score,
+                    length: r.length,
+                    fuel: r.fuel,
+                    epsilon: r.epsilon,
+                    heuristic_weight: r.heuristic_weight,
+                })
+                .collect(),
+            Log::Dqn(rows) => rows
+                .iter()
+                .map(|r| LogRow {
+                    score: r.score,
+                    length: r.length,
+                    fuel: r.fuel,
+                    epsilon: r.epsilon,
+                    heuristic_weight: r.heuristic_weight,
+                })
+                .collect(),
+        }
+    }
+
     fn write(&self, run: &RunDir, seed: u64) -> Result<()> {
         match self {
             Log::Tabular(rows) => run.write_log(seed, rows)?,
@@ -106,6 +132,21 @@ impl Log {
             Family::Dqn => Log::Dqn(run.read_log(seed)?),
         })
     }
+}
+
+/// One training episode in the columns both families log.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LogRow {
+    /// Return.
+    pub score: f64,
+    /// Steps.
+    pub length: u32,
+    /// Steps that fired an engine.
+    pub fuel: u32,
+    /// Exploration rate.
+    pub epsilon: f64,
+    /// Weight of the heuristic term that episode.
+    pub heuristic_weight: f64,
 }
 
 /// One seed's training run, of either family.

@@ -27,15 +27,20 @@ pub fn preset(name: &str) -> Result<(Family, &'static str)> {
     bail!("unknown preset {name:?}; `lunarlab presets` lists them")
 }
 
-/// A preset's leading comment, joined into one line of at most 100
-/// characters, as its description.
-pub fn describe(text: &str) -> String {
+/// A preset's leading comment, joined into one line.
+pub fn leading_comment(text: &str) -> String {
     let words: Vec<&str> = text
         .lines()
         .map_while(|l| l.strip_prefix('#'))
         .flat_map(str::split_whitespace)
         .collect();
-    let line = words.join(" ");
+    words.join(" ")
+}
+
+/// A preset's leading comment, cut to at most 100 characters, as its
+/// one-line description in `lunarlab presets`.
+pub fn describe(text: &str) -> String {
+    let line = leading_comment(text);
     match line.char_indices().nth(100) {
         Some((cut, _)) => format!("{}...", &line[..cut]),
         None => line,

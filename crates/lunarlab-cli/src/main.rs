@@ -10,6 +10,8 @@ mod interrupt;
 mod plot;
 mod progress;
 mod render;
+mod report;
+mod reproduce;
 mod rollout;
 mod train;
 
@@ -45,6 +47,9 @@ enum Command {
     /// Draw a trained agent's Q-values over x and y, one heat map per action.
     #[command(after_help = plot::QSURFACE_EXAMPLES)]
     Qsurface(plot::QSurfaceArgs),
+    /// Reproduce every table and figure of the paper into an HTML report.
+    #[command(after_help = reproduce::EXAMPLES)]
+    Reproduce(reproduce::ReproduceArgs),
     /// List the presets: every configuration the paper reports.
     Presets,
 }
@@ -58,9 +63,13 @@ fn main() -> ExitCode {
         Command::Eval(args) => evaluate::run(&args),
         Command::Plot(args) => plot::plot(&args),
         Command::Qsurface(args) => plot::qsurface(&args),
+        Command::Reproduce(args) => reproduce::run(&args),
         Command::Presets => {
             for (family, name, text) in config::PRESETS {
                 println!("{name:<28} {family:<8} {}", config::describe(text));
+            }
+            for (name, text) in config::REPRODUCE_PRESETS {
+                println!("{name:<28} {:<8} {}", "reproduce", config::describe(text));
             }
             Ok(())
         }

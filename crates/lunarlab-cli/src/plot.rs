@@ -6,10 +6,10 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use lunarlab_plot::{learning_curves, q_surface_heatmaps, QSurface, Series};
+use lunarlab_plot::{learning_curves, q_surface_heatmaps, QSurface, Series, Smoothing};
 use lunarlab_runs::RunDir;
 
-use crate::agents::{family_of_run, load_seed, Log};
+use crate::agents::{family_of_run, load_seed, Log, SeedRun};
 
 /// Examples shown by `lunarlab plot --help`.
 pub const PLOT_EXAMPLES: &str = "Examples:
@@ -73,16 +73,20 @@ pub fn plot(args: &PlotArgs) -> Result<()> {
         );
         series.push(Series { label, runs });
     }
-    learning_curves(&args.out, &args.title, &series, args.window as usize)?;
+    learning_curves(
+        &args.out,
+        &args.title,
+        &series,
+        Smoothing::Trailing(args.window as usize),
+    )?;
     eprintln!("wrote {}", args.out.display());
     Ok(())
 }
 
-/// Runs `lunarlab qsurface`: Q(x, y, 0, 0, 0, 0, 0, 0; a) for x, y in
-/// [-1, 1] with step 0.1, as the paper's Visualization section plots it.
-pub fn qsurface(args: &QSurfaceArgs) -> Result<()> {
-    let run = RunDir::open(&args.run)?;
-    let agent = load_seed(&run, args.run_seed)?;
+/// The paper's Q-value slice of a trained agent: Q(x, y, 0, 0, 0, 0, 0, 0; a)
+/// for x, y in [-1, 1] with step 0.1, as its Visualization section plots it,
+/// and the same values as CSV (x, y, q0..q3).
+pub fn q_surface(agent: &SeedRun) -> (QSurface, String) {
     let coords: Vec<f64> = (0..=20).map(|i| -1.0 + 0.1 * f64::from(i)).collect();
     let mut q = vec![vec![vec![0.0; coords.len()]; coords.len()]; 4];
     let mut csv = String::from("x,y,q0,q1,q2,q3\n");
@@ -97,11 +101,18 @@ pub fn qsurface(args: &QSurfaceArgs) -> Result<()> {
                 "{x:.1},{y:.1},{},{},{},{}",
                 values[0], values[1], values[2], values[3]
             )
-            .unwrap();
+            .expect("writing to a String cannot fail");
         }
     }
+    (QSurface::lander(coords, q), csv)
+}
+
+/// Runs `lunarlab qsurface`.
+pub fn qsurface(args: &QSurfaceArgs) -> Result<()> {
+    let run = RunDir::open(&args.run)?;
+    let agent = load_seed(&run, args.run_seed)?;
+    let (surface, csv) = q_surface(&agent);
     let manifest = run.manifest()?;
-    let surface = QSurface::lander(coords, q);
     let title = format!(
         "Q(x, y, 0, 0, 0, 0, 0, 0; a): {} (heuristic {}), seed {}",
         manifest.algo, manifest.heuristic, args.run_seed

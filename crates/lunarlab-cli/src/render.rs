@@ -11,7 +11,7 @@ use lunarlab_render::{write_strip, Frame, GifRecorder, Renderer};
 use lunarlab_runs::RunDir;
 
 use crate::agents::load_seed;
-use crate::episode::{self, EpisodeArgs};
+use crate::episode::{self, Agent, EpisodeArgs};
 
 /// Examples shown by `lunarlab render --help`.
 pub const EXAMPLES: &str = "Examples:
@@ -74,31 +74,51 @@ impl Outputs {
     }
 }
 
-/// Runs `lunarlab render`.
-pub fn run(args: &RenderArgs) -> Result<()> {
-    if args.gif.is_none() && args.strip.is_none() {
+/// What one rendered episode amounted to.
+#[derive(Debug, Clone, Copy)]
+pub struct Rendered {
+    /// Steps played.
+    pub steps: u32,
+    /// The episode's return.
+    pub total_reward: f64,
+    /// Frames in the GIF, if one was written.
+    pub gif_frames: Option<u64>,
+    /// Frames in the strip, if one was written.
+    pub strip_frames: Option<usize>,
+}
+
+/// Where a rendered episode goes: a GIF and/or a strip of every `every`-th
+/// frame, `columns` to a row.
+#[derive(Debug, Clone, Copy)]
+pub struct Targets<'a> {
+    /// The GIF file.
+    pub gif: Option<&'a std::path::Path>,
+    /// The PNG strip.
+    pub strip: Option<&'a std::path::Path>,
+    /// Step between strip frames.
+    pub every: u32,
+    /// Frames per strip row.
+    pub columns: usize,
+}
+
+/// Plays one episode as `episode` (and `agent`, if given) say, and writes it
+/// to `targets`.
+pub fn record(episode: &EpisodeArgs, agent: Option<Agent>, targets: Targets) -> Result<Rendered> {
+    if targets.gif.is_none() && targets.strip.is_none() {
         bail!("nothing to write: give --gif FILE and/or --strip FILE");
     }
-    let gif = args.gif.as_ref().map(GifRecorder::create).transpose()?;
+    let gif = targets.gif.map(GifRecorder::create).transpose()?;
     let outputs = RefCell::new(Outputs {
         renderer: Renderer::new(),
         gif,
         strip: Vec::new(),
         last: None,
-        every: args.every,
+        every: targets.every,
     });
     let mut total_reward = 0.0;
     let mut steps = 0;
-    let trained = match &args.run {
-        Some(path) => Some(load_seed(&RunDir::open(path)?, args.run_seed)?),
-        None => None,
-    };
-    let mut policy = trained.as_ref().map(|t| (t.policy(0.0), t.env_config()));
-    let agent = policy
-        .as_mut()
-        .map(|(p, config)| (p.as_mut() as &mut dyn Policy, *config));
     episode::play(
-        &args.episode,
+        episode,
         agent,
         |env, _| outputs.borrow_mut().frame(env),
         |env, _, step| {
@@ -108,16 +128,52 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         },
     )?;
     let mut outputs = outputs.into_inner();
-    if let Some(gif) = outputs.gif.take() {
-        let path = gif.path().to_path_buf();
-        let frames = gif.finish()?;
+    let gif_frames = outputs.gif.take().map(GifRecorder::finish).transpose()?;
+    let strip_frames = match targets.strip {
+        Some(path) => {
+            outputs.strip.extend(outputs.last.take());
+            write_strip(path, &outputs.strip, targets.columns)?;
+            Some(outputs.strip.len())
+        }
+        None => None,
+    };
+    Ok(Rendered {
+        steps,
+        total_reward,
+        gif_frames,
+        strip_frames,
+    })
+}
+
+/// Runs `lunarlab render`.
+pub fn run(args: &RenderArgs) -> Result<()> {
+    let trained = match &args.run {
+        Some(path) => Some(load_seed(&RunDir::open(path)?, args.run_seed)?),
+        None => None,
+    };
+    let mut policy = trained.as_ref().map(|t| (t.policy(0.0), t.env_config()));
+    let agent = policy
+        .as_mut()
+        .map(|(p, config)| (p.as_mut() as &mut dyn Policy, *config));
+    let rendered = record(
+        &args.episode,
+        agent,
+        Targets {
+            gif: args.gif.as_deref(),
+            strip: args.strip.as_deref(),
+            every: args.every,
+            columns: usize::from(args.columns),
+        },
+    )?;
+    if let (Some(path), Some(frames)) = (&args.gif, rendered.gif_frames) {
         eprintln!("wrote {} ({frames} frames)", path.display());
     }
-    if let Some(path) = &args.strip {
-        outputs.strip.extend(outputs.last.take());
-        write_strip(path, &outputs.strip, usize::from(args.columns))?;
-        eprintln!("wrote {} ({} frames)", path.display(), outputs.strip.len());
+    if let (Some(path), Some(frames)) = (&args.strip, rendered.strip_frames) {
+        eprintln!("wrote {} ({frames} frames)", path.display());
     }
-    eprintln!("episode: {steps} steps, return {total_reward:.2}");
+    eprintln!(
+        "episode: {} steps, return {:.2}",
+        rendered.steps, rendered.total_reward
+    );
     Ok(())
 }

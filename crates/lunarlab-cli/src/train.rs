@@ -109,8 +109,10 @@ pub struct SeedResult {
 }
 
 /// How a seed's training ended.
-enum Ended {
+pub enum Ended {
+    /// Trained (or found finished) and evaluated.
     Done(Box<SeedResult>),
+    /// Ctrl-C: a checkpoint was written.
     Interrupted,
 }
 
@@ -134,11 +136,14 @@ pub fn solved_at(scores: &[f64], lengths: &[u64]) -> Option<(u64, u64)> {
     None
 }
 
-fn train_seed(
+/// Trains seed `seed` of `run` to the end of its budget (resuming from its
+/// checkpoint if there is one), evaluates it on held-out episodes and writes
+/// `seed-N/result.json`; a seed whose `result.json` exists is returned as it
+/// is, so finished work is never redone.
+pub fn train_seed(
     family: Family,
     config: &str,
-    run: &RunDir,
-    seed: u64,
+    (run, seed, label): (&RunDir, u64, String),
     progress: &Progress,
     (checkpoint_every, eval_episodes): (u64, usize),
 ) -> Result<Ended> {
@@ -151,7 +156,7 @@ fn train_seed(
     } else {
         SeedRun::start(family, config, seed)?
     };
-    let mut bar = progress.seed(format!("seed {seed}"), trainer.max_episodes());
+    let mut bar = progress.seed(label, trainer.max_episodes());
     let scores = trainer.log().scores();
     let mut window: VecDeque<f64> = scores.iter().rev().take(100).rev().copied().collect();
 
@@ -192,10 +197,7 @@ fn train_seed(
     };
     let evaluation = trainer.evaluate(&eval, 0.0)?;
     let log = trainer.log();
-    let lengths: Vec<u64> = match &log {
-        crate::agents::Log::Tabular(rows) => rows.iter().map(|r| u64::from(r.length)).collect(),
-        crate::agents::Log::Dqn(rows) => rows.iter().map(|r| u64::from(r.length)).collect(),
-    };
+    let lengths: Vec<u64> = log.rows().iter().map(|r| u64::from(r.length)).collect();
     let result = SeedResult {
         seed,
         episodes: trainer.episodes(),
@@ -210,6 +212,39 @@ fn train_seed(
         result.episodes, m.average_score.mean, m.probability_of_success.mean
     ));
     Ok(Ended::Done(Box::new(result)))
+}
+
+/// Runs `work` on every item with `jobs` threads taking the next item as
+/// they free up, and returns the results in the items' order.
+pub fn in_parallel<T: Sync, R: Send>(
+    jobs: usize,
+    items: &[T],
+    work: impl Fn(&T) -> R + Sync,
+) -> Vec<R> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut done: Vec<(usize, R)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..jobs.clamp(1, items.len().max(1)))
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut mine = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                        let Some(item) = items.get(i) else {
+                            break;
+                        };
+                        mine.push((i, work(item)));
+                    }
+                    mine
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().expect("a worker thread panicked"))
+            .collect()
+    });
+    done.sort_by_key(|(i, _)| *i);
+    done.into_iter().map(|(_, r)| r).collect()
 }
 
 /// The summary a run prints at the end, also written to `summary.json`.
@@ -279,41 +314,18 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     );
     interrupt::install();
     let progress = Progress::new();
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let outcomes: Vec<(usize, Result<Ended>)> = std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..jobs)
-            .map(|_| {
-                scope.spawn(|| {
-                    let mut mine = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                        let Some(&seed) = manifest.seeds.get(i) else {
-                            break;
-                        };
-                        let ended = train_seed(
-                            family,
-                            &config,
-                            &run,
-                            seed,
-                            &progress,
-                            (args.checkpoint_every, args.eval_episodes),
-                        );
-                        mine.push((i, ended));
-                    }
-                    mine
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .flat_map(|w| w.join().expect("a training thread panicked"))
-            .collect()
+    let outcomes = in_parallel(jobs, &manifest.seeds, |&seed| {
+        train_seed(
+            family,
+            &config,
+            (&run, seed, format!("seed {seed}")),
+            &progress,
+            (args.checkpoint_every, args.eval_episodes),
+        )
     });
-    let mut outcomes = outcomes;
-    outcomes.sort_by_key(|(i, _)| *i);
     let mut results = Vec::new();
     let mut interrupted = false;
-    for (_, outcome) in outcomes {
+    for outcome in outcomes {
         match outcome? {
             Ended::Done(result) => results.push(*result),
             Ended::Interrupted => interrupted = true,

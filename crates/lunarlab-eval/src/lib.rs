@@ -18,6 +18,8 @@
 
 #![warn(missing_docs)]
 
+pub mod paper;
+
 use lunarlab_env::{
     Action, EnvError, LunarLander, LunarLanderConfig, Observation, Step, Termination,
 };

@@ -119,10 +119,56 @@ pub fn moving_average(values: &[f64], window: usize) -> Vec<f64> {
     out
 }
 
-/// Mean, min and max across runs at each episode that at least one run
+/// How training returns are smoothed before they are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Smoothing {
+    /// A trailing moving average over this many episodes, one point per
+    /// episode (Figure 1's style).
+    Trailing(usize),
+    /// The mean of each consecutive block of this many episodes, one point
+    /// per block at the block's last episode (Figure 2: "the average score
+    /// for every 100 episode").
+    Blocks(usize),
+}
+
+impl Smoothing {
+    fn apply(self, values: &[f64]) -> Vec<f64> {
+        match self {
+            Smoothing::Trailing(window) => moving_average(values, window),
+            Smoothing::Blocks(size) => block_means(values, size),
+        }
+    }
+
+    /// The training episode (1-based) at which point `i` of a smoothed curve sits.
+    fn episode_of(self, i: usize) -> f64 {
+        match self {
+            Smoothing::Trailing(_) => (i + 1) as f64,
+            Smoothing::Blocks(size) => ((i + 1) * size.max(1)) as f64,
+        }
+    }
+
+    fn describe(self) -> String {
+        match self {
+            Smoothing::Trailing(window) => format!("return, mean of last {window} episodes"),
+            Smoothing::Blocks(size) => format!("mean return of each {size} episodes"),
+        }
+    }
+}
+
+/// Means of consecutive blocks of `size` values; a last, partial block is
+/// dropped, so every point averages the same number of episodes.
+pub fn block_means(values: &[f64], size: usize) -> Vec<f64> {
+    let size = size.max(1);
+    values
+        .chunks_exact(size)
+        .map(|block| block.iter().sum::<f64>() / size as f64)
+        .collect()
+}
+
+/// Mean, min and max across runs at each point that at least one run
 /// reached, of the runs' smoothed curves.
-pub fn band(runs: &[Vec<f64>], window: usize) -> Vec<(f64, f64, f64)> {
-    let smoothed: Vec<Vec<f64>> = runs.iter().map(|r| moving_average(r, window)).collect();
+pub fn band(runs: &[Vec<f64>], smoothing: Smoothing) -> Vec<(f64, f64, f64)> {
+    let smoothed: Vec<Vec<f64>> = runs.iter().map(|r| smoothing.apply(r)).collect();
     let longest = smoothed.iter().map(Vec::len).max().unwrap_or(0);
     (0..longest)
         .map(|e| {
@@ -179,17 +225,18 @@ fn render_png(
     lunarlab_io::write_atomic(path, &bytes).map_err(write_error)
 }
 
-/// Draws training returns per episode, smoothed over `window` episodes, one
+/// Draws training returns per episode, smoothed as `smoothing` says, one
 /// line per series (mean across its runs) with a shaded band from the
 /// lowest to the highest run, and a dashed line at 200 ("solved").
 pub fn learning_curves(
     path: impl AsRef<Path>,
     title: &str,
     series: &[Series],
-    window: usize,
+    smoothing: Smoothing,
 ) -> Result<(), PlotError> {
     let path = path.as_ref();
-    let bands: Vec<Vec<(f64, f64, f64)>> = series.iter().map(|s| band(&s.runs, window)).collect();
+    let bands: Vec<Vec<(f64, f64, f64)>> =
+        series.iter().map(|s| band(&s.runs, smoothing)).collect();
     let longest = bands.iter().map(Vec::len).max().unwrap_or(0);
     if longest == 0 {
         return Err(PlotError::Empty {
@@ -204,7 +251,8 @@ pub fn learning_curves(
     }
     let pad = ((y_hi - y_lo) * 0.05).max(1.0);
     let (y_lo, y_hi) = (y_lo - pad, y_hi + pad);
-    let x_hi = longest as f64;
+    let x_hi = smoothing.episode_of(longest.saturating_sub(1));
+    let x = |i: usize| smoothing.episode_of(i);
     render_png(path, (960, 560), |root| {
         let mut chart = ChartBuilder::on(root)
             .caption(title, ("sans-serif", 24))
@@ -218,7 +266,7 @@ pub fn learning_curves(
             .x_desc("training episode")
             .x_label_formatter(&|x| format!("{x:.0}"))
             .y_label_formatter(&|y| format!("{y:.0}"))
-            .y_desc(format!("return, mean of last {window} episodes"))
+            .y_desc(smoothing.describe())
             .axis_desc_style(("sans-serif", 16))
             .label_style(("sans-serif", 14))
             .light_line_style(RGBColor(235, 235, 235))
@@ -234,8 +282,8 @@ pub fn learning_curves(
             .map_err(|e| e.to_string())?;
         for (i, (s, b)) in series.iter().zip(&bands).enumerate() {
             let colour = COLOURS[i % COLOURS.len()];
-            let upper = b.iter().enumerate().map(|(e, v)| (e as f64, v.2));
-            let lower = b.iter().enumerate().rev().map(|(e, v)| (e as f64, v.1));
+            let upper = b.iter().enumerate().map(|(e, v)| (x(e), v.2));
+            let lower = b.iter().enumerate().rev().map(|(e, v)| (x(e), v.1));
             let outline: Vec<(f64, f64)> = upper.chain(lower).collect();
             chart
                 .draw_series(std::iter::once(Polygon::new(
@@ -250,10 +298,17 @@ pub fn learning_curves(
                 if s.runs.len() == 1 { "" } else { "s" }
             );
             chart
-                .draw_series(LineSeries::new(
-                    b.iter().enumerate().map(|(e, v)| (e as f64, v.0)),
-                    colour.stroke_width(2),
-                ))
+                .draw_series(
+                    LineSeries::new(
+                        b.iter().enumerate().map(|(e, v)| (x(e), v.0)),
+                        colour.stroke_width(2),
+                    )
+                    .point_size(if matches!(smoothing, Smoothing::Blocks(_)) {
+                        3
+                    } else {
+                        0
+                    }),
+                )
                 .map_err(|e| e.to_string())?
                 .label(label)
                 .legend(move |(x, y)| {
@@ -415,6 +470,12 @@ mod tests {
     use super::*;
 
     #[test]
+    fn block_means_average_whole_blocks_only() {
+        assert_eq!(block_means(&[1.0, 3.0, 5.0, 7.0, 9.0], 2), vec![2.0, 6.0]);
+        assert!(block_means(&[1.0], 2).is_empty());
+    }
+
+    #[test]
     fn moving_average_is_trailing_and_uses_what_is_there_at_the_start() {
         assert_eq!(
             moving_average(&[2.0, 4.0, 6.0, 8.0], 2),
@@ -425,7 +486,10 @@ mod tests {
 
     #[test]
     fn band_covers_runs_of_different_lengths() {
-        let b = band(&[vec![0.0, 10.0, 20.0], vec![4.0, 6.0]], 1);
+        let b = band(
+            &[vec![0.0, 10.0, 20.0], vec![4.0, 6.0]],
+            Smoothing::Trailing(1),
+        );
         assert_eq!(
             b,
             vec![(2.0, 0.0, 4.0), (8.0, 6.0, 10.0), (20.0, 20.0, 20.0)]
@@ -459,7 +523,14 @@ mod tests {
                 runs: vec![runs(60.0)],
             },
         ];
-        learning_curves(&path, "test", &series, 100).unwrap();
+        learning_curves(&path, "test", &series, Smoothing::Trailing(100)).unwrap();
+        learning_curves(
+            dir.path().join("b.png"),
+            "test",
+            &series,
+            Smoothing::Blocks(100),
+        )
+        .unwrap();
         let (w, h, rgb) = decode(&path);
         assert_eq!((w, h), (960, 560));
         let coloured = rgb
@@ -467,7 +538,8 @@ mod tests {
             .filter(|p| p[0] != p[1] || p[1] != p[2])
             .count();
         assert!(coloured > 2000, "only {coloured} coloured pixels");
-        let empty = learning_curves(dir.path().join("e.png"), "t", &[], 100).unwrap_err();
+        let empty = learning_curves(dir.path().join("e.png"), "t", &[], Smoothing::Trailing(100))
+            .unwrap_err();
         assert!(empty.to_string().contains("no episodes"));
     }
 

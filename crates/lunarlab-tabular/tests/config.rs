@@ -149,7 +149,16 @@ fn every_shipped_experiment_config_loads_and_each_paper_row_has_one() {
         }
     }
     paper.sort();
-    let mut want: Vec<&str> = PAPER_ROWS.iter().map(|(name, _)| *name).collect();
+    // The deep agents' rows of Table 1 live under configs/dqn/.
+    let mut want: Vec<&str> = PAPER_ROWS
+        .iter()
+        .map(|(name, _)| *name)
+        .filter(|name| {
+            ["table1-", "tiles-", "epsilon-"]
+                .iter()
+                .any(|p| name.starts_with(p))
+        })
+        .collect();
     want.sort();
     assert_eq!(paper, want);
 }

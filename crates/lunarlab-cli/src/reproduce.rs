@@ -1,0 +1,709 @@
+//! `lunarlab reproduce`: every table and figure of the paper from one
+//! command. It trains each experiment on several seeds into run folders
+//! under `<out>/runs/` with the same machinery as `lunarlab train` (so an
+//! interrupted reproduction resumes, and finished seeds are reused when the
+//! report is rebuilt), evaluates them on held-out episodes, draws the
+//! figures and writes the report (see [`crate::report`]).
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use lunarlab_env::{heuristic_action, Action, LunarLanderConfig, Observation};
+use lunarlab_eval::{evaluate, EvalConfig, Evaluation, Policy, EVAL_SEED_BASE};
+use lunarlab_plot::{learning_curves, q_surface_heatmaps, Series};
+use lunarlab_runs::{Manifest, RunDir, CONFIG, MANIFEST};
+use serde::{Deserialize, Serialize};
+
+use crate::agents::{family_of_run, load_seed, Log};
+use crate::config::{resolve, Overrides, REPRODUCE_PRESETS};
+use crate::episode::EpisodeArgs;
+use crate::interrupt;
+use crate::progress::Progress;
+use crate::render::{record, Targets};
+use crate::report::{self, Outcome, Reproduction};
+use crate::train::{in_parallel, train_seed, Ended, SeedResult};
+
+/// Examples shown by `lunarlab reproduce --help`.
+pub const EXAMPLES: &str = "Examples:
+  lunarlab reproduce                      # the quick preset into report/
+  lunarlab reproduce --preset full --out results/full
+  lunarlab reproduce --preset quick --seeds 3 --jobs 2
+
+Presets: quick (under 10 minutes on 2 cores), full (the paper's budgets,
+5 seeds), tiny (a smoke test). Run the same command again to resume after
+Ctrl-C or to rebuild the report: finished seeds are reused.";
+
+/// Flags of `lunarlab reproduce`.
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// Budget preset: quick, full or tiny (configs/reproduce/).
+    #[arg(long, default_value = "quick")]
+    preset: String,
+    /// Training seeds per experiment, 0..N [default: the preset's].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    seeds: Option<u64>,
+    /// Runs trained at once [default: the number of cores].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=256))]
+    jobs: Option<u64>,
+    /// The report folder (runs are kept in its runs/ subfolder).
+    #[arg(long, default_value = "report")]
+    out: PathBuf,
+    /// Retrain experiments whose saved configuration differs from this
+    /// preset's, instead of stopping with an error.
+    #[arg(long)]
+    force: bool,
+}
+
+/// A `reproduce` preset: how many seeds and how much training.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plan {
+    /// Training seeds per experiment (0..seeds).
+    pub seeds: u64,
+    /// Held-out evaluation episodes per seed.
+    pub eval_episodes: usize,
+    /// `--set` overrides for every tile-coded agent.
+    pub tabular_sets: Vec<String>,
+    /// `--set` overrides for every deep agent at batch 64.
+    pub deep_sets: Vec<String>,
+    /// Training seeds of Figure 2's runs (0..figure2_seeds).
+    pub figure2_seeds: u64,
+    /// `--set` overrides for Figure 2's runs.
+    pub figure2_sets: Vec<String>,
+}
+
+impl Plan {
+    /// The named preset, with `--seeds` applied.
+    pub fn named(name: &str, seeds: Option<u64>) -> Result<(Plan, &'static str)> {
+        let (_, text) = REPRODUCE_PRESETS
+            .iter()
+            .find(|(n, _)| *n == name)
+            .with_context(|| {
+                let names: Vec<&str> = REPRODUCE_PRESETS.iter().map(|p| p.0).collect();
+                format!(
+                    "unknown reproduce preset {name:?}; choose one of {}",
+                    names.join(", ")
+                )
+            })?;
+        let mut plan: Plan = toml::from_str(text)
+            .with_context(|| format!("configs/reproduce/{name}.toml is not a valid plan"))?;
+        if let Some(n) = seeds {
+            plan.seeds = n;
+            plan.figure2_seeds = n;
+        }
+        if plan.seeds == 0 || plan.figure2_seeds == 0 || plan.eval_episodes == 0 {
+            bail!("configs/reproduce/{name}.toml: seeds, figure2_seeds and eval_episodes must be at least 1");
+        }
+        Ok((plan, text))
+    }
+
+    fn sets(&self, stage: Stage) -> &[String] {
+        match stage {
+            Stage::Tabular => &self.tabular_sets,
+            Stage::Deep => &self.deep_sets,
+            Stage::Figure2 => &self.figure2_sets,
+        }
+    }
+
+    fn seeds_of(&self, stage: Stage) -> Vec<u64> {
+        match stage {
+            Stage::Figure2 => (0..self.figure2_seeds).collect(),
+            _ => (0..self.seeds).collect(),
+        }
+    }
+}
+
+/// Which part of the paper an experiment belongs to; stages train one
+/// after the other so each one's time can be reported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Stage {
+    /// Tile-coded agents: Table 1 rows 1-3, the tile-coding and epsilon tables.
+    Tabular,
+    /// Deep agents at batch 64: Table 1 rows 4-9, Figure 1, and the
+    /// potential-based rows beyond the paper.
+    Deep,
+    /// DQN against heuristic DQN at batch 1024.
+    Figure2,
+}
+
+impl Stage {
+    /// Its name in progress lines and timings.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Tabular => "tile-coded agents",
+            Stage::Deep => "deep agents (batch 64)",
+            Stage::Figure2 => "Figure 2 (batch 1024)",
+        }
+    }
+}
+
+/// One configuration the reproduction trains on every seed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Experiment {
+    /// Its run folder's name, and the key of its row among the paper's
+    /// published numbers (`lunarlab_eval::paper`), if it has one.
+    pub id: &'static str,
+    /// Its label in tables and legends.
+    pub label: &'static str,
+    /// The training preset it starts from (`lunarlab presets`).
+    pub preset: &'static str,
+    /// A `--heuristic` override, for the potential-based rows.
+    pub heuristic: Option<&'static str>,
+    /// Its stage.
+    pub stage: Stage,
+}
+
+const fn experiment(
+    id: &'static str,
+    label: &'static str,
+    preset: &'static str,
+    heuristic: Option<&'static str>,
+    stage: Stage,
+) -> Experiment {
+    Experiment {
+        id,
+        label,
+        preset,
+        heuristic,
+        stage,
+    }
+}
+
+/// Everything the reproduction trains. The epsilon table evaluates
+/// `table1-q-learning` again, so it needs no runs of its own.
+pub const EXPERIMENTS: [Experiment; 19] = [
+    experiment(
+        "table1-q-learning",
+        "Q Learning",
+        "table1-q-learning",
+        None,
+        Stage::Tabular,
+    ),
+    experiment(
+        "table1-sarsa",
+        "SARSA",
+        "table1-sarsa",
+        None,
+        Stage::Tabular,
+    ),
+    experiment(
+        "table1-monte-carlo",
+        "Monte Carlo",
+        "table1-monte-carlo",
+        None,
+        Stage::Tabular,
+    ),
+    experiment(
+        "tiles-t2-res1",
+        "T=2, res1",
+        "tiles-t2-res1",
+        None,
+        Stage::Tabular,
+    ),
+    experiment(
+        "tiles-t2-res2",
+        "T=2, res2",
+        "tiles-t2-res2",
+        None,
+        Stage::Tabular,
+    ),
+    experiment(
+        "tiles-t2-res3",
+        "T=2, res3",
+        "tiles-t2-res3",
+        None,
+        Stage::Tabular,
+    ),
+    experiment(
+        "tiles-t4-res2",
+        "T=4, res2",
+        "tiles-t4-res2",
+        None,
+        Stage::Tabular,
+    ),
+    experiment(
+        "tiles-t8-res2",
+        "T=8, res2",
+        "tiles-t8-res2",
+        None,
+        Stage::Tabular,
+    ),
+    experiment("dqn", "DQN", "dqn", None, Stage::Deep),
+    experiment(
+        "dqn-heuristic",
+        "DQN+Heuristic",
+        "dqn-heuristic",
+        None,
+        Stage::Deep,
+    ),
+    experiment("double-dqn", "Double DQN", "double-dqn", None, Stage::Deep),
+    experiment(
+        "double-dqn-heuristic",
+        "Double DQN+Heuristic",
+        "double-dqn-heuristic",
+        None,
+        Stage::Deep,
+    ),
+    experiment(
+        "clipped-dqn",
+        "Clipped DQN",
+        "clipped-dqn",
+        None,
+        Stage::Deep,
+    ),
+    experiment(
+        "clipped-dqn-heuristic",
+        "Clipped DQN+Heuristic",
+        "clipped-dqn-heuristic",
+        None,
+        Stage::Deep,
+    ),
+    experiment(
+        "dqn-potential",
+        "DQN+Potential",
+        "dqn-heuristic",
+        Some("potential"),
+        Stage::Deep,
+    ),
+    experiment(
+        "double-dqn-potential",
+        "Double DQN+Potential",
+        "double-dqn-heuristic",
+        Some("potential"),
+        Stage::Deep,
+    ),
+    experiment(
+        "clipped-dqn-potential",
+        "Clipped DQN+Potential",
+        "clipped-dqn-heuristic",
+        Some("potential"),
+        Stage::Deep,
+    ),
+    experiment(
+        "fig2-dqn-b1024",
+        "DQN, batch 1024",
+        "fig2-dqn-b1024",
+        None,
+        Stage::Figure2,
+    ),
+    experiment(
+        "fig2-dqn-heuristic-b1024",
+        "DQN+Heuristic, batch 1024",
+        "fig2-dqn-heuristic-b1024",
+        None,
+        Stage::Figure2,
+    ),
+];
+
+/// The experiment with this id.
+pub fn experiment_by_id(id: &str) -> &'static Experiment {
+    EXPERIMENTS
+        .iter()
+        .find(|e| e.id == id)
+        .unwrap_or_else(|| panic!("no experiment {id:?}"))
+}
+
+/// How long a stage took, for the closing lines and `timings.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct StageTime {
+    /// The stage.
+    pub stage: String,
+    /// Seeds trained or evaluated in it (0 for drawing stages).
+    pub runs: usize,
+    /// Wall time, in seconds.
+    pub seconds: f64,
+}
+
+/// Gymnasium's heuristic controller as a [`Policy`]: the reference row.
+struct GymHeuristic;
+
+impl Policy for GymHeuristic {
+    fn act(&mut self, obs: &Observation) -> Action {
+        heuristic_action(obs, false)
+    }
+}
+
+/// Opens `<out>/runs/<id>` if it holds this configuration, creates it
+/// otherwise; a folder trained with another configuration is an error
+/// unless `force` says to retrain it.
+fn prepare_run(
+    root: &Path,
+    e: &Experiment,
+    plan: &Plan,
+    force: bool,
+) -> Result<(RunDir, String, Vec<u64>)> {
+    let resolved = resolve(&Overrides {
+        preset: Some(e.preset),
+        heuristic: e.heuristic,
+        sets: plan.sets(e.stage),
+        ..Overrides::default()
+    })
+    .with_context(|| format!("experiment {}", e.id))?;
+    let seeds = plan.seeds_of(e.stage);
+    let path = root.join(e.id);
+    let manifest = Manifest {
+        algo: resolved.algo.clone(),
+        heuristic: resolved.heuristic.clone(),
+        preset: Some(e.preset.to_string()),
+        seeds: seeds.clone(),
+        lunarlab_version: env!("CARGO_PKG_VERSION").to_string(),
+        git_commit: env!("LUNARLAB_GIT_COMMIT").to_string(),
+        command: std::env::args().collect(),
+    };
+    if path.join(MANIFEST).exists() {
+        let run = RunDir::open(&path)?;
+        let saved = std::fs::read_to_string(path.join(CONFIG))
+            .with_context(|| format!("cannot read {}", path.join(CONFIG).display()))?;
+        if saved == resolved.toml {
+            let mut old = run.manifest()?;
+            if old.seeds != seeds {
+                old.seeds = seeds.clone();
+                run.write_toml(MANIFEST, &old)?;
+            }
+            return Ok((run, resolved.toml, seeds));
+        }
+        if !force {
+            bail!(
+                "{} was trained with a different configuration (another preset or --seeds budget?); \
+                 give another --out, or --force to retrain it",
+                path.display()
+            );
+        }
+    }
+    let run = RunDir::create(&path, true)?;
+    lunarlab_io::write_atomic(run.path().join(CONFIG), resolved.toml.as_bytes())
+        .with_context(|| format!("cannot write {}", run.path().join(CONFIG).display()))?;
+    run.write_toml(MANIFEST, &manifest)?;
+    Ok((run, resolved.toml, seeds))
+}
+
+/// Trains every seed of every experiment of `stage`, `jobs` at a time.
+/// Returns `None` if Ctrl-C stopped it (checkpoints are written).
+fn train_stage(
+    stage: Stage,
+    plan: &Plan,
+    out: &Path,
+    (jobs, force): (usize, bool),
+    progress: &Progress,
+) -> Result<Option<Vec<Outcome>>> {
+    let experiments: Vec<&Experiment> = EXPERIMENTS.iter().filter(|e| e.stage == stage).collect();
+    let mut prepared = Vec::new();
+    for e in &experiments {
+        prepared.push(prepare_run(&out.join("runs"), e, plan, force)?);
+    }
+    let tasks: Vec<(usize, u64)> = prepared
+        .iter()
+        .enumerate()
+        .flat_map(|(i, (_, _, seeds))| seeds.iter().map(move |&s| (i, s)))
+        .collect();
+    let ended = in_parallel(jobs, &tasks, |&(i, seed)| {
+        let (run, config, _) = &prepared[i];
+        let family = family_of_run(&run.manifest()?)?;
+        train_seed(
+            family,
+            config,
+            (run, seed, format!("{} s{seed}", experiments[i].id)),
+            progress,
+            (50, plan.eval_episodes),
+        )
+    });
+    let mut results: Vec<Vec<SeedResult>> = vec![Vec::new(); experiments.len()];
+    let mut interrupted = false;
+    for (&(i, _), outcome) in tasks.iter().zip(ended) {
+        match outcome? {
+            Ended::Done(result) => results[i].push(*result),
+            Ended::Interrupted => interrupted = true,
+        }
+    }
+    if interrupted {
+        return Ok(None);
+    }
+    let mut outcomes = Vec::new();
+    for ((e, (run, config, seeds)), results) in experiments.iter().zip(prepared).zip(results) {
+        let family = family_of_run(&run.manifest()?)?;
+        let logs = seeds
+            .iter()
+            .map(|&s| Log::read(family, &run, s).map(|l| l.rows()))
+            .collect::<Result<_>>()?;
+        outcomes.push(Outcome {
+            experiment: **e,
+            run,
+            config,
+            results,
+            logs,
+        });
+    }
+    Ok(Some(outcomes))
+}
+
+/// The epsilon table: Q-learning's agents evaluated with each epsilon,
+/// cached in `seed-N/eval-epsilon-E.json`.
+fn epsilon_evaluations(
+    q_learning: &Outcome,
+    plan: &Plan,
+    jobs: usize,
+) -> Result<Vec<(f64, Vec<Evaluation>)>> {
+    let mut table = Vec::new();
+    for epsilon in report::EPSILONS {
+        if epsilon == 0.0 {
+            let greedy = q_learning.results.iter().map(|r| r.evaluation.clone());
+            table.push((epsilon, greedy.collect()));
+            continue;
+        }
+        let evaluations = in_parallel(jobs, &q_learning.results, |result| {
+            let name = format!("seed-{}/eval-epsilon-{epsilon:.2}.json", result.seed);
+            if let Ok(done) = q_learning.run.read_json::<Evaluation>(&name) {
+                return Ok(done);
+            }
+            let agent = load_seed(&q_learning.run, result.seed)?;
+            let config = EvalConfig {
+                episodes: plan.eval_episodes,
+                seed_base: EVAL_SEED_BASE,
+                env: agent.env_config(),
+            };
+            let evaluation = agent.evaluate(&config, epsilon)?;
+            q_learning.run.write_json(&name, &evaluation)?;
+            Ok(evaluation)
+        });
+        table.push((epsilon, evaluations.into_iter().collect::<Result<_>>()?));
+    }
+    Ok(table)
+}
+
+/// The figures: learning curves, Figure 2, the Q-surface, and a strip and
+/// GIF of one held-out episode of every agent.
+fn draw_figures(r: &Reproduction, out: &Path, jobs: usize) -> Result<()> {
+    let series = |ids: &[&str]| -> Vec<Series> {
+        ids.iter()
+            .map(|id| {
+                let o = r.outcome(id);
+                Series {
+                    label: o.experiment.label.to_string(),
+                    runs: o.scores(),
+                }
+            })
+            .collect()
+    };
+    for figure in report::curve_figures(r) {
+        let path = out.join(&figure.file);
+        learning_curves(&path, &figure.title, &series(&figure.ids), figure.smoothing)?;
+    }
+    let (surface, csv) = &r.q_surface;
+    q_surface_heatmaps(
+        out.join(report::Q_SURFACE_PNG),
+        "Heuristic DQN: Q(x, y, 0, 0, 0, 0, 0, 0; a), seed 0",
+        surface,
+    )?;
+    lunarlab_io::write_atomic(out.join(report::Q_SURFACE_CSV), csv.as_bytes())
+        .with_context(|| format!("cannot write {}", report::Q_SURFACE_CSV))?;
+
+    let flights = report::flights(r);
+    let rendered = in_parallel(jobs, &flights, |flight| -> Result<()> {
+        let episode = EpisodeArgs {
+            seed: Some(EVAL_SEED_BASE),
+            policy: "heuristic".into(),
+            policy_seed: None,
+            actions: None,
+            continuous: false,
+            gravity: LunarLanderConfig::default().gravity,
+            wind: None,
+            turbulence: None,
+            max_steps: LunarLanderConfig::default().max_episode_steps,
+        };
+        let targets = Targets {
+            gif: Some(&out.join(&flight.gif)),
+            strip: Some(&out.join(&flight.strip)),
+            every: 40,
+            columns: 4,
+        };
+        match &flight.run {
+            Some(run) => {
+                let agent = load_seed(run, 0)?;
+                let mut policy = agent.policy(0.0);
+                record(
+                    &episode,
+                    Some((policy.as_mut(), agent.env_config())),
+                    targets,
+                )?;
+            }
+            None => {
+                record(&episode, None, targets)?;
+            }
+        }
+        Ok(())
+    });
+    rendered.into_iter().collect::<Result<Vec<()>>>()?;
+    Ok(())
+}
+
+/// A short description of the machine, for the report.
+fn machine() -> String {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|text| {
+            text.lines()
+                .find_map(|l| l.strip_prefix("model name"))
+                .map(|l| l.trim_start_matches([' ', '\t', ':']).trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    format!("{cpu}, {cores} cores available")
+}
+
+fn timed<T>(
+    times: &mut Vec<StageTime>,
+    stage: &str,
+    runs: usize,
+    work: impl FnOnce() -> Result<T>,
+) -> Result<T> {
+    let started = Instant::now();
+    let value = work()?;
+    let seconds = started.elapsed().as_secs_f64();
+    eprintln!("stage done: {stage}: {runs} runs in {seconds:.1} s");
+    times.push(StageTime {
+        stage: stage.to_string(),
+        runs,
+        seconds,
+    });
+    Ok(value)
+}
+
+/// Runs `lunarlab reproduce`.
+pub fn run(args: &ReproduceArgs) -> Result<()> {
+    let (plan, plan_text) = Plan::named(&args.preset, args.seeds)?;
+    let jobs = args.jobs.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        |j| j as usize,
+    );
+    let out = &args.out;
+    std::fs::create_dir_all(out.join("runs"))
+        .with_context(|| format!("cannot create {}", out.join("runs").display()))?;
+    eprintln!(
+        "reproducing the paper with preset {} ({} seeds, {} held-out episodes each) into {} ({jobs} at a time)",
+        args.preset,
+        plan.seeds,
+        plan.eval_episodes,
+        out.display()
+    );
+    interrupt::install();
+    let started = Instant::now();
+    let progress = Progress::new();
+    let mut times = Vec::new();
+    let mut outcomes = Vec::new();
+    for stage in [Stage::Tabular, Stage::Deep, Stage::Figure2] {
+        let runs =
+            EXPERIMENTS.iter().filter(|e| e.stage == stage).count() * plan.seeds_of(stage).len();
+        let trained = timed(&mut times, stage.name(), runs, || {
+            train_stage(stage, &plan, out, (jobs, args.force), &progress)
+        })?;
+        match trained {
+            Some(done) => outcomes.extend(done),
+            None => {
+                eprintln!(
+                    "interrupted after {:.0?}: checkpoints are written; run the same command again to resume:\n  {}",
+                    started.elapsed(),
+                    std::env::args().collect::<Vec<_>>().join(" ")
+                );
+                std::process::exit(130);
+            }
+        }
+    }
+    let q_learning = outcomes
+        .iter()
+        .find(|o| o.experiment.id == "table1-q-learning")
+        .context("the Q-learning runs are missing")?;
+    let epsilon = timed(&mut times, "epsilon table", plan.seeds as usize * 2, || {
+        epsilon_evaluations(q_learning, &plan, jobs)
+    })?;
+    let gym = timed(&mut times, "gymnasium heuristic", 1, || {
+        Ok(evaluate(
+            &mut GymHeuristic,
+            &EvalConfig {
+                episodes: plan.eval_episodes,
+                seed_base: EVAL_SEED_BASE,
+                env: LunarLanderConfig::default(),
+            },
+        )?)
+    })?;
+    let q_surface = {
+        let o = outcomes
+            .iter()
+            .find(|o| o.experiment.id == "dqn-heuristic")
+            .context("the heuristic DQN runs are missing")?;
+        crate::plot::q_surface(&load_seed(&o.run, 0)?)
+    };
+    let reproduction = Reproduction {
+        preset: args.preset.clone(),
+        plan_text: plan_text.to_string(),
+        plan: plan.clone(),
+        command: std::env::args().collect::<Vec<_>>().join(" "),
+        machine: machine(),
+        jobs,
+        outcomes,
+        epsilon,
+        gym,
+        q_surface,
+    };
+    timed(&mut times, "figures, strips and GIFs", 0, || {
+        for dir in ["figures", "strips", "gifs", "data"] {
+            std::fs::create_dir_all(out.join(dir))
+                .with_context(|| format!("cannot create {}", out.join(dir).display()))?;
+        }
+        draw_figures(&reproduction, out, jobs)
+    })?;
+    let written = timed(&mut times, "report", 0, || {
+        report::write(&reproduction, out)
+    })?;
+    let total = started.elapsed();
+    times.push(StageTime {
+        stage: "total".into(),
+        runs: times.iter().map(|t| t.runs).sum(),
+        seconds: total.as_secs_f64(),
+    });
+    lunarlab_io::write_atomic(
+        out.join("timings.json"),
+        serde_json::to_string_pretty(&times)?.as_bytes(),
+    )
+    .with_context(|| format!("cannot write {}", out.join("timings.json").display()))?;
+    print_times(&times, total);
+    for path in written {
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn print_times(times: &[StageTime], total: Duration) {
+    eprintln!("stage times:");
+    for t in times {
+        eprintln!("  {:<28} {:>4} runs {:>9.1} s", t.stage, t.runs, t.seconds);
+    }
+    eprintln!("done in {total:.0?}");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_reproduce_preset_is_a_valid_plan_of_valid_configs() {
+        assert!(REPRODUCE_PRESETS.len() >= 3);
+        for (name, _) in REPRODUCE_PRESETS {
+            let (plan, _) = Plan::named(name, None).unwrap();
+            for e in &EXPERIMENTS {
+                resolve(&Overrides {
+                    preset: Some(e.preset),
+                    heuristic: e.heuristic,
+                    sets: plan.sets(e.stage),
+                    ..Overrides::default()
+                })
+                .unwrap_or_else(|err| panic!("{name}: {}: {err:#}", e.id));
+            }
+        }
+        let (plan, _) = Plan::named("full", Some(3)).unwrap();
+        assert_eq!((plan.seeds, plan.figure2_seeds), (3, 3));
+        assert!(Plan::named("nope", None).is_err());
+    }
+}

@@ -1,0 +1,256 @@
+//! `lunarlab reproduce --preset tiny` end to end: every table, figure and
+//! file of the report exists and holds numbers computed in that run, and a
+//! second run reuses the finished runs and rebuilds the same report.
+
+use std::fs;
+use std::path::Path;
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn lunarlab() -> Command {
+    Command::cargo_bin("lunarlab").expect("the lunarlab binary is built")
+}
+
+/// Every agent flown for a strip and a GIF.
+const FLOWN: [&str; 13] = [
+    "table1-q-learning",
+    "table1-sarsa",
+    "table1-monte-carlo",
+    "dqn",
+    "dqn-heuristic",
+    "double-dqn",
+    "double-dqn-heuristic",
+    "clipped-dqn",
+    "clipped-dqn-heuristic",
+    "dqn-potential",
+    "double-dqn-potential",
+    "clipped-dqn-potential",
+    "gym-heuristic",
+];
+
+/// (section id, captions of its tables with their row counts).
+const TABLES: [(&str, &str, usize); 8] = [
+    ("table-1", "Table 1: evaluation results", 9),
+    ("table-1", "Table 1, extended", 4),
+    ("seeds", "rliable style", 14),
+    ("sample-efficiency", "Sample efficiency", 11),
+    ("tile-coding", "different tile coding", 5),
+    ("epsilon", "different epsilon", 3),
+    ("figure-2", "Figure 2's runs", 2),
+    ("claims", "", 0),
+];
+
+fn run_tiny(out: &Path) -> (String, String) {
+    let output = lunarlab()
+        .args(["reproduce", "--preset", "tiny", "--jobs", "2", "--out"])
+        .arg(out)
+        .output()
+        .expect("lunarlab runs");
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert!(output.status.success(), "reproduce failed: {stderr}");
+    (String::from_utf8_lossy(&output.stdout).into_owned(), stderr)
+}
+
+fn assert_png(path: &Path) {
+    let bytes = fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(
+        bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
+        "{} is not a PNG",
+        path.display()
+    );
+    let width = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let height = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    assert!(
+        width >= 100 && height >= 100,
+        "{} is {width}x{height}",
+        path.display()
+    );
+}
+
+fn assert_gif(path: &Path) {
+    let file = fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut decoder = gif::DecodeOptions::new()
+        .read_info(file)
+        .expect("a readable GIF");
+    let mut frames = 0;
+    while decoder
+        .read_next_frame()
+        .expect("a readable frame")
+        .is_some()
+    {
+        frames += 1;
+    }
+    assert!(frames >= 2, "{} has {frames} frames", path.display());
+}
+
+/// Every table block of the report's JSON, with its section id.
+fn tables(report: &Value) -> Vec<(String, Value)> {
+    let mut out = Vec::new();
+    for section in report["sections"].as_array().unwrap() {
+        for block in section["blocks"].as_array().unwrap() {
+            if let Some(table) = block.get("Table") {
+                out.push((section["id"].as_str().unwrap().to_string(), table.clone()));
+            }
+        }
+    }
+    out
+}
+
+/// The mean over seeds of the per-seed mean score of `agent` at epsilon 0,
+/// recomputed from the raw evaluation CSV.
+fn mean_score_from_csv(csv: &str, agent: &str) -> f64 {
+    let mut per_seed: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
+    for line in csv.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        if f[0] == agent && f[2] == "0" {
+            per_seed
+                .entry(f[1].to_string())
+                .or_default()
+                .push(f[5].parse().unwrap());
+        }
+    }
+    assert!(!per_seed.is_empty(), "no evaluation rows for {agent}");
+    let means: Vec<f64> = per_seed
+        .values()
+        .map(|v| v.iter().sum::<f64>() / v.len() as f64)
+        .collect();
+    means.iter().sum::<f64>() / means.len() as f64
+}
+
+#[test]
+fn tiny_reproduction_writes_every_table_figure_and_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    let (stdout, stderr) = run_tiny(&out);
+    assert!(stderr.contains("stage times:"), "{stderr}");
+    for stage in [
+        "tile-coded agents",
+        "deep agents (batch 64)",
+        "Figure 2 (batch 1024)",
+        "epsilon table",
+        "report",
+    ] {
+        assert!(
+            stderr.contains(stage),
+            "no time for stage {stage}: {stderr}"
+        );
+    }
+    assert!(stdout.contains("index.html"), "{stdout}");
+
+    for file in [
+        "figures/figure1.png",
+        "figures/figure2.png",
+        "figures/heuristics-dqn.png",
+        "figures/heuristics-double-dqn.png",
+        "figures/heuristics-clipped-dqn.png",
+        "figures/qsurface-heuristic-dqn.png",
+    ] {
+        assert_png(&out.join(file));
+    }
+    for id in FLOWN {
+        assert_png(&out.join(format!("strips/{id}.png")));
+        assert_gif(&out.join(format!("gifs/{id}.gif")));
+    }
+
+    // The report as data: every table has its rows, every cell a number.
+    let report: Value =
+        serde_json::from_str(&fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let found = tables(&report);
+    for (section, caption, rows) in TABLES.iter().filter(|t| t.2 > 0) {
+        let (_, table) = found
+            .iter()
+            .find(|(s, t)| s == section && t["caption"].as_str().unwrap().contains(caption))
+            .unwrap_or_else(|| panic!("no table {caption:?} in section {section}"));
+        let body = table["rows"].as_array().unwrap();
+        assert_eq!(body.len(), *rows, "{caption}");
+        let width = table["columns"].as_array().unwrap().len();
+        for row in body {
+            let cells = row.as_array().unwrap();
+            assert_eq!(cells.len(), width, "{caption}");
+            for cell in cells {
+                if let Some(m) = cell.get("Measured") {
+                    assert!(
+                        m["value"].as_f64().unwrap().is_finite(),
+                        "{caption}: {cell}"
+                    );
+                }
+            }
+        }
+        assert!(
+            table["basis"].as_str().unwrap().contains("seed"),
+            "{caption}"
+        );
+    }
+    let claims = report["sections"][0]["blocks"][1]["Claims"]
+        .as_array()
+        .expect("the claims block");
+    assert!(claims.len() >= 15, "{} claims", claims.len());
+    for c in claims {
+        assert!(!c["evidence"].as_str().unwrap().is_empty());
+    }
+
+    // Table 1's DQN score is the one the raw held-out episodes give.
+    let csv = fs::read_to_string(out.join("data/evaluation-episodes.csv")).unwrap();
+    let table_1 = &found[0].1;
+    let dqn_row = table_1["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r[0]["Text"] == "DQN")
+        .unwrap();
+    let shown = dqn_row[3]["Measured"]["value"].as_f64().unwrap();
+    let recomputed = mean_score_from_csv(&csv, "dqn");
+    assert!((shown - recomputed).abs() < 1e-9, "{shown} vs {recomputed}");
+    assert_eq!(dqn_row[3]["Measured"]["paper"].as_f64(), Some(198.84));
+
+    // The same numbers in both documents.
+    let readme = fs::read_to_string(out.join("README.md")).unwrap();
+    let html = fs::read_to_string(out.join("index.html")).unwrap();
+    let formatted = format!("{shown:.2}");
+    assert!(readme.contains(&formatted) && html.contains(&formatted));
+    for page in [&readme, &html] {
+        assert!(!page.contains("NaN"));
+    }
+    assert!(html.matches("data:image/png;base64,").count() >= 6 + FLOWN.len());
+    assert!(html.contains("gifs/dqn-heuristic.gif"));
+
+    // The raw data: a line per training episode of every seed.
+    let training = fs::read_to_string(out.join("data/training-episodes.csv")).unwrap();
+    assert!(training.lines().count() > 19 * 2 * 3);
+    let summary = fs::read_to_string(out.join("data/summary.csv")).unwrap();
+    assert!(summary.lines().count() > 9 * 4);
+    assert!(out.join("timings.json").exists());
+
+    // Again: the runs are reused and the page is rebuilt the same, bit for bit.
+    let before = fs::read(out.join("index.html")).unwrap();
+    let (_, stderr) = run_tiny(&out);
+    assert!(!stderr.contains("done: 4 episodes"), "retrained: {stderr}");
+    assert_eq!(fs::read(out.join("index.html")).unwrap(), before);
+
+    // Another budget into the same folder is refused, naming the way out.
+    let refused = lunarlab()
+        .args(["reproduce", "--preset", "quick", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(message.contains("--force"), "{message}");
+}
+
+#[test]
+fn unknown_reproduce_preset_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = lunarlab()
+        .args(["reproduce", "--preset", "huge", "--out"])
+        .arg(dir.path().join("r"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let message = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        message.contains("quick") && message.contains("full"),
+        "{message}"
+    );
+}
