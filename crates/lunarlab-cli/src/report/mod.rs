@@ -1,0 +1,572 @@
+//! The reproduction report: turns the trained and evaluated experiments into
+//! a [`lunarlab_report::Report`] (every table of the paper with its published
+//! numbers beside ours, the figures, and each of the paper's claims checked),
+//! and writes it as `index.html` and `README.md` with the raw data as CSV.
+//! The tables are built in [`tables`], the claims checked in [`claims`], the
+//! raw data laid out in [`data`].
+
+mod claims;
+mod data;
+mod tables;
+
+use data::{evaluation_csv, summary_csv, training_csv};
+use tables::*;
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use lunarlab_eval::paper::{paper_row, PaperRow};
+use lunarlab_eval::{aggregate, Aggregate, Evaluation, PaperMetrics};
+use lunarlab_plot::{QSurface, Smoothing};
+use lunarlab_report::{
+    html, markdown, Block, Cell, Claim, Figure, Measured, Report, Section, Table, Verdict,
+};
+use lunarlab_runs::RunDir;
+
+use crate::agents::LogRow;
+use crate::reproduce::{experiment_by_id, Experiment, Plan};
+use crate::train::SeedResult;
+
+/// Evaluation epsilons of the paper's epsilon table.
+pub const EPSILONS: [f64; 3] = [0.0, 0.01, 0.05];
+/// Where the Q-surface picture goes, relative to the report.
+pub const Q_SURFACE_PNG: &str = "figures/qsurface-heuristic-dqn.png";
+/// Where the Q-surface values go.
+pub const Q_SURFACE_CSV: &str = "data/qsurface-heuristic-dqn.csv";
+/// Bootstrap resamples behind every interval.
+const RESAMPLES: usize = 2000;
+
+/// The rows of Table 1, in the paper's order.
+const TABLE_1: [&str; 9] = [
+    "table1-q-learning",
+    "table1-sarsa",
+    "table1-monte-carlo",
+    "dqn",
+    "dqn-heuristic",
+    "double-dqn",
+    "double-dqn-heuristic",
+    "clipped-dqn",
+    "clipped-dqn-heuristic",
+];
+/// The potential-based rows beyond the paper.
+const POTENTIAL: [&str; 3] = [
+    "dqn-potential",
+    "double-dqn-potential",
+    "clipped-dqn-potential",
+];
+/// The tile-coding table's rows.
+const TILES: [&str; 5] = [
+    "tiles-t2-res1",
+    "tiles-t2-res2",
+    "tiles-t2-res3",
+    "tiles-t4-res2",
+    "tiles-t8-res2",
+];
+/// Figure 2's runs.
+const FIGURE_2: [&str; 2] = ["fig2-dqn-b1024", "fig2-dqn-heuristic-b1024"];
+
+/// One experiment, trained and evaluated on every seed.
+pub struct Outcome {
+    /// What was trained.
+    pub experiment: Experiment,
+    /// Its run folder.
+    pub run: RunDir,
+    /// Its resolved configuration (TOML).
+    pub config: String,
+    /// Each seed's result, in seed order.
+    pub results: Vec<SeedResult>,
+    /// Each seed's training log.
+    pub logs: Vec<Vec<LogRow>>,
+}
+
+impl Outcome {
+    /// Training returns, `[seed][episode]`.
+    pub fn scores(&self) -> Vec<Vec<f64>> {
+        self.logs
+            .iter()
+            .map(|log| log.iter().map(|r| r.score).collect())
+            .collect()
+    }
+
+    /// One held-out metric aggregated across seeds.
+    fn metric(&self, metric: Metric) -> Aggregate {
+        across(self.results.iter().map(|r| &r.evaluation), metric)
+    }
+
+    /// The episode budget of its configuration.
+    fn budget(&self) -> u64 {
+        let table: toml::Table = self.config.parse().unwrap_or_default();
+        ["episodes", "max_episodes"]
+            .iter()
+            .find_map(|k| table.get(*k).and_then(toml::Value::as_integer))
+            .map_or(0, |v| v as u64)
+    }
+
+    /// Seeds whose 100-episode training mean reached 200.
+    fn solved(&self) -> usize {
+        self.results
+            .iter()
+            .filter(|r| r.solved_at.is_some())
+            .count()
+    }
+
+    /// Episodes to a 100-episode mean of 200 per seed, a seed that never got
+    /// there counted at the episodes it trained (a censored value).
+    fn episodes_to_200(&self) -> Vec<f64> {
+        self.results
+            .iter()
+            .map(|r| r.solved_at.map_or(r.episodes, |(e, _)| e) as f64)
+            .collect()
+    }
+
+    fn seeds(&self) -> usize {
+        self.results.len()
+    }
+}
+
+/// Everything the report is made of.
+pub struct Reproduction {
+    /// The preset's name.
+    pub preset: String,
+    /// The preset's TOML text.
+    pub plan_text: String,
+    /// The plan it resolved to.
+    pub plan: Plan,
+    /// The command line.
+    pub command: String,
+    /// The machine it ran on.
+    pub machine: String,
+    /// Runs trained at once.
+    pub jobs: usize,
+    /// Every experiment.
+    pub outcomes: Vec<Outcome>,
+    /// The epsilon table: each epsilon's evaluations of the Q-learning seeds.
+    pub epsilon: Vec<(f64, Vec<Evaluation>)>,
+    /// Gymnasium's heuristic controller on the held-out episodes.
+    pub gym: Evaluation,
+    /// Heuristic DQN's Q-surface (seed 0) and its CSV.
+    pub q_surface: (QSurface, String),
+}
+
+impl Reproduction {
+    /// The outcome of experiment `id`.
+    ///
+    /// # Panics
+    /// If the reproduction did not train it (every id in [`EXPERIMENTS`] is trained).
+    pub fn outcome(&self, id: &str) -> &Outcome {
+        self.outcomes
+            .iter()
+            .find(|o| o.experiment.id == id)
+            .unwrap_or_else(|| panic!("experiment {id} was not run"))
+    }
+}
+
+/// The paper's four metrics, in its tables' column order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Metric {
+    Fuel,
+    Terminal,
+    Score,
+    Success,
+}
+
+impl Metric {
+    const ALL: [Metric; 4] = [
+        Metric::Fuel,
+        Metric::Terminal,
+        Metric::Score,
+        Metric::Success,
+    ];
+
+    fn of(self, m: &PaperMetrics) -> f64 {
+        match self {
+            Metric::Fuel => m.average_fuel.mean,
+            Metric::Terminal => m.average_terminal_score.mean,
+            Metric::Score => m.average_score.mean,
+            Metric::Success => m.probability_of_success.mean,
+        }
+    }
+
+    fn paper(self, row: &PaperRow) -> f64 {
+        match self {
+            Metric::Fuel => row.fuel,
+            Metric::Terminal => row.terminal,
+            Metric::Score => row.score,
+            Metric::Success => row.success,
+        }
+    }
+
+    fn decimals(self) -> usize {
+        match self {
+            Metric::Fuel => 1,
+            Metric::Terminal | Metric::Score | Metric::Success => 2,
+        }
+    }
+
+    fn heading(self) -> &'static str {
+        match self {
+            Metric::Fuel => "Average fuel consumption",
+            Metric::Terminal => "Average terminal score",
+            Metric::Score => "Average score",
+            Metric::Success => "Probability of success",
+        }
+    }
+}
+
+fn agg(values: &[f64]) -> Aggregate {
+    aggregate(values, RESAMPLES, 0)
+}
+
+/// A metric aggregated across seeds: one value per evaluation.
+fn across<'a>(evaluations: impl Iterator<Item = &'a Evaluation>, metric: Metric) -> Aggregate {
+    let values: Vec<f64> = evaluations.map(|e| metric.of(&e.metrics)).collect();
+    agg(&values)
+}
+
+/// The mean and its interval as a cell (no interval from a single value).
+/// A learning-curve figure: which experiments, how smoothed.
+pub struct CurveFigure {
+    /// File, relative to the report.
+    pub file: String,
+    /// Title drawn on the chart.
+    pub title: String,
+    /// Caption in the report.
+    pub caption: String,
+    /// The experiments drawn, one line each.
+    pub ids: Vec<&'static str>,
+    /// The smoothing.
+    pub smoothing: Smoothing,
+}
+
+/// Episodes per point of Figure 2: the paper's 100 when the runs are long
+/// enough for two points, fewer for short (smoke-test) runs.
+fn figure_2_block(r: &Reproduction) -> usize {
+    let shortest = FIGURE_2
+        .iter()
+        .flat_map(|id| r.outcome(id).logs.iter().map(Vec::len))
+        .min()
+        .unwrap_or(0);
+    if shortest >= 200 {
+        100
+    } else {
+        (shortest / 4).max(1)
+    }
+}
+
+/// Every learning-curve figure of the report.
+pub fn curve_figures(r: &Reproduction) -> Vec<CurveFigure> {
+    let seeds = |id: &str| seed_list(r.outcome(id).seeds());
+    let mut figures = vec![CurveFigure {
+        file: "figures/figure1.png".into(),
+        title: "Figure 1: training return at batch 64".into(),
+        caption: format!(
+            "Figure 1: training return of DQN, Double DQN and Clipped DQN at batch 64, {}; \
+             line = mean across seeds of the 20-episode moving average, band = lowest to highest seed. \
+             Runs stop when their 100-episode mean reaches 200, so the band thins out at the right.",
+            seeds("dqn")
+        ),
+        ids: vec!["dqn", "double-dqn", "clipped-dqn"],
+        smoothing: Smoothing::Trailing(20),
+    }];
+    for (rule, label) in [
+        ("dqn", "DQN"),
+        ("double-dqn", "Double DQN"),
+        ("clipped-dqn", "Clipped DQN"),
+    ] {
+        figures.push(CurveFigure {
+            file: format!("figures/heuristics-{rule}.png"),
+            title: format!("{label}: no heuristic, vanishing bias, potential-based"),
+            caption: format!(
+                "{label} without a heuristic, with the paper's vanishing-bias heuristic and with its \
+                 potential-based form (not in the paper), {}; 100-episode moving average, band across seeds.",
+                seeds(rule)
+            ),
+            ids: ["", "-heuristic", "-potential"]
+                .iter()
+                .map(|suffix| experiment_by_id(&format!("{rule}{suffix}")).id)
+                .collect(),
+            smoothing: Smoothing::Trailing(100),
+        });
+    }
+    let block = figure_2_block(r);
+    figures.push(CurveFigure {
+        file: "figures/figure2.png".into(),
+        title: "Figure 2: DQN against heuristic DQN at batch 1024".into(),
+        caption: format!(
+            "Figure 2: DQN against heuristic DQN at batch 1024, {}; each point is the mean training \
+             return of a block of {block} episodes (the paper averages every 100), band = lowest to highest seed.",
+            seeds(FIGURE_2[0])
+        ),
+        ids: FIGURE_2.to_vec(),
+        smoothing: Smoothing::Blocks(block),
+    });
+    figures
+}
+
+/// One agent flown on the first held-out episode for its strip and GIF.
+pub struct Flight {
+    /// The agent's label.
+    pub label: String,
+    /// Its run (seed 0 flies), or none for gymnasium's heuristic.
+    pub run: Option<RunDir>,
+    /// Which policy flew, for the caption.
+    pub pilot: String,
+    /// The GIF, relative to the report.
+    pub gif: String,
+    /// The strip, relative to the report.
+    pub strip: String,
+}
+
+/// The agents whose episodes the report shows: Table 1's, the potential
+/// rows and gymnasium's heuristic.
+pub fn flights(r: &Reproduction) -> Vec<Flight> {
+    let mut flights: Vec<Flight> = TABLE_1
+        .iter()
+        .chain(&POTENTIAL)
+        .map(|id| {
+            let o = r.outcome(id);
+            Flight {
+                label: o.experiment.label.to_string(),
+                run: Some(o.run.clone()),
+                pilot: "training seed 0".into(),
+                gif: format!("gifs/{id}.gif"),
+                strip: format!("strips/{id}.png"),
+            }
+        })
+        .collect();
+    flights.push(Flight {
+        label: "Gymnasium's heuristic controller".into(),
+        run: None,
+        pilot: "a fixed controller, no training".into(),
+        gif: "gifs/gym-heuristic.gif".into(),
+        strip: "strips/gym-heuristic.png".into(),
+    });
+    flights
+}
+
+/// `a` above `b`: held when the intervals do not overlap, weak when only
+/// the means are ordered.
+fn figure(path: &str, caption: String) -> Block {
+    Block::Figure(Figure {
+        path: path.into(),
+        caption,
+        link: None,
+    })
+}
+
+fn paragraph(text: impl Into<String>) -> Block {
+    Block::Paragraph(text.into())
+}
+
+fn section(id: &str, title: &str, blocks: Vec<Block>) -> Section {
+    Section {
+        id: id.into(),
+        title: title.into(),
+        blocks,
+    }
+}
+
+/// The report as data.
+pub fn build(r: &Reproduction) -> Report {
+    let description = crate::config::leading_comment(&r.plan_text);
+    let facts = vec![
+        format!("Command: {}", r.command),
+        format!("Preset: {} ({description})", r.preset),
+        format!(
+            "Seeds: {} per experiment, Figure 2: {}; held-out evaluation: {} episodes per seed from reset seed 2^40",
+            r.plan.seeds, r.plan.figure2_seeds, r.plan.eval_episodes
+        ),
+        format!("Machine: {}; {} runs at a time", r.machine, r.jobs),
+        format!(
+            "lunarlab {}, commit {}",
+            env!("CARGO_PKG_VERSION"),
+            env!("LUNARLAB_GIT_COMMIT")
+        ),
+        "Wall time of each stage: timings.json beside this page (kept off the page so that a rebuilt report is the same bit for bit)".into(),
+    ];
+    let curves = curve_figures(r);
+    let curve = |file: &str| {
+        let c = curves
+            .iter()
+            .find(|c| c.file == file)
+            .expect("a known figure");
+        figure(&c.file, c.caption.clone())
+    };
+    let gallery = flights(r)
+        .into_iter()
+        .map(|f| Figure {
+            path: f.strip,
+            caption: format!(
+                "{}: frames every 40 steps of held-out episode 2^40 ({})",
+                f.label, f.pilot
+            ),
+            link: Some(f.gif),
+        })
+        .collect();
+    let sections = vec![
+        section(
+            "claims",
+            "Which of the paper's claims held",
+            vec![
+                paragraph(
+                    "Each claim is checked against the numbers below. Held: ours agree and the 95% intervals \
+                     separate the compared agents. Weak: the means point the same way but the intervals overlap, \
+                     so more seeds would be needed. Not held: our means say otherwise.",
+                ),
+                Block::Claims(claims::claims(r)),
+            ],
+        ),
+        section(
+            "table-1",
+            "Table 1: every algorithm",
+            vec![
+                Block::Table(table_1(r)),
+                Block::Table(table_1_beyond(r)),
+            ],
+        ),
+        section(
+            "seeds",
+            "Across seeds: interquartile mean",
+            vec![Block::Table(iqm_table(r))],
+        ),
+        section(
+            "sample-efficiency",
+            "Sample efficiency",
+            vec![Block::Table(sample_efficiency(r))],
+        ),
+        section(
+            "tile-coding",
+            "Tile coding",
+            vec![Block::Table(tile_table(r))],
+        ),
+        section("epsilon", "Epsilon", vec![Block::Table(epsilon_table(r))]),
+        section(
+            "figure-1",
+            "Figure 1 and the heuristics' learning curves",
+            vec![
+                curve("figures/figure1.png"),
+                curve("figures/heuristics-dqn.png"),
+                curve("figures/heuristics-double-dqn.png"),
+                curve("figures/heuristics-clipped-dqn.png"),
+            ],
+        ),
+        section(
+            "figure-2",
+            "Figure 2: batch 1024",
+            vec![
+                curve("figures/figure2.png"),
+                Block::Table(figure_2_table(r)),
+            ],
+        ),
+        section(
+            "q-surface",
+            "Q-value surfaces of heuristic DQN",
+            vec![figure(
+                Q_SURFACE_PNG,
+                "Q(x, y, 0, 0, 0, 0, 0, 0; a) of heuristic DQN (training seed 0) for x, y from -1 to 1 in steps of 0.1, \
+                 one heat map per action on a shared colour scale, as the paper's Visualization section plots them."
+                    .into(),
+            )],
+        ),
+        section(
+            "episodes",
+            "Episodes of every agent",
+            vec![
+                paragraph(
+                    "Each agent (training seed 0) flies the first held-out episode, reset seed 2^40; the strips show \
+                     every 40th frame and the last, and each links its GIF.",
+                ),
+                Block::Gallery(gallery),
+            ],
+        ),
+        section(
+            "method",
+            "Method, data and differences from the paper",
+            vec![
+                paragraph(
+                    "Every number on this page was computed by this run of lunarlab reproduce from the runs under runs/. \
+                     The raw data is beside it: data/training-episodes.csv (every training episode of every seed), \
+                     data/evaluation-episodes.csv (every held-out episode), data/summary.csv (every table cell) and \
+                     results.json (this report as data). The preset was:",
+                ),
+                Block::Preformatted(r.plan_text.trim().to_string()),
+                paragraph(
+                    "Why ours can differ from the paper: the deep agents stop training when their 100-episode training \
+                     mean first reaches 200 (the paper's early stop), so their held-out scores cluster around 200; the \
+                     paper gives no threshold, no seeds and no episode counts, and neither the heuristic's decay \
+                     factor p nor the pad radius (p = 0.9 and radius 0.2 here, from a sweep); our Monte Carlo agent \
+                     does not sit still, because its returns are mostly negative, so an untried action's zero value beats \
+                     every tried one instead of the noop's. The environment is gymnasium's LunarLander-v3, checked \
+                     against recordings of gymnasium itself.",
+                ),
+            ],
+        ),
+    ];
+    Report {
+        title: "lunarlab: reproducing \"Vanishing Bias Heuristic-guided Reinforcement Learning\""
+            .into(),
+        facts,
+        sections,
+    }
+}
+
+/// Every training episode of every seed, as CSV.
+fn write_file(out: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf> {
+    let path = out.join(name);
+    lunarlab_io::write_atomic(&path, bytes)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(path)
+}
+
+/// Writes `index.html`, `README.md`, `results.json` and the CSVs into
+/// `out` (the figures must be drawn already) and returns their paths.
+pub fn write(r: &Reproduction, out: &Path) -> Result<Vec<PathBuf>> {
+    let report = build(r);
+    let mut written = vec![
+        write_file(
+            out,
+            "data/training-episodes.csv",
+            training_csv(r).as_bytes(),
+        )?,
+        write_file(
+            out,
+            "data/evaluation-episodes.csv",
+            evaluation_csv(r).as_bytes(),
+        )?,
+        write_file(out, "data/summary.csv", summary_csv(&report).as_bytes())?,
+        write_file(
+            out,
+            "results.json",
+            serde_json::to_string_pretty(&report)?.as_bytes(),
+        )?,
+    ];
+    written.push(markdown::write_markdown(&report, out, "README.md")?);
+    written.push(html::write_html(&report, out)?);
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reproduce::{Stage, EXPERIMENTS};
+
+    #[test]
+    fn every_experiment_is_drawn_or_tabled_once() {
+        let mut ids: Vec<&str> = TABLE_1
+            .iter()
+            .chain(&POTENTIAL)
+            .chain(&TILES)
+            .chain(&FIGURE_2)
+            .copied()
+            .collect();
+        ids.sort_unstable();
+        let mut all: Vec<&str> = EXPERIMENTS.iter().map(|e| e.id).collect();
+        all.sort_unstable();
+        assert_eq!(ids, all);
+        assert!(EXPERIMENTS
+            .iter()
+            .filter(|e| e.stage != Stage::Tabular)
+            .all(|e| !e.id.starts_with("tiles")));
+    }
+}
