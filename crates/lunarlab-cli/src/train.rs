@@ -214,37 +214,22 @@ pub fn train_seed(
     Ok(Ended::Done(Box::new(result)))
 }
 
-/// Runs `work` on every item with `jobs` threads taking the next item as
-/// they free up, and returns the results in the items' order.
+/// Runs `work` on every item with `jobs` threads of a rayon pool, and
+/// returns the results in the items' order. Each item is an independent run
+/// with its own seed, so the results do not depend on `jobs`.
 pub fn in_parallel<T: Sync, R: Send>(
     jobs: usize,
     items: &[T],
-    work: impl Fn(&T) -> R + Sync,
+    work: impl Fn(&T) -> R + Sync + Send,
 ) -> Vec<R> {
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut done: Vec<(usize, R)> = std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..jobs.clamp(1, items.len().max(1)))
-            .map(|_| {
-                scope.spawn(|| {
-                    let mut mine = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                        let Some(item) = items.get(i) else {
-                            break;
-                        };
-                        mine.push((i, work(item)));
-                    }
-                    mine
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .flat_map(|w| w.join().expect("a worker thread panicked"))
-            .collect()
-    });
-    done.sort_by_key(|(i, _)| *i);
-    done.into_iter().map(|(_, r)| r).collect()
+    use rayon::prelude::*;
+    match rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.clamp(1, items.len().max(1)))
+        .build()
+    {
+        Ok(pool) => pool.install(|| items.par_iter().with_max_len(1).map(&work).collect()),
+        Err(_) => items.iter().map(work).collect(),
+    }
 }
 
 /// The summary a run prints at the end, also written to `summary.json`.

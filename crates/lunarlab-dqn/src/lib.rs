@@ -13,8 +13,8 @@
 //!   loadable from TOML and validated with the key's name and allowed range.
 //! * [`Trainer`]: the training loop (one episode, top to bottom, in
 //!   [`Trainer::run_episode`]), per-episode [`EpisodeLog`], atomic
-//!   versioned checkpoints that resume bit for bit, and [`parallel_map`] to
-//!   train several seeds at once, one per thread.
+//!   versioned checkpoints that resume bit for bit (`lunarlab train` and
+//!   `lunarlab reproduce` run several seeds at once, one per thread).
 //! * The heuristic (`lunarlab-shaping`) is applied when targets are
 //!   computed, as the paper's equation does: the replay buffer keeps raw
 //!   rewards and each sampled batch is shaped with the weight of the
@@ -54,6 +54,4 @@ pub use optim::{soft_update, Adam};
 pub use replay::{Batch, ReplayBuffer, Transition};
 pub use surface::QSurface;
 pub use target::{argmax, td_targets, TargetRule};
-pub use train::{
-    parallel_map, train_env_seed, CheckpointPlan, EpisodeLog, Solved, Trainer, MAX_RUN_SEED,
-};
+pub use train::{train_env_seed, CheckpointPlan, EpisodeLog, Solved, Trainer, MAX_RUN_SEED};

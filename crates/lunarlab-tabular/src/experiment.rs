@@ -7,12 +7,11 @@
 //! per seed, evaluated once per configuration.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 use std::time::Instant;
 
 use lunarlab_env::LunarLander;
 use lunarlab_eval::{aggregate, Aggregate, PaperMetrics};
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::{EpisodeLog, LogFormat, LogWriter, QFunction, TabularConfig, TabularError, Trainer};
@@ -154,35 +153,25 @@ pub fn run_all(
         .iter()
         .flat_map(|(_, members)| seeds.iter().map(move |s| (members.as_slice(), *s)))
         .collect();
-    let next = AtomicUsize::new(0);
-    let results = Mutex::new(Vec::new());
-    let first_error = Mutex::new(None);
-    std::thread::scope(|scope| {
-        for _ in 0..threads.max(1) {
-            scope.spawn(|| loop {
-                let index = next.fetch_add(1, Ordering::Relaxed);
-                let Some((group, seed)) = jobs.get(index) else {
-                    break;
-                };
-                match run_group(group, *seed, output) {
-                    Ok(done) => {
-                        for result in &done {
-                            on_done(result);
-                        }
-                        results.lock().expect("no panics").extend(done);
-                    }
-                    Err(e) => {
-                        first_error.lock().expect("no panics").get_or_insert(e);
-                        next.store(jobs.len(), Ordering::Relaxed);
-                    }
-                }
-            });
-        }
-    });
-    if let Some(e) = first_error.into_inner().expect("no panics") {
-        return Err(e);
-    }
-    let mut results = results.into_inner().expect("no panics");
+    let run = || {
+        jobs.par_iter()
+            .with_max_len(1)
+            .map(|(group, seed)| {
+                let done = run_group(group, *seed, output)?;
+                done.iter().for_each(&on_done);
+                Ok(done)
+            })
+            .collect::<Result<Vec<Vec<RunResult>>, TabularError>>()
+    };
+    // A pool that cannot start its threads leaves the work to this thread.
+    let done = match rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.clamp(1, jobs.len().max(1)))
+        .build()
+    {
+        Ok(pool) => pool.install(run)?,
+        Err(_) => run()?,
+    };
+    let mut results: Vec<RunResult> = done.into_iter().flatten().collect();
     let position = |name: &str| configs.iter().position(|c| c.name == name);
     results.sort_by_key(|r| (position(&r.config), r.seed));
     Ok(results)
