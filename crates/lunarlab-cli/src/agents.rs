@@ -49,6 +49,17 @@ impl Family {
         }
     }
 
+    /// The episode budget of a resolved configuration: the tabular
+    /// `episodes`, or the DQN cap `max_episodes`.
+    pub fn episode_budget(self, toml: &str) -> Result<u64> {
+        Ok(match self {
+            Family::Tabular => {
+                lunarlab_tabular::TabularConfig::from_toml_str(toml, "config.toml")?.episodes
+            }
+            Family::Dqn => lunarlab_dqn::DqnConfig::from_toml_str(toml)?.max_episodes,
+        })
+    }
+
     /// Parses and validates a resolved TOML configuration.
     pub fn check_config(self, toml: &str, origin: &str) -> Result<()> {
         match self {

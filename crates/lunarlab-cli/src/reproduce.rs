@@ -326,15 +326,35 @@ impl Policy for GymHeuristic {
     }
 }
 
+/// The command line as text; arguments that are not UTF-8 are shown lossily
+/// and arguments with spaces are quoted, so it can be pasted back.
+fn command_line() -> String {
+    std::env::args_os()
+        .map(|a| {
+            let a = a.to_string_lossy().into_owned();
+            if a.contains(char::is_whitespace) {
+                format!("'{a}'")
+            } else {
+                a
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// An experiment's run folder, ready to train.
+struct Prepared {
+    experiment: &'static Experiment,
+    run: RunDir,
+    config: String,
+    seeds: Vec<u64>,
+}
+
 /// Opens `<out>/runs/<id>` if it holds this configuration, creates it
-/// otherwise; a folder trained with another configuration is an error
-/// unless `force` says to retrain it.
-fn prepare_run(
-    root: &Path,
-    e: &Experiment,
-    plan: &Plan,
-    force: bool,
-) -> Result<(RunDir, String, Vec<u64>)> {
+/// otherwise. A folder trained with another configuration is an error
+/// unless `force` says to retrain it; a folder left half-made by a crash
+/// (no manifest yet) is made again.
+fn prepare_run(root: &Path, e: &'static Experiment, plan: &Plan, force: bool) -> Result<Prepared> {
     let resolved = resolve(&Overrides {
         preset: Some(e.preset),
         heuristic: e.heuristic,
@@ -344,6 +364,34 @@ fn prepare_run(
     .with_context(|| format!("experiment {}", e.id))?;
     let seeds = plan.seeds_of(e.stage);
     let path = root.join(e.id);
+    if path.join(MANIFEST).exists() {
+        let saved = std::fs::read_to_string(path.join(CONFIG)).unwrap_or_default();
+        if saved == resolved.toml {
+            let run = RunDir::open(&path)?;
+            let mut manifest = run.manifest()?;
+            if manifest.seeds != seeds {
+                manifest.seeds = seeds.clone();
+                run.write_toml(MANIFEST, &manifest)?;
+            }
+            return Ok(Prepared {
+                experiment: e,
+                run,
+                config: resolved.toml,
+                seeds,
+            });
+        }
+        if !force {
+            bail!(
+                "{} holds a run of another configuration (made with another preset?); \
+                 give another --out, or --force to retrain it",
+                path.display()
+            );
+        }
+    }
+    let half_made = path.exists() && !path.join(MANIFEST).exists();
+    let run = RunDir::create(&path, force || half_made)?;
+    lunarlab_io::write_atomic(run.path().join(CONFIG), resolved.toml.as_bytes())
+        .with_context(|| format!("cannot write {}", run.path().join(CONFIG).display()))?;
     let manifest = Manifest {
         algo: resolved.algo.clone(),
         heuristic: resolved.heuristic.clone(),
@@ -351,66 +399,44 @@ fn prepare_run(
         seeds: seeds.clone(),
         lunarlab_version: env!("CARGO_PKG_VERSION").to_string(),
         git_commit: env!("LUNARLAB_GIT_COMMIT").to_string(),
-        command: std::env::args().collect(),
+        command: std::env::args_os()
+            .map(|a| a.to_string_lossy().into_owned())
+            .collect(),
     };
-    if path.join(MANIFEST).exists() {
-        let run = RunDir::open(&path)?;
-        let saved = std::fs::read_to_string(path.join(CONFIG))
-            .with_context(|| format!("cannot read {}", path.join(CONFIG).display()))?;
-        if saved == resolved.toml {
-            let mut old = run.manifest()?;
-            if old.seeds != seeds {
-                old.seeds = seeds.clone();
-                run.write_toml(MANIFEST, &old)?;
-            }
-            return Ok((run, resolved.toml, seeds));
-        }
-        if !force {
-            bail!(
-                "{} was trained with a different configuration (another preset or --seeds budget?); \
-                 give another --out, or --force to retrain it",
-                path.display()
-            );
-        }
-    }
-    let run = RunDir::create(&path, true)?;
-    lunarlab_io::write_atomic(run.path().join(CONFIG), resolved.toml.as_bytes())
-        .with_context(|| format!("cannot write {}", run.path().join(CONFIG).display()))?;
     run.write_toml(MANIFEST, &manifest)?;
-    Ok((run, resolved.toml, seeds))
+    Ok(Prepared {
+        experiment: e,
+        run,
+        config: resolved.toml,
+        seeds,
+    })
 }
 
-/// Trains every seed of every experiment of `stage`, `jobs` at a time.
+/// Trains every seed of the `prepared` experiments, `jobs` at a time.
 /// Returns `None` if Ctrl-C stopped it (checkpoints are written).
 fn train_stage(
-    stage: Stage,
+    prepared: &[&Prepared],
     plan: &Plan,
-    out: &Path,
-    (jobs, force): (usize, bool),
+    jobs: usize,
     progress: &Progress,
 ) -> Result<Option<Vec<Outcome>>> {
-    let experiments: Vec<&Experiment> = EXPERIMENTS.iter().filter(|e| e.stage == stage).collect();
-    let mut prepared = Vec::new();
-    for e in &experiments {
-        prepared.push(prepare_run(&out.join("runs"), e, plan, force)?);
-    }
     let tasks: Vec<(usize, u64)> = prepared
         .iter()
         .enumerate()
-        .flat_map(|(i, (_, _, seeds))| seeds.iter().map(move |&s| (i, s)))
+        .flat_map(|(i, p)| p.seeds.iter().map(move |&s| (i, s)))
         .collect();
     let ended = in_parallel(jobs, &tasks, |&(i, seed)| {
-        let (run, config, _) = &prepared[i];
-        let family = family_of_run(&run.manifest()?)?;
+        let p = prepared[i];
+        let family = family_of_run(&p.run.manifest()?)?;
         train_seed(
             family,
-            config,
-            (run, seed, format!("{} s{seed}", experiments[i].id)),
+            &p.config,
+            (&p.run, seed, format!("{} s{seed}", p.experiment.id)),
             progress,
             (50, plan.eval_episodes),
         )
     });
-    let mut results: Vec<Vec<SeedResult>> = vec![Vec::new(); experiments.len()];
+    let mut results: Vec<Vec<SeedResult>> = vec![Vec::new(); prepared.len()];
     let mut interrupted = false;
     for (&(i, _), outcome) in tasks.iter().zip(ended) {
         match outcome? {
@@ -422,16 +448,18 @@ fn train_stage(
         return Ok(None);
     }
     let mut outcomes = Vec::new();
-    for ((e, (run, config, seeds)), results) in experiments.iter().zip(prepared).zip(results) {
-        let family = family_of_run(&run.manifest()?)?;
-        let logs = seeds
+    for (p, results) in prepared.iter().zip(results) {
+        let family = family_of_run(&p.run.manifest()?)?;
+        let logs = p
+            .seeds
             .iter()
-            .map(|&s| Log::read(family, &run, s).map(|l| l.rows()))
+            .map(|&s| Log::read(family, &p.run, s).map(|l| l.rows()))
             .collect::<Result<_>>()?;
         outcomes.push(Outcome {
-            experiment: **e,
-            run,
-            config,
+            experiment: *p.experiment,
+            run: p.run.clone(),
+            config: p.config.clone(),
+            budget: family.episode_budget(&p.config)?,
             results,
             logs,
         });
@@ -456,7 +484,9 @@ fn epsilon_evaluations(
         let evaluations = in_parallel(jobs, &q_learning.results, |result| {
             let name = format!("seed-{}/eval-epsilon-{epsilon:.2}.json", result.seed);
             if let Ok(done) = q_learning.run.read_json::<Evaluation>(&name) {
-                return Ok(done);
+                if done.episodes.len() == plan.eval_episodes {
+                    return Ok(done);
+                }
             }
             let agent = load_seed(&q_learning.run, result.seed)?;
             let config = EvalConfig {
@@ -592,12 +622,19 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let started = Instant::now();
     let progress = Progress::new();
     let mut times = Vec::new();
+    let prepared = EXPERIMENTS
+        .iter()
+        .map(|e| prepare_run(&out.join("runs"), e, &plan, args.force))
+        .collect::<Result<Vec<Prepared>>>()?;
     let mut outcomes = Vec::new();
     for stage in [Stage::Tabular, Stage::Deep, Stage::Figure2] {
-        let runs =
-            EXPERIMENTS.iter().filter(|e| e.stage == stage).count() * plan.seeds_of(stage).len();
+        let in_stage: Vec<&Prepared> = prepared
+            .iter()
+            .filter(|p| p.experiment.stage == stage)
+            .collect();
+        let runs = in_stage.iter().map(|p| p.seeds.len()).sum();
         let trained = timed(&mut times, stage.name(), runs, || {
-            train_stage(stage, &plan, out, (jobs, args.force), &progress)
+            train_stage(&in_stage, &plan, jobs, &progress)
         })?;
         match trained {
             Some(done) => outcomes.extend(done),
@@ -605,7 +642,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
                 eprintln!(
                     "interrupted after {:.0?}: checkpoints are written; run the same command again to resume:\n  {}",
                     started.elapsed(),
-                    std::env::args().collect::<Vec<_>>().join(" ")
+                    command_line()
                 );
                 std::process::exit(130);
             }
@@ -639,9 +676,8 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         preset: args.preset.clone(),
         plan_text: plan_text.to_string(),
         plan: plan.clone(),
-        command: std::env::args().collect::<Vec<_>>().join(" "),
+        seeds_override: args.seeds,
         machine: machine(),
-        jobs,
         outcomes,
         epsilon,
         gym,

@@ -138,8 +138,9 @@ pub fn solved_at(scores: &[f64], lengths: &[u64]) -> Option<(u64, u64)> {
 
 /// Trains seed `seed` of `run` to the end of its budget (resuming from its
 /// checkpoint if there is one), evaluates it on held-out episodes and writes
-/// `seed-N/result.json`; a seed whose `result.json` exists is returned as it
-/// is, so finished work is never redone.
+/// `seed-N/result.json`; a seed whose `result.json` exists (with
+/// `eval_episodes` evaluation episodes) is returned as it is, so finished
+/// work is never redone.
 pub fn train_seed(
     family: Family,
     config: &str,
@@ -148,8 +149,12 @@ pub fn train_seed(
     (checkpoint_every, eval_episodes): (u64, usize),
 ) -> Result<Ended> {
     let seed_dir = run.seed_dir(seed)?;
+    // A finished seed is reused, unless it was evaluated on another number
+    // of episodes: then the finished trainer resumes and is evaluated again.
     if let Ok(done) = run.read_json::<SeedResult>(format!("seed-{seed}/result.json")) {
-        return Ok(Ended::Done(Box::new(done)));
+        if done.evaluation.episodes.len() == eval_episodes {
+            return Ok(Ended::Done(Box::new(done)));
+        }
     }
     let mut trainer = if checkpoint_path(&seed_dir).exists() {
         SeedRun::resume(family, config, run, seed)?

@@ -1,7 +1,7 @@
 //! The paper's published numbers, every row of its three tables, keyed by
 //! the name of the preset under `configs/` that reproduces the row. One copy
-//! for the whole workspace: the tabular experiment runner, the DQN Table 1
-//! example and the reproduction report all read them from here.
+//! for the whole workspace: the tabular experiment runner and the
+//! reproduction report (`lunarlab reproduce`) both read them from here.
 
 use serde::Serialize;
 

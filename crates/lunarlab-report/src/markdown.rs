@@ -79,7 +79,8 @@ fn push_section(out: &mut String, section: &Section) {
         match block {
             Block::Paragraph(text) => push_paragraph(out, &escape_block(text)),
             Block::Preformatted(text) => {
-                let fence = if text.contains("```") { "~~~~" } else { "```" };
+                let longest = text.split(|c| c != '`').map(str::len).max().unwrap_or(0);
+                let fence = "`".repeat(longest.max(2) + 1);
                 out.push_str(&format!("{fence}\n{}\n{fence}\n\n", text.trim_end()));
             }
             Block::Table(table) => push_table(out, table),

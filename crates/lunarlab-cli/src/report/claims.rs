@@ -4,6 +4,8 @@
 use super::tables::final_mean;
 use super::*;
 
+/// `a` above `b`: held when the intervals do not overlap, weak when only
+/// the means are ordered.
 pub(super) fn above(a: &Aggregate, b: &Aggregate) -> Verdict {
     if a.n >= 2 && b.n >= 2 && a.mean_ci.0 > b.mean_ci.1 {
         Verdict::Held
@@ -11,6 +13,16 @@ pub(super) fn above(a: &Aggregate, b: &Aggregate) -> Verdict {
         Verdict::Weak
     } else {
         Verdict::NotHeld
+    }
+}
+
+/// `a` above `b` by at least `least`: held when the intervals separate and
+/// the means differ by `least` or more, weak when `a`'s mean is higher.
+pub(super) fn gain(a: &Aggregate, b: &Aggregate, least: f64) -> Verdict {
+    match above(a, b) {
+        Verdict::Held if a.mean - b.mean >= least => Verdict::Held,
+        Verdict::NotHeld => Verdict::NotHeld,
+        _ => Verdict::Weak,
     }
 }
 
@@ -110,9 +122,13 @@ pub(super) fn claims(r: &Reproduction) -> Vec<Claim> {
     out.push(claim(
         "The heuristic improves DQN by near 60 average score and 30% more success.",
         "Quantitative Analysis",
-        weakest(above(&h, &d), above(&hs, &ds)),
+        weakest(
+            gain(&h, &d, 59.39 / 2.0),
+            gain(&hs, &ds, 0.36 / 2.0),
+        ),
         format!(
-            "Score {} against {} (difference {:+.2}; paper +59.39); success {} against {} (difference {:+.2}; paper +0.36).",
+            "Score {} against {} (difference {:+.2}; paper +59.39); success {} against {} (difference {:+.2}; paper +0.36). \
+             Held needs separated intervals and at least half the paper's gain in both.",
             show(&h, 2),
             show(&d, 2),
             h.mean - d.mean,
@@ -144,11 +160,14 @@ pub(super) fn claims(r: &Reproduction) -> Vec<Claim> {
         "All three heuristic-guided algorithms achieve satisfactory results (read here as an average score of at least 200).",
         "Quantitative Analysis",
         satisfactory,
-        heuristic_rows
-            .iter()
-            .map(|id| format!("{} {}", label(id), show(&score(id), 2)))
-            .collect::<Vec<_>>()
-            .join("; "),
+        format!(
+            "{}. Held needs every lower interval bound at 200 or more; weak, every mean.",
+            heuristic_rows
+                .iter()
+                .map(|id| format!("{} {}", label(id), show(&score(id), 2)))
+                .collect::<Vec<_>>()
+                .join("; ")
+        ),
     ));
 
     let deep: Vec<(&str, Aggregate)> = TABLE_1[3..].iter().map(|id| (*id, score(id))).collect();
@@ -161,10 +180,14 @@ pub(super) fn claims(r: &Reproduction) -> Vec<Claim> {
         .iter()
         .max_by(|a, b| a.1.mean.total_cmp(&b.1.mean))
         .expect("three tabular rows");
+    let every_pair = deep
+        .iter()
+        .flat_map(|(_, d)| tabular.iter().map(move |(_, t)| above(d, t)))
+        .fold(Verdict::Held, weakest);
     out.push(claim(
         "Even the worst NN-based method outperforms all the classical methods.",
         "Quantitative Analysis",
-        above(&worst_deep.1, &best_tabular.1),
+        every_pair,
         format!(
             "Worst deep agent: {} {}; best tile-coded agent: {} {}.",
             label(worst_deep.0),
@@ -199,11 +222,13 @@ pub(super) fn claims(r: &Reproduction) -> Vec<Claim> {
     out.push(claim(
         "The heuristic about doubles Double DQN's average score (228.52 against 104.82).",
         "Quantitative Analysis",
-        above(&dh, &dd),
+        gain(&dh, &dd, (228.52 - 104.82) / 2.0),
         format!(
-            "Double DQN+Heuristic {} against Double DQN {}.",
+            "Double DQN+Heuristic {} against Double DQN {} (difference {:+.2}; paper +123.70). \
+             Held needs separated intervals and at least half the paper's gain.",
             show(&dh, 2),
-            show(&dd, 2)
+            show(&dd, 2),
+            dh.mean - dd.mean
         ),
     ));
 
@@ -264,7 +289,7 @@ pub(super) fn claims(r: &Reproduction) -> Vec<Claim> {
             Verdict::NotHeld
         },
         format!(
-            "Monte Carlo fires an engine on {} steps per episode.",
+            "Monte Carlo fires an engine on {} steps per episode. Held needs the upper interval bound below 10 steps; weak, the mean.",
             show(&mc_fuel, 1)
         ),
     ));
@@ -376,8 +401,9 @@ pub(super) fn claims(r: &Reproduction) -> Vec<Claim> {
             Verdict::NotHeld
         },
         format!(
-            "Seeds reaching a 100-episode mean of 200 within {} episodes: DQN {}/{}, heuristic DQN {}/{}; last-100-episode training mean {} against {}.",
-            plain.budget(),
+            "Seeds reaching a 100-episode mean of 200 within {} episodes: DQN {}/{}, heuristic DQN {}/{}; last-100-episode training mean {} against {}. \
+             Held needs every heuristic seed and no plain seed to get there; weak, more heuristic seeds than plain ones.",
+            plain.budget,
             plain.solved(),
             plain.seeds(),
             guided.solved(),
@@ -400,7 +426,8 @@ pub(super) fn claims(r: &Reproduction) -> Vec<Claim> {
             Verdict::NotHeld
         },
         format!(
-            "The highest Q on the grid (seed 0, all four actions) is {v:.2} at x = {x:.1}, y = {y:.1}, {distance:.2} from [0, 0]."
+            "The highest Q on the grid (training seed 0, all four actions) is {v:.2} at x = {x:.1}, y = {y:.1}, {distance:.2} from [0, 0]. \
+             Held needs it within 0.25 of [0, 0]; weak, within 0.5."
         ),
     ));
     out

@@ -2,6 +2,7 @@
 
 use super::*;
 
+/// Every training episode of every seed, as CSV.
 pub(super) fn training_csv(r: &Reproduction) -> String {
     let mut out =
         String::from("experiment,seed,episode,score,length,fuel,epsilon,heuristic_weight\n");

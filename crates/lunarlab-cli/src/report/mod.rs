@@ -74,6 +74,8 @@ pub struct Outcome {
     pub run: RunDir,
     /// Its resolved configuration (TOML).
     pub config: String,
+    /// Its episode budget (tabular `episodes`, DQN `max_episodes`).
+    pub budget: u64,
     /// Each seed's result, in seed order.
     pub results: Vec<SeedResult>,
     /// Each seed's training log.
@@ -94,13 +96,10 @@ impl Outcome {
         across(self.results.iter().map(|r| &r.evaluation), metric)
     }
 
-    /// The episode budget of its configuration.
-    fn budget(&self) -> u64 {
-        let table: toml::Table = self.config.parse().unwrap_or_default();
-        ["episodes", "max_episodes"]
-            .iter()
-            .find_map(|k| table.get(*k).and_then(toml::Value::as_integer))
-            .map_or(0, |v| v as u64)
+    /// A number in its configuration's `[heuristic]` table (DQN agents).
+    fn heuristic_setting(&self, key: &str) -> Option<f64> {
+        let table: toml::Table = self.config.parse().ok()?;
+        table.get("heuristic")?.get(key)?.as_float()
     }
 
     /// Seeds whose 100-episode training mean reached 200.
@@ -133,12 +132,10 @@ pub struct Reproduction {
     pub plan_text: String,
     /// The plan it resolved to.
     pub plan: Plan,
-    /// The command line.
-    pub command: String,
+    /// `--seeds`, if it replaced the preset's.
+    pub seeds_override: Option<u64>,
     /// The machine it ran on.
     pub machine: String,
-    /// Runs trained at once.
-    pub jobs: usize,
     /// Every experiment.
     pub outcomes: Vec<Outcome>,
     /// The epsilon table: each epsilon's evaluations of the Q-learning seeds.
@@ -224,7 +221,6 @@ fn across<'a>(evaluations: impl Iterator<Item = &'a Evaluation>, metric: Metric)
     agg(&values)
 }
 
-/// The mean and its interval as a cell (no interval from a single value).
 /// A learning-curve figure: which experiments, how smoothed.
 pub struct CurveFigure {
     /// File, relative to the report.
@@ -239,18 +235,19 @@ pub struct CurveFigure {
     pub smoothing: Smoothing,
 }
 
-/// Episodes per point of Figure 2: the paper's 100 when the runs are long
-/// enough for two points, fewer for short (smoke-test) runs.
+/// Episodes per point of Figure 2: the paper's 100 when the longest run is
+/// long enough for two points (shorter runs then give fewer points), fewer
+/// for smoke-test runs.
 fn figure_2_block(r: &Reproduction) -> usize {
-    let shortest = FIGURE_2
+    let longest = FIGURE_2
         .iter()
         .flat_map(|id| r.outcome(id).logs.iter().map(Vec::len))
-        .min()
+        .max()
         .unwrap_or(0);
-    if shortest >= 200 {
+    if longest >= 200 {
         100
     } else {
-        (shortest / 4).max(1)
+        (longest / 4).max(1)
     }
 }
 
@@ -263,7 +260,8 @@ pub fn curve_figures(r: &Reproduction) -> Vec<CurveFigure> {
         caption: format!(
             "Figure 1: training return of DQN, Double DQN and Clipped DQN at batch 64, {}; \
              line = mean across seeds of the 20-episode moving average, band = lowest to highest seed. \
-             Runs stop when their 100-episode mean reaches 200, so the band thins out at the right.",
+             Runs stop when their 100-episode mean reaches 200; after a seed stops, line and band are \
+             those of the seeds still training.",
             seeds("dqn")
         ),
         ids: vec!["dqn", "double-dqn", "clipped-dqn"],
@@ -279,7 +277,8 @@ pub fn curve_figures(r: &Reproduction) -> Vec<CurveFigure> {
             title: format!("{label}: no heuristic, vanishing bias, potential-based"),
             caption: format!(
                 "{label} without a heuristic, with the paper's vanishing-bias heuristic and with its \
-                 potential-based form (not in the paper), {}; 100-episode moving average, band across seeds.",
+                 potential-based form (not in the paper), {}; 100-episode moving average, band across seeds \
+                 (of the seeds still training, once some have stopped).",
                 seeds(rule)
             ),
             ids: ["", "-heuristic", "-potential"]
@@ -345,8 +344,6 @@ pub fn flights(r: &Reproduction) -> Vec<Flight> {
     flights
 }
 
-/// `a` above `b`: held when the intervals do not overlap, weak when only
-/// the means are ordered.
 fn figure(path: &str, caption: String) -> Block {
     Block::Figure(Figure {
         path: path.into(),
@@ -367,23 +364,79 @@ fn section(id: &str, title: &str, blocks: Vec<Block>) -> Section {
     }
 }
 
+/// The plan as TOML, after `--seeds`.
+fn plan_toml(r: &Reproduction) -> String {
+    toml::to_string(&r.plan)
+        .map_or_else(|_| r.plan_text.trim().to_string(), |t| t.trim().to_string())
+}
+
+/// Why our numbers can differ from the paper's, from this run's numbers and
+/// configurations.
+fn differences(r: &Reproduction) -> String {
+    let deep: Vec<f64> = TABLE_1[3..]
+        .iter()
+        .map(|id| r.outcome(id).metric(Metric::Score).mean)
+        .collect();
+    let (lo, hi) = deep
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    let heuristic = r.outcome("dqn-heuristic");
+    let setting = |key| {
+        heuristic
+            .heuristic_setting(key)
+            .map_or_else(|| "unset".to_string(), |v| format!("{v}"))
+    };
+    let mc_fuel = r.outcome("table1-monte-carlo").metric(Metric::Fuel).mean;
+    let monte_carlo = if mc_fuel > 10.0 {
+        format!(
+            "Our Monte Carlo agent fires an engine on {mc_fuel:.1} steps per episode where the paper's sits still (0.72): \
+             its returns are mostly negative, so an untried action's zero value beats every tried one, and zero \
+             initialisation makes it explore rather than freeze on action 0."
+        )
+    } else {
+        format!("Our Monte Carlo agent, like the paper's, barely fires ({mc_fuel:.1} steps per episode).")
+    };
+    format!(
+        "Why ours can differ from the paper: the deep agents stop training when their 100-episode training mean \
+         first reaches 200 (the paper's early stop; it gives no threshold), and the policy of that moment is the one \
+         evaluated: here the six deep agents of Table 1 score {lo:.1} to {hi:.1} on average. The paper gives no \
+         seeds and no episode counts, and neither the heuristic's decay factor p nor the pad radius (here p = {} \
+         every {} episodes and radius {}). {monte_carlo} The environment is gymnasium's LunarLander-v3, checked against \
+         recordings of gymnasium itself.",
+        setting("decay"),
+        heuristic
+            .config
+            .parse::<toml::Table>()
+            .ok()
+            .and_then(|t| t.get("heuristic")?.get("decay_every")?.as_integer())
+            .map_or_else(|| "?".to_string(), |v| v.to_string()),
+        setting("pad_radius"),
+    )
+}
+
 /// The report as data.
 pub fn build(r: &Reproduction) -> Report {
     let description = crate::config::leading_comment(&r.plan_text);
+    let command = match r.seeds_override {
+        Some(n) => format!("lunarlab reproduce --preset {} --seeds {n}", r.preset),
+        None => format!("lunarlab reproduce --preset {}", r.preset),
+    };
     let facts = vec![
-        format!("Command: {}", r.command),
+        format!("Command: {command}"),
         format!("Preset: {} ({description})", r.preset),
         format!(
             "Seeds: {} per experiment, Figure 2: {}; held-out evaluation: {} episodes per seed from reset seed 2^40",
             r.plan.seeds, r.plan.figure2_seeds, r.plan.eval_episodes
         ),
-        format!("Machine: {}; {} runs at a time", r.machine, r.jobs),
+        format!("Machine: {}", r.machine),
         format!(
             "lunarlab {}, commit {}",
             env!("CARGO_PKG_VERSION"),
             env!("LUNARLAB_GIT_COMMIT")
         ),
-        "Wall time of each stage: timings.json beside this page (kept off the page so that a rebuilt report is the same bit for bit)".into(),
+        "Wall time of each stage: timings.json beside this page (kept off the page, with the command line and --jobs, so that a report rebuilt on the same machine is the same bit for bit)".into(),
     ];
     let curves = curve_figures(r);
     let curve = |file: &str| {
@@ -410,9 +463,11 @@ pub fn build(r: &Reproduction) -> Report {
             "Which of the paper's claims held",
             vec![
                 paragraph(
-                    "Each claim is checked against the numbers below. Held: ours agree and the 95% intervals \
-                     separate the compared agents. Weak: the means point the same way but the intervals overlap, \
-                     so more seeds would be needed. Not held: our means say otherwise.",
+                    "Each claim is checked against the numbers below. For a comparison between agents, held means \
+                     the 95% intervals across seeds separate in the claimed direction (and, for a claim about the size \
+                     of a gain, that our gain is at least half the paper's); weak means only the means point that way, \
+                     so more seeds would be needed; not held means our means say otherwise. Claims about counts, \
+                     thresholds or positions state their own rule in the evidence.",
                 ),
                 Block::Claims(claims::claims(r)),
             ],
@@ -487,19 +542,12 @@ pub fn build(r: &Reproduction) -> Report {
                 paragraph(
                     "Every number on this page was computed by this run of lunarlab reproduce from the runs under runs/. \
                      The raw data is beside it: data/training-episodes.csv (every training episode of every seed), \
-                     data/evaluation-episodes.csv (every held-out episode), data/summary.csv (every table cell) and \
-                     results.json (this report as data). The preset was:",
+                     data/evaluation-episodes.csv (every held-out episode), data/summary.csv (every measured table \
+                     cell, with its interval and the paper's value) and results.json (this report as data). \
+                     The plan, with any --seeds applied:",
                 ),
-                Block::Preformatted(r.plan_text.trim().to_string()),
-                paragraph(
-                    "Why ours can differ from the paper: the deep agents stop training when their 100-episode training \
-                     mean first reaches 200 (the paper's early stop), so their held-out scores cluster around 200; the \
-                     paper gives no threshold, no seeds and no episode counts, and neither the heuristic's decay \
-                     factor p nor the pad radius (p = 0.9 and radius 0.2 here, from a sweep); our Monte Carlo agent \
-                     does not sit still, because its returns are mostly negative, so an untried action's zero value beats \
-                     every tried one instead of the noop's. The environment is gymnasium's LunarLander-v3, checked \
-                     against recordings of gymnasium itself.",
-                ),
+                Block::Preformatted(plan_toml(r)),
+                paragraph(differences(r)),
             ],
         ),
     ];
@@ -511,7 +559,7 @@ pub fn build(r: &Reproduction) -> Report {
     }
 }
 
-/// Every training episode of every seed, as CSV.
+/// Writes `bytes` to `out/name` atomically.
 fn write_file(out: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf> {
     let path = out.join(name);
     lunarlab_io::write_atomic(&path, bytes)

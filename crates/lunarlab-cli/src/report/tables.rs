@@ -3,6 +3,7 @@
 
 use super::*;
 
+/// The mean and its interval as a cell (no interval from a single value).
 pub(super) fn mean_cell(a: &Aggregate, paper: Option<f64>, decimals: usize) -> Cell {
     Cell::Measured(Measured {
         value: a.mean,
@@ -72,18 +73,30 @@ pub(super) fn basis(r: &Reproduction, seeds: usize, training: &str) -> String {
     format!(
         "{}, {training}; {e} held-out episodes per seed (reset seeds 2^40 to 2^40+{}), greedy. \
          Each cell: the mean across seeds of the per-seed metric, with its 95% stratified-bootstrap \
-         interval across seeds ({RESAMPLES} resamples) in brackets; \"paper\" is the published value.",
+         interval across seeds ({RESAMPLES} resamples) in brackets; \"paper\" is the published value.{}",
         seed_list(seeds),
-        e - 1
+        e - 1,
+        few_seeds(seeds)
     )
 }
 
+/// A warning for intervals from so few seeds that they only span them.
+pub(super) fn few_seeds(seeds: usize) -> &'static str {
+    match seeds {
+        1 => " With one seed there is no interval.",
+        2 | 3 => {
+            " With so few seeds the interval is little more than the range of the seeds' values."
+        }
+        _ => "",
+    }
+}
+
 pub(super) fn tabular_training(o: &Outcome) -> String {
-    format!("{} training episodes each", o.budget())
+    format!("{} training episodes each", o.budget)
 }
 
 pub(super) fn deep_training(outcomes: &[&Outcome]) -> String {
-    let cap = outcomes.iter().map(|o| o.budget()).max().unwrap_or(0);
+    let cap = outcomes.iter().map(|o| o.budget).max().unwrap_or(0);
     let trained: Vec<f64> = outcomes
         .iter()
         .flat_map(|o| o.results.iter().map(|r| r.episodes as f64))
@@ -127,12 +140,7 @@ pub(super) fn gym_metric(gym: &Evaluation, metric: Metric) -> Aggregate {
     let values: Vec<f64> = gym
         .episodes
         .iter()
-        .map(|e| match metric {
-            Metric::Fuel => f64::from(e.fuel),
-            Metric::Terminal => e.terminal_reward,
-            Metric::Score => e.score,
-            Metric::Success => f64::from(u8::from(e.success())),
-        })
+        .map(|e| metric.of(&PaperMetrics::from_episodes(std::slice::from_ref(e))))
         .collect();
     agg(&values)
 }
@@ -175,8 +183,10 @@ pub(super) fn iqm_table(r: &Reproduction) -> Table {
         basis: format!(
             "Per-seed held-out averages ({} episodes each) aggregated across training seeds; \
              95% stratified-bootstrap intervals ({RESAMPLES} resamples). The IQM averages the middle \
-             half of the seeds, so one diverged or lucky seed moves it less than the mean.",
-            r.plan.eval_episodes
+             half of the seeds, so one diverged or lucky seed moves it less than the mean; with fewer \
+             than 4 seeds it is the mean.{}",
+            r.plan.eval_episodes,
+            few_seeds(r.plan.seeds as usize)
         ),
         columns: columns(
             "Agent",
@@ -320,7 +330,12 @@ pub(super) fn figure_2_table(r: &Reproduction) -> Table {
     let outcomes: Vec<&Outcome> = FIGURE_2.iter().map(|id| r.outcome(id)).collect();
     Table {
         caption: "Figure 2's runs: DQN against heuristic DQN at batch 1024".into(),
-        basis: basis(r, outcomes[0].seeds(), &deep_training(&outcomes)),
+        basis: format!(
+            "\"Reached 200\" and \"Last 100 training episodes\" (mean training return of each seed's last \
+             100 episodes, averaged across seeds) come from training; the other two columns from held-out \
+             evaluation. {}",
+            basis(r, outcomes[0].seeds(), &deep_training(&outcomes))
+        ),
         columns: columns(
             "Agent",
             &[
