@@ -254,3 +254,40 @@ fn unknown_reproduce_preset_is_a_clear_error() {
         "{message}"
     );
 }
+
+#[test]
+fn ctrl_c_stops_a_reproduction_with_checkpoints_and_the_command_to_resume() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("lunarlab"))
+        .args(["reproduce", "--preset", "quick", "--jobs", "2", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let checkpoint = out.join("runs/table1-q-learning/seed-0/checkpoint.bin");
+    let started = std::time::Instant::now();
+    while !checkpoint.exists() {
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(120),
+            "no checkpoint"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let kill = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let done = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&done.stderr);
+    assert_eq!(done.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("run the same command again"), "{stderr}");
+    assert!(stderr.contains("reproduce --preset quick"), "{stderr}");
+    assert!(!out.join("index.html").exists());
+    assert!(!out
+        .join("runs/table1-q-learning/seed-0/result.json")
+        .exists());
+    assert!(checkpoint.exists());
+}

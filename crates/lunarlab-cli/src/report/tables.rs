@@ -60,6 +60,16 @@ pub(super) fn metric_row(
         .collect()
 }
 
+/// One row of the four metrics per experiment, beside the paper's rows.
+pub(super) fn outcome_rows(r: &Reproduction, ids: &[&str]) -> Vec<Vec<Cell>> {
+    ids.iter()
+        .map(|id| {
+            let o = r.outcome(id);
+            metric_row(o.experiment.label, |m| o.metric(m), id)
+        })
+        .collect()
+}
+
 pub(super) fn seed_list(n: usize) -> String {
     match n {
         1 => "1 training seed (0)".to_string(),
@@ -123,13 +133,7 @@ pub(super) fn table_1(r: &Reproduction) -> Table {
             ),
         ),
         columns: metric_columns("Algorithm"),
-        rows: TABLE_1
-            .iter()
-            .map(|id| {
-                let o = r.outcome(id);
-                metric_row(o.experiment.label, |m| o.metric(m), id)
-            })
-            .collect(),
+        rows: outcome_rows(r, &TABLE_1),
         notes: vec![
             "The paper does not say how many seeds or episodes stand behind its numbers; it evaluated \"100 experiments for each agent\".".into(),
         ],
@@ -147,13 +151,7 @@ pub(super) fn gym_metric(gym: &Evaluation, metric: Metric) -> Aggregate {
 
 pub(super) fn table_1_beyond(r: &Reproduction) -> Table {
     let deep: Vec<&Outcome> = POTENTIAL.iter().map(|id| r.outcome(id)).collect();
-    let mut rows: Vec<Vec<Cell>> = POTENTIAL
-        .iter()
-        .map(|id| {
-            let o = r.outcome(id);
-            metric_row(o.experiment.label, |m| o.metric(m), id)
-        })
-        .collect();
+    let mut rows = outcome_rows(r, &POTENTIAL);
     rows.push(metric_row(
         "Gymnasium's heuristic controller",
         |m| gym_metric(&r.gym, m),
@@ -277,13 +275,7 @@ pub(super) fn tile_table(r: &Reproduction) -> Table {
         caption: "Evaluation results for different tile coding (Q-learning)".into(),
         basis: basis(r, first.seeds(), &tabular_training(first)),
         columns: metric_columns("Coding scheme"),
-        rows: TILES
-            .iter()
-            .map(|id| {
-                let o = r.outcome(id);
-                metric_row(o.experiment.label, |m| o.metric(m), id)
-            })
-            .collect(),
+        rows: outcome_rows(r, &TILES),
         notes: vec![
             "res1 = (0.5, 0.5, 0.5, 0.5, 0.2, 0.2, 0, 0), res2 = (0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0, 0), res3 = (1.5, 1.5, 1.5, 1.5, 1.0, 1.0, 0, 0).".into(),
         ],
