@@ -195,6 +195,9 @@ pub(crate) fn write_png_atomic(path: &Path, frame: &Frame) -> Result<(), RenderE
         let mut encoder = png::Encoder::new(&mut out, frame.width, frame.height);
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
+        // Flat-coloured charts and frames shrink to about a third this way.
+        encoder.set_compression(png::Compression::Best);
+        encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
         let mut writer = encoder.write_header().map_err(png_err)?;
         writer.write_image_data(&frame.rgb).map_err(png_err)?;
         writer.finish().map_err(png_err)?;
