@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use lunarlab_env::{LunarLander, LunarLanderConfig, Observation};
 use lunarlab_eval::{evaluate, EvalConfig, Evaluation, Policy};
-use lunarlab_runs::RunDir;
+use lunarlab_runs::{LogRow, RunDir};
 use serde::Serialize;
 
 /// Which crate trains an algorithm.
@@ -143,21 +143,6 @@ impl Log {
             Family::Dqn => Log::Dqn(run.read_log(seed)?),
         })
     }
-}
-
-/// One training episode in the columns both families log.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LogRow {
-    /// Return.
-    pub score: f64,
-    /// Steps.
-    pub length: u32,
-    /// Steps that fired an engine.
-    pub fuel: u32,
-    /// Exploration rate.
-    pub epsilon: f64,
-    /// Weight of the heuristic term that episode.
-    pub heuristic_weight: f64,
 }
 
 /// One seed's training run, of either family.

@@ -10,7 +10,6 @@ mod interrupt;
 mod plot;
 mod progress;
 mod render;
-mod report;
 mod reproduce;
 mod rollout;
 mod train;

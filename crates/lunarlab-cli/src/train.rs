@@ -8,8 +8,8 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use lunarlab_eval::{aggregate, EvalConfig, Evaluation, EVAL_SEED_BASE};
-use lunarlab_runs::{Manifest, RunDir, CONFIG, MANIFEST};
-use serde::{Deserialize, Serialize};
+use lunarlab_runs::{solved_at, Manifest, RunDir, SeedResult, CONFIG, MANIFEST};
+use serde::Serialize;
 
 use crate::agents::{checkpoint_path, Family, SeedRun};
 use crate::config::{resolve, Overrides};
@@ -93,47 +93,12 @@ pub fn parse_seeds(text: &str) -> Result<Vec<u64>> {
     Ok(seeds)
 }
 
-/// What one seed ended with.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct SeedResult {
-    /// The run seed.
-    pub seed: u64,
-    /// Episodes trained.
-    pub episodes: u64,
-    /// Environment steps trained.
-    pub env_steps: u64,
-    /// Episodes and env steps when the 100-episode mean first reached 200.
-    pub solved_at: Option<(u64, u64)>,
-    /// The held-out evaluation.
-    pub evaluation: Evaluation,
-}
-
 /// How a seed's training ended.
 pub enum Ended {
     /// Trained (or found finished) and evaluated.
     Done(Box<SeedResult>),
     /// Ctrl-C: a checkpoint was written.
     Interrupted,
-}
-
-/// First episode (1-based count) and env steps at which the trailing
-/// 100-episode mean of `scores` reached 200.
-pub fn solved_at(scores: &[f64], lengths: &[u64]) -> Option<(u64, u64)> {
-    let mut window = VecDeque::new();
-    let mut sum = 0.0;
-    let mut steps = 0;
-    for (i, (&s, &len)) in scores.iter().zip(lengths).enumerate() {
-        window.push_back(s);
-        sum += s;
-        steps += len;
-        if window.len() > 100 {
-            sum -= window.pop_front().unwrap_or(0.0);
-        }
-        if window.len() == 100 && sum / 100.0 >= 200.0 {
-            return Some((i as u64 + 1, steps));
-        }
-    }
-    None
 }
 
 /// Trains seed `seed` of `run` to the end of its budget (resuming from its
@@ -389,13 +354,5 @@ mod tests {
         assert!(parse_seeds("3..3").is_err());
         assert!(parse_seeds("x").is_err());
         assert!(parse_seeds("5000000000").is_err());
-    }
-
-    #[test]
-    fn solved_needs_a_full_window_of_100() {
-        let scores = vec![250.0; 150];
-        let lengths = vec![10; 150];
-        assert_eq!(solved_at(&scores, &lengths), Some((100, 1000)));
-        assert_eq!(solved_at(&scores[..99], &lengths[..99]), None);
     }
 }

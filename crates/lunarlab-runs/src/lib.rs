@@ -21,6 +21,10 @@
 
 #![warn(missing_docs)]
 
+mod result;
+
+pub use result::{solved_at, LogRow, SeedResult};
+
 use std::path::{Path, PathBuf};
 
 use serde::de::DeserializeOwned;

@@ -1,13 +1,21 @@
-//! The reproduction report: turns the trained and evaluated experiments into
-//! a [`lunarlab_report::Report`] (every table of the paper with its published
-//! numbers beside ours, the figures, and each of the paper's claims checked),
-//! and writes it as `index.html` and `README.md` with the raw data as CSV.
-//! The tables are built in [`tables`], the claims checked in [`claims`], the
-//! raw data laid out in [`data`].
+//! The paper, as experiments and as a report. [`plan`] says what the
+//! reproduction trains (which preset makes which row or curve, on how many
+//! seeds); [`Reproduction`] holds what training and evaluation returned; and
+//! [`write`] turns it into a [`lunarlab_report::Report`] (every table of the
+//! paper with its published numbers beside ours, the figures, and each of the
+//! paper's claims checked) written as `index.html` and `README.md`, with the
+//! raw data as CSV. The command line (`lunarlab reproduce`) trains, draws and
+//! calls this crate; it holds none of the paper's logic.
+//!
+//! The tables are built in `tables`, the claims checked in `claims`, the raw
+//! data laid out in `data`.
 
 mod claims;
 mod data;
+pub mod plan;
 mod tables;
+
+pub use plan::{experiment_by_id, Experiment, Plan, Stage, EXPERIMENTS};
 
 use data::{evaluation_csv, summary_csv, training_csv};
 use tables::*;
@@ -15,7 +23,6 @@ use tables::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
 use lunarlab_eval::paper::{paper_row, PaperRow};
 use lunarlab_eval::{aggregate, Aggregate, Evaluation, PaperMetrics};
 use lunarlab_plot::{QSurface, Smoothing};
@@ -24,9 +31,38 @@ use lunarlab_report::{
 };
 use lunarlab_runs::RunDir;
 
-use crate::agents::LogRow;
-use crate::reproduce::{experiment_by_id, Experiment, Plan};
-use crate::train::SeedResult;
+use lunarlab_runs::{LogRow, SeedResult};
+
+/// Why a reproduction's report could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum PaperError {
+    /// A plan preset is malformed or out of range.
+    #[error("{origin}: {message}")]
+    Plan {
+        /// The preset's file.
+        origin: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The results lack something every table needs.
+    #[error("the reproduction is incomplete: {0}")]
+    Incomplete(String),
+    /// A file could not be written.
+    #[error("cannot write {path}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The HTML or Markdown writer failed.
+    #[error(transparent)]
+    Report(#[from] lunarlab_report::ReportError),
+    /// `results.json` could not be serialised.
+    #[error("cannot serialise results.json")]
+    Json(#[from] serde_json::Error),
+}
 
 /// Evaluation epsilons of the paper's epsilon table.
 pub const EPSILONS: [f64; 3] = [0.0, 0.01, 0.05];
@@ -130,12 +166,16 @@ pub struct Reproduction {
     pub preset: String,
     /// The preset's TOML text.
     pub plan_text: String,
+    /// The preset's description (its leading comment).
+    pub description: String,
     /// The plan it resolved to.
     pub plan: Plan,
     /// `--seeds`, if it replaced the preset's.
     pub seeds_override: Option<u64>,
     /// The machine it ran on.
     pub machine: String,
+    /// The program that built the report, e.g. "lunarlab 0.1.0, commit abc".
+    pub built_by: String,
     /// Every experiment.
     pub outcomes: Vec<Outcome>,
     /// The epsilon table: each epsilon's evaluations of the Q-learning seeds.
@@ -147,10 +187,43 @@ pub struct Reproduction {
 }
 
 impl Reproduction {
+    /// Checks that every experiment has results on at least one seed, with
+    /// a log per seed, and that the epsilon table and the reference row are
+    /// there: what the tables and claims index without looking.
+    pub fn check(&self) -> Result<(), PaperError> {
+        for e in &EXPERIMENTS {
+            let o = self
+                .outcomes
+                .iter()
+                .find(|o| o.experiment.id == e.id)
+                .ok_or_else(|| PaperError::Incomplete(format!("no runs of {}", e.id)))?;
+            if o.results.is_empty() || o.logs.len() != o.results.len() {
+                return Err(PaperError::Incomplete(format!(
+                    "{}: {} results and {} logs",
+                    e.id,
+                    o.results.len(),
+                    o.logs.len()
+                )));
+            }
+        }
+        let epsilons: Vec<f64> = self.epsilon.iter().map(|(e, _)| *e).collect();
+        if epsilons != EPSILONS || self.epsilon.iter().any(|(_, evals)| evals.is_empty()) {
+            return Err(PaperError::Incomplete(
+                "the epsilon table needs evaluations at 0, 0.01 and 0.05".into(),
+            ));
+        }
+        if self.gym.episodes.is_empty() {
+            return Err(PaperError::Incomplete(
+                "gymnasium's heuristic was not evaluated".into(),
+            ));
+        }
+        Ok(())
+    }
+
     /// The outcome of experiment `id`.
     ///
     /// # Panics
-    /// If the reproduction did not train it (every id in [`EXPERIMENTS`] is trained).
+    /// If the reproduction did not train it ([`Reproduction::check`] says so first).
     pub fn outcome(&self, id: &str) -> &Outcome {
         self.outcomes
             .iter()
@@ -418,7 +491,7 @@ fn differences(r: &Reproduction) -> String {
 
 /// The report as data.
 pub fn build(r: &Reproduction) -> Report {
-    let description = crate::config::leading_comment(&r.plan_text);
+    let description = &r.description;
     let command = match r.seeds_override {
         Some(n) => format!("lunarlab reproduce --preset {} --seeds {n}", r.preset),
         None => format!("lunarlab reproduce --preset {}", r.preset),
@@ -431,11 +504,7 @@ pub fn build(r: &Reproduction) -> Report {
             r.plan.seeds, r.plan.figure2_seeds, r.plan.eval_episodes
         ),
         format!("Machine: {}", r.machine),
-        format!(
-            "lunarlab {}, commit {}",
-            env!("CARGO_PKG_VERSION"),
-            env!("LUNARLAB_GIT_COMMIT")
-        ),
+        format!("Built by {}", r.built_by),
         "Wall time of each stage: timings.json beside this page (kept off the page, with the command line and --jobs, so that a report rebuilt on the same machine is the same bit for bit)".into(),
     ];
     let curves = curve_figures(r);
@@ -560,16 +629,20 @@ pub fn build(r: &Reproduction) -> Report {
 }
 
 /// Writes `bytes` to `out/name` atomically.
-fn write_file(out: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf> {
+fn write_file(out: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf, PaperError> {
     let path = out.join(name);
-    lunarlab_io::write_atomic(&path, bytes)
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    lunarlab_io::write_atomic(&path, bytes).map_err(|source| PaperError::Write {
+        path: path.clone(),
+        source,
+    })?;
     Ok(path)
 }
 
 /// Writes `index.html`, `README.md`, `results.json` and the CSVs into
-/// `out` (the figures must be drawn already) and returns their paths.
-pub fn write(r: &Reproduction, out: &Path) -> Result<Vec<PathBuf>> {
+/// `out` (the figures must be drawn already: see [`curve_figures`],
+/// [`flights`], [`Q_SURFACE_PNG`]) and returns their paths.
+pub fn write(r: &Reproduction, out: &Path) -> Result<Vec<PathBuf>, PaperError> {
+    r.check()?;
     let report = build(r);
     let mut written = vec![
         write_file(
@@ -597,7 +670,6 @@ pub fn write(r: &Reproduction, out: &Path) -> Result<Vec<PathBuf>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reproduce::{Stage, EXPERIMENTS};
 
     #[test]
     fn every_experiment_is_drawn_or_tabled_once() {
@@ -616,5 +688,52 @@ mod tests {
             .iter()
             .filter(|e| e.stage != Stage::Tabular)
             .all(|e| !e.id.starts_with("tiles")));
+    }
+
+    #[test]
+    fn an_incomplete_reproduction_is_refused_before_anything_is_written() {
+        let nothing = Evaluation {
+            episodes: Vec::new(),
+            metrics: PaperMetrics::from_episodes(&[]),
+        };
+        let plan = Plan::from_toml(
+            "seeds = 1\neval_episodes = 1\ntabular_sets = []\ndeep_sets = []\nfigure2_seeds = 1\nfigure2_sets = []",
+            "test",
+            None,
+        )
+        .unwrap();
+        let r = Reproduction {
+            preset: "test".into(),
+            plan_text: String::new(),
+            description: String::new(),
+            plan,
+            seeds_override: None,
+            machine: String::new(),
+            built_by: String::new(),
+            outcomes: Vec::new(),
+            epsilon: Vec::new(),
+            gym: nothing,
+            q_surface: (QSurface::lander(vec![0.0, 1.0], Vec::new()), String::new()),
+        };
+        let dir = std::env::temp_dir().join("lunarlab-paper-incomplete-test");
+        let err = write(&r, &dir).unwrap_err();
+        assert!(matches!(err, PaperError::Incomplete(_)), "{err}");
+        assert!(err.to_string().contains("table1-q-learning"), "{err}");
+        assert!(!dir.join("index.html").exists());
+    }
+
+    #[test]
+    fn a_plan_with_zero_seeds_is_an_error_naming_its_file() {
+        let err = Plan::from_toml(
+            "seeds = 0\neval_episodes = 1\ntabular_sets = []\ndeep_sets = []\nfigure2_seeds = 1\nfigure2_sets = []",
+            "configs/reproduce/x.toml",
+            None,
+        )
+        .unwrap_err();
+        assert!(
+            err.to_string().starts_with("configs/reproduce/x.toml"),
+            "{err}"
+        );
+        assert!(Plan::from_toml("seeds = 1\nnope = 2", "y", None).is_err());
     }
 }
