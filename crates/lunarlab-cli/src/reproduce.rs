@@ -456,6 +456,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         gym,
         q_surface,
     };
+    reproduction.check()?;
     timed(&mut times, "figures, strips and GIFs", 0, || {
         for dir in ["figures", "strips", "gifs", "data"] {
             std::fs::create_dir_all(out.join(dir))
