@@ -3,7 +3,8 @@
 //! under `<out>/runs/` with the same machinery as `lunarlab train` (so an
 //! interrupted reproduction resumes, and finished seeds are reused when the
 //! report is rebuilt), evaluates them on held-out episodes, draws the
-//! figures and writes the report (see [`crate::report`]).
+//! figures, and hands the results to `lunarlab_paper`, which holds the
+//! paper's tables, claims and report.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -12,8 +13,9 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use lunarlab_env::{heuristic_action, Action, LunarLanderConfig, Observation};
 use lunarlab_eval::{evaluate, EvalConfig, Evaluation, Policy, EVAL_SEED_BASE};
+use lunarlab_paper::{Experiment, Outcome, Plan, Reproduction, Stage, EXPERIMENTS};
 use lunarlab_plot::{learning_curves, q_surface_heatmaps, Series};
-use lunarlab_runs::{Manifest, RunDir, CONFIG, MANIFEST};
+use lunarlab_runs::{Manifest, RunDir, SeedResult, CONFIG, MANIFEST};
 use serde::Serialize;
 
 use crate::agents::{family_of_run, load_seed, Log};
@@ -23,8 +25,6 @@ use crate::interrupt;
 use crate::progress::Progress;
 use crate::render::{record, Targets};
 use crate::train::{in_parallel, train_seed, Ended};
-use lunarlab_paper::{self as report, Experiment, Outcome, Plan, Reproduction, Stage, EXPERIMENTS};
-use lunarlab_runs::SeedResult;
 
 /// Examples shown by `lunarlab reproduce --help`.
 pub const EXAMPLES: &str = "Examples:
@@ -242,7 +242,7 @@ fn epsilon_evaluations(
     jobs: usize,
 ) -> Result<Vec<(f64, Vec<Evaluation>)>> {
     let mut table = Vec::new();
-    for epsilon in report::EPSILONS {
+    for epsilon in lunarlab_paper::EPSILONS {
         if epsilon == 0.0 {
             let greedy = q_learning.results.iter().map(|r| r.evaluation.clone());
             table.push((epsilon, greedy.collect()));
@@ -284,20 +284,20 @@ fn draw_figures(r: &Reproduction, out: &Path, jobs: usize) -> Result<()> {
             })
             .collect()
     };
-    for figure in report::curve_figures(r) {
+    for figure in lunarlab_paper::curve_figures(r) {
         let path = out.join(&figure.file);
         learning_curves(&path, &figure.title, &series(&figure.ids), figure.smoothing)?;
     }
     let (surface, csv) = &r.q_surface;
     q_surface_heatmaps(
-        out.join(report::Q_SURFACE_PNG),
+        out.join(lunarlab_paper::Q_SURFACE_PNG),
         "Heuristic DQN: Q(x, y, 0, 0, 0, 0, 0, 0; a), seed 0",
         surface,
     )?;
-    lunarlab_io::write_atomic(out.join(report::Q_SURFACE_CSV), csv.as_bytes())
-        .with_context(|| format!("cannot write {}", report::Q_SURFACE_CSV))?;
+    lunarlab_io::write_atomic(out.join(lunarlab_paper::Q_SURFACE_CSV), csv.as_bytes())
+        .with_context(|| format!("cannot write {}", lunarlab_paper::Q_SURFACE_CSV))?;
 
-    let flights = report::flights(r);
+    let flights = lunarlab_paper::flights(r);
     let rendered = in_parallel(jobs, &flights, |flight| -> Result<()> {
         let episode = EpisodeArgs {
             seed: Some(EVAL_SEED_BASE),
@@ -465,7 +465,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         draw_figures(&reproduction, out, jobs)
     })?;
     let written = timed(&mut times, "report", 0, || {
-        Ok(report::write(&reproduction, out)?)
+        Ok(lunarlab_paper::write(&reproduction, out)?)
     })?;
     let total = started.elapsed();
     times.push(StageTime {
