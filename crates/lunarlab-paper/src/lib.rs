@@ -10,6 +10,8 @@
 //! The tables are built in `tables`, the claims checked in `claims`, the raw
 //! data laid out in `data`.
 
+#![warn(missing_docs)]
+
 mod claims;
 mod data;
 pub mod plan;

@@ -2,6 +2,8 @@
 //! two writers that lay the same report out as a self-contained HTML page
 //! (PNG figures embedded, GIFs linked beside it) and as Markdown.
 
+#![warn(missing_docs)]
+
 mod files;
 mod format;
 pub mod html;
