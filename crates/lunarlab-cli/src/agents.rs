@@ -104,27 +104,24 @@ impl Log {
 
     /// The columns both families log, per episode, in order.
     pub fn rows(&self) -> Vec<LogRow> {
+        // The two crates' rows are different types with the same fields.
+        macro_rules! common {
+            ($rows:expr) => {
+                $rows
+                    .iter()
+                    .map(|r| LogRow {
+                        score: r.score,
+                        length: r.length,
+                        fuel: r.fuel,
+                        epsilon: r.epsilon,
+                        heuristic_weight: r.heuristic_weight,
+                    })
+                    .collect()
+            };
+        }
         match self {
-            Log::Tabular(rows) => rows
-                .iter()
-                .map(|r| LogRow {
-                    score: r.score,
-                    length: r.length,
-                    fuel: r.fuel,
-                    epsilon: r.epsilon,
-                    heuristic_weight: r.heuristic_weight,
-                })
-                .collect(),
-            Log::Dqn(rows) => rows
-                .iter()
-                .map(|r| LogRow {
-                    score: r.score,
-                    length: r.length,
-                    fuel: r.fuel,
-                    epsilon: r.epsilon,
-                    heuristic_weight: r.heuristic_weight,
-                })
-                .collect(),
+            Log::Tabular(rows) => common!(rows),
+            Log::Dqn(rows) => common!(rows),
         }
     }
 

@@ -104,6 +104,11 @@ const TILES: [&str; 5] = [
 /// Figure 2's runs.
 const FIGURE_2: [&str; 2] = ["fig2-dqn-b1024", "fig2-dqn-heuristic-b1024"];
 
+/// The experiment ids of several groups above, in order.
+fn ids_of(groups: &[&[&'static str]]) -> Vec<&'static str> {
+    groups.iter().flat_map(|g| g.iter().copied()).collect()
+}
+
 /// One experiment, trained and evaluated on every seed.
 pub struct Outcome {
     /// What was trained.
@@ -395,9 +400,8 @@ pub struct Flight {
 /// The agents whose episodes the report shows: Table 1's, the potential
 /// rows and gymnasium's heuristic.
 pub fn flights(r: &Reproduction) -> Vec<Flight> {
-    let mut flights: Vec<Flight> = TABLE_1
-        .iter()
-        .chain(&POTENTIAL)
+    let mut flights: Vec<Flight> = ids_of(&[&TABLE_1, &POTENTIAL])
+        .into_iter()
         .map(|id| {
             let o = r.outcome(id);
             Flight {
@@ -675,13 +679,7 @@ mod tests {
 
     #[test]
     fn every_experiment_is_drawn_or_tabled_once() {
-        let mut ids: Vec<&str> = TABLE_1
-            .iter()
-            .chain(&POTENTIAL)
-            .chain(&TILES)
-            .chain(&FIGURE_2)
-            .copied()
-            .collect();
+        let mut ids = ids_of(&[&TABLE_1, &POTENTIAL, &TILES, &FIGURE_2]);
         ids.sort_unstable();
         let mut all: Vec<&str> = EXPERIMENTS.iter().map(|e| e.id).collect();
         all.sort_unstable();

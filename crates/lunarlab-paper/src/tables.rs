@@ -170,12 +170,7 @@ pub(super) fn table_1_beyond(r: &Reproduction) -> Table {
 }
 
 pub(super) fn iqm_table(r: &Reproduction) -> Table {
-    let ids: Vec<&str> = TABLE_1
-        .iter()
-        .chain(&POTENTIAL)
-        .chain(&FIGURE_2)
-        .copied()
-        .collect();
+    let ids = ids_of(&[&TABLE_1, &POTENTIAL, &FIGURE_2]);
     Table {
         caption: "Across seeds, rliable style: mean and interquartile mean (IQM)".into(),
         basis: format!(
@@ -214,12 +209,7 @@ pub(super) fn iqm_table(r: &Reproduction) -> Table {
 }
 
 pub(super) fn sample_efficiency(r: &Reproduction) -> Table {
-    let ids: Vec<&str> = TABLE_1[3..]
-        .iter()
-        .chain(&POTENTIAL)
-        .chain(&FIGURE_2)
-        .copied()
-        .collect();
+    let ids = ids_of(&[&TABLE_1[3..], &POTENTIAL, &FIGURE_2]);
     Table {
         caption: "Sample efficiency: training until the 100-episode mean first reaches 200".into(),
         basis: "Per training seed, the first episode (and env step) at which the mean return of the \

@@ -90,20 +90,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seeds: Vec<u64> = (options.first_seed..options.first_seed + options.seeds).collect();
     let start = Instant::now();
     let results = run_all(&configs, &seeds, options.threads, &options.output, |r| {
-        eprintln!(
-            "{} seed {}: score {:.2}, success {:.2}, fuel {:.1}, terminal {:.2} (trained {:.0} s, {} steps, {} tiles, greedy ties {:.1}% in training, {:.1}% in evaluation)",
-            r.config,
-            r.seed,
-            r.metrics.average_score.mean,
-            r.metrics.probability_of_success.mean,
-            r.metrics.average_fuel.mean,
-            r.metrics.average_terminal_score.mean,
-            r.train_seconds,
-            r.training_steps,
-            r.tiles,
-            100.0 * r.tie_share,
-            100.0 * r.eval_tie_share
-        );
+        eprintln!("{}", r.progress_line())
     })?;
     let summaries = summarise(&results);
     println!("{}", markdown_table(&summaries));

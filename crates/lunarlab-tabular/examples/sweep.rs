@@ -105,17 +105,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let start = Instant::now();
     let results = run_all(&configs, &seed_list, threads, &output, |r| {
-        eprintln!(
-            "{} seed {}: score {:.2}, success {:.2}, fuel {:.1}, terminal {:.2} (last-100 training {:.1}, {:.0} s)",
-            r.config,
-            r.seed,
-            r.metrics.average_score.mean,
-            r.metrics.probability_of_success.mean,
-            r.metrics.average_fuel.mean,
-            r.metrics.average_terminal_score.mean,
-            r.final_training_score,
-            r.train_seconds
-        );
+        eprintln!("{}", r.progress_line())
     })?;
     println!("{}", markdown_table(&summarise(&results)));
     println!(

@@ -41,6 +41,27 @@ pub struct RunResult {
     pub train_seconds: f64,
 }
 
+impl RunResult {
+    /// One line for progress output: the four metrics and what training cost.
+    pub fn progress_line(&self) -> String {
+        format!(
+            "{} seed {}: score {:.2}, success {:.2}, fuel {:.1}, terminal {:.2} (last-100 training {:.1}; trained {:.0} s, {} steps, {} tiles, greedy ties {:.1}% in training, {:.1}% in evaluation)",
+            self.config,
+            self.seed,
+            self.metrics.average_score.mean,
+            self.metrics.probability_of_success.mean,
+            self.metrics.average_fuel.mean,
+            self.metrics.average_terminal_score.mean,
+            self.final_training_score,
+            self.train_seconds,
+            self.training_steps,
+            self.tiles,
+            100.0 * self.tie_share,
+            100.0 * self.eval_tie_share
+        )
+    }
+}
+
 /// Where runs write their logs (`<dir>/<config>/seed-<seed>.csv`) and, if
 /// asked, their final checkpoints (`.../seed-<seed>.ckpt`).
 #[derive(Debug, Clone, Default)]
