@@ -6,11 +6,10 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 use lunarlab_env::{
-    Action, BaselinePolicy, EnvError, LunarLander, LunarLanderConfig, Observation, Step,
+    Action, BaselinePolicy, EnvError, LunarLander, LunarLanderConfig, Observation, Policy, Step,
     RANDOM_POLICY_SEED_OFFSET,
 };
-
-use lunarlab_eval::{Policy, EVAL_SEED_BASE};
+use lunarlab_eval::EVAL_SEED_BASE;
 
 use crate::actions_file;
 
@@ -124,7 +123,7 @@ pub fn play(
                 .policy_seed
                 .unwrap_or(seed.wrapping_add(RANDOM_POLICY_SEED_OFFSET));
             Pilot::Policy(
-                BaselinePolicy::by_name(&args.policy, seed)
+                BaselinePolicy::by_name(&args.policy, seed, config.continuous)
                     .with_context(|| format!("unknown policy {:?}", args.policy))?,
             )
         }
@@ -133,7 +132,7 @@ pub fn play(
     on_reset(&env, &obs)?;
     loop {
         let action = match &mut pilot {
-            Pilot::Policy(policy) => policy.act(&obs, config.continuous),
+            Pilot::Policy(policy) => policy.act(&obs),
             Pilot::Agent(policy) => policy.act(&obs),
             Pilot::Replay(actions) => match actions.next() {
                 Some(action) => action,

@@ -5,11 +5,9 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use lunarlab_eval::{aggregate, Aggregate, EvalConfig, PaperMetrics, EVAL_SEED_BASE};
-use lunarlab_runs::RunDir;
+use lunarlab_eval::{MetricsAcross, PaperMetrics, EVAL_SEED_BASE};
+use lunarlab_train::Run;
 use serde::Serialize;
-
-use crate::agents::load_seed;
 
 /// Examples shown by `lunarlab eval --help`.
 pub const EXAMPLES: &str = "Examples:
@@ -44,10 +42,8 @@ struct EvalReport {
     first_seed: u64,
     epsilon: f64,
     per_seed: Vec<SeedMetrics>,
-    average_score: Aggregate,
-    probability_of_success: Aggregate,
-    average_fuel: Aggregate,
-    average_terminal_score: Aggregate,
+    #[serde(flatten)]
+    metrics: MetricsAcross,
 }
 
 /// Runs `lunarlab eval`.
@@ -58,38 +54,28 @@ pub fn run(args: &EvalArgs) -> Result<()> {
             args.epsilon
         );
     }
-    let run = RunDir::open(&args.run)?;
-    let manifest = run.manifest()?;
+    let run = Run::open(&args.run)?;
     let first_seed = EVAL_SEED_BASE + args.seed_offset;
     let mut per_seed = Vec::new();
-    for &seed in &manifest.seeds {
-        let agent = load_seed(&run, seed)?;
-        let config = EvalConfig {
-            episodes: args.episodes as usize,
-            seed_base: first_seed,
-            env: agent.env_config(),
-        };
-        let metrics = agent.evaluate(&config, args.epsilon)?.metrics;
-        per_seed.push(SeedMetrics { seed, metrics });
+    for &seed in run.seeds() {
+        let evaluation =
+            run.evaluate_seed(seed, args.episodes as usize, first_seed, args.epsilon)?;
+        per_seed.push(SeedMetrics {
+            seed,
+            metrics: evaluation.metrics,
+        });
     }
-    let across = |f: fn(&PaperMetrics) -> f64| {
-        let values: Vec<f64> = per_seed.iter().map(|s| f(&s.metrics)).collect();
-        aggregate(&values, 2000, 0)
-    };
     let report = EvalReport {
         episodes_per_seed: args.episodes,
         first_seed,
         epsilon: args.epsilon,
-        average_score: across(|m| m.average_score.mean),
-        probability_of_success: across(|m| m.probability_of_success.mean),
-        average_fuel: across(|m| m.average_fuel.mean),
-        average_terminal_score: across(|m| m.average_terminal_score.mean),
+        metrics: MetricsAcross::of(per_seed.iter().map(|s| &s.metrics)),
         per_seed,
     };
     println!(
         "{} ({}), {} held-out episodes per seed from seed 2^40+{}, epsilon {}",
         run.path().display(),
-        manifest.algo,
+        run.manifest().algo,
         args.episodes,
         args.seed_offset,
         args.epsilon
@@ -113,18 +99,13 @@ pub fn run(args: &EvalArgs) -> Result<()> {
             m.average_terminal_score.std
         );
     }
-    for (name, a) in [
-        ("average score", &report.average_score),
-        ("success", &report.probability_of_success),
-        ("fuel", &report.average_fuel),
-        ("terminal score", &report.average_terminal_score),
-    ] {
+    for (name, a) in report.metrics.named() {
         println!(
             "across seeds, {name}: mean {:.2} (95% CI {:.2} to {:.2}), IQM {:.2}",
             a.mean, a.mean_ci.0, a.mean_ci.1, a.iqm
         );
     }
-    run.write_json("eval.json", &report)?;
+    run.dir().write_json("eval.json", &report)?;
     eprintln!("wrote {}", run.path().join("eval.json").display());
     Ok(())
 }

@@ -2,8 +2,6 @@
 //! parses flags, builds library objects and prints what they return.
 
 mod actions_file;
-mod agents;
-mod config;
 mod episode;
 mod evaluate;
 mod interrupt;
@@ -64,11 +62,11 @@ fn main() -> ExitCode {
         Command::Qsurface(args) => plot::qsurface(&args),
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Presets => {
-            for (family, name, text) in config::PRESETS {
-                println!("{name:<28} {family:<8} {}", config::describe(text));
+            for (family, name, text) in lunarlab_train::PRESETS {
+                println!("{name:<28} {family:<8} {}", describe(text));
             }
-            for (name, text) in config::REPRODUCE_PRESETS {
-                println!("{name:<28} {:<8} {}", "reproduce", config::describe(text));
+            for (name, text) in lunarlab_paper::plan::REPRODUCE_PRESETS {
+                println!("{name:<28} {:<8} {}", "reproduce", describe(text));
             }
             Ok(())
         }
@@ -76,26 +74,27 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("error: {}", message(&err));
+            // Each layer's message, then its cause's, joined by `: `.
+            eprintln!("error: {err:#}");
             ExitCode::FAILURE
         }
     }
 }
 
-/// The error and its causes joined by `: `, like anyhow's `{:#}`, but
-/// skipping a cause whose text the previous message already ends with (some
-/// library errors print their source themselves and also expose it).
-fn message(err: &anyhow::Error) -> String {
-    let mut out = String::new();
-    for cause in err.chain() {
-        let text = cause.to_string();
-        if out.ends_with(&text) {
-            continue;
-        }
-        if !out.is_empty() {
-            out.push_str(": ");
-        }
-        out.push_str(&text);
+/// A preset's leading comment, cut to at most 100 characters, as its
+/// one-line description in `lunarlab presets`.
+fn describe(text: &str) -> String {
+    let line = lunarlab_train::leading_comment(text);
+    match line.char_indices().nth(100) {
+        Some((cut, _)) => format!("{}...", &line[..cut]),
+        None => line,
     }
-    out
+}
+
+/// The lunarlab version and the git commit this binary was built from.
+fn version() -> (String, String) {
+    (
+        env!("CARGO_PKG_VERSION").to_string(),
+        env!("LUNARLAB_GIT_COMMIT").to_string(),
+    )
 }

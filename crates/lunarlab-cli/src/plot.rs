@@ -1,15 +1,12 @@
 //! `lunarlab plot` (learning curves across runs) and `lunarlab qsurface`
 //! (the paper's Q-value surfaces of a trained agent).
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
 use lunarlab_plot::{learning_curves, q_surface_heatmaps, QSurface, Series, Smoothing};
-use lunarlab_runs::RunDir;
-
-use crate::agents::{family_of_run, load_seed, Log, SeedRun};
+use lunarlab_train::Run;
 
 /// Examples shown by `lunarlab plot --help`.
 pub const PLOT_EXAMPLES: &str = "Examples:
@@ -57,15 +54,13 @@ pub struct QSurfaceArgs {
 pub fn plot(args: &PlotArgs) -> Result<()> {
     let mut series = Vec::new();
     for path in &args.runs {
-        let run = RunDir::open(path)?;
-        let manifest = run.manifest()?;
-        let family = family_of_run(&manifest)?;
+        let run = Run::open(path)?;
         let mut runs = Vec::new();
-        for &seed in &manifest.seeds {
-            let log = Log::read(family, &run, seed).with_context(|| {
+        for &seed in run.seeds() {
+            let log = run.log(seed).with_context(|| {
                 format!("{} seed {seed} has no training log yet", path.display())
             })?;
-            runs.push(log.scores());
+            runs.push(log.iter().map(|row| row.score).collect());
         }
         let label = path.file_name().map_or_else(
             || path.display().to_string(),
@@ -83,36 +78,14 @@ pub fn plot(args: &PlotArgs) -> Result<()> {
     Ok(())
 }
 
-/// The paper's Q-value slice of a trained agent: Q(x, y, 0, 0, 0, 0, 0, 0; a)
-/// for x, y in [-1, 1] with step 0.1, as its Visualization section plots it,
-/// and the same values as CSV (x, y, q0..q3).
-pub fn q_surface(agent: &SeedRun) -> (QSurface, String) {
-    let coords: Vec<f64> = (0..=20).map(|i| -1.0 + 0.1 * f64::from(i)).collect();
-    let mut q = vec![vec![vec![0.0; coords.len()]; coords.len()]; 4];
-    let mut csv = String::from("x,y,q0,q1,q2,q3\n");
-    for (iy, &y) in coords.iter().enumerate() {
-        for (ix, &x) in coords.iter().enumerate() {
-            let values = agent.q_values(&[x as f32, y as f32, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
-            for (a, v) in values.iter().enumerate() {
-                q[a][iy][ix] = *v;
-            }
-            writeln!(
-                csv,
-                "{x:.1},{y:.1},{},{},{},{}",
-                values[0], values[1], values[2], values[3]
-            )
-            .expect("writing to a String cannot fail");
-        }
-    }
-    (QSurface::lander(coords, q), csv)
-}
-
 /// Runs `lunarlab qsurface`.
 pub fn qsurface(args: &QSurfaceArgs) -> Result<()> {
-    let run = RunDir::open(&args.run)?;
-    let agent = load_seed(&run, args.run_seed)?;
-    let (surface, csv) = q_surface(&agent);
-    let manifest = run.manifest()?;
+    let run = Run::open(&args.run)?;
+    let agent = run.load_seed(args.run_seed)?;
+    let surface = QSurface::paper_grid(|x, y| {
+        agent.q_values(&[x as f32, y as f32, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    });
+    let manifest = run.manifest();
     let title = format!(
         "Q(x, y, 0, 0, 0, 0, 0, 0; a): {} (heuristic {}), seed {}",
         manifest.algo, manifest.heuristic, args.run_seed
@@ -120,7 +93,7 @@ pub fn qsurface(args: &QSurfaceArgs) -> Result<()> {
     q_surface_heatmaps(&args.out, &title, &surface)?;
     eprintln!("wrote {}", args.out.display());
     if let Some(path) = &args.csv {
-        lunarlab_io::write_atomic(path, csv.as_bytes())
+        lunarlab_io::write_atomic(path, surface.to_csv().as_bytes())
             .with_context(|| format!("cannot write {}", path.display()))?;
         eprintln!("wrote {}", path.display());
     }

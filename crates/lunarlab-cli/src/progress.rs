@@ -1,23 +1,11 @@
 //! Progress for long jobs: an indicatif bar per seed on a terminal, plain
-//! periodic lines otherwise (CI logs).
+//! periodic lines otherwise (CI logs), behind `lunarlab_train::Progress`.
 
 use std::io::IsTerminal;
 use std::time::{Duration, Instant};
 
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
-
-/// Live numbers of one training run.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Snapshot {
-    /// Episodes completed.
-    pub episode: u64,
-    /// Environment steps taken.
-    pub env_steps: u64,
-    /// Mean return of the last 100 episodes.
-    pub mean_100: f64,
-    /// Current exploration rate.
-    pub epsilon: f64,
-}
+use lunarlab_train::{SeedProgress, Snapshot};
 
 /// The bars of a job with several seeds.
 pub struct Progress {
@@ -26,7 +14,7 @@ pub struct Progress {
 }
 
 /// One seed's bar (or its plain-line reporter).
-pub struct SeedProgress {
+struct SeedBar {
     bar: Option<ProgressBar>,
     label: String,
     started: Instant,
@@ -45,10 +33,16 @@ impl Progress {
         }
     }
 
-    /// A bar for `label` that runs to `total` episodes.
-    pub fn seed(&self, label: String, total: u64) -> SeedProgress {
+    /// Time since the job started.
+    pub fn elapsed(&self) -> Duration {
+        self.started.elapsed()
+    }
+}
+
+impl lunarlab_train::Progress for Progress {
+    fn seed(&self, label: &str, budget: u64) -> Box<dyn SeedProgress> {
         let bar = self.bars.as_ref().map(|bars| {
-            let bar = bars.add(ProgressBar::new(total));
+            let bar = bars.add(ProgressBar::new(budget));
             bar.set_style(
                 ProgressStyle::with_template(
                     "{prefix:>14} {bar:24.cyan/blue} {pos:>5}/{len} ep  {msg}  {elapsed_precise} (ETA {eta})",
@@ -56,26 +50,21 @@ impl Progress {
                 .expect("a valid template")
                 .progress_chars("=> "),
             );
-            bar.set_prefix(label.clone());
+            bar.set_prefix(label.to_string());
             bar
         });
-        SeedProgress {
+        Box::new(SeedBar {
             bar,
-            label,
+            label: label.to_string(),
             started: Instant::now(),
             last_line: Instant::now(),
-        }
-    }
-
-    /// Time since the job started.
-    pub fn elapsed(&self) -> Duration {
-        self.started.elapsed()
+        })
     }
 }
 
-impl SeedProgress {
+impl SeedProgress for SeedBar {
     /// Shows the latest numbers (plain lines at most every 10 seconds).
-    pub fn update(&mut self, s: &Snapshot) {
+    fn update(&mut self, s: &Snapshot) {
         let rate = s.env_steps as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
         let msg = format!(
             "{} steps, {:.0} steps/s, mean100 {:.1}, eps {:.3}",
@@ -94,8 +83,7 @@ impl SeedProgress {
         }
     }
 
-    /// Ends the bar with a final message.
-    pub fn finish(&self, message: &str) {
+    fn finish(&mut self, message: &str) {
         match &self.bar {
             Some(bar) => bar.finish_with_message(message.to_string()),
             None => eprintln!("{}: {message}", self.label),

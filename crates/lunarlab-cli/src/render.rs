@@ -5,12 +5,10 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use lunarlab_env::LunarLander;
-use lunarlab_eval::Policy;
+use lunarlab_env::{LunarLander, Policy};
 use lunarlab_render::{write_strip, Frame, GifRecorder, Renderer};
-use lunarlab_runs::RunDir;
+use lunarlab_train::Run;
 
-use crate::agents::load_seed;
 use crate::episode::{self, Agent, EpisodeArgs};
 
 /// Examples shown by `lunarlab render --help`.
@@ -147,11 +145,12 @@ pub fn record(episode: &EpisodeArgs, agent: Option<Agent>, targets: Targets) -> 
 
 /// Runs `lunarlab render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
-    let trained = match &args.run {
-        Some(path) => Some(load_seed(&RunDir::open(path)?, args.run_seed)?),
+    let run = args.run.as_deref().map(Run::open).transpose()?;
+    let trained = match &run {
+        Some(run) => Some((run.load_seed(args.run_seed)?, run.config().agent.env())),
         None => None,
     };
-    let mut policy = trained.as_ref().map(|t| (t.policy(0.0), t.env_config()));
+    let mut policy = trained.as_ref().map(|(t, env)| (t.policy(0.0), *env));
     let agent = policy
         .as_mut()
         .map(|(p, config)| (p.as_mut() as &mut dyn Policy, *config));

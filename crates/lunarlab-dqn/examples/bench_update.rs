@@ -81,7 +81,7 @@ fn main() {
         let config = DqnConfig {
             batch_size,
             flush_denormals: ftz,
-            target_rule: rule,
+            algorithm: rule,
             ..DqnConfig::default()
         };
         let mut rng = Generator::from_seed(0);

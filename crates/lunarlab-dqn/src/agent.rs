@@ -6,8 +6,7 @@
 //! 3. loss `mean_i (Q(x_i, a_i; theta) - y_i)^2` and its gradient;
 //! 4. backprop, one Adam step, soft update of `theta'`.
 
-use lunarlab_env::{Action, Observation};
-use lunarlab_eval::Policy;
+use lunarlab_env::{Action, Observation, Policy, ACTIONS};
 use lunarlab_rng::Generator;
 
 use crate::mlp::{Mlp, Workspace};
@@ -15,9 +14,6 @@ use crate::optim::Adam;
 use crate::replay::Batch;
 use crate::target::{argmax, td_targets};
 use crate::{DqnConfig, DqnError, FlushDenormals, TargetRule};
-
-/// Number of discrete actions.
-pub const ACTIONS: usize = 4;
 
 /// What one update measured.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,7 +60,7 @@ impl DqnAgent {
         let b = config.batch_size;
         let n = online.params().len();
         DqnAgent {
-            rule: config.target_rule,
+            rule: config.algorithm,
             gamma: config.gamma as f32,
             tau: config.tau as f32,
             flush_denormals: config.flush_denormals,

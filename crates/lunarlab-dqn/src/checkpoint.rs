@@ -2,12 +2,13 @@
 //!
 //! A **checkpoint** holds everything a run needs to continue bit for bit:
 //! online and target weights, Adam's moments and step count, the replay
-//! buffer, the agent's random state, the counters and the log. Its tensors
+//! buffer, the agent's and the episode seeds' random states and the
+//! counters (the training log is the run folder's, `lunarlab-train`). Its tensors
 //! are `online`, `target`, `adam.m`, `adam.v` (flat f32, in
 //! [`Mlp::params`] order) and `replay.{obs,next_obs,actions,rewards,terminated}`;
 //! its metadata has `format` = [`CHECKPOINT_FORMAT`], `version` =
 //! [`CHECKPOINT_VERSION`], `state` (JSON: config, seed, counters, random
-//! state, log) and `checksum` (FNV-1a 64 over every tensor's bytes, in name
+//! states) and `checksum` (FNV-1a 64 over every tensor's bytes, in name
 //! order). Training checkpoints only between episodes, where the
 //! environment holds no state that the next episode's seed does not reset.
 //!
@@ -21,6 +22,8 @@ use std::collections::{BTreeMap, HashMap};
 use std::fs;
 use std::path::Path;
 
+use lunarlab_env::Env;
+use lunarlab_eval::EpisodeSeeds;
 use lunarlab_rng::{Generator, Pcg64State};
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};
@@ -28,13 +31,13 @@ use serde::{Deserialize, Serialize};
 use crate::agent::DqnAgent;
 use crate::mlp::Mlp;
 use crate::replay::{ReplayBuffer, ReplayParts};
-use crate::train::{EpisodeLog, Solved, Trainer};
+use crate::train::Trainer;
 use crate::{DqnConfig, DqnError};
 
 /// The `format` metadata value of a checkpoint.
 pub const CHECKPOINT_FORMAT: &str = "lunarlab-dqn-checkpoint";
 /// The checkpoint format version this build writes and reads.
-pub const CHECKPOINT_VERSION: u32 = 1;
+pub const CHECKPOINT_VERSION: u32 = 2;
 
 #[derive(Serialize, Deserialize)]
 struct State {
@@ -45,15 +48,44 @@ struct State {
     env_steps: u64,
     updates: u64,
     adam_t: u64,
-    /// PCG64 state and increment as hex strings (u128 does not fit JSON numbers).
-    rng_state: String,
-    rng_inc: String,
-    rng_has_uint32: bool,
-    rng_uinteger: u32,
+    /// The agent's stream.
+    rng: RngState,
+    /// The episode seeds' stream.
+    episode_seeds: RngState,
     replay_len: usize,
     replay_next: usize,
-    solved: Option<Solved>,
-    log: Vec<EpisodeLog>,
+}
+
+/// A PCG64 state, its 128-bit words as hex strings (u128 does not fit JSON
+/// numbers).
+#[derive(Serialize, Deserialize)]
+struct RngState {
+    state: String,
+    inc: String,
+    has_uint32: bool,
+    uinteger: u32,
+}
+
+impl RngState {
+    fn of(state: Pcg64State) -> RngState {
+        RngState {
+            state: format!("{:x}", state.state),
+            inc: format!("{:x}", state.inc),
+            has_uint32: state.has_uint32,
+            uinteger: state.uinteger,
+        }
+    }
+
+    fn parse(&self, path: &Path) -> Result<Pcg64State, DqnError> {
+        let word =
+            |s: &str| u128::from_str_radix(s, 16).map_err(|e| bad(path, format!("rng state: {e}")));
+        Ok(Pcg64State {
+            state: word(&self.state)?,
+            inc: word(&self.inc)?,
+            has_uint32: self.has_uint32,
+            uinteger: self.uinteger,
+        })
+    }
 }
 
 fn bad(path: &Path, reason: impl Into<String>) -> DqnError {
@@ -77,6 +109,7 @@ fn checksum<'a>(tensors: impl Iterator<Item = &'a [u8]>) -> u64 {
 /// its folder if needed.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DqnError> {
     let io = |source| DqnError::Io {
+        action: "cannot write",
         path: path.to_path_buf(),
         source,
     };
@@ -133,6 +166,7 @@ fn parse_safetensors<'a>(path: &Path, bytes: &'a [u8]) -> Result<SafeTensors<'a>
 
 fn read(path: &Path) -> Result<Vec<u8>, DqnError> {
     fs::read(path).map_err(|source| DqnError::Io {
+        action: "cannot read",
         path: path.to_path_buf(),
         source,
     })
@@ -183,10 +217,9 @@ fn le_bytes(values: &[f32]) -> Vec<u8> {
     }
 }
 
-impl Trainer {
+impl<E: Env> Trainer<E> {
     /// Writes a checkpoint of the whole run to `path` (atomically).
     pub fn save_checkpoint(&self, path: &Path) -> Result<(), DqnError> {
-        let rng: Pcg64State = self.rng.state();
         let state = State {
             config: self.config.clone(),
             seed: self.seed,
@@ -195,14 +228,10 @@ impl Trainer {
             env_steps: self.env_steps,
             updates: self.updates,
             adam_t: self.agent.adam.t,
-            rng_state: format!("{:x}", rng.state),
-            rng_inc: format!("{:x}", rng.inc),
-            rng_has_uint32: rng.has_uint32,
-            rng_uinteger: rng.uinteger,
+            rng: RngState::of(self.rng.state()),
+            episode_seeds: RngState::of(self.episode_seeds.state()),
             replay_len: self.replay.len(),
             replay_next: self.replay.write_index(),
-            solved: self.solved,
-            log: self.log.clone(),
         };
         let n = self.agent.online.params().len();
         let cap = self.replay.capacity();
@@ -244,18 +273,27 @@ impl Trainer {
         write_atomic(path, &serialize(&tensors, metadata))
     }
 
-    /// Continues a run from a checkpoint written by [`Trainer::save_checkpoint`].
-    pub fn resume(path: &Path) -> Result<Trainer, DqnError> {
-        Trainer::resume_checked(path, None)
+    /// Continues a run from a checkpoint written by
+    /// [`Trainer::save_checkpoint`], in `env`.
+    pub fn resume(path: &Path, env: E) -> Result<Trainer<E>, DqnError> {
+        Trainer::resume_checked(path, None, env)
     }
 
-    /// Like [`Trainer::resume`], but refuses a checkpoint whose network shape
-    /// differs from `expected`'s.
-    pub fn resume_expecting(path: &Path, expected: &DqnConfig) -> Result<Trainer, DqnError> {
-        Trainer::resume_checked(path, Some(expected))
+    /// Like [`Trainer::resume`], but refuses a checkpoint whose
+    /// configuration differs from `expected`.
+    pub fn resume_expecting(
+        path: &Path,
+        expected: &DqnConfig,
+        env: E,
+    ) -> Result<Trainer<E>, DqnError> {
+        Trainer::resume_checked(path, Some(expected), env)
     }
 
-    fn resume_checked(path: &Path, expected: Option<&DqnConfig>) -> Result<Trainer, DqnError> {
+    fn resume_checked(
+        path: &Path,
+        expected: Option<&DqnConfig>,
+        env: E,
+    ) -> Result<Trainer<E>, DqnError> {
         let bytes = read(path)?;
         let st = parse_safetensors(path, &bytes)?;
         let (_, meta) = SafeTensors::read_metadata(&bytes).map_err(|e| bad(path, e.to_string()))?;
@@ -305,6 +343,12 @@ impl Trainer {
                     expected.layer_sizes()
                 )));
             }
+            if *expected != state.config {
+                return Err(bad(
+                    path,
+                    "it was written with another configuration than this run's",
+                ));
+            }
         }
 
         let mut online = Mlp::zeros(&sizes)?;
@@ -321,14 +365,8 @@ impl Trainer {
         agent.adam.v = f32s(path, &st, "adam.v", n)?;
         agent.adam.t = state.adam_t;
 
-        let parse =
-            |s: &str| u128::from_str_radix(s, 16).map_err(|e| bad(path, format!("rng state: {e}")));
-        let rng = Generator::from_state(Pcg64State {
-            state: parse(&state.rng_state)?,
-            inc: parse(&state.rng_inc)?,
-            has_uint32: state.rng_has_uint32,
-            uinteger: state.rng_uinteger,
-        });
+        let rng = Generator::from_state(state.rng.parse(path)?);
+        let episode_seeds = EpisodeSeeds::from_state(state.episode_seeds.parse(path)?);
 
         let cap = state.config.replay_capacity;
         let parts = ReplayParts {
@@ -341,14 +379,12 @@ impl Trainer {
         let replay = ReplayBuffer::from_parts(cap, state.replay_len, state.replay_next, parts)
             .ok_or_else(|| bad(path, "replay buffer counters are inconsistent"))?;
 
-        let mut trainer = Trainer::assemble(state.config, state.seed, agent, rng)?;
+        let mut trainer =
+            Trainer::assemble(state.config, state.seed, agent, (rng, episode_seeds), env)?;
         trainer.replay = replay;
         trainer.episodes_done = state.episodes_done;
         trainer.env_steps = state.env_steps;
         trainer.updates = state.updates;
-        trainer.solved = state.solved;
-        trainer.log = state.log;
-        trainer.rebuild_window();
         Ok(trainer)
     }
 }

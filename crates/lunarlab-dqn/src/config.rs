@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use lunarlab_env::{EnvError, LunarLanderConfig};
 use lunarlab_shaping::HeuristicConfig;
 use serde::{Deserialize, Serialize};
 
@@ -13,15 +14,16 @@ use crate::{DqnError, TargetRule};
 ///
 /// ```
 /// let config = lunarlab_dqn::DqnConfig::from_toml_str(
-///     "target_rule = \"clipped-double-q\"\nbatch_size = 128\n[heuristic]\nmode = \"vanishing\"\n",
+///     "algorithm = \"clipped-dqn\"\nbatch_size = 128\n[heuristic]\nmode = \"vanishing\"\n",
 /// ).unwrap();
 /// assert_eq!(config.batch_size, 128);
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DqnConfig {
-    /// How `x'` is valued in the TD target (DQN, Double DQN, Clipped Double Q).
-    pub target_rule: TargetRule,
+    /// The algorithm: how `x'` is valued in the TD target (DQN, Double DQN,
+    /// Clipped Double Q).
+    pub algorithm: TargetRule,
     /// Hidden layer widths, input 8 and output 4 implied (paper: 256, 128, 64).
     pub hidden: Vec<usize>,
     /// Adam step size (paper: 1e-4 to 1e-3; base code 5e-4).
@@ -42,17 +44,9 @@ pub struct DqnConfig {
     pub epsilon_decay: f64,
     /// Floor of epsilon (base code: 0.01).
     pub epsilon_min: f64,
-    /// Training stops after this many episodes at the latest (base code: 2000).
-    pub max_episodes: u64,
-    /// Training stops once the mean return of the last `solve_window`
-    /// episodes reaches this (the paper's early stop; base code: 200).
-    pub solve_threshold: f64,
-    /// Number of episodes in that mean (base code: 100).
-    pub solve_window: usize,
-    /// Whether reaching the threshold stops training (else it is only recorded).
-    pub stop_when_solved: bool,
-    /// Environment time limit, in steps (gymnasium's `TimeLimit`: 1000).
-    pub max_episode_steps: u32,
+    /// Training episodes at most (base code: 2000); the run's stop rule
+    /// (`lunarlab-train`) may end it sooner.
+    pub episodes: u64,
     /// Flush subnormal floats to zero (x86 MXCSR FTZ and DAZ) while the
     /// network computes; never while the physics runs. Same setting, same
     /// bits; it only changes values below 1.2e-38 and saves about 25% of an
@@ -60,12 +54,14 @@ pub struct DqnConfig {
     pub flush_denormals: bool,
     /// The heuristic: off, the paper's vanishing bias, or potential-based.
     pub heuristic: HeuristicConfig,
+    /// The environment (gymnasium's defaults; discrete actions).
+    pub env: LunarLanderConfig,
 }
 
 impl Default for DqnConfig {
     fn default() -> Self {
         DqnConfig {
-            target_rule: TargetRule::Dqn,
+            algorithm: TargetRule::Dqn,
             hidden: vec![256, 128, 64],
             learning_rate: 5e-4,
             replay_capacity: 10_000,
@@ -76,20 +72,17 @@ impl Default for DqnConfig {
             epsilon_start: 1.0,
             epsilon_decay: 0.995,
             epsilon_min: 0.01,
-            max_episodes: 2000,
-            solve_threshold: 200.0,
-            solve_window: 100,
-            stop_when_solved: true,
-            max_episode_steps: 1000,
+            episodes: 2000,
             flush_denormals: true,
             heuristic: HeuristicConfig::default(),
+            env: LunarLanderConfig::default(),
         }
     }
 }
 
 fn check(
     ok: bool,
-    key: &'static str,
+    key: &str,
     value: impl ToString,
     allowed: &'static str,
 ) -> Result<(), DqnError> {
@@ -97,7 +90,7 @@ fn check(
         Ok(())
     } else {
         Err(DqnError::Config {
-            key,
+            key: key.to_string(),
             value: value.to_string(),
             allowed,
         })
@@ -116,6 +109,7 @@ impl DqnConfig {
     /// Reads and validates a TOML file.
     pub fn from_toml_file(path: &Path) -> Result<DqnConfig, DqnError> {
         let text = std::fs::read_to_string(path).map_err(|e| DqnError::Io {
+            action: "cannot read",
             path: path.to_path_buf(),
             source: e,
         })?;
@@ -211,30 +205,30 @@ impl DqnConfig {
             "in [0, epsilon_start]",
         )?;
         check(
-            (1..=1_000_000).contains(&self.max_episodes),
-            "max_episodes",
-            self.max_episodes,
+            (1..=1_000_000).contains(&self.episodes),
+            "episodes",
+            self.episodes,
             "1 to 1000000",
         )?;
-        check(
-            self.solve_threshold.is_finite(),
-            "solve_threshold",
-            self.solve_threshold,
-            "a finite number",
-        )?;
-        check(
-            (1..=100_000).contains(&self.solve_window),
-            "solve_window",
-            self.solve_window,
-            "1 to 100000",
-        )?;
-        check(
-            (1..=100_000).contains(&self.max_episode_steps),
-            "max_episode_steps",
-            self.max_episode_steps,
-            "1 to 100000",
-        )?;
         self.heuristic.validate()?;
+        self.env.validate().map_err(|e| match e {
+            EnvError::Config {
+                field,
+                value,
+                allowed,
+            } => DqnError::Config {
+                key: format!("env.{field}"),
+                value: value.to_string(),
+                allowed,
+            },
+            other => DqnError::Env(other),
+        })?;
+        check(
+            !self.env.continuous,
+            "env.continuous",
+            true,
+            "false (DQN agents choose among the four discrete actions)",
+        )?;
         Ok(())
     }
 }
@@ -258,7 +252,7 @@ mod tests {
     #[test]
     fn toml_round_trip() {
         let c = DqnConfig {
-            target_rule: TargetRule::DoubleDqnPaper,
+            algorithm: TargetRule::DoubleDqnPaper,
             batch_size: 1024,
             ..DqnConfig::default()
         };

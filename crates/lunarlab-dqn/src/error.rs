@@ -12,8 +12,8 @@ pub enum DqnError {
     /// A configuration value is out of range.
     #[error("invalid DQN config: {key} = {value} is out of range; allowed: {allowed}")]
     Config {
-        /// The offending key, as written in TOML.
-        key: &'static str,
+        /// The offending key, as written in TOML (`env.gravity`).
+        key: String,
         /// The value given.
         value: String,
         /// What is accepted.
@@ -26,7 +26,7 @@ pub enum DqnError {
     #[error(transparent)]
     Shaping(#[from] ShapingError),
     /// The environment refused a step.
-    #[error("environment error: {0}")]
+    #[error("the environment refused a step")]
     Env(#[from] EnvError),
     /// A network of the wrong shape was given or loaded.
     #[error("network shape mismatch: {0}")]
@@ -56,16 +56,16 @@ pub enum DqnError {
         reason: String,
     },
     /// A file could not be read or written.
-    #[error("I/O error on {path}: {source}")]
+    #[error("{action} {path}")]
     Io {
+        /// What was being done ("cannot read", "cannot write").
+        action: &'static str,
         /// The file.
         path: PathBuf,
         /// The underlying error.
         source: std::io::Error,
     },
     /// The run seed is out of range.
-    #[error(
-        "run seed {0} is out of range: training seeds must be below 2^20 (see `train_env_seed`)"
-    )]
+    #[error("run seed {0} is out of range: run seeds must be below 2^32")]
     Seed(u64),
 }

@@ -12,22 +12,27 @@
 //! * [`DqnConfig`]: every hyperparameter, the paper's setup by default,
 //!   loadable from TOML and validated with the key's name and allowed range.
 //! * [`Trainer`]: the training loop (one episode, top to bottom, in
-//!   [`Trainer::run_episode`]), per-episode [`EpisodeLog`], atomic
-//!   versioned checkpoints that resume bit for bit (`lunarlab train` and
-//!   `lunarlab reproduce` run several seeds at once, one per thread).
+//!   [`Trainer::train_episode`]) over any `lunarlab_env::Env`, a
+//!   `lunarlab_eval::EpisodeLog` per episode, atomic versioned checkpoints
+//!   that resume bit for bit. Budgets, stop rules, run folders and seeds in
+//!   parallel are `lunarlab-train`'s.
 //! * The heuristic (`lunarlab-shaping`) is applied when targets are
 //!   computed, as the paper's equation does: the replay buffer keeps raw
 //!   rewards and each sampled batch is shaped with the weight of the
 //!   current episode, so the bias of old transitions vanishes with the
 //!   weight instead of staying frozen in the buffer.
-//! * [`QSurface`]: the paper's Q-value picture as CSV and PNG.
 //!
 //! ```no_run
 //! use lunarlab_dqn::{DqnConfig, Trainer};
-//! let mut trainer = Trainer::new(DqnConfig::default(), 0)?;
-//! trainer.train(None, &mut |line| println!("{}", line.csv_row()))?;
-//! println!("solved: {:?}", trainer.solved());
-//! # Ok::<(), lunarlab_dqn::DqnError>(())
+//! use lunarlab_env::LunarLander;
+//! let config = DqnConfig::default();
+//! let env = LunarLander::new(config.env)?;
+//! let mut trainer = Trainer::new(config, 0, env)?;
+//! for _ in 0..10 {
+//!     let row = trainer.train_episode()?;
+//!     println!("episode {}: return {:.1}", row.episode, row.score);
+//! }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 #![warn(missing_docs)]
@@ -40,11 +45,10 @@ mod error;
 mod mlp;
 mod optim;
 mod replay;
-mod surface;
 mod target;
 mod train;
 
-pub use agent::{DqnAgent, GreedyPolicy, UpdateStats, ACTIONS};
+pub use agent::{DqnAgent, GreedyPolicy, UpdateStats};
 pub use checkpoint::{load_weights, save_weights, CHECKPOINT_FORMAT, CHECKPOINT_VERSION};
 pub use config::DqnConfig;
 pub use denormal::FlushDenormals;
@@ -52,6 +56,5 @@ pub use error::DqnError;
 pub use mlp::{Mlp, Workspace};
 pub use optim::{soft_update, Adam};
 pub use replay::{Batch, ReplayBuffer, Transition};
-pub use surface::QSurface;
 pub use target::{argmax, td_targets, TargetRule};
-pub use train::{train_env_seed, CheckpointPlan, EpisodeLog, Solved, Trainer, MAX_RUN_SEED};
+pub use train::Trainer;

@@ -27,6 +27,9 @@ pub enum TargetRule {
     DoubleDqnPaper,
     /// Clipped Double Q (Algorithm 3):
     /// `V = min over w in {theta', theta} of max_a' Q(x', a'; w)`.
+    /// Named `clipped-dqn`, as `--algo` names it (`clipped-double-q` is
+    /// accepted too).
+    #[serde(rename = "clipped-dqn", alias = "clipped-double-q")]
     ClippedDoubleQ,
 }
 
@@ -36,13 +39,14 @@ impl TargetRule {
         self != TargetRule::Dqn
     }
 
-    /// The name used in tables and file names.
+    /// The name used in configurations (`algorithm = ...`), tables and
+    /// file names.
     pub fn name(self) -> &'static str {
         match self {
             TargetRule::Dqn => "dqn",
             TargetRule::DoubleDqn => "double-dqn",
             TargetRule::DoubleDqnPaper => "double-dqn-paper",
-            TargetRule::ClippedDoubleQ => "clipped-double-q",
+            TargetRule::ClippedDoubleQ => "clipped-dqn",
         }
     }
 

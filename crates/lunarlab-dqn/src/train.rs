@@ -1,159 +1,58 @@
 //! [`Trainer`]: the training loop of the paper's Algorithms 1-3, one loop
-//! for every target rule, read top to bottom in [`Trainer::run_episode`].
+//! for every target rule, read top to bottom in [`Trainer::train_episode`].
 
-use std::collections::VecDeque;
-use std::path::Path;
-use std::time::Instant;
-
-use lunarlab_env::{Action, LunarLander, LunarLanderConfig};
-use lunarlab_eval::{EpisodeTracker, EVAL_SEED_BASE};
-use lunarlab_rng::{Generator, SeedSequence};
+use lunarlab_env::{Action, Env};
+use lunarlab_eval::{EpisodeLog, EpisodeSeeds, EpisodeTracker, MAX_RUN_SEED};
+use lunarlab_rng::Generator;
 use lunarlab_shaping::Shaping;
-use serde::{Deserialize, Serialize};
 
 use crate::agent::DqnAgent;
 use crate::replay::{Batch, ReplayBuffer, Transition};
 use crate::{DqnConfig, DqnError};
 
-/// Run seeds must be below this (2^20), so every training episode seed,
-/// `run_seed * 2^20 + episode`, stays below 2^40 = [`EVAL_SEED_BASE`].
-pub const MAX_RUN_SEED: u64 = 1 << 20;
-
-/// The environment seed of training episode `episode` of run `run_seed`:
-/// `run_seed * 2^20 + episode`, always below [`EVAL_SEED_BASE`], so training
-/// never plays an evaluation episode.
+/// A DQN training run: environment, agent, replay buffer and random streams.
 ///
-/// Each episode is reseeded (rather than seeding once and continuing the
-/// stream) because `LunarLander` does not expose its random state, and a
-/// resumed run must replay exactly the episodes an uninterrupted one plays.
-pub fn train_env_seed(run_seed: u64, episode: u64) -> u64 {
-    debug_assert!(run_seed < MAX_RUN_SEED && episode < (1 << 20));
-    let seed = run_seed * (1 << 20) + episode;
-    debug_assert!(seed < EVAL_SEED_BASE);
-    seed
-}
-
-/// One line of the training log.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct EpisodeLog {
-    /// Episode index, 0-based.
-    pub episode: u64,
-    /// Return: sum of the environment's (unshaped) rewards.
-    pub score: f64,
-    /// Steps in the episode.
-    pub length: u32,
-    /// Steps that fired an engine.
-    pub fuel: u32,
-    /// Reward of the last step.
-    pub terminal_reward: f64,
-    /// Exploration rate used.
-    pub epsilon: f64,
-    /// Heuristic weight alpha_t used (0 when off).
-    pub heuristic_weight: f64,
-    /// Mean loss of the episode's updates (`None` if none ran).
-    pub loss: Option<f64>,
-    /// Mean `Q(x, a)` over the episode's update batches.
-    pub mean_q: Option<f64>,
-    /// Updates so far, this episode included.
-    pub updates: u64,
-    /// Environment steps so far, this episode included.
-    pub env_steps: u64,
-    /// Mean score of the last `solve_window` episodes (fewer at the start).
-    pub mean_score_window: f64,
-    /// Wall-clock environment steps per second in this episode (training
-    /// included); the only field that differs between identical runs.
-    pub steps_per_second: f64,
-}
-
-impl EpisodeLog {
-    /// The CSV header matching [`EpisodeLog::csv_row`].
-    pub const CSV_HEADER: &'static str = "episode,score,length,fuel,terminal_reward,epsilon,heuristic_weight,loss,mean_q,updates,env_steps,mean_score_window,steps_per_second";
-
-    /// The log line as CSV (empty fields for a missing loss or mean Q).
-    pub fn csv_row(&self) -> String {
-        let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{:.1}",
-            self.episode,
-            self.score,
-            self.length,
-            self.fuel,
-            self.terminal_reward,
-            self.epsilon,
-            self.heuristic_weight,
-            opt(self.loss),
-            opt(self.mean_q),
-            self.updates,
-            self.env_steps,
-            self.mean_score_window,
-            self.steps_per_second
-        )
-    }
-}
-
-/// When the training mean first reached the threshold.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Solved {
-    /// Episodes completed at that point.
-    pub episodes: u64,
-    /// Environment steps taken at that point.
-    pub env_steps: u64,
-}
-
-/// Where and how often [`Trainer::train`] writes checkpoints.
-#[derive(Debug, Clone)]
-pub struct CheckpointPlan<'a> {
-    /// The checkpoint file (replaced atomically each time).
-    pub path: &'a Path,
-    /// Write one every this many episodes (and at the end).
-    pub every: u64,
-}
-
-/// A DQN training run: environment, agent, replay buffer and random stream.
-pub struct Trainer {
+/// It trains one episode at a time; how many, and when to stop, is the
+/// caller's (`lunarlab-train`'s run loop).
+pub struct Trainer<E> {
     pub(crate) config: DqnConfig,
     pub(crate) seed: u64,
-    env: LunarLander,
+    env: E,
     shaping: Shaping,
     pub(crate) agent: DqnAgent,
     pub(crate) replay: ReplayBuffer,
     pub(crate) rng: Generator,
+    pub(crate) episode_seeds: EpisodeSeeds,
     batch: Batch,
     pub(crate) episodes_done: u64,
     pub(crate) env_steps: u64,
     pub(crate) updates: u64,
-    pub(crate) log: Vec<EpisodeLog>,
-    pub(crate) solved: Option<Solved>,
-    window: VecDeque<f64>,
 }
 
-impl Trainer {
-    /// A fresh run of `config` with run seed `seed` (< [`MAX_RUN_SEED`]).
+impl<E: Env> Trainer<E> {
+    /// A fresh run of `config` with run seed `seed` (below
+    /// `lunarlab_eval::MAX_RUN_SEED`), in `env`.
     ///
-    /// The agent's stream (weight init, exploration, replay sampling) is
-    /// numpy's `Generator(PCG64(SeedSequence(seed, spawn_key=(1,))))`;
-    /// environment episodes are seeded by [`train_env_seed`].
-    pub fn new(config: DqnConfig, seed: u64) -> Result<Trainer, DqnError> {
+    /// The agent's stream (weight init, exploration, replay sampling) and
+    /// the episode seeds come from `lunarlab_eval::EpisodeSeeds::for_run`,
+    /// the rule every trainer shares.
+    pub fn new(config: DqnConfig, seed: u64, env: E) -> Result<Trainer<E>, DqnError> {
         config.validate()?;
         if seed >= MAX_RUN_SEED {
             return Err(DqnError::Seed(seed));
         }
-        let mut rng =
-            Generator::from_seed_sequence(&SeedSequence::new(seed).with_spawn_key(vec![1]));
+        let (mut rng, episode_seeds) = EpisodeSeeds::for_run(seed);
         let agent = DqnAgent::new(&config, &mut rng)?;
-        Trainer::assemble(config, seed, agent, rng)
+        Trainer::assemble(config, seed, agent, (rng, episode_seeds), env)
     }
 
     pub(crate) fn assemble(
         config: DqnConfig,
         seed: u64,
         agent: DqnAgent,
-        rng: Generator,
-    ) -> Result<Trainer, DqnError> {
-        let env = LunarLander::new(LunarLanderConfig {
-            max_episode_steps: config.max_episode_steps,
-            ..LunarLanderConfig::default()
-        })?;
+        (rng, episode_seeds): (Generator, EpisodeSeeds),
+        env: E,
+    ) -> Result<Trainer<E>, DqnError> {
         Ok(Trainer {
             shaping: Shaping::new(config.heuristic)?,
             replay: ReplayBuffer::new(config.replay_capacity),
@@ -161,22 +60,13 @@ impl Trainer {
             env,
             agent,
             rng,
+            episode_seeds,
             seed,
             episodes_done: 0,
             env_steps: 0,
             updates: 0,
-            log: Vec::new(),
-            solved: None,
-            window: VecDeque::with_capacity(config.solve_window),
             config,
         })
-    }
-
-    /// Rebuilds the running mean's window from the log (after a resume).
-    pub(crate) fn rebuild_window(&mut self) {
-        let w = self.config.solve_window;
-        let start = self.log.len().saturating_sub(w);
-        self.window = self.log[start..].iter().map(|l| l.score).collect();
     }
 
     /// The configuration.
@@ -214,31 +104,17 @@ impl Trainer {
         self.env_steps
     }
 
-    /// The log, one line per completed episode.
-    pub fn log(&self) -> &[EpisodeLog] {
-        &self.log
-    }
-
-    /// When the training mean first reached the threshold, if it has.
-    pub fn solved(&self) -> Option<Solved> {
-        self.solved
-    }
-
-    /// Whether [`Trainer::train`] would stop now.
-    pub fn finished(&self) -> bool {
-        self.episodes_done >= self.config.max_episodes
-            || (self.config.stop_when_solved && self.solved.is_some())
-    }
-
     /// Plays one training episode, learning every `learn_every` steps.
-    pub fn run_episode(&mut self) -> Result<EpisodeLog, DqnError> {
-        let started = Instant::now();
+    pub fn train_episode(&mut self) -> Result<EpisodeLog, DqnError> {
         let episode = self.episodes_done;
         let epsilon = self.config.epsilon_at(episode);
         let weight = self.shaping.weight_at(episode);
+        let gamma = self.config.gamma;
         let (mut loss_sum, mut q_sum, mut n_updates) = (0.0f64, 0.0f64, 0u64);
+        let mut shaped_return = 0.0;
 
-        let mut obs = self.env.reset(Some(train_env_seed(self.seed, episode)));
+        let seed = self.episode_seeds.next_seed();
+        let mut obs = self.env.reset(Some(seed));
         let mut tracker = EpisodeTracker::new();
         loop {
             // Epsilon-greedy: one uniform draw, and a second for a random action.
@@ -249,6 +125,9 @@ impl Trainer {
             };
             let step = self.env.step(Action::Discrete(action))?;
             tracker.record(&step);
+            shaped_return +=
+                self.shaping
+                    .shape(step.reward, &obs, &step.obs, step.terminated, gamma, weight);
             self.replay.push(&Transition {
                 obs,
                 action,
@@ -274,38 +153,25 @@ impl Trainer {
 
         let summary = tracker.finish();
         self.episodes_done += 1;
-        if self.window.len() == self.config.solve_window {
-            self.window.pop_front();
-        }
-        self.window.push_back(summary.score);
-        let mean_score_window = self.window.iter().sum::<f64>() / self.window.len() as f64;
-        if self.solved.is_none()
-            && self.window.len() == self.config.solve_window
-            && mean_score_window >= self.config.solve_threshold
-        {
-            self.solved = Some(Solved {
-                episodes: self.episodes_done,
-                env_steps: self.env_steps,
-            });
-        }
         let mean = |sum: f64| (n_updates > 0).then(|| sum / n_updates as f64);
-        let line = EpisodeLog {
+        Ok(EpisodeLog {
             episode,
+            seed,
             score: summary.score,
+            shaped_return,
             length: summary.length,
             fuel: summary.fuel,
             terminal_reward: summary.terminal_reward,
             epsilon,
             heuristic_weight: weight,
+            learning_rate: self.config.learning_rate,
+            env_steps: self.env_steps,
             loss: mean(loss_sum),
             mean_q: mean(q_sum),
-            updates: self.updates,
-            env_steps: self.env_steps,
-            mean_score_window,
-            steps_per_second: f64::from(summary.length) / started.elapsed().as_secs_f64().max(1e-9),
-        };
-        self.log.push(line);
-        Ok(line)
+            updates: Some(self.updates),
+            greedy_ties: None,
+            tiles: None,
+        })
     }
 
     /// Samples a batch, shapes its rewards with the current heuristic
@@ -337,25 +203,5 @@ impl Trainer {
         }
         self.updates += 1;
         Ok(stats)
-    }
-
-    /// Trains until solved (if `stop_when_solved`) or `max_episodes`,
-    /// calling `on_episode` after each episode and writing checkpoints per
-    /// `checkpoints`. On error the last checkpoint written stays as it was.
-    pub fn train(
-        &mut self,
-        checkpoints: Option<&CheckpointPlan>,
-        on_episode: &mut dyn FnMut(&EpisodeLog),
-    ) -> Result<(), DqnError> {
-        while !self.finished() {
-            let line = self.run_episode()?;
-            on_episode(&line);
-            if let Some(plan) = checkpoints {
-                if self.episodes_done.is_multiple_of(plan.every.max(1)) || self.finished() {
-                    self.save_checkpoint(plan.path)?;
-                }
-            }
-        }
-        Ok(())
     }
 }

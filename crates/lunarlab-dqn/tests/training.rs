@@ -2,9 +2,11 @@
 //! checkpoints that refuse bad files, divergence handling.
 
 use lunarlab_dqn::{
-    load_weights, save_weights, Batch, CheckpointPlan, DqnAgent, DqnConfig, DqnError, EpisodeLog,
-    ReplayBuffer, TargetRule, Trainer, Transition,
+    load_weights, save_weights, Batch, DqnAgent, DqnConfig, DqnError, ReplayBuffer, TargetRule,
+    Trainer, Transition,
 };
+use lunarlab_env::LunarLander;
+use lunarlab_eval::EpisodeLog;
 use lunarlab_rng::Generator;
 use lunarlab_shaping::{HeuristicConfig, ShapingMode};
 
@@ -56,7 +58,7 @@ fn every_target_rule_learns_a_short_chain() {
         TargetRule::ClippedDoubleQ,
     ] {
         let config = DqnConfig {
-            target_rule: rule,
+            algorithm: rule,
             hidden: vec![32],
             batch_size: 32,
             learning_rate: 3e-3,
@@ -135,8 +137,8 @@ fn small_config() -> DqnConfig {
         hidden: vec![16],
         batch_size: 16,
         replay_capacity: 300,
-        max_episodes: 4,
-        target_rule: TargetRule::ClippedDoubleQ,
+        episodes: 4,
+        algorithm: TargetRule::ClippedDoubleQ,
         heuristic: HeuristicConfig {
             mode: ShapingMode::Vanishing,
             ..HeuristicConfig::default()
@@ -145,37 +147,42 @@ fn small_config() -> DqnConfig {
     }
 }
 
-/// The log without its wall-clock field.
-fn deterministic(log: &[EpisodeLog]) -> Vec<EpisodeLog> {
-    log.iter()
-        .map(|l| EpisodeLog {
-            steps_per_second: 0.0,
-            ..*l
-        })
-        .collect()
+fn lander(config: &DqnConfig) -> LunarLander {
+    LunarLander::new(config.env).unwrap()
+}
+
+fn trainer(config: &DqnConfig, seed: u64) -> Trainer<LunarLander> {
+    Trainer::new(config.clone(), seed, lander(config)).unwrap()
+}
+
+/// Trains until `episodes` are done and returns the new rows.
+fn train_to(t: &mut Trainer<LunarLander>, episodes: u64) -> Vec<EpisodeLog> {
+    let mut rows = Vec::new();
+    while t.episodes_done() < episodes {
+        rows.push(t.train_episode().unwrap());
+    }
+    rows
 }
 
 #[test]
 fn resume_continues_bit_identically() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.ckpt");
+    let config = small_config();
 
-    let mut whole = Trainer::new(small_config(), 3).unwrap();
-    whole.train(None, &mut |_| {}).unwrap();
-    assert_eq!(whole.episodes_done(), 4);
+    let mut whole = trainer(&config, 3);
+    let whole_log = train_to(&mut whole, 4);
     assert!(whole.replay().len() == 300, "the buffer wrapped around");
 
-    let mut first = Trainer::new(small_config(), 3).unwrap();
-    for _ in 0..2 {
-        first.run_episode().unwrap();
-    }
+    let mut first = trainer(&config, 3);
+    let mut log = train_to(&mut first, 2);
     first.save_checkpoint(&path).unwrap();
     drop(first);
-    let mut resumed = Trainer::resume(&path).unwrap();
+    let mut resumed = Trainer::resume(&path, lander(&config)).unwrap();
     assert_eq!(resumed.episodes_done(), 2);
-    resumed.train(None, &mut |_| {}).unwrap();
+    log.extend(train_to(&mut resumed, 4));
 
-    assert_eq!(deterministic(resumed.log()), deterministic(whole.log()));
+    assert_eq!(log, whole_log);
     assert_eq!(
         resumed.agent().online().params(),
         whole.agent().online().params()
@@ -186,52 +193,93 @@ fn resume_continues_bit_identically() {
     );
     assert_eq!(resumed.agent().adam(), whole.agent().adam());
     assert_eq!(resumed.replay(), whole.replay());
-    assert!(whole
-        .log()
-        .iter()
-        .all(|l| l.loss.is_some_and(f64::is_finite)));
+    assert_eq!(resumed.env_steps(), whole.env_steps());
+    assert!(whole_log.iter().all(|l| l.loss.is_some_and(f64::is_finite)));
+    let steps: u64 = whole_log.iter().map(|l| u64::from(l.length)).sum();
+    assert_eq!(whole_log.last().unwrap().env_steps, steps);
+    assert!(whole_log.iter().all(|l| l.tiles.is_none() && l.updates.is_some()));
 }
 
 #[test]
 fn same_seed_same_run_other_seed_other_run() {
     let config = DqnConfig {
-        max_episodes: 2,
+        episodes: 2,
         ..small_config()
     };
     let run = |seed| {
-        let mut t = Trainer::new(config.clone(), seed).unwrap();
-        t.train(None, &mut |_| {}).unwrap();
-        (deterministic(t.log()), t.agent().online().params().to_vec())
+        let mut t = trainer(&config, seed);
+        (train_to(&mut t, 2), t.agent().online().params().to_vec())
     };
     assert_eq!(run(5), run(5));
     assert_ne!(run(5).1, run(6).1);
 }
 
 #[test]
+fn episode_seeds_follow_the_shared_rule_and_seeds_are_bounded() {
+    let config = DqnConfig {
+        episodes: 2,
+        ..small_config()
+    };
+    let mut t = trainer(&config, 9);
+    let seeds: Vec<u64> = train_to(&mut t, 2).iter().map(|r| r.seed).collect();
+    let (_, mut rule) = lunarlab_eval::EpisodeSeeds::for_run(9);
+    assert_eq!(seeds, vec![rule.next_seed(), rule.next_seed()]);
+    let err = Trainer::new(config.clone(), 1 << 32, lander(&config))
+        .err()
+        .unwrap();
+    assert!(matches!(err, DqnError::Seed(_)), "{err}");
+}
+
+#[test]
+fn the_agent_trains_in_the_configured_environment() {
+    let windy = DqnConfig {
+        episodes: 1,
+        env: lunarlab_env::LunarLanderConfig {
+            enable_wind: true,
+            wind_power: 15.0,
+            max_episode_steps: 50,
+            ..Default::default()
+        },
+        ..small_config()
+    };
+    let calm = DqnConfig {
+        env: lunarlab_env::LunarLanderConfig {
+            enable_wind: false,
+            ..windy.env
+        },
+        ..windy.clone()
+    };
+    let row = |c: &DqnConfig| train_to(&mut trainer(c, 2), 1)[0];
+    let (w, c) = (row(&windy), row(&calm));
+    assert!(w.length <= 50 && c.length <= 50);
+    assert_ne!(w.score, c.score, "wind changes the episode");
+    let err = DqnConfig::from_toml_str("[env]\ncontinuous = true")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("env.continuous"), "{err}");
+    let err = DqnConfig::from_toml_str("[env]\ngravity = 2.0")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("env.gravity") && err.contains('2'), "{err}");
+}
+
+#[test]
 fn corrupt_truncated_and_mismatched_checkpoints_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.ckpt");
-    let mut t = Trainer::new(
-        DqnConfig {
-            max_episodes: 1,
-            ..small_config()
-        },
-        1,
-    )
-    .unwrap();
-    t.train(
-        Some(&CheckpointPlan {
-            path: &path,
-            every: 1,
-        }),
-        &mut |_| {},
-    )
-    .unwrap();
+    let config = DqnConfig {
+        episodes: 1,
+        ..small_config()
+    };
+    let mut t = trainer(&config, 1);
+    train_to(&mut t, 1);
+    t.save_checkpoint(&path).unwrap();
     let bytes = std::fs::read(&path).unwrap();
+    let resume = |p: &std::path::Path| Trainer::resume(p, lander(&config)).err().unwrap();
 
     let truncated = dir.path().join("truncated.ckpt");
     std::fs::write(&truncated, &bytes[..bytes.len() - 100]).unwrap();
-    let err = Trainer::resume(&truncated).err().unwrap().to_string();
+    let err = resume(&truncated).to_string();
     assert!(err.contains("truncated"), "{err}");
 
     let flipped = dir.path().join("flipped.ckpt");
@@ -239,16 +287,27 @@ fn corrupt_truncated_and_mismatched_checkpoints_are_refused() {
     let last = corrupt.len() - 1;
     corrupt[last] ^= 0x40;
     std::fs::write(&flipped, &corrupt).unwrap();
-    let err = Trainer::resume(&flipped).err().unwrap().to_string();
+    let err = resume(&flipped).to_string();
     assert!(err.contains("checksum"), "{err}");
 
     let other = DqnConfig {
         hidden: vec![32],
         ..small_config()
     };
-    let err = Trainer::resume_expecting(&path, &other).err().unwrap();
+    let err = Trainer::resume_expecting(&path, &other, lander(&config))
+        .err()
+        .unwrap();
     assert!(matches!(err, DqnError::Shape(_)), "{err}");
     assert!(err.to_string().contains("[8, 16, 4]"), "{err}");
+    let other = DqnConfig {
+        gamma: 0.5,
+        ..config.clone()
+    };
+    let err = Trainer::resume_expecting(&path, &other, lander(&config))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("another configuration"), "{err}");
 
     let weights = dir.path().join("online.safetensors");
     save_weights(t.agent().online(), &weights).unwrap();
@@ -261,7 +320,7 @@ fn corrupt_truncated_and_mismatched_checkpoints_are_refused() {
         .unwrap()
         .to_string();
     assert!(err.contains("[8, 32, 4]"), "{err}");
-    let err = Trainer::resume(&weights).err().unwrap().to_string();
+    let err = resume(&weights).to_string();
     assert!(err.contains("metadata") || err.contains("format"), "{err}");
 }
 
@@ -269,24 +328,18 @@ fn corrupt_truncated_and_mismatched_checkpoints_are_refused() {
 fn a_nan_loss_stops_training_and_keeps_the_last_good_checkpoint() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.ckpt");
-    let plan = CheckpointPlan {
-        path: &path,
-        every: 1,
+    let config = DqnConfig {
+        episodes: 2,
+        ..small_config()
     };
-    let mut t = Trainer::new(
-        DqnConfig {
-            max_episodes: 2,
-            ..small_config()
-        },
-        4,
-    )
-    .unwrap();
-    t.train(Some(&plan), &mut |_| {}).unwrap();
+    let mut t = trainer(&config, 4);
+    train_to(&mut t, 2);
+    t.save_checkpoint(&path).unwrap();
     let good = std::fs::read(&path).unwrap();
 
-    let mut t = Trainer::resume(&path).unwrap();
+    let mut t = Trainer::resume(&path, lander(&config)).unwrap();
     t.agent_mut().online_mut().params_mut()[0] = f32::NAN;
-    let err = t.run_episode().err().unwrap();
+    let err = t.train_episode().err().unwrap();
     assert!(matches!(err, DqnError::NonFiniteLoss { .. }), "{err}");
     assert!(err.to_string().contains("diverged"), "{err}");
     assert_eq!(
@@ -294,7 +347,7 @@ fn a_nan_loss_stops_training_and_keeps_the_last_good_checkpoint() {
         good,
         "the checkpoint was not touched"
     );
-    let back = Trainer::resume(&path).unwrap();
+    let back = Trainer::resume(&path, lander(&config)).unwrap();
     assert_eq!(back.episodes_done(), 2);
     assert!(back.agent().online().params().iter().all(|p| p.is_finite()));
 }

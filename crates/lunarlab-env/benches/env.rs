@@ -4,16 +4,16 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use lunarlab_env::{
-    Action, AutoresetMode, BaselinePolicy, LunarLander, LunarLanderConfig, VectorEnv,
+    Action, AutoresetMode, BaselinePolicy, Policy, LunarLander, LunarLanderConfig, VectorEnv,
 };
 
 fn step_random_autoreset(c: &mut Criterion) {
     let mut env = LunarLander::new(LunarLanderConfig::default()).unwrap();
-    let mut policy = BaselinePolicy::by_name("random", 1).unwrap();
+    let mut policy = BaselinePolicy::by_name("random", 1, false).unwrap();
     let mut obs = env.reset(Some(0));
     c.bench_function("step (random actions, auto-reset)", |b| {
         b.iter(|| {
-            let step = env.step(policy.act(&obs, false)).unwrap();
+            let step = env.step(policy.act(&obs)).unwrap();
             obs = if step.done() {
                 env.reset(None)
             } else {
@@ -42,11 +42,11 @@ fn vector_step(c: &mut Criterion) {
     for threads in [1, threads] {
         let config = LunarLanderConfig::default();
         let mut vec = VectorEnv::new(config, envs, AutoresetMode::NextStep, threads).unwrap();
-        let mut policy = BaselinePolicy::by_name("random", 1).unwrap();
+        let mut policy = BaselinePolicy::by_name("random", 1, false).unwrap();
         vec.reset(Some(0));
         group.bench_function(format!("{envs} envs, {threads} threads"), |b| {
             b.iter_batched(
-                || -> Vec<Action> { (0..envs).map(|_| policy.act(&[0.0; 8], false)).collect() },
+                || -> Vec<Action> { (0..envs).map(|_| policy.act(&[0.0; 8])).collect() },
                 |actions| {
                     vec.step(&actions).unwrap();
                 },

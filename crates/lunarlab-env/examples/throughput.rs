@@ -12,7 +12,7 @@
 use std::time::{Duration, Instant};
 
 use lunarlab_env::{
-    Action, AutoresetMode, BaselinePolicy, LunarLander, LunarLanderConfig, VectorEnv,
+    Action, AutoresetMode, BaselinePolicy, Policy, LunarLander, LunarLanderConfig, VectorEnv,
 };
 
 struct Options {
@@ -48,13 +48,13 @@ fn options() -> Options {
 /// Random actions with auto-reset for `budget`; returns (steps, elapsed).
 fn single_env(budget: Duration) -> (u64, Duration) {
     let mut env = LunarLander::new(LunarLanderConfig::default()).expect("default config");
-    let mut policy = BaselinePolicy::by_name("random", 1).expect("random policy");
+    let mut policy = BaselinePolicy::by_name("random", 1, false).expect("random policy");
     let mut obs = env.reset(Some(0));
     let started = Instant::now();
     let mut steps = 0u64;
     while started.elapsed() < budget {
         for _ in 0..256 {
-            let step = env.step(policy.act(&obs, false)).expect("valid action");
+            let step = env.step(policy.act(&obs)).expect("valid action");
             obs = if step.done() {
                 env.reset(None)
             } else {
@@ -82,7 +82,7 @@ fn reset_micros(budget: Duration) -> f64 {
 fn vector_env(budget: Duration, envs: usize, threads: usize) -> f64 {
     let config = LunarLanderConfig::default();
     let mut vec = VectorEnv::new(config, envs, AutoresetMode::NextStep, threads).expect("config");
-    let mut policy = BaselinePolicy::by_name("random", 1).expect("random policy");
+    let mut policy = BaselinePolicy::by_name("random", 1, false).expect("random policy");
     vec.reset(Some(0));
     let mut actions = vec![Action::Discrete(0); envs];
     let started = Instant::now();
@@ -90,7 +90,7 @@ fn vector_env(budget: Duration, envs: usize, threads: usize) -> f64 {
     while started.elapsed() < budget {
         for _ in 0..32 {
             for a in &mut actions {
-                *a = policy.act(&[0.0; 8], false);
+                *a = policy.act(&[0.0; 8]);
             }
             vec.step(&actions).expect("valid actions");
         }

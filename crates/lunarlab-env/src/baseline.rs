@@ -3,46 +3,77 @@
 
 use lunarlab_rng::Generator;
 
-use crate::{heuristic_action, Action, Observation};
+use crate::{heuristic_action, Action, Observation, Policy};
 
 /// Offset between an episode's seed and its random policy's default seed, so
 /// the policy's stream is independent of the environment's (the recorder in
 /// `tools/record_gymnasium.py` uses the same convention).
 pub const RANDOM_POLICY_SEED_OFFSET: u64 = 1_000_000;
 
-/// A policy that maps an observation to an action without learning.
+/// Who flies a [`BaselinePolicy`].
 #[derive(Debug, Clone)]
-pub enum BaselinePolicy {
-    /// Gymnasium's hand-written landing controller.
+enum Pilot {
     Heuristic,
-    /// Uniform actions from numpy's `integers(0, 4)` (discrete) or two
-    /// `uniform(-1, 1)` draws cast to f32 (continuous), on its own stream.
     Random(Generator),
-    /// Always action 0 (discrete) or `[0, 0]` (continuous).
     Noop,
 }
 
+/// A policy that maps an observation to an action without learning, for
+/// a discrete or a continuous environment.
+#[derive(Debug, Clone)]
+pub struct BaselinePolicy {
+    pilot: Pilot,
+    continuous: bool,
+}
+
 impl BaselinePolicy {
-    /// The policy named `heuristic`, `random` or `noop`; `random` is seeded
-    /// with `seed`. `None` for any other name.
-    pub fn by_name(name: &str, seed: u64) -> Option<BaselinePolicy> {
-        match name {
-            "heuristic" => Some(BaselinePolicy::Heuristic),
-            "random" => Some(BaselinePolicy::Random(Generator::from_seed(seed))),
-            "noop" => Some(BaselinePolicy::Noop),
-            _ => None,
+    /// Gymnasium's hand-written landing controller.
+    pub fn heuristic(continuous: bool) -> BaselinePolicy {
+        BaselinePolicy {
+            pilot: Pilot::Heuristic,
+            continuous,
         }
     }
 
-    /// The action for `obs` in a discrete or continuous environment.
-    pub fn act(&mut self, obs: &Observation, continuous: bool) -> Action {
-        match self {
-            BaselinePolicy::Heuristic => heuristic_action(obs, continuous),
-            BaselinePolicy::Random(rng) if continuous => {
+    /// Uniform actions on a stream seeded with `seed`: numpy's
+    /// `integers(0, 4)` (discrete) or two `uniform(-1, 1)` draws cast to f32
+    /// (continuous).
+    pub fn random(seed: u64, continuous: bool) -> BaselinePolicy {
+        BaselinePolicy {
+            pilot: Pilot::Random(Generator::from_seed(seed)),
+            continuous,
+        }
+    }
+
+    /// Always action 0 (discrete) or `[0, 0]` (continuous).
+    pub fn noop(continuous: bool) -> BaselinePolicy {
+        BaselinePolicy {
+            pilot: Pilot::Noop,
+            continuous,
+        }
+    }
+
+    /// The policy named `heuristic`, `random` or `noop`; `random` is seeded
+    /// with `seed`. `None` for any other name.
+    pub fn by_name(name: &str, seed: u64, continuous: bool) -> Option<BaselinePolicy> {
+        match name {
+            "heuristic" => Some(BaselinePolicy::heuristic(continuous)),
+            "random" => Some(BaselinePolicy::random(seed, continuous)),
+            "noop" => Some(BaselinePolicy::noop(continuous)),
+            _ => None,
+        }
+    }
+}
+
+impl Policy for BaselinePolicy {
+    fn act(&mut self, obs: &Observation) -> Action {
+        match &mut self.pilot {
+            Pilot::Heuristic => heuristic_action(obs, self.continuous),
+            Pilot::Random(rng) if self.continuous => {
                 Action::Continuous([rng.uniform(-1.0, 1.0) as f32, rng.uniform(-1.0, 1.0) as f32])
             }
-            BaselinePolicy::Random(rng) => Action::Discrete(rng.integers(0, 4) as u8),
-            BaselinePolicy::Noop => Action::noop(continuous),
+            Pilot::Random(rng) => Action::Discrete(rng.integers(0, 4) as u8),
+            Pilot::Noop => Action::noop(self.continuous),
         }
     }
 }

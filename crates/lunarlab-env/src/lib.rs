@@ -5,13 +5,17 @@
 //!   same episode as `env.reset(seed=seed)` in gymnasium: the random stream is
 //!   numpy's (see `lunarlab-rng`) and is drawn in gymnasium's order.
 //! * [`VectorEnv`]: N copies stepped as a batch with gymnasium's auto-reset.
-//! * [`heuristic_action`]: gymnasium's hand-written landing controller.
+//! * [`Env`] and [`Policy`]: gymnasium's reset/step and a policy, as traits
+//!   every trainer and evaluator is written against.
+//! * [`heuristic_action`]: gymnasium's hand-written landing controller, also
+//!   a [`Policy`] as [`BaselinePolicy::heuristic`].
 //! * [`Scene`]: what a renderer needs; this crate draws nothing itself.
 //!
 //! The crate knows nothing of agents: it is the world they act in.
 
 #![warn(missing_docs)]
 
+mod api;
 mod baseline;
 mod config;
 pub mod consts;
@@ -23,6 +27,7 @@ pub mod scene;
 mod spin_pool;
 mod vector;
 
+pub use api::{Env, Policy, ACTIONS};
 pub use baseline::{BaselinePolicy, RANDOM_POLICY_SEED_OFFSET};
 pub use config::LunarLanderConfig;
 pub use error::EnvError;

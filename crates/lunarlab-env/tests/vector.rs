@@ -2,11 +2,11 @@
 //! modes, and identical results on one thread or several.
 
 use lunarlab_env::{
-    Action, AutoresetMode, BaselinePolicy, EnvError, LunarLander, LunarLanderConfig, VectorEnv,
+    Action, AutoresetMode, BaselinePolicy, Policy, EnvError, LunarLander, LunarLanderConfig, VectorEnv,
 };
 
 fn random_actions(policy: &mut BaselinePolicy, n: usize) -> Vec<Action> {
-    (0..n).map(|_| policy.act(&[0.0; 8], false)).collect()
+    (0..n).map(|_| policy.act(&[0.0; 8])).collect()
 }
 
 #[test]
@@ -28,7 +28,7 @@ fn follow_copy_zero(mode: AutoresetMode) {
     let mut single = LunarLander::new(config).unwrap();
     vec.reset(Some(0));
     single.reset(Some(0));
-    let mut policy = BaselinePolicy::by_name("random", 9).unwrap();
+    let mut policy = BaselinePolicy::by_name("random", 9, false).unwrap();
     let mut single_needs_reset = false;
     let mut episodes_ended = 0;
     for _ in 0..600 {
@@ -85,7 +85,7 @@ fn threads_do_not_change_results() {
     let config = LunarLanderConfig::default();
     let run = |threads| {
         let mut vec = VectorEnv::new(config, 7, AutoresetMode::NextStep, threads).unwrap();
-        let mut policy = BaselinePolicy::by_name("random", 4).unwrap();
+        let mut policy = BaselinePolicy::by_name("random", 4, false).unwrap();
         vec.reset(Some(100));
         let mut trace = Vec::new();
         for _ in 0..300 {

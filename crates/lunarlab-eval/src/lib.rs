@@ -11,27 +11,24 @@
 //!   time limit ended it).
 //!
 //! Evaluation episodes use seeds `seed_base + i` with [`EVAL_SEED_BASE`] =
-//! 2^40 by default. Training loops seed every episode below 2^40 (the
-//! tabular trainer draws episode seeds from its run's stream in [0, 2^32);
-//! the DQN trainer uses `run_seed * 2^20 + episode`), so training and
-//! evaluation never share an episode.
+//! 2^40 by default. Every trainer draws its training episodes' seeds with
+//! [`EpisodeSeeds`], in [0, 2^32), so training and evaluation never share
+//! an episode.
+//!
+//! Training loops share two more pieces here: [`EpisodeLog`], the one row
+//! type of every training log, and [`TrailingMean`], the running mean of
+//! the last N returns behind progress lines, the paper's early stop and
+//! "episodes to 200".
 
 #![warn(missing_docs)]
 
-pub mod paper;
+mod log;
 
-use lunarlab_env::{
-    Action, EnvError, LunarLander, LunarLanderConfig, Observation, Step, Termination,
-};
+pub use log::{first_reached, EpisodeLog, EpisodeSeeds, TrailingMean, MAX_RUN_SEED};
+
+use lunarlab_env::{EnvError, LunarLander, LunarLanderConfig, Policy, Step, Termination};
 use lunarlab_rng::Generator;
 use serde::{Deserialize, Serialize};
-
-/// Anything that picks an action for an observation: a trained agent, the
-/// heuristic, a random policy.
-pub trait Policy {
-    /// The action to take in `obs`.
-    fn act(&mut self, obs: &Observation) -> Action;
-}
 
 /// First seed of the held-out evaluation episodes (2^40).
 pub const EVAL_SEED_BASE: u64 = 1 << 40;
@@ -241,6 +238,60 @@ pub struct Aggregate {
     pub iqm_ci: (f64, f64),
 }
 
+/// Bootstrap resamples behind every interval across seeds that lunarlab
+/// reports (`train`, `eval`, `reproduce`).
+pub const BOOTSTRAP_RESAMPLES: usize = 2000;
+
+/// One value per training seed aggregated as lunarlab reports it:
+/// [`BOOTSTRAP_RESAMPLES`] resamples from a stream seeded with 0, so the
+/// same values always give the same interval.
+pub fn across_seeds(values: &[f64]) -> Aggregate {
+    aggregate(values, BOOTSTRAP_RESAMPLES, 0)
+}
+
+/// The paper's four metrics aggregated across training seeds, each seed
+/// counted by its mean over its held-out episodes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MetricsAcross {
+    /// Average score.
+    pub average_score: Aggregate,
+    /// Probability of success.
+    pub probability_of_success: Aggregate,
+    /// Average fuel consumption.
+    pub average_fuel: Aggregate,
+    /// Average terminal score.
+    pub average_terminal_score: Aggregate,
+}
+
+impl MetricsAcross {
+    /// The four metrics of one evaluation per seed.
+    ///
+    /// # Panics
+    /// If there are no seeds.
+    pub fn of<'a>(seeds: impl IntoIterator<Item = &'a PaperMetrics>) -> MetricsAcross {
+        let seeds: Vec<&PaperMetrics> = seeds.into_iter().collect();
+        let metric = |f: fn(&PaperMetrics) -> f64| {
+            across_seeds(&seeds.iter().map(|m| f(m)).collect::<Vec<f64>>())
+        };
+        MetricsAcross {
+            average_score: metric(|m| m.average_score.mean),
+            probability_of_success: metric(|m| m.probability_of_success.mean),
+            average_fuel: metric(|m| m.average_fuel.mean),
+            average_terminal_score: metric(|m| m.average_terminal_score.mean),
+        }
+    }
+
+    /// The four, named as the paper's tables name them.
+    pub fn named(&self) -> [(&'static str, &Aggregate); 4] {
+        [
+            ("average score", &self.average_score),
+            ("probability of success", &self.probability_of_success),
+            ("average fuel consumption", &self.average_fuel),
+            ("average terminal score", &self.average_terminal_score),
+        ]
+    }
+}
+
 /// rliable's interquartile mean: sort, drop `floor(n / 4)` values at each
 /// end, average the rest.
 pub fn interquartile_mean(values: &[f64]) -> f64 {
@@ -343,14 +394,7 @@ mod termination_name {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use lunarlab_env::heuristic_action;
-
-    struct Heuristic;
-    impl Policy for Heuristic {
-        fn act(&mut self, obs: &Observation) -> Action {
-            heuristic_action(obs, false)
-        }
-    }
+    use lunarlab_env::BaselinePolicy;
 
     #[test]
     fn iqm_drops_a_quarter_at_each_end() {
@@ -426,7 +470,7 @@ mod tests {
             seed_base: 0,
             ..EvalConfig::default()
         };
-        let eval = evaluate(&mut Heuristic, &config).unwrap();
+        let eval = evaluate(&mut BaselinePolicy::heuristic(false), &config).unwrap();
         assert_eq!(eval.episodes.len(), 100);
         assert!(
             (eval.metrics.average_score.mean - 252.83).abs() < 1.0,

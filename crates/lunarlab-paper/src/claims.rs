@@ -413,7 +413,7 @@ pub(super) fn claims(r: &Reproduction) -> Vec<Claim> {
         ),
     ));
 
-    let (x, y, v) = q_peak(&r.q_surface.0);
+    let (x, y, v) = q_peak(&r.q_surface);
     let distance = x.hypot(y);
     out.push(claim(
         "Heuristic DQN's Q-values over (x, y) are highest near the landing pad at [0, 0].",

@@ -1,11 +1,12 @@
 //! The paper, as experiments and as a report. [`plan`] says what the
 //! reproduction trains (which preset makes which row or curve, on how many
-//! seeds); [`Reproduction`] holds what training and evaluation returned; and
-//! [`write`] turns it into a [`lunarlab_report::Report`] (every table of the
-//! paper with its published numbers beside ours, the figures, and each of the
-//! paper's claims checked) written as `index.html` and `README.md`, with the
-//! raw data as CSV. The command line (`lunarlab reproduce`) trains, draws and
-//! calls this crate; it holds none of the paper's logic.
+//! seeds); [`reproduce::train`] trains and evaluates it through
+//! `lunarlab-train` into a [`Reproduction`]; and [`write`] turns that into a
+//! [`lunarlab_report::Report`] (every table of the paper with its published
+//! numbers, [`published`], beside ours, the figures, and each of the paper's
+//! claims checked) written as `index.html` and `README.md`, with the raw
+//! data as CSV. The command line (`lunarlab reproduce`) parses flags, draws
+//! the figures and calls this crate; it holds none of the paper's logic.
 //!
 //! The tables are built in `tables`, the claims checked in `claims`, the raw
 //! data laid out in `data`.
@@ -15,9 +16,11 @@
 mod claims;
 mod data;
 pub mod plan;
+pub mod published;
+pub mod reproduce;
 mod tables;
 
-pub use plan::{experiment_by_id, Experiment, Plan, Stage, EXPERIMENTS};
+pub use plan::{experiment_by_id, named_plan, Experiment, Plan, Stage, EXPERIMENTS};
 
 use data::{evaluation_csv, summary_csv, training_csv};
 use tables::*;
@@ -25,15 +28,14 @@ use tables::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use lunarlab_eval::paper::{paper_row, PaperRow};
-use lunarlab_eval::{aggregate, Aggregate, Evaluation, PaperMetrics};
+use lunarlab_eval::{across_seeds, Aggregate, EpisodeLog, Evaluation, PaperMetrics};
 use lunarlab_plot::{QSurface, Smoothing};
 use lunarlab_report::{
     html, markdown, Block, Cell, Claim, Figure, Measured, Report, Section, Table, Verdict,
 };
-use lunarlab_runs::RunDir;
-
-use lunarlab_runs::{LogRow, SeedResult};
+use lunarlab_runs::SeedResult;
+use lunarlab_train::{Run, RunConfig};
+use published::{paper_row, PaperRow};
 
 /// Why a reproduction's report could not be made.
 #[derive(Debug, thiserror::Error)]
@@ -49,6 +51,21 @@ pub enum PaperError {
     /// The results lack something every table needs.
     #[error("the reproduction is incomplete: {0}")]
     Incomplete(String),
+    /// Training or evaluating an experiment failed.
+    #[error("experiment {id}")]
+    Experiment {
+        /// The experiment.
+        id: &'static str,
+        /// Why.
+        #[source]
+        source: lunarlab_train::TrainError,
+    },
+    /// Training, evaluating or loading a run failed.
+    #[error(transparent)]
+    Train(#[from] lunarlab_train::TrainError),
+    /// The environment refused an evaluation.
+    #[error(transparent)]
+    Env(#[from] lunarlab_env::EnvError),
     /// A file could not be written.
     #[error("cannot write {path}")]
     Write {
@@ -72,8 +89,14 @@ pub const EPSILONS: [f64; 3] = [0.0, 0.01, 0.05];
 pub const Q_SURFACE_PNG: &str = "figures/qsurface-heuristic-dqn.png";
 /// Where the Q-surface values go.
 pub const Q_SURFACE_CSV: &str = "data/qsurface-heuristic-dqn.csv";
-/// Bootstrap resamples behind every interval.
-const RESAMPLES: usize = 2000;
+/// The title drawn on the Q-surface picture.
+pub const Q_SURFACE_TITLE: &str = "Heuristic DQN: Q(x, y, 0, 0, 0, 0, 0, 0; a), seed 0";
+/// Bootstrap resamples behind every interval (the workspace's one number).
+const RESAMPLES: usize = lunarlab_eval::BOOTSTRAP_RESAMPLES;
+/// The experiment whose Q-values the report pictures (its seed 0).
+const Q_SURFACE_OF: &str = "dqn-heuristic";
+/// The experiment the epsilon table evaluates again.
+const EPSILON_OF: &str = "table1-q-learning";
 
 /// The rows of Table 1, in the paper's order.
 const TABLE_1: [&str; 9] = [
@@ -114,15 +137,15 @@ pub struct Outcome {
     /// What was trained.
     pub experiment: Experiment,
     /// Its run folder.
-    pub run: RunDir,
-    /// Its resolved configuration (TOML).
-    pub config: String,
-    /// Its episode budget (tabular `episodes`, DQN `max_episodes`).
+    pub run: Run,
+    /// Its configuration.
+    pub config: RunConfig,
+    /// Its episode budget.
     pub budget: u64,
     /// Each seed's result, in seed order.
     pub results: Vec<SeedResult>,
     /// Each seed's training log.
-    pub logs: Vec<Vec<LogRow>>,
+    pub logs: Vec<Vec<EpisodeLog>>,
 }
 
 impl Outcome {
@@ -137,12 +160,6 @@ impl Outcome {
     /// One held-out metric aggregated across seeds.
     fn metric(&self, metric: Metric) -> Aggregate {
         across(self.results.iter().map(|r| &r.evaluation), metric)
-    }
-
-    /// A number in its configuration's `[heuristic]` table (DQN agents).
-    fn heuristic_setting(&self, key: &str) -> Option<f64> {
-        let table: toml::Table = self.config.parse().ok()?;
-        table.get("heuristic")?.get(key)?.as_float()
     }
 
     /// Seeds whose 100-episode training mean reached 200.
@@ -189,8 +206,8 @@ pub struct Reproduction {
     pub epsilon: Vec<(f64, Vec<Evaluation>)>,
     /// Gymnasium's heuristic controller on the held-out episodes.
     pub gym: Evaluation,
-    /// Heuristic DQN's Q-surface (seed 0) and its CSV.
-    pub q_surface: (QSurface, String),
+    /// Heuristic DQN's Q-surface (seed 0).
+    pub q_surface: QSurface,
 }
 
 impl Reproduction {
@@ -292,7 +309,7 @@ impl Metric {
 }
 
 fn agg(values: &[f64]) -> Aggregate {
-    aggregate(values, RESAMPLES, 0)
+    across_seeds(values)
 }
 
 /// A metric aggregated across seeds: one value per evaluation.
@@ -388,7 +405,7 @@ pub struct Flight {
     /// The agent's label.
     pub label: String,
     /// Its run (seed 0 flies), or none for gymnasium's heuristic.
-    pub run: Option<RunDir>,
+    pub run: Option<Run>,
     /// Which policy flew, for the caption.
     pub pilot: String,
     /// The GIF, relative to the report.
@@ -461,12 +478,7 @@ fn differences(r: &Reproduction) -> String {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
             (lo.min(v), hi.max(v))
         });
-    let heuristic = r.outcome("dqn-heuristic");
-    let setting = |key| {
-        heuristic
-            .heuristic_setting(key)
-            .map_or_else(|| "unset".to_string(), |v| format!("{v}"))
-    };
+    let heuristic = *r.outcome("dqn-heuristic").config.agent.heuristic();
     let mc_fuel = r.outcome("table1-monte-carlo").metric(Metric::Fuel).mean;
     let monte_carlo = if mc_fuel > 10.0 {
         format!(
@@ -484,14 +496,7 @@ fn differences(r: &Reproduction) -> String {
          seeds and no episode counts, and neither the heuristic's decay factor p nor the pad radius (here p = {} \
          every {} episodes and radius {}). {monte_carlo} The environment is gymnasium's LunarLander-v3, checked against \
          recordings of gymnasium itself.",
-        setting("decay"),
-        heuristic
-            .config
-            .parse::<toml::Table>()
-            .ok()
-            .and_then(|t| t.get("heuristic")?.get("decay_every")?.as_integer())
-            .map_or_else(|| "?".to_string(), |v| v.to_string()),
-        setting("pad_radius"),
+        heuristic.decay, heuristic.decay_every, heuristic.pad_radius,
     )
 }
 
@@ -713,7 +718,7 @@ mod tests {
             outcomes: Vec::new(),
             epsilon: Vec::new(),
             gym: nothing,
-            q_surface: (QSurface::lander(vec![0.0, 1.0], Vec::new()), String::new()),
+            q_surface: QSurface::lander(vec![0.0, 1.0], Vec::new()),
         };
         let dir = std::env::temp_dir().join("lunarlab-paper-incomplete-test");
         let err = write(&r, &dir).unwrap_err();

@@ -5,6 +5,28 @@ use serde::{Deserialize, Serialize};
 
 use crate::PaperError;
 
+include!(concat!(env!("OUT_DIR"), "/plans.rs"));
+
+/// The named `reproduce` preset (`configs/reproduce/NAME.toml`), with
+/// `--seeds` applied, and its text.
+pub fn named_plan(name: &str, seeds: Option<u64>) -> Result<(Plan, &'static str), PaperError> {
+    let (_, text) = REPRODUCE_PRESETS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .ok_or_else(|| {
+            let names: Vec<&str> = REPRODUCE_PRESETS.iter().map(|p| p.0).collect();
+            PaperError::Plan {
+                origin: format!("--preset {name}"),
+                message: format!(
+                    "no such reproduce preset; choose one of {}",
+                    names.join(", ")
+                ),
+            }
+        })?;
+    let plan = Plan::from_toml(text, &format!("configs/reproduce/{name}.toml"), seeds)?;
+    Ok((plan, text))
+}
+
 /// A `reproduce` preset: how many seeds and how much training.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -91,7 +113,7 @@ impl Stage {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Experiment {
     /// Its run folder's name, and the key of its row among the paper's
-    /// published numbers (`lunarlab_eval::paper`), if it has one.
+    /// published numbers (`crate::published`), if it has one.
     pub id: &'static str,
     /// Its label in tables and legends.
     pub label: &'static str,

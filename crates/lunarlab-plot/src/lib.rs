@@ -42,7 +42,7 @@ pub enum PlotError {
         message: String,
     },
     /// Encoding or writing the PNG failed.
-    #[error("cannot write {path}: {source}")]
+    #[error("cannot write {path}")]
     Write {
         /// The destination.
         path: PathBuf,
@@ -367,6 +367,42 @@ impl QSurface {
             action_names: LANDER_ACTIONS.map(String::from).to_vec(),
         }
     }
+
+    /// The paper's picture of any agent: its four action values at every
+    /// point of the grid `x, y` in -1, -0.9, ..., 1, as `values(x, y)`
+    /// gives them (the paper fixes the other six state variables at 0).
+    pub fn paper_grid(mut values: impl FnMut(f64, f64) -> [f64; 4]) -> QSurface {
+        let coords: Vec<f64> = (-10..=10).map(|i| f64::from(i) / 10.0).collect();
+        let n = coords.len();
+        let mut q = vec![vec![vec![0.0; n]; n]; 4];
+        for (iy, &y) in coords.iter().enumerate() {
+            for (ix, &x) in coords.iter().enumerate() {
+                for (a, v) in values(x, y).into_iter().enumerate() {
+                    q[a][iy][ix] = v;
+                }
+            }
+        }
+        QSurface::lander(coords, q)
+    }
+
+    /// The values as CSV: `x,y,q0,...`, one row per point, y outer.
+    pub fn to_csv(&self) -> String {
+        let mut csv = String::from("x,y");
+        for a in 0..self.q.len() {
+            csv.push_str(&format!(",q{a}"));
+        }
+        csv.push('\n');
+        for (iy, y) in self.ys.iter().enumerate() {
+            for (ix, x) in self.xs.iter().enumerate() {
+                csv.push_str(&format!("{x},{y}"));
+                for grid in &self.q {
+                    csv.push_str(&format!(",{}", grid[iy][ix]));
+                }
+                csv.push('\n');
+            }
+        }
+        csv
+    }
 }
 
 /// Draws one heat map per action on a shared colour scale, with a colour bar:
@@ -471,6 +507,17 @@ pub fn q_surface_heatmaps(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_paper_grid_samples_every_point_once_in_csv_order() {
+        let surface = QSurface::paper_grid(|x, y| [x, y, x + y, 0.0]);
+        assert_eq!((surface.xs.len(), surface.xs[0], surface.xs[20]), (21, -1.0, 1.0));
+        assert_eq!(surface.q[0][3][13], surface.xs[13]);
+        assert_eq!(surface.q[1][3][13], surface.ys[3]);
+        let csv = surface.to_csv();
+        assert_eq!(csv.lines().count(), 1 + 21 * 21);
+        assert!(csv.starts_with("x,y,q0,q1,q2,q3\n-1,-1,-1,-1,-2,0\n-0.9,-1,"), "{csv}");
+    }
 
     #[test]
     fn block_means_average_whole_blocks_only() {

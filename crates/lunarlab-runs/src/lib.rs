@@ -23,7 +23,7 @@
 
 mod result;
 
-pub use result::{solved_at, LogRow, SeedResult};
+pub use result::SeedResult;
 
 use std::path::{Path, PathBuf};
 
@@ -54,7 +54,7 @@ pub enum RunError {
         path: PathBuf,
     },
     /// Reading or writing failed.
-    #[error("{path}: {source}")]
+    #[error("cannot read or write {path}")]
     Io {
         /// The file or folder.
         path: PathBuf,
@@ -80,9 +80,18 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
     }
 }
 
+/// The run-folder format this build writes and reads. Format 2 (lunarlab
+/// 0.1 after the training seam) has one configuration vocabulary for both
+/// families, one log row and one episode-seed rule; folders of format 1
+/// (no `format` key) are refused with the command that retrains them.
+pub const RUN_FORMAT: u32 = 2;
+
 /// Who made a run and with what.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
+    /// The run-folder format ([`RUN_FORMAT`]; 1 for folders without it).
+    #[serde(default = "first_format")]
+    pub format: u32,
     /// Algorithm name as given to `--algo`.
     pub algo: String,
     /// Heuristic mode (`off`, `vanishing`, `potential`).
@@ -97,6 +106,10 @@ pub struct Manifest {
     pub git_commit: String,
     /// The command line.
     pub command: Vec<String>,
+}
+
+fn first_format() -> u32 {
+    1
 }
 
 /// A run folder on disk.
@@ -263,6 +276,7 @@ mod tests {
 
     fn manifest() -> Manifest {
         Manifest {
+            format: RUN_FORMAT,
             algo: "dqn".into(),
             heuristic: "vanishing".into(),
             preset: Some("table1-dqn-heuristic".into()),

@@ -10,7 +10,7 @@
 //! records every observation and prints, per dimension, the minimum, the
 //! 0.1% and 99.9% quantiles and the maximum, as one JSON object per line.
 
-use lunarlab_env::{heuristic_action, BaselinePolicy, LunarLander, LunarLanderConfig};
+use lunarlab_env::{BaselinePolicy, LunarLander, LunarLanderConfig, Policy};
 
 const NAMES: [&str; 8] = [
     "x",
@@ -25,7 +25,8 @@ const NAMES: [&str; 8] = [
 
 fn main() -> Result<(), lunarlab_env::EnvError> {
     let mut env = LunarLander::new(LunarLanderConfig::default())?;
-    let mut random = BaselinePolicy::by_name("random", 1).expect("random is a baseline");
+    let mut heuristic = BaselinePolicy::heuristic(false);
+    let mut random = BaselinePolicy::random(1, false);
     let mut columns: Vec<Vec<f32>> = vec![Vec::new(); 8];
     for policy in ["heuristic", "random"] {
         for seed in 0..200 {
@@ -35,9 +36,9 @@ fn main() -> Result<(), lunarlab_env::EnvError> {
                     column.push(value);
                 }
                 let action = if policy == "heuristic" {
-                    heuristic_action(&obs, false)
+                    heuristic.act(&obs)
                 } else {
-                    random.act(&obs, false)
+                    random.act(&obs)
                 };
                 let step = env.step(action)?;
                 if step.done() {

@@ -13,10 +13,52 @@
 //! (the target is under 20%). A first line times the environment alone with
 //! uniformly random actions, for reference.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
-use lunarlab_env::{BaselinePolicy, LunarLander, LunarLanderConfig};
-use lunarlab_tabular::{Algorithm, CoderKind, Preset, Resolution, TabularConfig, Timed, Trainer};
+use lunarlab_env::{
+    Action, BaselinePolicy, Env, EnvError, LunarLander, LunarLanderConfig, Observation, Policy,
+    Step,
+};
+use lunarlab_tabular::{Algorithm, CoderKind, Preset, Resolution, TabularConfig, Trainer};
+
+/// Wraps an environment and adds up the wall time spent inside it, so a
+/// training step splits into the environment's share and the agent's.
+struct Timed<E> {
+    /// The wrapped environment.
+    inner: E,
+    /// Time spent in `reset` and `step` so far.
+    elapsed: Duration,
+    /// Steps taken so far.
+    steps: u64,
+}
+
+impl<E> Timed<E> {
+    /// Starts timing `inner` from zero.
+    fn new(inner: E) -> Timed<E> {
+        Timed {
+            inner,
+            elapsed: Duration::ZERO,
+            steps: 0,
+        }
+    }
+}
+
+impl<E: Env> Env for Timed<E> {
+    fn reset(&mut self, seed: Option<u64>) -> Observation {
+        let start = Instant::now();
+        let obs = self.inner.reset(seed);
+        self.elapsed += start.elapsed();
+        obs
+    }
+
+    fn step(&mut self, action: Action) -> Result<Step, EnvError> {
+        let start = Instant::now();
+        let step = self.inner.step(action);
+        self.elapsed += start.elapsed();
+        self.steps += 1;
+        step
+    }
+}
 
 fn setups() -> Vec<(&'static str, TabularConfig)> {
     let with = |algorithm, kind, tilings, preset| {
@@ -67,11 +109,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
 
     let mut env = LunarLander::new(LunarLanderConfig::default())?;
-    let mut random = BaselinePolicy::by_name("random", 1).expect("random is a baseline");
+    let mut random = BaselinePolicy::by_name("random", 1, false).expect("random is a baseline");
     let (mut steps, start) = (0u64, Instant::now());
     let mut obs = env.reset(Some(0));
     while start.elapsed().as_secs_f64() < 3.0 {
-        let step = env.step(random.act(&obs, false))?;
+        let step = env.step(random.act(&obs))?;
         steps += 1;
         obs = if step.done() {
             env.reset(None)
@@ -89,7 +131,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let env = Timed::new(LunarLander::new(config.env)?);
         let mut trainer = Trainer::new(config, 0, env)?;
         let start = Instant::now();
-        trainer.train(|_| {})?;
+        while trainer.episodes_done() < episodes {
+            trainer.train_episode()?;
+        }
         let total = start.elapsed().as_secs_f64();
         let timed = trainer.env();
         let env_s = timed.elapsed.as_secs_f64();

@@ -30,23 +30,23 @@
 //!   `r_t` when it computes a target or a return, with the heuristic's weight
 //!   for the current episode; the log's `score` is the environment's own
 //!   return, unshaped.
-//! * **Seeds.** Training episode seeds are drawn, one per episode, from a
-//!   stream of the run seed (numpy `integers(0, 2^32)`), so they never meet
-//!   the evaluation seeds (`2^40 + i`), and a checkpoint (which stores that
-//!   stream's state) resumes on exactly the episode that would have come next.
+//! * **Seeds.** Training episode seeds come from `lunarlab_eval::EpisodeSeeds`,
+//!   the rule every trainer shares (numpy `integers(0, 2^32)` from the run
+//!   seed's second child stream; exploration draws from the first), so they
+//!   never meet the evaluation seeds (`2^40 + i`), and a checkpoint (which
+//!   stores both streams) resumes on exactly the episode that would have
+//!   come next.
 
 use ahash::AHashMap;
-use lunarlab_env::Observation;
-use lunarlab_eval::{evaluate, EpisodeTracker, EvalConfig, Evaluation, EVAL_SEED_BASE};
-use lunarlab_rng::{Generator, SeedSequence};
+use lunarlab_env::{Action, Env, Observation, ACTIONS};
+use lunarlab_eval::{EpisodeLog, EpisodeSeeds, EpisodeTracker, MAX_RUN_SEED};
+use lunarlab_rng::Generator;
 use lunarlab_shaping::Shaping;
-use serde::{Deserialize, Serialize};
 
-use crate::config::{Algorithm, CoderConfig, CoderKind, EvalSettings};
+use crate::config::{Algorithm, CoderConfig, CoderKind};
 use crate::policy::{epsilon_greedy, AgentPolicy};
 use crate::{
-    Checkpoint, Environment, HashedTileCoder, PaperTileCoder, QFunction, TabularConfig,
-    TabularError, VisitKey, ACTIONS,
+    Checkpoint, HashedTileCoder, PaperTileCoder, QFunction, TabularConfig, TabularError, VisitKey,
 };
 
 /// Either tile coder, as the configuration chose.
@@ -108,38 +108,6 @@ impl QFunction for Coder {
     }
 }
 
-/// One row of the training log: what an episode did and with which
-/// hyperparameters.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct EpisodeLog {
-    /// Episode index, from 0.
-    pub episode: u64,
-    /// The environment seed of the episode.
-    pub seed: u64,
-    /// The environment's return (unshaped).
-    pub score: f64,
-    /// The return the agent learned from (shaped; equal to `score` when
-    /// shaping is off).
-    pub shaped_return: f64,
-    /// Steps.
-    pub length: u32,
-    /// Steps that fired an engine (the paper's fuel).
-    pub fuel: u32,
-    /// Reward of the last step.
-    pub terminal_reward: f64,
-    /// Training epsilon.
-    pub epsilon: f64,
-    /// Learning rate `alpha_t`.
-    pub alpha: f64,
-    /// Heuristic weight (0 when shaping is off).
-    pub heuristic_weight: f64,
-    /// Steps whose greedy choice was a tie between actions (all-zero values
-    /// of unvisited tiles, mostly), broken by the configured rule.
-    pub greedy_ties: u32,
-    /// Tiles holding a value after the episode.
-    pub tiles: u64,
-}
-
 /// A training run in progress: configuration, environment, table, streams.
 pub struct Trainer<E> {
     config: TabularConfig,
@@ -148,19 +116,21 @@ pub struct Trainer<E> {
     q: Coder,
     run_seed: u64,
     episodes_completed: u64,
+    env_steps: u64,
     exploration_rng: Generator,
-    seed_rng: Generator,
+    seed_rng: EpisodeSeeds,
 }
 
-impl<E: Environment> Trainer<E> {
-    /// A fresh run: zero table, streams spawned from `run_seed` (one for
-    /// exploration, one for episode seeds).
+impl<E: Env> Trainer<E> {
+    /// A fresh run: zero table, exploration and episode seeds from
+    /// `run_seed` (below `lunarlab_eval::MAX_RUN_SEED`).
     pub fn new(config: TabularConfig, run_seed: u64, env: E) -> Result<Trainer<E>, TabularError> {
         config.validate()?;
-        let shaping = Shaping::new(config.shaping).expect("validated with the config");
-        let mut streams = SeedSequence::new(run_seed).spawn(2).into_iter();
-        let mut next = || Generator::from_seed_sequence(&streams.next().expect("spawned two"));
-        let (exploration_rng, seed_rng) = (next(), next());
+        if run_seed >= MAX_RUN_SEED {
+            return Err(TabularError::RunSeed(run_seed));
+        }
+        let shaping = Shaping::new(config.heuristic).expect("validated with the config");
+        let (exploration_rng, seed_rng) = EpisodeSeeds::for_run(run_seed);
         Ok(Trainer {
             q: Coder::new(&config.coder)?,
             config,
@@ -168,6 +138,7 @@ impl<E: Environment> Trainer<E> {
             env,
             run_seed,
             episodes_completed: 0,
+            env_steps: 0,
             exploration_rng,
             seed_rng,
         })
@@ -177,14 +148,16 @@ impl<E: Environment> Trainer<E> {
     pub fn resume(checkpoint: Checkpoint, env: E) -> Result<Trainer<E>, TabularError> {
         checkpoint.config.validate()?;
         Ok(Trainer {
-            shaping: Shaping::new(checkpoint.config.shaping).expect("validated with the config"),
+            shaping: Shaping::new(checkpoint.config.heuristic)
+                .expect("validated with the config"),
             config: checkpoint.config,
             env,
             q: checkpoint.q,
             run_seed: checkpoint.run_seed,
             episodes_completed: checkpoint.episodes_completed,
+            env_steps: checkpoint.env_steps,
             exploration_rng: Generator::from_state(checkpoint.exploration_rng),
-            seed_rng: Generator::from_state(checkpoint.seed_rng),
+            seed_rng: EpisodeSeeds::from_state(checkpoint.seed_rng),
         })
     }
 
@@ -194,6 +167,7 @@ impl<E: Environment> Trainer<E> {
             config: self.config.clone(),
             run_seed: self.run_seed,
             episodes_completed: self.episodes_completed,
+            env_steps: self.env_steps,
             exploration_rng: self.exploration_rng.state(),
             seed_rng: self.seed_rng.state(),
             q: self.q.clone(),
@@ -215,18 +189,19 @@ impl<E: Environment> Trainer<E> {
         &self.env
     }
 
+    /// The run seed.
+    pub fn run_seed(&self) -> u64 {
+        self.run_seed
+    }
+
     /// Training episodes completed so far.
-    pub fn episodes_completed(&self) -> u64 {
+    pub fn episodes_done(&self) -> u64 {
         self.episodes_completed
     }
 
-    /// Trains until `config.episodes` episodes are done, calling `on_episode`
-    /// with each episode's log row.
-    pub fn train(&mut self, mut on_episode: impl FnMut(&EpisodeLog)) -> Result<(), TabularError> {
-        while self.episodes_completed < self.config.episodes {
-            on_episode(&self.train_episode()?);
-        }
-        Ok(())
+    /// Environment steps taken so far.
+    pub fn env_steps(&self) -> u64 {
+        self.env_steps
     }
 
     /// Plays one training episode and learns from it.
@@ -238,7 +213,7 @@ impl<E: Environment> Trainer<E> {
         let alpha = self.config.learning_rate.at(episode);
         let epsilon = self.config.exploration.at(episode);
         let weight = self.shaping.weight_at(episode);
-        let seed = self.seed_rng.integers(0, 1 << 32) as u64;
+        let seed = self.seed_rng.next_seed();
 
         let mut tracker = EpisodeTracker::new();
         let mut ties = 0u32;
@@ -247,14 +222,14 @@ impl<E: Environment> Trainer<E> {
         let mut trajectory: Vec<(Observation, usize, f64)> = Vec::new();
 
         // Sample a_t from pi^eps(x_t); `values` is Q(x_t, .) at that moment.
-        let mut obs = self.env.reset(seed);
+        let mut obs = self.env.reset(Some(seed));
         let mut values = self.q.values(&obs);
         let (mut action, tied) =
             epsilon_greedy(&values, epsilon, tie_break, &mut self.exploration_rng);
         ties += u32::from(tied);
         let step = loop {
             // Execute a_t, observe x_{t+1}, r_t, o_t; shape r_t.
-            let step = self.env.step(action)?;
+            let step = self.env.step(Action::Discrete(action as u8))?;
             tracker.record(&step);
             let reward =
                 self.shaping
@@ -326,6 +301,7 @@ impl<E: Environment> Trainer<E> {
 
         self.episodes_completed += 1;
         let summary = tracker.finish();
+        self.env_steps += u64::from(summary.length);
         Ok(EpisodeLog {
             episode,
             seed,
@@ -335,10 +311,14 @@ impl<E: Environment> Trainer<E> {
             fuel: summary.fuel,
             terminal_reward: summary.terminal_reward,
             epsilon,
-            alpha,
             heuristic_weight: weight,
-            greedy_ties: ties,
-            tiles: self.q.tiles_stored() as u64,
+            learning_rate: alpha,
+            env_steps: self.env_steps,
+            loss: None,
+            mean_q: None,
+            updates: None,
+            greedy_ties: Some(ties),
+            tiles: Some(self.q.tiles_stored() as u64),
         })
     }
 
@@ -347,48 +327,6 @@ impl<E: Environment> Trainer<E> {
     pub fn policy(&self, epsilon: f64, seed: u64) -> AgentPolicy<'_, Coder> {
         AgentPolicy::new(&self.q, epsilon, self.config.tie_break, seed)
     }
-
-    /// Evaluates the agent as the configuration says: see
-    /// [`Trainer::evaluate_with`].
-    pub fn evaluate(&self) -> Result<AgentEvaluation, TabularError> {
-        self.evaluate_with(&self.config.eval)
-    }
-
-    /// Evaluates the agent on `settings.episodes` held-out Lunar Lander
-    /// episodes (seeds from [`EVAL_SEED_BASE`], the configured environment)
-    /// acting with `settings.epsilon`, its exploration stream seeded with
-    /// the run seed.
-    pub fn evaluate_with(&self, settings: &EvalSettings) -> Result<AgentEvaluation, TabularError> {
-        let eval = EvalConfig {
-            episodes: settings.episodes,
-            seed_base: EVAL_SEED_BASE,
-            env: self.config.env,
-        };
-        let mut policy = self.policy(settings.epsilon, self.run_seed);
-        let evaluation = evaluate(&mut policy, &eval)?;
-        Ok(AgentEvaluation {
-            steps: evaluation
-                .episodes
-                .iter()
-                .map(|e| u64::from(e.length))
-                .sum(),
-            greedy_ties: policy.ties(),
-            evaluation,
-        })
-    }
-}
-
-/// An evaluation of a tabular agent: the paper's metrics, and how often
-/// the greedy choice was a tie (an agent that mostly ties mostly does
-/// nothing, with the default tie rule).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct AgentEvaluation {
-    /// The episodes and the paper's four metrics.
-    pub evaluation: Evaluation,
-    /// Evaluation steps.
-    pub steps: u64,
-    /// Evaluation steps whose greedy choice was a tie.
-    pub greedy_ties: u64,
 }
 
 /// The paper's `dQ = alpha * (target - GetFromTile(x, u))` followed by

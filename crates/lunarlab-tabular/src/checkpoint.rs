@@ -2,7 +2,7 @@
 //! atomically, read back with a clear error for anything that is not a
 //! whole, intact checkpoint of this version.
 //!
-//! # Format (version 1, little-endian)
+//! # Format (version 2, little-endian)
 //!
 //! | bytes | content |
 //! | --- | --- |
@@ -13,7 +13,8 @@
 //! | n | payload |
 //!
 //! The payload: the run's [`TabularConfig`] as JSON (`u32` length first),
-//! the run seed and episodes completed (`u64` each), the exploration and
+//! the run seed, episodes completed and environment steps taken (`u64`
+//! each), the exploration and
 //! episode-seed streams (PCG64 state and increment as `u128`, the buffered
 //! half-word flag as `u8` and value as `u32`), then the table: a kind byte
 //! (1 = paper coder, 2 = hashed), and for the paper coder a count and the
@@ -25,16 +26,17 @@
 
 use std::path::Path;
 
+use lunarlab_env::ACTIONS;
 use lunarlab_rng::Pcg64State;
 
 use crate::agent::Coder;
-use crate::{CheckpointError, TabularConfig, TabularError, Tile, ACTIONS};
+use crate::{CheckpointError, TabularConfig, TabularError, Tile};
 
 /// The first 8 bytes of every checkpoint.
 pub const MAGIC: [u8; 8] = *b"LLTAB\r\n\x1a";
 
 /// The format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 const HEADER_LEN: usize = 8 + 4 + 8 + 8;
 const KIND_PAPER: u8 = 1;
@@ -50,6 +52,8 @@ pub struct Checkpoint {
     pub run_seed: u64,
     /// Training episodes completed.
     pub episodes_completed: u64,
+    /// Environment steps taken in them.
+    pub env_steps: u64,
     /// State of the exploration stream.
     pub exploration_rng: Pcg64State,
     /// State of the episode-seed stream.
@@ -180,6 +184,7 @@ impl Checkpoint {
         payload.extend_from_slice(&config);
         payload.extend_from_slice(&self.run_seed.to_le_bytes());
         payload.extend_from_slice(&self.episodes_completed.to_le_bytes());
+        payload.extend_from_slice(&self.env_steps.to_le_bytes());
         put_rng(&mut payload, &self.exploration_rng);
         put_rng(&mut payload, &self.seed_rng);
         match &self.q {
@@ -269,6 +274,7 @@ impl Checkpoint {
             .map_err(|e| CheckpointError::Malformed(format!("config: {e}")))?;
         let run_seed = r.u64("the run seed")?;
         let episodes_completed = r.u64("the episode count")?;
+        let env_steps = r.u64("the step count")?;
         let exploration_rng = r.rng()?;
         let seed_rng = r.rng()?;
         let mut q =
@@ -315,6 +321,7 @@ impl Checkpoint {
             config,
             run_seed,
             episodes_completed,
+            env_steps,
             exploration_rng,
             seed_rng,
             q,

@@ -37,13 +37,10 @@
 use std::hash::Hash;
 
 use ahash::{AHashMap, RandomState};
-use lunarlab_env::Observation;
+use lunarlab_env::{Observation, ACTIONS};
 use serde::{Deserialize, Serialize};
 
 use crate::TabularError;
-
-/// Number of discrete actions: 0 noop, 1 left engine, 2 main engine, 3 right.
-pub const ACTIONS: usize = 4;
 
 /// The largest number of tilings (grids) a coder accepts.
 pub const MAX_TILINGS: usize = 64;

@@ -3,8 +3,7 @@
 //!
 //! Missing keys take the defaults of the paper's Table 1 (Q-learning, one
 //! grid of resolution res1, `alpha_0 = 0.9` decayed as `5 / (5 + t)` every
-//! 1000 episodes, `gamma = 0.9`, 5000 episodes, greedy evaluation on 100
-//! held-out episodes); unknown keys are errors, so a typo cannot silently
+//! 1000 episodes, `gamma = 0.9`, 5000 episodes); unknown keys are errors, so a typo cannot silently
 //! fall back to a default.
 
 use std::path::Path;
@@ -144,33 +143,10 @@ impl Exploration {
     }
 }
 
-/// How the trained agent is evaluated.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct EvalSettings {
-    /// Held-out episodes (paper: 100), seeds `EVAL_SEED_BASE + i`.
-    pub episodes: usize,
-    /// The policy's epsilon during evaluation (the paper's epsilon table).
-    pub epsilon: f64,
-}
-
-impl Default for EvalSettings {
-    fn default() -> Self {
-        EvalSettings {
-            episodes: 100,
-            epsilon: 0.0,
-        }
-    }
-}
-
 /// Every hyperparameter of one tabular run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TabularConfig {
-    /// A name for tables and logs.
-    pub name: String,
-    /// What the run reproduces or tests, for people reading the config.
-    pub description: String,
     /// Q-learning, SARSA, or one of the Monte Carlo variants.
     pub algorithm: Algorithm,
     /// Training episodes (paper: 5000).
@@ -186,18 +162,14 @@ pub struct TabularConfig {
     /// The tile coder.
     pub coder: CoderConfig,
     /// The heuristic (off by default, as in the paper's tabular runs).
-    pub shaping: HeuristicConfig,
-    /// The environment (gymnasium's defaults).
+    pub heuristic: HeuristicConfig,
+    /// The environment (gymnasium's defaults; discrete actions).
     pub env: LunarLanderConfig,
-    /// Evaluation.
-    pub eval: EvalSettings,
 }
 
 impl Default for TabularConfig {
     fn default() -> Self {
         TabularConfig {
-            name: "q-learning".into(),
-            description: String::new(),
             algorithm: Algorithm::QLearning,
             episodes: 5000,
             gamma: 0.9,
@@ -205,9 +177,8 @@ impl Default for TabularConfig {
             learning_rate: LearningRate::default(),
             exploration: Exploration::default(),
             coder: CoderConfig::default(),
-            shaping: HeuristicConfig::default(),
+            heuristic: HeuristicConfig::default(),
             env: LunarLanderConfig::default(),
-            eval: EvalSettings::default(),
         }
     }
 }
@@ -284,13 +255,9 @@ impl TabularConfig {
         }
         check_unit("exploration.epsilon", self.exploration.epsilon)?;
         check_unit("exploration.epsilon_final", self.exploration.epsilon_final)?;
-        check_unit("eval.epsilon", self.eval.epsilon)?;
-        if self.eval.episodes == 0 {
-            return Err(range_error("eval.episodes", 0, "an integer >= 1"));
-        }
         crate::agent::Coder::new(&self.coder)?;
-        Shaping::new(self.shaping).map_err(|e| TabularError::Config {
-            key: format!("shaping.{}", e.key),
+        Shaping::new(self.heuristic).map_err(|e| TabularError::Config {
+            key: format!("heuristic.{}", e.key),
             value: e.value.to_string(),
             allowed: e.allowed.into(),
         })?;
@@ -302,6 +269,13 @@ impl TabularConfig {
             } => range_error(&format!("env.{field}"), value, allowed),
             other => TabularError::Env(other),
         })?;
+        if self.env.continuous {
+            return Err(range_error(
+                "env.continuous",
+                true,
+                "false (tabular agents choose among the four discrete actions)",
+            ));
+        }
         Ok(())
     }
 }

@@ -28,7 +28,7 @@ pub enum TabularError {
         message: String,
     },
     /// Reading or writing a file failed.
-    #[error("{action} {path}: {source}")]
+    #[error("{action} {path}")]
     Io {
         /// What was being done ("cannot read", "cannot write").
         action: &'static str,
@@ -38,10 +38,13 @@ pub enum TabularError {
         source: std::io::Error,
     },
     /// The environment refused a step.
-    #[error("environment error: {0}")]
+    #[error("the environment refused a step")]
     Env(#[from] EnvError),
+    /// The run seed is out of range.
+    #[error("run seed {0} is out of range: run seeds must be below 2^32")]
+    RunSeed(u64),
     /// A checkpoint could not be loaded.
-    #[error("cannot load checkpoint {path}: {source}")]
+    #[error("cannot load checkpoint {path}")]
     Checkpoint {
         /// The file.
         path: PathBuf,

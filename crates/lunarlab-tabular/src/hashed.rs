@@ -41,9 +41,9 @@
 //! ±5.8). Values beyond a range fall into the edge tile.
 
 use ahash::AHashMap;
-use lunarlab_env::Observation;
+use lunarlab_env::{Observation, ACTIONS};
 
-use crate::coder::{check_tilings, fixed_hasher, Tile, VisitKey, ACTIONS};
+use crate::coder::{check_tilings, fixed_hasher, Tile, VisitKey};
 use crate::{QFunction, Resolution, TabularError};
 
 /// Lower ends of the clipping ranges: x, y, vx, vy, angle, angular velocity,

@@ -7,24 +7,27 @@
 //!   grids stored sparsely; [`HashedTileCoder`]: a tiles3-style improvement.
 //!   Both are a [`QFunction`], so every algorithm runs on either.
 //! * [`TabularConfig`]: every hyperparameter, from TOML, validated.
-//! * [`Trainer`]: the training loop over any [`Environment`] (Lunar Lander,
-//!   or the small MDPs the tests solve exactly), with per-episode
-//!   [`EpisodeLog`] rows and bit-exact [`Checkpoint`]s.
-//! * [`AgentPolicy`]: the trained agent as a `lunarlab_eval::Policy`, for the
+//! * [`Trainer`]: one training episode at a time, over any
+//!   `lunarlab_env::Env` (Lunar Lander in any configuration, or the small
+//!   MDPs the tests solve exactly), logging a `lunarlab_eval::EpisodeLog`
+//!   per episode, with bit-exact [`Checkpoint`]s.
+//! * [`AgentPolicy`]: the trained agent as a `lunarlab_env::Policy`, for the
 //!   paper's metrics at any evaluation epsilon.
-//! * [`experiment`]: many configs times many seeds on a few threads, with the
-//!   paper's published numbers for comparison.
+//!
+//! Runs (budgets, seeds in parallel, run folders, evaluation) are
+//! `lunarlab-train`'s job; this crate is the algorithms.
 //!
 //! ```no_run
 //! use lunarlab_env::LunarLander;
 //! use lunarlab_tabular::{TabularConfig, Trainer};
 //!
-//! let config = TabularConfig::load("configs/tabular/table1-q-learning.toml".as_ref())?;
+//! let config = TabularConfig::load("my-q-learning.toml".as_ref())?;
 //! let env = LunarLander::new(config.env)?;
 //! let mut trainer = Trainer::new(config, 0, env)?;
-//! trainer.train(|row| println!("{} {:.1}", row.episode, row.score))?;
-//! let metrics = trainer.evaluate()?.evaluation.metrics;
-//! println!("average score {:.2}", metrics.average_score.mean);
+//! for _ in 0..100 {
+//!     let row = trainer.train_episode()?;
+//!     println!("{} {:.1}", row.episode, row.score);
+//! }
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
@@ -34,25 +37,14 @@ mod agent;
 mod checkpoint;
 mod coder;
 mod config;
-mod env;
 mod error;
-pub mod experiment;
 mod hashed;
-mod log;
 mod policy;
 
-pub use agent::{
-    every_visit_update, first_visit_update, AgentEvaluation, Coder, EpisodeLog, Trainer,
-};
+pub use agent::{every_visit_update, first_visit_update, Coder, Trainer};
 pub use checkpoint::{fnv1a64, Checkpoint, FORMAT_VERSION, MAGIC};
-pub use coder::{
-    PaperTileCoder, Preset, QFunction, Resolution, Tile, VisitKey, ACTIONS, MAX_TILINGS,
-};
-pub use config::{
-    Algorithm, CoderConfig, CoderKind, EvalSettings, Exploration, LearningRate, TabularConfig,
-};
-pub use env::{Environment, Timed};
+pub use coder::{PaperTileCoder, Preset, QFunction, Resolution, Tile, VisitKey, MAX_TILINGS};
+pub use config::{Algorithm, CoderConfig, CoderKind, Exploration, LearningRate, TabularConfig};
 pub use error::{CheckpointError, TabularError};
 pub use hashed::{HashedTileCoder, DEFAULT_CLIP_HIGH, DEFAULT_CLIP_LOW};
-pub use log::{LogFormat, LogWriter, CSV_HEADER};
 pub use policy::{epsilon_greedy, greedy, AgentPolicy, TieBreak};

@@ -15,12 +15,11 @@
 //! tied actions instead. Training logs count the steps with a tie so the
 //! effect is visible.
 
-use lunarlab_env::{Action, Observation};
-use lunarlab_eval::Policy;
+use lunarlab_env::{Action, Observation, Policy, ACTIONS};
 use lunarlab_rng::Generator;
 use serde::{Deserialize, Serialize};
 
-use crate::{QFunction, ACTIONS};
+use crate::QFunction;
 
 /// How argmax ties are broken.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

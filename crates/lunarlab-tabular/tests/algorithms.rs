@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{known_q, known_q_with, observation, Chain, GOAL};
+use common::{known_q, known_q_with, observation, train_all, Chain, GOAL};
 use lunarlab_shaping::{HeuristicConfig, Shaping, ShapingMode};
 use lunarlab_tabular::{
     every_visit_update, first_visit_update, Algorithm, PaperTileCoder, QFunction, Resolution,
@@ -67,7 +67,7 @@ fn shaped_chain_config(mode: ShapingMode) -> TabularConfig {
     config.learning_rate.decay_every = 20;
     config.exploration.epsilon = 0.3;
     config.coder.resolution = Resolution::new([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0]);
-    config.shaping = HeuristicConfig {
+    config.heuristic = HeuristicConfig {
         mode,
         alpha0: 1.0,
         decay: 1.0,
@@ -78,7 +78,7 @@ fn shaped_chain_config(mode: ShapingMode) -> TabularConfig {
 
 fn learned(config: TabularConfig) -> Vec<[f64; 4]> {
     let mut trainer = Trainer::new(config, 4, Chain::new()).unwrap();
-    trainer.train(|_| {}).unwrap();
+    train_all(&mut trainer);
     (0..GOAL)
         .map(|s| trainer.q().values(&observation(s)))
         .collect()
@@ -102,7 +102,7 @@ fn potential_shaping_shifts_q_learnings_answer_by_minus_the_potential() {
     // Ng, Harada and Russell: with F = gamma * Phi(s') - Phi(s) (Phi = 0 at
     // the terminal goal), Q'*(s, a) = Q*(s, a) - w * Phi(s). Here w = 1.
     let config = shaped_chain_config(ShapingMode::Potential);
-    let shaping = Shaping::new(config.shaping).unwrap();
+    let shaping = Shaping::new(config.heuristic).unwrap();
     let got = learned(config);
     let q_star = known_q(0.9, 0.0);
     let want: Vec<[f64; 4]> = (0..GOAL)
@@ -120,8 +120,8 @@ fn vanishing_shaping_learns_the_chain_whose_reward_is_r_minus_w_h() {
     // h(x') = k2 * x'^2 away from the pad (position 0 is inside it): at
     // weight 0.2, reaching the goal (x' = 5) costs 0.5 of its reward of 1.
     let mut config = shaped_chain_config(ShapingMode::Vanishing);
-    config.shaping.alpha0 = 0.2;
-    let shaping = Shaping::new(config.shaping).unwrap();
+    config.heuristic.alpha0 = 0.2;
+    let shaping = Shaping::new(config.heuristic).unwrap();
     let got = learned(config);
     let want = known_q_with(0.9, 0.0, |s, next| {
         let r = if next == GOAL { 1.0 } else { -0.1 };
@@ -141,19 +141,26 @@ fn vanishing_shaping_learns_the_chain_whose_reward_is_r_minus_w_h() {
 fn the_heuristic_weight_and_learning_rate_in_the_log_follow_their_schedules() {
     let mut config = shaped_chain_config(ShapingMode::Vanishing);
     config.episodes = 45;
-    config.shaping.alpha0 = 100.0;
-    config.shaping.decay = 0.5;
-    config.shaping.decay_every = 10;
+    config.heuristic.alpha0 = 100.0;
+    config.heuristic.decay = 0.5;
+    config.heuristic.decay_every = 10;
     config.learning_rate.decay_every = 20;
-    let mut rows = Vec::new();
     let mut trainer = Trainer::new(config, 0, Chain::new()).unwrap();
-    trainer.train(|r| rows.push(*r)).unwrap();
+    let rows = train_all(&mut trainer);
     assert_eq!(rows.len(), 45);
+    assert_eq!(trainer.episodes_done(), 45);
     assert_eq!(rows[9].heuristic_weight, 100.0);
     assert_eq!(rows[10].heuristic_weight, 50.0);
     assert_eq!(rows[44].heuristic_weight, 6.25);
-    assert_eq!(rows[19].alpha, 0.5);
-    assert_eq!(rows[20].alpha, 0.5 * 5.0 / 6.0);
+    assert_eq!(rows[19].learning_rate, 0.5);
+    assert_eq!(rows[20].learning_rate, 0.5 * 5.0 / 6.0);
     assert!(rows.iter().all(|r| r.shaped_return < r.score));
     assert!(rows.iter().all(|r| r.epsilon == 0.3));
+    // env_steps counts every step so far, this episode's included.
+    let mut steps = 0;
+    for row in &rows {
+        steps += u64::from(row.length);
+        assert_eq!(row.env_steps, steps, "episode {}", row.episode);
+    }
+    assert_eq!(trainer.env_steps(), steps);
 }

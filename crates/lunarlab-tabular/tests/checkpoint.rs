@@ -3,10 +3,15 @@
 //! resuming from it continues as if training had never stopped; damaged or
 //! foreign files are refused with an error that says what is wrong.
 
+mod common;
+
+use std::error::Error;
+
+use common::{train, train_all};
 use lunarlab_env::{LunarLander, LunarLanderConfig};
 use lunarlab_tabular::{
-    Algorithm, Checkpoint, CheckpointError, CoderKind, EpisodeLog, LogFormat, LogWriter,
-    TabularConfig, TabularError, TieBreak, Trainer, FORMAT_VERSION, MAGIC,
+    Algorithm, Checkpoint, CheckpointError, CoderKind, TabularConfig, TabularError, TieBreak,
+    Trainer, FORMAT_VERSION, MAGIC,
 };
 
 /// A short Lunar Lander run: episodes capped at 200 steps so the debug
@@ -34,18 +39,16 @@ fn trainer(config: &TabularConfig, seed: u64) -> Trainer<LunarLander> {
     Trainer::new(config.clone(), seed, LunarLander::new(config.env).unwrap()).unwrap()
 }
 
-fn train(trainer: &mut Trainer<LunarLander>, episodes: u64) -> Vec<EpisodeLog> {
-    (0..episodes)
-        .map(|_| trainer.train_episode().unwrap())
-        .collect()
-}
-
-fn csv(rows: &[EpisodeLog]) -> String {
-    let mut writer = LogWriter::new(Vec::new(), LogFormat::Csv);
-    for row in rows {
-        writer.write(row).unwrap();
+/// An error and its sources, as one line.
+fn chain(err: &dyn Error) -> String {
+    let mut message = err.to_string();
+    let mut source = err.source();
+    while let Some(cause) = source {
+        message.push_str(": ");
+        message.push_str(&cause.to_string());
+        source = cause.source();
     }
-    String::from_utf8(writer.into_inner().unwrap()).unwrap()
+    message
 }
 
 fn all_setups() -> Vec<TabularConfig> {
@@ -62,11 +65,23 @@ fn same_seed_and_config_give_the_same_table_and_log_bit_for_bit() {
     for config in all_setups() {
         let (mut a, mut b) = (trainer(&config, 5), trainer(&config, 5));
         let (log_a, log_b) = (train(&mut a, 6), train(&mut b, 6));
-        assert_eq!(csv(&log_a), csv(&log_b), "{:?}", config.algorithm);
+        assert_eq!(log_a.len(), 6);
+        assert_eq!(log_a, log_b, "{:?}", config.algorithm);
         assert_eq!(a.checkpoint().to_bytes(), b.checkpoint().to_bytes());
-        assert!(log_a.iter().any(|r| r.tiles > 0));
+        assert!(log_a.iter().any(|r| r.tiles.is_some_and(|t| t > 0)));
+        // A tabular row fills the tabular columns and leaves DQN's empty.
+        assert!(log_a.iter().all(|r| r.greedy_ties.is_some()
+            && r.loss.is_none()
+            && r.mean_q.is_none()
+            && r.updates.is_none()));
+        assert_eq!(a.env_steps(), log_a.last().unwrap().env_steps);
+        assert_eq!(
+            a.env_steps(),
+            log_a.iter().map(|r| u64::from(r.length)).sum::<u64>()
+        );
+        assert_eq!((a.episodes_done(), a.run_seed()), (6, 5));
         let mut c = trainer(&config, 6);
-        assert_ne!(csv(&train(&mut c, 6)), csv(&log_a), "another seed differs");
+        assert_ne!(train(&mut c, 6), log_a, "another seed differs");
     }
 }
 
@@ -75,24 +90,31 @@ fn resuming_from_a_checkpoint_file_continues_bit_for_bit() {
     let dir = tempfile::tempdir().unwrap();
     for (i, config) in all_setups().into_iter().enumerate() {
         let mut straight = trainer(&config, 11);
-        let straight_log = train(&mut straight, 12);
+        let straight_log = train_all(&mut straight);
+        assert_eq!(straight_log.len(), 12);
 
         let mut first = trainer(&config, 11);
         let mut resumed_log = train(&mut first, 5);
         let path = dir.path().join(format!("run{i}.ckpt"));
         first.checkpoint().save(&path).unwrap();
+        let steps = first.env_steps();
         drop(first);
         let loaded = Checkpoint::load(&path).unwrap();
         assert_eq!(loaded.episodes_completed, 5);
+        assert_eq!(loaded.env_steps, steps);
+        assert_eq!(loaded.run_seed, 11);
         let mut second = Trainer::resume(loaded, LunarLander::new(config.env).unwrap()).unwrap();
-        second.train(|row| resumed_log.push(*row)).unwrap();
-
         assert_eq!(
-            csv(&resumed_log),
-            csv(&straight_log),
-            "{:?}",
-            config.algorithm
+            (
+                second.episodes_done(),
+                second.env_steps(),
+                second.run_seed()
+            ),
+            (5, steps, 11)
         );
+        resumed_log.extend(train_all(&mut second));
+
+        assert_eq!(resumed_log, straight_log, "{:?}", config.algorithm);
         assert_eq!(
             second.checkpoint().to_bytes(),
             straight.checkpoint().to_bytes()
@@ -107,8 +129,13 @@ fn a_checkpoint_round_trips_exactly() {
         train(&mut t, 3);
         let bytes = t.checkpoint().to_bytes();
         assert_eq!(&bytes[..8], &MAGIC);
+        assert_eq!(&bytes[8..12], &FORMAT_VERSION.to_le_bytes());
         let back = Checkpoint::from_bytes(&bytes).unwrap();
         assert_eq!(back.config, config);
+        assert_eq!(
+            (back.run_seed, back.episodes_completed, back.env_steps),
+            (2, 3, t.env_steps())
+        );
         assert_eq!(back.to_bytes(), bytes);
     }
 }
@@ -122,7 +149,7 @@ fn valid_bytes() -> Vec<u8> {
 
 #[test]
 fn a_foreign_file_is_not_a_checkpoint() {
-    let toml = b"name = \"table1-q-learning\"\nalgorithm = \"q-learning\"\n";
+    let toml = b"algorithm = \"q-learning\"\nepisodes = 5000\n";
     let png = b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR";
     for bytes in [&toml[..], &png[..], b"X"] {
         assert_eq!(
@@ -179,6 +206,18 @@ fn another_format_version_or_trailing_bytes_are_refused() {
             supported: FORMAT_VERSION
         }
     );
+    // Version 1 (before checkpoints recorded environment steps) is refused
+    // too, rather than misread.
+    let mut older = valid_bytes();
+    older[8..12].copy_from_slice(&1u32.to_le_bytes());
+    assert_eq!(FORMAT_VERSION, 2);
+    assert_eq!(
+        Checkpoint::from_bytes(&older).unwrap_err(),
+        CheckpointError::UnsupportedVersion {
+            found: 1,
+            supported: FORMAT_VERSION
+        }
+    );
     let mut longer = valid_bytes();
     longer.extend_from_slice(b"extra");
     assert!(matches!(
@@ -194,10 +233,13 @@ fn loading_a_bad_file_names_the_file_and_the_problem() {
     std::fs::write(&path, "hello").unwrap();
     let err = Checkpoint::load(&path).unwrap_err();
     assert!(matches!(err, TabularError::Checkpoint { .. }));
-    let message = err.to_string();
-    assert!(message.contains("not-a-checkpoint.ckpt") && message.contains("bad magic"));
+    // The message names the file; its source says what is wrong with it.
+    assert!(err.to_string().contains("not-a-checkpoint.ckpt"), "{err}");
+    let message = chain(&err);
+    assert!(message.contains("bad magic"), "{message}");
     let missing = Checkpoint::load(&dir.path().join("missing.ckpt")).unwrap_err();
-    assert!(missing.to_string().contains("missing.ckpt"));
+    assert!(matches!(missing, TabularError::Io { .. }));
+    assert!(missing.to_string().contains("missing.ckpt"), "{missing}");
 }
 
 #[test]
@@ -223,5 +265,21 @@ fn saving_is_atomic_and_leaves_no_temporary_file() {
         .checkpoint()
         .save(&dir.path().join("no-such-folder").join("run.ckpt"))
         .unwrap_err();
-    assert!(err.to_string().contains("cannot write checkpoint"));
+    assert!(err.to_string().contains("cannot write checkpoint"), "{err}");
+    assert!(
+        err.source().is_some(),
+        "the operating system's error is the source"
+    );
+}
+
+#[test]
+fn run_seeds_from_2_to_the_32_are_refused() {
+    let config = config(Algorithm::QLearning, CoderKind::Paper, 1);
+    let env = || LunarLander::new(config.env).unwrap();
+    assert!(Trainer::new(config.clone(), (1 << 32) - 1, env()).is_ok());
+    match Trainer::new(config.clone(), 1 << 32, env()) {
+        Err(TabularError::RunSeed(seed)) => assert_eq!(seed, 1 << 32),
+        Err(other) => panic!("{other}"),
+        Ok(_) => panic!("run seed 2^32 accepted"),
+    }
 }

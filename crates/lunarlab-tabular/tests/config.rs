@@ -1,9 +1,9 @@
 //! Configuration: TOML loading, defaults, and validation errors that name
-//! the key and its allowed range; every shipped experiment config loads.
+//! the key and its allowed range; every shipped config loads.
 
 use std::path::Path;
 
-use lunarlab_tabular::experiment::{paper_row, PAPER_ROWS};
+use lunarlab_shaping::ShapingMode;
 use lunarlab_tabular::{Algorithm, CoderKind, Preset, Resolution, TabularConfig, TabularError};
 
 fn error_of(toml: &str) -> TabularError {
@@ -34,7 +34,7 @@ fn an_empty_file_is_the_papers_table_1_q_learning() {
     assert_eq!(config.learning_rate.at(1000), 0.9 * 5.0 / 6.0);
     assert_eq!(config.learning_rate.at(4999), 0.9 * 5.0 / 9.0);
     assert_eq!(config.coder.resolution, Resolution::preset(Preset::Res1));
-    assert_eq!((config.eval.episodes, config.eval.epsilon), (100, 0.0));
+    assert!(!config.env.continuous);
 }
 
 #[test]
@@ -56,8 +56,6 @@ fn out_of_range_values_name_their_key_and_range() {
         "exploration.epsilon",
         "0 to 1",
     );
-    assert_key("[eval]\nepsilon = -0.01", "eval.epsilon", "0 to 1");
-    assert_key("[eval]\nepisodes = 0", "eval.episodes", ">= 1");
     assert_key("[coder]\ntilings = 0", "coder.tilings", "1 to 64");
     assert_key("[coder]\ntilings = 65", "coder.tilings", "1 to 64");
     assert_key(
@@ -71,11 +69,12 @@ fn out_of_range_values_name_their_key_and_range() {
         "1 to 2^28",
     );
     assert_key(
-        "[shaping]\nmode = \"vanishing\"\ndecay = 0.0",
-        "shaping.decay",
+        "[heuristic]\nmode = \"vanishing\"\ndecay = 0.0",
+        "heuristic.decay",
         "(0, 1]",
     );
     assert_key("[env]\ngravity = 3.0", "env.gravity", "-12 and 0");
+    assert_key("[env]\ncontinuous = true", "env.continuous", "false");
     let message = error_of("gamma = 1.5").to_string();
     assert!(
         message.contains("gamma = 1.5") && message.contains("allowed"),
@@ -91,6 +90,13 @@ fn unknown_keys_and_wrong_types_are_parse_errors_that_name_them() {
         ("[coder]\nresolution = \"res9\"", "res9"),
         ("algorithm = \"dqn\"", "dqn"),
         ("episodes = \"many\"", "episodes"),
+        // Keys of older configs are refused, not silently ignored: the
+        // heuristic's table was `[shaping]`, and `name`, `description` and
+        // `[eval]` are no longer part of a training config.
+        ("[shaping]\nmode = \"vanishing\"", "shaping"),
+        ("name = \"table1-q-learning\"", "name"),
+        ("description = \"a run\"", "description"),
+        ("[eval]\nepisodes = 100", "eval"),
     ] {
         match error_of(toml) {
             TabularError::ConfigParse { path, message } => {
@@ -125,40 +131,33 @@ fn resolutions_are_presets_or_eight_numbers_and_round_trip() {
 }
 
 #[test]
-fn every_shipped_experiment_config_loads_and_each_paper_row_has_one() {
-    // configs/tabular/: one file per row of the paper's tables (its name is
-    // the row's key in experiment::PAPER_ROWS), plus lunarlab-* variants
-    // that go beyond the paper and have no published row.
+fn the_heuristic_table_sets_the_heuristic_and_round_trips() {
+    let config =
+        TabularConfig::from_toml_str("[heuristic]\nmode = \"vanishing\"\nalpha0 = 2.0", "h")
+            .unwrap();
+    assert_eq!(config.heuristic.mode, ShapingMode::Vanishing);
+    assert_eq!(config.heuristic.alpha0, 2.0);
+    assert_eq!(TabularConfig::default().heuristic.mode, ShapingMode::Off);
+    assert!(config.to_toml().contains("[heuristic]"));
+    let again = TabularConfig::from_toml_str(&config.to_toml(), "again").unwrap();
+    assert_eq!(again, config);
+}
+
+#[test]
+fn every_shipped_config_loads() {
+    // configs/tabular/: the rows of the paper's tables and the lunarlab-*
+    // variants beyond them (which file is which row of the paper is checked
+    // with the paper's tables, in another crate).
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/tabular");
-    let mut paper = Vec::new();
+    let mut loaded = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "toml") {
-            let config = TabularConfig::load(&path).unwrap();
-            assert_eq!(
-                path.file_stem().unwrap().to_str().unwrap(),
-                config.name,
-                "file name = config name"
-            );
-            if config.name.starts_with("lunarlab-") {
-                assert!(paper_row(&config.name).is_none());
-            } else {
-                assert!(paper_row(&config.name).is_some(), "{}", config.name);
-                paper.push(config.name);
+            if let Err(e) = TabularConfig::load(&path) {
+                panic!("{}: {e}", path.display());
             }
+            loaded += 1;
         }
     }
-    paper.sort();
-    // The deep agents' rows of Table 1 live under configs/dqn/.
-    let mut want: Vec<&str> = PAPER_ROWS
-        .iter()
-        .map(|(name, _)| *name)
-        .filter(|name| {
-            ["table1-", "tiles-", "epsilon-"]
-                .iter()
-                .any(|p| name.starts_with(p))
-        })
-        .collect();
-    want.sort();
-    assert_eq!(paper, want);
+    assert!(loaded > 0, "no configs found in {}", dir.display());
 }

@@ -11,7 +11,7 @@
 
 mod common;
 
-use common::{known_q, observation, Chain, GOAL};
+use common::{known_q, observation, train_all, Chain, GOAL};
 use lunarlab_tabular::{
     Algorithm, CoderConfig, CoderKind, Exploration, LearningRate, QFunction, Resolution,
     TabularConfig, TieBreak, Trainer,
@@ -23,7 +23,6 @@ const EPISODES: u64 = 20_000;
 
 fn chain_config(algorithm: Algorithm, kind: CoderKind, episodes: u64) -> TabularConfig {
     TabularConfig {
-        name: "chain".into(),
         algorithm,
         episodes,
         gamma: GAMMA,
@@ -60,7 +59,7 @@ fn worst_error(
 ) -> (f64, String) {
     let mut trainer =
         Trainer::new(chain_config(algorithm, kind, episodes), 7, Chain::new()).unwrap();
-    trainer.train(|_| {}).unwrap();
+    train_all(&mut trainer);
     let want = known_q(GAMMA, epsilon);
     let mut worst: f64 = 0.0;
     let mut report = String::new();
@@ -106,7 +105,7 @@ fn one_hashed_tiling_learns_the_paper_coders_table_bit_for_bit() {
         let learned = |kind| {
             let mut trainer =
                 Trainer::new(chain_config(algorithm, kind, 500), 3, Chain::new()).unwrap();
-            trainer.train(|_| {}).unwrap();
+            train_all(&mut trainer);
             (0..GOAL)
                 .map(|s| trainer.q().values(&observation(s)))
                 .collect::<Vec<_>>()

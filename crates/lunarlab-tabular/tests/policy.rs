@@ -1,10 +1,13 @@
-//! Epsilon-greedy as the paper's equation and the documented tie rules.
+//! Epsilon-greedy as the paper's equation and the documented tie rules;
+//! the trained agent as a `lunarlab_env::Policy` that `lunarlab_eval`
+//! evaluates.
 
-use lunarlab_env::Action;
-use lunarlab_eval::Policy;
+use lunarlab_env::{Action, LunarLander, LunarLanderConfig, Policy};
+use lunarlab_eval::{evaluate, EvalConfig, EVAL_SEED_BASE};
 use lunarlab_rng::Generator;
 use lunarlab_tabular::{
-    epsilon_greedy, greedy, AgentPolicy, PaperTileCoder, Preset, QFunction, Resolution, TieBreak,
+    epsilon_greedy, greedy, AgentPolicy, PaperTileCoder, Preset, QFunction, Resolution,
+    TabularConfig, TieBreak, Trainer,
 };
 
 #[test]
@@ -78,4 +81,32 @@ fn an_untrained_greedy_agent_does_nothing_and_counts_every_step_as_a_tie() {
     assert_eq!(policy.act(&obs), Action::Discrete(2));
     assert_eq!(policy.ties(), 0);
     assert_eq!(trained.values(&obs), [0.0, 0.0, 1.0, 0.0]);
+}
+
+#[test]
+fn an_untrained_trainer_evaluates_through_lunarlab_eval_as_a_noop_pilot() {
+    // The held-out evaluation of a fresh table: every greedy choice is a tie
+    // won by action 0, so no engine ever fires.
+    let config = TabularConfig {
+        env: LunarLanderConfig {
+            max_episode_steps: 200,
+            ..LunarLanderConfig::default()
+        },
+        ..TabularConfig::default()
+    };
+    let trainer = Trainer::new(config.clone(), 0, LunarLander::new(config.env).unwrap()).unwrap();
+    let mut policy = trainer.policy(0.0, trainer.run_seed());
+    let eval = evaluate(
+        &mut policy,
+        &EvalConfig {
+            episodes: 3,
+            seed_base: EVAL_SEED_BASE,
+            env: config.env,
+        },
+    )
+    .unwrap();
+    assert_eq!(eval.episodes.len(), 3);
+    assert!(eval.episodes.iter().all(|e| e.fuel == 0 && e.length > 0));
+    let steps: u64 = eval.episodes.iter().map(|e| u64::from(e.length)).sum();
+    assert_eq!(policy.ties(), steps);
 }

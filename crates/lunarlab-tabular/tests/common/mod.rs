@@ -1,11 +1,13 @@
 //! A small stochastic chain with a known optimal Q, behind the same
-//! `Environment` trait as Lunar Lander, for tests of the algorithms.
+//! `lunarlab_env::Env` trait as Lunar Lander, for tests of the algorithms;
+//! and [`train`], the tests' training loop.
 
 #![allow(dead_code)]
 
-use lunarlab_env::{EnvError, Observation, Step};
+use lunarlab_env::{Action, Env, EnvError, Observation, Step, ACTIONS};
+use lunarlab_eval::EpisodeLog;
 use lunarlab_rng::Generator;
-use lunarlab_tabular::{Environment, ACTIONS};
+use lunarlab_tabular::Trainer;
 
 /// Positions 0..=GOAL on a line; GOAL is terminal.
 pub const GOAL: usize = 5;
@@ -51,18 +53,28 @@ pub fn observation(position: usize) -> Observation {
     [position as f32, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 }
 
-impl Environment for Chain {
-    fn reset(&mut self, seed: u64) -> Observation {
-        self.rng = Generator::from_seed(seed);
+impl Env for Chain {
+    /// Seeds the chain's stream with `seed`, or (`None`) continues it.
+    fn reset(&mut self, seed: Option<u64>) -> Observation {
+        if let Some(seed) = seed {
+            self.rng = Generator::from_seed(seed);
+        }
         self.position = self.rng.integers(0, GOAL as i64) as usize;
         self.steps = 0;
         observation(self.position)
     }
 
-    fn step(&mut self, action: usize) -> Result<Step, EnvError> {
-        if action >= ACTIONS {
-            return Err(EnvError::DiscreteActionOutOfRange(action as i64));
-        }
+    fn step(&mut self, action: Action) -> Result<Step, EnvError> {
+        let action = match action {
+            Action::Discrete(a) if usize::from(a) < ACTIONS => usize::from(a),
+            Action::Discrete(a) => return Err(EnvError::DiscreteActionOutOfRange(i64::from(a))),
+            Action::Continuous(_) => {
+                return Err(EnvError::WrongActionKind {
+                    expected: "discrete",
+                    got: "continuous",
+                })
+            }
+        };
         if self.rng.random() >= SLIP {
             self.position = intended(self.position, action);
         }
@@ -127,4 +139,21 @@ pub fn known_q_with(
             return q;
         }
     }
+}
+
+/// Trains until `trainer.episodes_done()` reaches `episodes` or the
+/// configuration's budget (`config.episodes`), whichever comes first, and
+/// returns the log rows of the episodes it played.
+pub fn train<E: Env>(trainer: &mut Trainer<E>, episodes: u64) -> Vec<EpisodeLog> {
+    let target = episodes.min(trainer.config().episodes);
+    let mut rows = Vec::new();
+    while trainer.episodes_done() < target {
+        rows.push(trainer.train_episode().unwrap());
+    }
+    rows
+}
+
+/// Trains to the configuration's budget: [`train`] without a count.
+pub fn train_all<E: Env>(trainer: &mut Trainer<E>) -> Vec<EpisodeLog> {
+    train(trainer, u64::MAX)
 }

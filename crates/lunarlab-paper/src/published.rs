@@ -1,7 +1,6 @@
 //! The paper's published numbers, every row of its three tables, keyed by
-//! the name of the preset under `configs/` that reproduces the row. One copy
-//! for the whole workspace: the tabular experiment runner and the
-//! reproduction report (`lunarlab reproduce`) both read them from here.
+//! the experiment (`plan::EXPERIMENTS`) that reproduces the row (the
+//! epsilon table's rows by `epsilon-E`). The one copy in the workspace.
 
 use serde::Serialize;
 

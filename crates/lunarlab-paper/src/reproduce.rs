@@ -1,0 +1,253 @@
+//! Training and evaluating the whole plan: every experiment on every seed
+//! through `lunarlab-train` (the same run folders, checkpoints and loop as
+//! `lunarlab train`, so an interrupted reproduction resumes and finished
+//! seeds are reused), then the evaluations only the report needs: the
+//! epsilon table, gymnasium's controller and the Q-surface.
+
+use std::path::Path;
+use std::time::Instant;
+
+use lunarlab_env::{BaselinePolicy, LunarLanderConfig};
+use lunarlab_eval::{evaluate, EvalConfig, Evaluation, EVAL_SEED_BASE};
+use lunarlab_plot::QSurface;
+use lunarlab_train::{
+    in_parallel, leading_comment, resolve, train_all, Existing, Origin, Overrides, Progress, Run,
+    Task, TrainOptions,
+};
+use serde::Serialize;
+
+use crate::{Outcome, PaperError, Plan, Reproduction, Stage, EPSILONS, EPSILON_OF, EXPERIMENTS};
+
+/// How long a stage took, for the closing lines and `timings.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct StageTime {
+    /// The stage.
+    pub stage: String,
+    /// Seeds trained or evaluated in it (0 for drawing stages).
+    pub runs: usize,
+    /// Wall time, in seconds.
+    pub seconds: f64,
+}
+
+/// Everything a reproduction is run with.
+pub struct Setup<'a> {
+    /// The `reproduce` preset's name.
+    pub preset: &'a str,
+    /// Its plan, with `--seeds` applied.
+    pub plan: Plan,
+    /// Its TOML text.
+    pub plan_text: &'static str,
+    /// `--seeds`, if given.
+    pub seeds_override: Option<u64>,
+    /// The report folder; runs go to its `runs/`.
+    pub out: &'a Path,
+    /// Seeds trained at once.
+    pub jobs: usize,
+    /// Retrain experiments whose folder holds another configuration.
+    pub force: bool,
+    /// Who asks, for the run manifests (the preset is set per experiment).
+    pub origin: Origin,
+    /// The machine, for the report.
+    pub machine: String,
+    /// The program, for the report ("lunarlab 0.1.0, commit abc").
+    pub built_by: String,
+    /// Asked between episodes; `true` checkpoints and stops.
+    pub interrupted: &'a (dyn Fn() -> bool + Sync),
+    /// Where training progress goes.
+    pub progress: &'a dyn Progress,
+    /// Told when each stage ends.
+    pub on_stage: &'a dyn Fn(&StageTime),
+}
+
+/// How a reproduction's training ended.
+pub enum Trained {
+    /// Everything trained and evaluated.
+    Done(Box<Reproduction>),
+    /// Interrupted: every unfinished seed wrote a checkpoint.
+    Interrupted,
+}
+
+impl Setup<'_> {
+    /// Runs `work` and records its wall time as `stage`.
+    fn timed<T>(
+        &self,
+        times: &mut Vec<StageTime>,
+        stage: &str,
+        runs: usize,
+        work: impl FnOnce() -> Result<T, PaperError>,
+    ) -> Result<T, PaperError> {
+        let started = Instant::now();
+        let value = work()?;
+        let time = StageTime {
+            stage: stage.to_string(),
+            runs,
+            seconds: started.elapsed().as_secs_f64(),
+        };
+        (self.on_stage)(&time);
+        times.push(time);
+        Ok(value)
+    }
+}
+
+/// Trains and evaluates every experiment of the plan and gathers what the
+/// report is made of; the stages' times are appended to `times`. Every run
+/// folder is checked (or made) before any training starts.
+pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, PaperError> {
+    let root = setup.out.join("runs");
+    std::fs::create_dir_all(&root).map_err(|source| PaperError::Write {
+        path: root.clone(),
+        source,
+    })?;
+    let plan = &setup.plan;
+    let runs = EXPERIMENTS
+        .iter()
+        .map(|e| {
+            let in_experiment = |source| PaperError::Experiment { id: e.id, source };
+            let config = resolve(&Overrides {
+                preset: Some(e.preset),
+                heuristic: e.heuristic,
+                sets: plan.sets(e.stage),
+                ..Overrides::default()
+            })
+            .map_err(in_experiment)?;
+            let origin = Origin {
+                preset: Some(e.preset.to_string()),
+                ..setup.origin.clone()
+            };
+            let existing = Existing::KeepSame {
+                replace_other: setup.force,
+            };
+            Run::create(
+                &root.join(e.id),
+                &config,
+                &plan.seeds_of(e.stage),
+                &origin,
+                existing,
+            )
+            .map_err(in_experiment)
+        })
+        .collect::<Result<Vec<Run>, PaperError>>()?;
+    let options = TrainOptions {
+        checkpoint_every: 50,
+        eval_episodes: plan.eval_episodes,
+        interrupted: setup.interrupted,
+        progress: setup.progress,
+    };
+    let mut outcomes = Vec::new();
+    for stage in [Stage::Tabular, Stage::Deep, Stage::Figure2] {
+        let in_stage: Vec<(usize, &Run)> = runs
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| EXPERIMENTS[*i].stage == stage)
+            .collect();
+        let tasks: Vec<Task> = in_stage
+            .iter()
+            .flat_map(|&(i, run)| {
+                run.seeds().iter().map(move |&seed| Task {
+                    run,
+                    seed,
+                    label: format!("{} s{seed}", EXPERIMENTS[i].id),
+                })
+            })
+            .collect();
+        let trained = setup.timed(times, stage.name(), tasks.len(), || {
+            Ok(train_all(&tasks, setup.jobs, &options)?)
+        })?;
+        let Some(mut results) = trained else {
+            return Ok(Trained::Interrupted);
+        };
+        for &(i, run) in in_stage.iter().rev() {
+            let seeds = run.seeds().len();
+            let results = results.split_off(results.len() - seeds);
+            let logs = run
+                .seeds()
+                .iter()
+                .map(|&s| run.log(s))
+                .collect::<Result<_, _>>()?;
+            outcomes.push(Outcome {
+                experiment: EXPERIMENTS[i],
+                run: run.clone(),
+                config: run.config().clone(),
+                budget: run.config().agent.episodes(),
+                results,
+                logs,
+            });
+        }
+    }
+    outcomes.sort_by_key(|o| EXPERIMENTS.iter().position(|e| e.id == o.experiment.id));
+    let q_learning = outcomes
+        .iter()
+        .find(|o| o.experiment.id == EPSILON_OF)
+        .ok_or_else(|| PaperError::Incomplete(format!("no runs of {EPSILON_OF}")))?;
+    let epsilon = setup.timed(times, "epsilon table", plan.seeds as usize * 2, || {
+        epsilon_evaluations(q_learning, plan.eval_episodes, setup.jobs)
+    })?;
+    let gym = setup.timed(times, "gymnasium heuristic", 1, || {
+        let eval = EvalConfig {
+            episodes: plan.eval_episodes,
+            seed_base: EVAL_SEED_BASE,
+            env: LunarLanderConfig::default(),
+        };
+        Ok(evaluate(&mut BaselinePolicy::heuristic(false), &eval)?)
+    })?;
+    let q_surface = {
+        let o = outcomes
+            .iter()
+            .find(|o| o.experiment.id == crate::Q_SURFACE_OF)
+            .ok_or_else(|| PaperError::Incomplete(format!("no runs of {}", crate::Q_SURFACE_OF)))?;
+        let agent = o.run.load_seed(0)?;
+        QSurface::paper_grid(|x, y| {
+            agent.q_values(&[x as f32, y as f32, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+        })
+    };
+    let reproduction = Reproduction {
+        preset: setup.preset.to_string(),
+        plan_text: setup.plan_text.to_string(),
+        description: leading_comment(setup.plan_text),
+        plan: plan.clone(),
+        seeds_override: setup.seeds_override,
+        machine: setup.machine.clone(),
+        built_by: setup.built_by.clone(),
+        outcomes,
+        epsilon,
+        gym,
+        q_surface,
+    };
+    reproduction.check()?;
+    Ok(Trained::Done(Box::new(reproduction)))
+}
+
+/// The epsilon table: the Q-learning agents evaluated acting with each of
+/// [`EPSILONS`], cached in `seed-N/eval-epsilon-E.json` (epsilon 0 is their
+/// greedy evaluation).
+fn epsilon_evaluations(
+    q_learning: &Outcome,
+    episodes: usize,
+    jobs: usize,
+) -> Result<Vec<(f64, Vec<Evaluation>)>, PaperError> {
+    let mut table = Vec::new();
+    for epsilon in EPSILONS {
+        if epsilon == 0.0 {
+            let greedy = q_learning.results.iter().map(|r| r.evaluation.clone());
+            table.push((epsilon, greedy.collect()));
+            continue;
+        }
+        let run = &q_learning.run;
+        let evaluations = in_parallel(jobs, &q_learning.results, |result| {
+            let name = format!("seed-{}/eval-epsilon-{epsilon:.2}.json", result.seed);
+            if let Ok(done) = run.dir().read_json::<Evaluation>(&name) {
+                if done.episodes.len() == episodes {
+                    return Ok(done);
+                }
+            }
+            let evaluation = run.evaluate_seed(result.seed, episodes, EVAL_SEED_BASE, epsilon)?;
+            run.dir().write_json(&name, &evaluation)?;
+            Ok(evaluation)
+        });
+        let evaluations = evaluations
+            .into_iter()
+            .collect::<Result<_, lunarlab_train::TrainError>>()?;
+        table.push((epsilon, evaluations));
+    }
+    Ok(table)
+}

@@ -1,0 +1,540 @@
+//! The configuration of a training run, parsed once into typed values: an
+//! [`AgentConfig`] (tabular or DQN, the agent crate's own struct) and the
+//! run's [`StopRule`], together a [`RunConfig`]. [`resolve`] builds one
+//! from a preset, a TOML file, `--algo`, `--heuristic` and `--set
+//! key=value` overrides, in that order; the agent crate validates it, and
+//! the result is what `config.toml` holds and what every later reader gets.
+//!
+//! Both families speak one vocabulary: `algorithm`, `episodes`,
+//! `[heuristic]`, `[env]` and `[stop]` mean the same thing in each.
+
+use std::path::Path;
+
+use lunarlab_dqn::DqnConfig;
+use lunarlab_env::LunarLanderConfig;
+use lunarlab_shaping::HeuristicConfig;
+use lunarlab_tabular::TabularConfig;
+use serde::{Deserialize, Serialize};
+use toml::{Table, Value};
+
+use crate::TrainError;
+
+include!(concat!(env!("OUT_DIR"), "/presets.rs"));
+
+/// Which agent crate trains an algorithm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Family {
+    /// Tile-coded Q-learning, SARSA, Monte Carlo (`lunarlab-tabular`).
+    Tabular,
+    /// DQN, Double DQN, Clipped Double Q (`lunarlab-dqn`).
+    Dqn,
+}
+
+impl Family {
+    /// Its name in preset folders and messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Family::Tabular => "tabular",
+            Family::Dqn => "dqn",
+        }
+    }
+}
+
+/// Every algorithm, as `--algo` and the configuration's `algorithm` name
+/// it, and its family.
+pub const ALGORITHMS: [(&str, Family); 8] = [
+    ("q-learning", Family::Tabular),
+    ("sarsa", Family::Tabular),
+    ("mc-first-visit", Family::Tabular),
+    ("mc-every-visit", Family::Tabular),
+    ("dqn", Family::Dqn),
+    ("double-dqn", Family::Dqn),
+    ("double-dqn-paper", Family::Dqn),
+    ("clipped-dqn", Family::Dqn),
+];
+
+/// The family of an algorithm name.
+pub fn family_of(algorithm: &str) -> Result<Family, TrainError> {
+    ALGORITHMS
+        .iter()
+        .find(|(name, _)| *name == algorithm)
+        .map(|&(_, family)| family)
+        .ok_or_else(|| TrainError::UnknownAlgorithm(algorithm.to_string()))
+}
+
+/// When a run stops training, besides its episode budget.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopKind {
+    /// Train the whole budget of `episodes`.
+    Budget,
+    /// The paper's early stop: at the first episode whose trailing
+    /// `window`-episode mean training return reaches `threshold`.
+    Paper,
+}
+
+/// The `[stop]` table.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StopRule {
+    /// Which rule.
+    pub rule: StopKind,
+    /// The paper rule's threshold (its base code: 200).
+    #[serde(default = "default_threshold")]
+    pub threshold: f64,
+    /// The paper rule's window, in episodes (its base code: 100).
+    #[serde(default = "default_window")]
+    pub window: usize,
+}
+
+fn default_threshold() -> f64 {
+    200.0
+}
+
+fn default_window() -> usize {
+    100
+}
+
+impl StopRule {
+    /// What a family does when `[stop]` is not given: the deep agents stop
+    /// as the paper's base code does, the tabular ones train their budget
+    /// (the paper's tables train 5000 episodes).
+    pub fn default_for(family: Family) -> StopRule {
+        StopRule {
+            rule: match family {
+                Family::Tabular => StopKind::Budget,
+                Family::Dqn => StopKind::Paper,
+            },
+            threshold: default_threshold(),
+            window: default_window(),
+        }
+    }
+
+    fn validate(&self) -> Result<(), TrainError> {
+        if !self.threshold.is_finite() {
+            return Err(TrainError::Range {
+                key: "stop.threshold",
+                value: self.threshold.to_string(),
+                allowed: "a finite number",
+            });
+        }
+        if !(1..=100_000).contains(&self.window) {
+            return Err(TrainError::Range {
+                key: "stop.window",
+                value: self.window.to_string(),
+                allowed: "1 to 100000 episodes",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// One agent's hyperparameters, as its crate defines and validates them.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AgentConfig {
+    /// A tile-coded agent.
+    Tabular(TabularConfig),
+    /// A deep Q agent.
+    Dqn(DqnConfig),
+}
+
+impl AgentConfig {
+    /// The family.
+    pub fn family(&self) -> Family {
+        match self {
+            AgentConfig::Tabular(_) => Family::Tabular,
+            AgentConfig::Dqn(_) => Family::Dqn,
+        }
+    }
+
+    /// The algorithm's name, as `--algo` and `algorithm = ...` give it.
+    pub fn algorithm(&self) -> &'static str {
+        use lunarlab_tabular::Algorithm;
+        match self {
+            AgentConfig::Tabular(c) => match c.algorithm {
+                Algorithm::QLearning => "q-learning",
+                Algorithm::Sarsa => "sarsa",
+                Algorithm::McFirstVisit => "mc-first-visit",
+                Algorithm::McEveryVisit => "mc-every-visit",
+            },
+            AgentConfig::Dqn(c) => c.algorithm.name(),
+        }
+    }
+
+    /// The training episode budget.
+    pub fn episodes(&self) -> u64 {
+        match self {
+            AgentConfig::Tabular(c) => c.episodes,
+            AgentConfig::Dqn(c) => c.episodes,
+        }
+    }
+
+    /// The heuristic.
+    pub fn heuristic(&self) -> &HeuristicConfig {
+        match self {
+            AgentConfig::Tabular(c) => &c.heuristic,
+            AgentConfig::Dqn(c) => &c.heuristic,
+        }
+    }
+
+    /// The heuristic's mode name: `off`, `vanishing` or `potential`.
+    pub fn heuristic_mode(&self) -> &'static str {
+        use lunarlab_shaping::ShapingMode;
+        match self.heuristic().mode {
+            ShapingMode::Off => "off",
+            ShapingMode::Vanishing => "vanishing",
+            ShapingMode::Potential => "potential",
+        }
+    }
+
+    /// The environment the agent trains (and is evaluated) in.
+    pub fn env(&self) -> LunarLanderConfig {
+        match self {
+            AgentConfig::Tabular(c) => c.env,
+            AgentConfig::Dqn(c) => c.env,
+        }
+    }
+
+    fn to_table(&self) -> Table {
+        let value = match self {
+            AgentConfig::Tabular(c) => Value::try_from(c),
+            AgentConfig::Dqn(c) => Value::try_from(c),
+        };
+        match value.expect("agent configurations serialise to TOML") {
+            Value::Table(table) => table,
+            _ => unreachable!("a struct serialises to a table"),
+        }
+    }
+}
+
+/// Everything a run is configured with: the agent and its stop rule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunConfig {
+    /// The agent's hyperparameters and environment.
+    pub agent: AgentConfig,
+    /// When training stops before the budget.
+    pub stop: StopRule,
+}
+
+impl RunConfig {
+    /// Parses and validates a configuration; `origin` names it in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<RunConfig, TrainError> {
+        RunConfig::from_table(parse_table(text, origin)?, origin)
+    }
+
+    fn from_table(mut table: Table, origin: &str) -> Result<RunConfig, TrainError> {
+        let algorithm = match table.get("algorithm") {
+            Some(Value::String(name)) => name.clone(),
+            Some(other) => {
+                return Err(TrainError::UnknownAlgorithm(other.to_string()));
+            }
+            None => return Err(TrainError::NoAlgorithm(origin.to_string())),
+        };
+        let family = family_of(&algorithm)?;
+        // Keys left out of `[stop]` keep the family's default.
+        let mut stop = match Value::try_from(StopRule::default_for(family)) {
+            Ok(Value::Table(defaults)) => defaults,
+            _ => unreachable!("a struct serialises to a table"),
+        };
+        match table.remove("stop") {
+            Some(Value::Table(given)) => merge(&mut stop, given),
+            Some(other) => {
+                return Err(TrainError::Toml {
+                    origin: origin.to_string(),
+                    message: format!("stop = {other} should be a table"),
+                })
+            }
+            None => {}
+        }
+        let stop: StopRule = Value::Table(stop).try_into().map_err(|e: toml::de::Error| {
+            TrainError::Toml {
+                origin: format!("{origin}, [stop]"),
+                message: e.message().to_string(),
+            }
+        })?;
+        stop.validate()?;
+        let text = toml::to_string(&table).expect("a TOML table serialises");
+        let agent = match family {
+            Family::Tabular => AgentConfig::Tabular(TabularConfig::from_toml_str(&text, origin)?),
+            Family::Dqn => AgentConfig::Dqn(DqnConfig::from_toml_str(&text)?),
+        };
+        Ok(RunConfig { agent, stop })
+    }
+
+    /// The configuration as TOML, every key written out (what `config.toml`
+    /// holds).
+    pub fn to_toml(&self) -> String {
+        let mut table = self.agent.to_table();
+        let stop = Value::try_from(self.stop).expect("the stop rule serialises");
+        table.insert("stop".into(), stop);
+        toml::to_string(&table).expect("a TOML table serialises")
+    }
+}
+
+/// A training preset by name: its family and TOML text.
+pub fn preset(name: &str) -> Result<(Family, &'static str), TrainError> {
+    PRESETS
+        .iter()
+        .find(|(_, preset, _)| *preset == name)
+        .map(|&(family, _, text)| {
+            let family = if family == "tabular" {
+                Family::Tabular
+            } else {
+                Family::Dqn
+            };
+            (family, text)
+        })
+        .ok_or_else(|| TrainError::UnknownPreset(name.to_string()))
+}
+
+/// A preset's leading comment, joined into one line.
+pub fn leading_comment(text: &str) -> String {
+    let words: Vec<&str> = text
+        .lines()
+        .map_while(|l| l.strip_prefix('#'))
+        .flat_map(str::split_whitespace)
+        .collect();
+    words.join(" ")
+}
+
+/// What the command line (or a script) said about the configuration.
+#[derive(Debug, Default)]
+pub struct Overrides<'a> {
+    /// `--preset NAME`.
+    pub preset: Option<&'a str>,
+    /// `--config FILE`.
+    pub file: Option<&'a Path>,
+    /// `--algo NAME`.
+    pub algo: Option<&'a str>,
+    /// `--heuristic off|vanishing|potential`.
+    pub heuristic: Option<&'a str>,
+    /// `--set key=value`, in order.
+    pub sets: &'a [String],
+}
+
+fn parse_table(text: &str, origin: &str) -> Result<Table, TrainError> {
+    text.parse::<Table>().map_err(|e| TrainError::Toml {
+        origin: origin.to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// Merges `over` into `base`: tables recursively, other values replaced.
+fn merge(base: &mut Table, over: Table) {
+    for (key, value) in over {
+        match (base.get_mut(&key), value) {
+            (Some(Value::Table(into)), Value::Table(from)) => merge(into, from),
+            (_, value) => {
+                base.insert(key, value);
+            }
+        }
+    }
+}
+
+/// Sets the dotted `key` (e.g. `heuristic.decay`) to `value`.
+fn set_path(table: &mut Table, key: &str, value: Value) -> Result<(), TrainError> {
+    let bad = |reason: String| TrainError::Set {
+        key: key.to_string(),
+        reason,
+    };
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let last = parts
+        .pop()
+        .filter(|s| !s.is_empty())
+        .ok_or_else(|| bad("empty key".into()))?;
+    let mut at = table;
+    for part in parts {
+        let entry = at
+            .entry(part.to_string())
+            .or_insert_with(|| Value::Table(Table::new()));
+        at = match entry {
+            Value::Table(t) => t,
+            _ => return Err(bad(format!("{part} is not a table"))),
+        };
+    }
+    at.insert(last.to_string(), value);
+    Ok(())
+}
+
+/// Parses `--set key=value`: the value as TOML (`0.5`, `true`, `[64, 64]`,
+/// `"text"`), or as a bare string when it is not TOML (`vanishing`).
+fn parse_set(assignment: &str) -> Result<(String, Value), TrainError> {
+    let (key, raw) = assignment
+        .split_once('=')
+        .ok_or_else(|| TrainError::Set {
+            key: assignment.to_string(),
+            reason: "expected key=value, e.g. --set learning_rate=1e-3".into(),
+        })?;
+    let raw = raw.trim();
+    let value = format!("v = {raw}")
+        .parse::<Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| Value::String(raw.to_string()));
+    Ok((key.trim().to_string(), value))
+}
+
+/// The configuration the overrides describe, validated by the agent crate
+/// (unknown keys and out-of-range values are refused with the key's name).
+pub fn resolve(o: &Overrides) -> Result<RunConfig, TrainError> {
+    let mut table = Table::new();
+    let mut family = None;
+    if let Some(name) = o.preset {
+        let (preset_family, text) = preset(name)?;
+        table = parse_table(text, &format!("preset {name}"))?;
+        family = Some(preset_family);
+    }
+    if let Some(path) = o.file {
+        let text = std::fs::read_to_string(path).map_err(|source| TrainError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        merge(&mut table, parse_table(&text, &path.display().to_string())?);
+    }
+    if let Some(algo) = o.algo {
+        let algo_family = family_of(algo)?;
+        if let (Some(preset), Some(f)) = (o.preset, family) {
+            if f != algo_family {
+                return Err(TrainError::PresetFamily {
+                    algo: algo.to_string(),
+                    preset: preset.to_string(),
+                    family: f.name(),
+                });
+            }
+        }
+        table.insert("algorithm".into(), Value::String(algo.into()));
+    }
+    if let Some(mode) = o.heuristic {
+        set_path(&mut table, "heuristic.mode", Value::String(mode.into()))?;
+    }
+    for assignment in o.sets {
+        let (key, value) = parse_set(assignment)?;
+        set_path(&mut table, &key, value)?;
+    }
+    RunConfig::from_table(table, "the resolved configuration")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_values_parse_as_toml_or_strings() {
+        assert_eq!(
+            parse_set("a.b=0.5").unwrap(),
+            ("a.b".into(), Value::Float(0.5))
+        );
+        assert_eq!(
+            parse_set("mode=vanishing").unwrap().1,
+            Value::String("vanishing".into())
+        );
+        assert_eq!(
+            parse_set("hidden=[64, 32]")
+                .unwrap()
+                .1
+                .as_array()
+                .unwrap()
+                .len(),
+            2
+        );
+        assert!(parse_set("nokey").is_err());
+    }
+
+    #[test]
+    fn later_sources_win_and_tables_merge() {
+        let mut base = parse_table("a = 1\n[t]\nx = 1\ny = 2\n", "base").unwrap();
+        merge(&mut base, parse_table("[t]\ny = 3\n", "over").unwrap());
+        set_path(&mut base, "t.z", Value::Integer(4)).unwrap();
+        assert_eq!(
+            toml::to_string(&base).unwrap(),
+            "a = 1\n\n[t]\nx = 1\ny = 3\nz = 4\n"
+        );
+    }
+
+    #[test]
+    fn every_preset_resolves_and_round_trips() {
+        assert!(PRESETS.len() >= 20);
+        for (_, name, _) in PRESETS {
+            let config = resolve(&Overrides {
+                preset: Some(name),
+                ..Overrides::default()
+            })
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+            let again = RunConfig::from_toml(&config.to_toml(), name).unwrap();
+            assert_eq!(again, config, "{name}");
+            // A deep preset says in its name what it trains.
+            if let AgentConfig::Dqn(c) = &config.agent {
+                let algorithm = ["double-dqn-paper", "double-dqn", "clipped-dqn", "dqn"]
+                    .into_iter()
+                    .find(|a| name.starts_with(a) || name.starts_with(&format!("fig2-{a}")))
+                    .unwrap_or_else(|| panic!("{name} names no algorithm"));
+                assert_eq!(config.agent.algorithm(), algorithm, "{name}");
+                let vanishing = config.agent.heuristic_mode() == "vanishing";
+                assert_eq!(vanishing, name.contains("heuristic"), "{name}");
+                let batch = if name.ends_with("b1024") { 1024 } else { 64 };
+                assert_eq!(c.batch_size, batch, "{name}");
+                assert_eq!(config.stop.rule, StopKind::Paper, "{name}");
+            }
+        }
+    }
+
+    #[test]
+    fn both_families_share_the_vocabulary() {
+        for algo in ["q-learning", "dqn"] {
+            let sets = [
+                "episodes=7".to_string(),
+                "heuristic.mode=potential".to_string(),
+                "env.gravity=-5.0".to_string(),
+            ];
+            let config = resolve(&Overrides {
+                algo: Some(algo),
+                sets: &sets,
+                ..Overrides::default()
+            })
+            .unwrap();
+            assert_eq!(config.agent.algorithm(), algo);
+            assert_eq!(config.agent.episodes(), 7);
+            assert_eq!(config.agent.heuristic_mode(), "potential");
+            assert_eq!(config.agent.env().gravity, -5.0);
+        }
+        let dqn = resolve(&Overrides {
+            algo: Some("dqn"),
+            ..Overrides::default()
+        })
+        .unwrap();
+        assert_eq!(dqn.stop, StopRule::default_for(Family::Dqn));
+    }
+
+    #[test]
+    fn errors_name_the_key_and_the_value() {
+        let err = |sets: &[&str], algo: &str| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            resolve(&Overrides {
+                algo: Some(algo),
+                sets: &sets,
+                ..Overrides::default()
+            })
+            .unwrap_err()
+            .to_string()
+        };
+        let e = err(&["env.gravity=3.0"], "dqn");
+        assert!(e.contains("env.gravity") && e.contains('3'), "{e}");
+        let e = err(&["env.continuous=true"], "sarsa");
+        assert!(e.contains("env.continuous"), "{e}");
+        let e = err(&["stop.window=0"], "dqn");
+        assert!(e.contains("stop.window") && e.contains('0'), "{e}");
+        let e = err(&["target_rule=\"dqn\""], "dqn");
+        assert!(e.contains("target_rule"), "{e}");
+        let e = resolve(&Overrides::default()).unwrap_err().to_string();
+        assert!(e.contains("--algo"), "{e}");
+        let e = resolve(&Overrides {
+            preset: Some("dqn"),
+            algo: Some("sarsa"),
+            ..Overrides::default()
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("sarsa") && e.contains("dqn"), "{e}");
+    }
+}

@@ -1,0 +1,137 @@
+//! [`TrainError`]: what can go wrong between a configuration and a trained,
+//! evaluated run. Each message says what this layer knows (the key, the
+//! file, the value); the cause is its `source()`, never repeated.
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+/// An error of configuration, run folders or training.
+#[derive(Debug, Error)]
+pub enum TrainError {
+    /// No preset has this name.
+    #[error("unknown preset {0:?}; `lunarlab presets` lists them")]
+    UnknownPreset(String),
+    /// No algorithm has this name.
+    #[error("unknown algorithm {0}; choose one of q-learning, sarsa, mc-first-visit, mc-every-visit, dqn, double-dqn, double-dqn-paper, clipped-dqn")]
+    UnknownAlgorithm(String),
+    /// The configuration does not say which algorithm to train.
+    #[error("{0} names no algorithm: give --algo NAME, or --preset NAME (`lunarlab presets` lists them)")]
+    NoAlgorithm(String),
+    /// `--algo` names an algorithm of another family than the preset's.
+    #[error("--algo {algo} does not fit preset {preset} (a {family} preset)")]
+    PresetFamily {
+        /// The `--algo` value.
+        algo: String,
+        /// The preset.
+        preset: String,
+        /// The preset's family.
+        family: &'static str,
+    },
+    /// Text that should be TOML is not, or does not fit its table.
+    #[error("{origin} is not a valid configuration: {message}")]
+    Toml {
+        /// Where the text came from.
+        origin: String,
+        /// The parser's message (it names the line and key).
+        message: String,
+    },
+    /// A `--set` assignment is malformed.
+    #[error("--set {key}: {reason}")]
+    Set {
+        /// The key (or the whole assignment, if it has no `=`).
+        key: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A run-level value is out of range.
+    #[error("invalid config: {key} = {value} is out of range; allowed: {allowed}")]
+    Range {
+        /// The key, as written in TOML.
+        key: &'static str,
+        /// The value given.
+        value: String,
+        /// What is accepted.
+        allowed: &'static str,
+    },
+    /// `--seeds` does not parse.
+    #[error("--seeds {0:?}: expected a range like 0..5, a list like 1,3,7, or one seed")]
+    Seeds(String),
+    /// A run seed is out of range.
+    #[error("run seed {0} is out of range: run seeds must be below 2^32")]
+    SeedRange(u64),
+    /// A run has no such seed.
+    #[error("{path} has no seed {seed}; its seeds are {seeds:?}")]
+    NoSeed {
+        /// The run folder.
+        path: PathBuf,
+        /// The seed asked for.
+        seed: u64,
+        /// The run's seeds.
+        seeds: Vec<u64>,
+    },
+    /// A run folder of an older format.
+    #[error("{path} was made by an older lunarlab (run folder format {format}; this build reads format {}); train it again with\n  {retrain}", lunarlab_runs::RUN_FORMAT)]
+    OldRun {
+        /// The run folder.
+        path: PathBuf,
+        /// Its format.
+        format: u32,
+        /// The command that retrains it.
+        retrain: String,
+    },
+    /// A run folder holds another configuration than the one asked for.
+    #[error("{0} holds a run of another configuration (made with another preset?); give another --out, or --force to retrain it")]
+    OtherConfig(PathBuf),
+    /// A checkpoint was trained with another configuration.
+    #[error("{0} was written with another configuration than the run's config.toml")]
+    CheckpointConfig(PathBuf),
+    /// A seed's log has fewer episodes than its checkpoint.
+    #[error("{path}: the log has {rows} episodes but the checkpoint {episodes}")]
+    ShortLog {
+        /// The seed folder.
+        path: PathBuf,
+        /// Rows in the log.
+        rows: usize,
+        /// Episodes in the checkpoint.
+        episodes: usize,
+    },
+    /// Training one episode failed.
+    #[error("seed {seed}, episode {episode}")]
+    Episode {
+        /// The seed.
+        seed: u64,
+        /// The episode (from 1).
+        episode: u64,
+        /// Why.
+        source: Box<TrainError>,
+    },
+    /// A file could not be read.
+    #[error("cannot read {path}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// A file could not be written.
+    #[error("cannot write {path}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+    /// The tabular crate's error.
+    #[error(transparent)]
+    Tabular(#[from] lunarlab_tabular::TabularError),
+    /// The DQN crate's error.
+    #[error(transparent)]
+    Dqn(#[from] lunarlab_dqn::DqnError),
+    /// The environment's error.
+    #[error(transparent)]
+    Env(#[from] lunarlab_env::EnvError),
+    /// A run folder's error.
+    #[error(transparent)]
+    Run(#[from] lunarlab_runs::RunError),
+}

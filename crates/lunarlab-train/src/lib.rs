@@ -1,0 +1,44 @@
+//! One training seam for every lunarlab agent, between the agent crates
+//! (`lunarlab-tabular`, `lunarlab-dqn`) and their users (the command line,
+//! `lunarlab-paper`'s reproduction, scripts):
+//!
+//! * [`RunConfig`]: a run's configuration, parsed once into typed values
+//!   ([`AgentConfig`] and [`StopRule`]) by [`resolve`] from a preset, a file
+//!   and overrides, in one vocabulary for both families;
+//! * [`Trainer`]: what both families implement (one episode, checkpoints,
+//!   the greedy policy, Q-values);
+//! * [`Run`]: a run folder with its configuration, and [`Run::train_seed`],
+//!   the one loop that trains a seed to its end, checkpoints, resumes bit
+//!   for bit and evaluates on held-out episodes; [`train_all`] runs many
+//!   (run, seed) pairs in parallel.
+//!
+//! ```no_run
+//! use lunarlab_train::{resolve, train_all, Existing, Origin, Overrides, Quiet, Run, Task, TrainOptions};
+//!
+//! let config = resolve(&Overrides { preset: Some("dqn-heuristic"), ..Overrides::default() })?;
+//! let run = Run::create("runs/dqn-h".as_ref(), &config, &[0, 1], &Origin::default(), Existing::Refuse)?;
+//! let tasks: Vec<Task> = run.seeds().iter().map(|&seed| Task { run: &run, seed, label: format!("seed {seed}") }).collect();
+//! let options = TrainOptions { checkpoint_every: 50, eval_episodes: 100, interrupted: &|| false, progress: &Quiet };
+//! for result in train_all(&tasks, 2, &options)?.expect("not interrupted") {
+//!     println!("seed {}: {:.1}", result.seed, result.evaluation.metrics.average_score.mean);
+//! }
+//! # Ok::<(), lunarlab_train::TrainError>(())
+//! ```
+
+#![warn(missing_docs)]
+
+mod config;
+mod error;
+mod run;
+mod trainer;
+
+pub use config::{
+    family_of, leading_comment, preset, resolve, AgentConfig, Family, Overrides, RunConfig,
+    StopKind, StopRule, ALGORITHMS, PRESETS,
+};
+pub use error::TrainError;
+pub use run::{
+    check_seeds, default_out, in_parallel, parse_seeds, train_all, Ended, Existing, Origin,
+    Progress, Quiet, Run, SeedProgress, Snapshot, Task, TrainOptions,
+};
+pub use trainer::{checkpoint_path, Trainer};

@@ -1,0 +1,502 @@
+//! Runs: a run folder with its typed configuration ([`Run`]), the one loop
+//! that trains a seed of it to the end ([`Run::train_seed`]), and the one
+//! way to train many (run, seed) pairs in parallel ([`train_all`]), which
+//! `lunarlab train` and `lunarlab reproduce` both use.
+
+use std::path::{Path, PathBuf};
+
+use lunarlab_eval::{
+    evaluate, first_reached, EpisodeLog, EvalConfig, Evaluation, TrailingMean, EVAL_SEED_BASE,
+    MAX_RUN_SEED,
+};
+use lunarlab_runs::{Manifest, RunDir, SeedResult, CONFIG, MANIFEST, RUN_FORMAT};
+
+use crate::trainer::checkpoint_path;
+use crate::{RunConfig, StopKind, Trainer, TrainError};
+
+/// Live numbers of one seed's training, for progress displays.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Snapshot {
+    /// Episodes completed.
+    pub episode: u64,
+    /// Environment steps taken.
+    pub env_steps: u64,
+    /// Mean return of the last 100 episodes.
+    pub mean_100: f64,
+    /// Exploration rate of the last episode.
+    pub epsilon: f64,
+}
+
+/// Where training progress is shown (the command line draws bars).
+pub trait Progress: Sync {
+    /// A display for one seed, labelled `label`, running to `budget` episodes.
+    fn seed(&self, label: &str, budget: u64) -> Box<dyn SeedProgress>;
+}
+
+/// One seed's progress display.
+pub trait SeedProgress {
+    /// Shows the latest numbers.
+    fn update(&mut self, snapshot: &Snapshot);
+    /// Ends the display with a last line.
+    fn finish(&mut self, message: &str);
+}
+
+/// No progress shown (scripts, tests).
+pub struct Quiet;
+
+impl Progress for Quiet {
+    fn seed(&self, _label: &str, _budget: u64) -> Box<dyn SeedProgress> {
+        Box::new(Quiet)
+    }
+}
+
+impl SeedProgress for Quiet {
+    fn update(&mut self, _snapshot: &Snapshot) {}
+    fn finish(&mut self, _message: &str) {}
+}
+
+/// How seeds are trained, whichever run they belong to.
+pub struct TrainOptions<'a> {
+    /// Write a checkpoint every this many episodes (and at the end).
+    pub checkpoint_every: u64,
+    /// Held-out episodes each finished seed is evaluated on.
+    pub eval_episodes: usize,
+    /// Asked between episodes; `true` checkpoints and stops (Ctrl-C).
+    pub interrupted: &'a (dyn Fn() -> bool + Sync),
+    /// Where progress goes.
+    pub progress: &'a dyn Progress,
+}
+
+/// How a seed's training ended.
+pub enum Ended {
+    /// Trained (or found finished) and evaluated.
+    Done(Box<SeedResult>),
+    /// Interrupted: a checkpoint was written.
+    Interrupted,
+}
+
+/// What to do with a run folder that already exists.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Existing {
+    /// Refuse to touch it (`lunarlab train` without `--force`).
+    Refuse,
+    /// Delete it and start over (`--force`).
+    Replace,
+    /// Keep it if it holds this configuration, so finished seeds are reused
+    /// and unfinished ones resume (`lunarlab reproduce`); one of another
+    /// configuration is replaced if `replace_other`, refused otherwise.
+    KeepSame {
+        /// Replace a folder of another configuration.
+        replace_other: bool,
+    },
+}
+
+/// Who asked for a run, for its manifest.
+#[derive(Debug, Clone, Default)]
+pub struct Origin {
+    /// The training preset the configuration started from.
+    pub preset: Option<String>,
+    /// The command line.
+    pub command: Vec<String>,
+    /// The lunarlab version and git commit that made it.
+    pub version: (String, String),
+}
+
+/// Checks every run seed before anything is written.
+pub fn check_seeds(seeds: &[u64]) -> Result<(), TrainError> {
+    match seeds.iter().find(|&&s| s >= MAX_RUN_SEED) {
+        Some(&seed) => Err(TrainError::SeedRange(seed)),
+        None if seeds.is_empty() => Err(TrainError::Seeds(String::new())),
+        None => Ok(()),
+    }
+}
+
+/// Parses `0..5` (0 to 4), `1,3,7` or `4`, and checks every seed.
+pub fn parse_seeds(text: &str) -> Result<Vec<u64>, TrainError> {
+    let bad = || TrainError::Seeds(text.to_string());
+    let number = |s: &str| s.trim().parse::<u64>().map_err(|_| bad());
+    let seeds: Vec<u64> = match text.split_once("..") {
+        Some((a, b)) => (number(a)?..number(b)?).collect(),
+        None => text.split(',').map(number).collect::<Result<_, _>>()?,
+    };
+    if seeds.is_empty() {
+        return Err(bad());
+    }
+    check_seeds(&seeds)?;
+    Ok(seeds)
+}
+
+/// A run folder and its configuration, parsed once when it is opened.
+#[derive(Debug, Clone)]
+pub struct Run {
+    dir: RunDir,
+    manifest: Manifest,
+    config: RunConfig,
+}
+
+impl Run {
+    /// Makes (or, as `existing` says, reuses) the run folder at `path` for
+    /// `config` trained on `seeds`. Seeds are checked before anything is
+    /// written.
+    pub fn create(
+        path: &Path,
+        config: &RunConfig,
+        seeds: &[u64],
+        origin: &Origin,
+        existing: Existing,
+    ) -> Result<Run, TrainError> {
+        check_seeds(seeds)?;
+        if let Existing::KeepSame { replace_other } = existing {
+            if path.join(MANIFEST).exists() {
+                match Run::open(path) {
+                    Ok(mut run) if run.config == *config => {
+                        if run.manifest.seeds != seeds {
+                            run.manifest.seeds = seeds.to_vec();
+                            run.dir.write_toml(MANIFEST, &run.manifest)?;
+                        }
+                        return Ok(run);
+                    }
+                    Ok(_) | Err(TrainError::OldRun { .. }) if replace_other => {}
+                    Ok(_) => return Err(TrainError::OtherConfig(path.to_path_buf())),
+                    Err(err) => return Err(err),
+                }
+            }
+        }
+        // A folder without a manifest was left half-made by a crash: made again.
+        let half_made = path.exists() && !path.join(MANIFEST).exists();
+        let replace = match existing {
+            Existing::Refuse => false,
+            Existing::Replace | Existing::KeepSame { .. } => true,
+        };
+        let dir = RunDir::create(path, replace || half_made)?;
+        let manifest = Manifest {
+            format: RUN_FORMAT,
+            algo: config.agent.algorithm().to_string(),
+            heuristic: config.agent.heuristic_mode().to_string(),
+            preset: origin.preset.clone(),
+            seeds: seeds.to_vec(),
+            lunarlab_version: origin.version.0.clone(),
+            git_commit: origin.version.1.clone(),
+            command: origin.command.clone(),
+        };
+        let config_path = dir.path().join(CONFIG);
+        lunarlab_io::write_atomic(&config_path, config.to_toml().as_bytes()).map_err(
+            |source| TrainError::Write {
+                path: config_path,
+                source,
+            },
+        )?;
+        dir.write_toml(MANIFEST, &manifest)?;
+        Ok(Run {
+            dir,
+            manifest,
+            config: config.clone(),
+        })
+    }
+
+    /// Opens the run at `path`: its manifest and configuration, parsed and
+    /// validated. A folder of an older format is refused with the command
+    /// that retrains it.
+    pub fn open(path: &Path) -> Result<Run, TrainError> {
+        let dir = RunDir::open(path)?;
+        let manifest = dir.manifest()?;
+        if manifest.format != RUN_FORMAT {
+            return Err(TrainError::OldRun {
+                path: path.to_path_buf(),
+                format: manifest.format,
+                retrain: retrain_command(path, &manifest),
+            });
+        }
+        let config_path = path.join(CONFIG);
+        let text = std::fs::read_to_string(&config_path).map_err(|source| TrainError::Read {
+            path: config_path.clone(),
+            source,
+        })?;
+        let config = RunConfig::from_toml(&text, &config_path.display().to_string())?;
+        Ok(Run {
+            dir,
+            manifest,
+            config,
+        })
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &RunDir {
+        &self.dir
+    }
+
+    /// The folder's path.
+    pub fn path(&self) -> &Path {
+        self.dir.path()
+    }
+
+    /// The manifest.
+    pub fn manifest(&self) -> &Manifest {
+        &self.manifest
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &RunConfig {
+        &self.config
+    }
+
+    /// The run's seeds.
+    pub fn seeds(&self) -> &[u64] {
+        &self.manifest.seeds
+    }
+
+    /// A seed's training log.
+    pub fn log(&self, seed: u64) -> Result<Vec<EpisodeLog>, TrainError> {
+        Ok(self.dir.read_log(seed)?)
+    }
+
+    /// A seed's `result.json`, if it finished.
+    pub fn result(&self, seed: u64) -> Option<SeedResult> {
+        self.dir.read_json(format!("seed-{seed}/result.json")).ok()
+    }
+
+    /// The latest saved state of one seed (the final one once it finished).
+    pub fn load_seed(&self, seed: u64) -> Result<Box<dyn Trainer>, TrainError> {
+        if !self.manifest.seeds.contains(&seed) {
+            return Err(TrainError::NoSeed {
+                path: self.path().to_path_buf(),
+                seed,
+                seeds: self.manifest.seeds.clone(),
+            });
+        }
+        let path = checkpoint_path(&self.path().join(format!("seed-{seed}")));
+        self.config.agent.resume(&path)
+    }
+
+    /// Evaluates one seed's saved agent on `episodes` held-out episodes
+    /// from reset seed `seed_base`, acting with `epsilon`.
+    pub fn evaluate_seed(
+        &self,
+        seed: u64,
+        episodes: usize,
+        seed_base: u64,
+        epsilon: f64,
+    ) -> Result<Evaluation, TrainError> {
+        let agent = self.load_seed(seed)?;
+        evaluate_agent(agent.as_ref(), &self.config, episodes, seed_base, epsilon)
+    }
+
+    /// Trains seed `seed` to the end of its budget or stop rule (resuming
+    /// from its checkpoint if there is one), evaluates it on held-out
+    /// episodes and writes `seed-N/result.json`. A seed whose `result.json`
+    /// exists with `eval_episodes` evaluation episodes is returned as it is,
+    /// so finished work is never redone; one evaluated on another number is
+    /// evaluated again.
+    pub fn train_seed(
+        &self,
+        seed: u64,
+        label: &str,
+        options: &TrainOptions,
+    ) -> Result<Ended, TrainError> {
+        if let Some(done) = self.result(seed) {
+            if done.evaluation.episodes.len() == options.eval_episodes {
+                return Ok(Ended::Done(Box::new(done)));
+            }
+        }
+        let seed_dir = self.dir.seed_dir(seed)?;
+        let checkpoint = checkpoint_path(&seed_dir);
+        let (mut trainer, mut log) = if checkpoint.exists() {
+            let trainer = self.config.agent.resume(&checkpoint)?;
+            let mut log = self.log(seed)?;
+            let done = trainer.episodes_done() as usize;
+            if log.len() < done {
+                return Err(TrainError::ShortLog {
+                    path: seed_dir,
+                    rows: log.len(),
+                    episodes: done,
+                });
+            }
+            // The log is written before the checkpoint, so after a crash
+            // between the two it may be ahead: cut back to the checkpoint.
+            log.truncate(done);
+            (trainer, log)
+        } else {
+            (self.config.agent.start(seed)?, Vec::new())
+        };
+        let stop = self.config.stop;
+        let budget = self.config.agent.episodes();
+        let mut mean_100 = TrailingMean::new(100);
+        let mut stop_mean = TrailingMean::new(stop.window);
+        for row in &log {
+            mean_100.push(row.score);
+            stop_mean.push(row.score);
+        }
+        let finished = |trainer: &dyn Trainer, stop_mean: &TrailingMean| {
+            trainer.episodes_done() >= budget
+                || (stop.rule == StopKind::Paper && stop_mean.reached(stop.threshold))
+        };
+        let mut bar = options.progress.seed(label, budget);
+        let mut epsilon = 0.0;
+        while !finished(trainer.as_ref(), &stop_mean) {
+            if (options.interrupted)() {
+                self.save(trainer.as_ref(), seed, &log)?;
+                bar.finish(&format!(
+                    "interrupted at episode {}, checkpoint written",
+                    trainer.episodes_done()
+                ));
+                return Ok(Ended::Interrupted);
+            }
+            let row = trainer
+                .train_episode()
+                .map_err(|source| TrainError::Episode {
+                    seed,
+                    episode: trainer.episodes_done() + 1,
+                    source: Box::new(source),
+                })?;
+            epsilon = row.epsilon;
+            mean_100.push(row.score);
+            stop_mean.push(row.score);
+            log.push(row);
+            bar.update(&Snapshot {
+                episode: trainer.episodes_done(),
+                env_steps: trainer.env_steps(),
+                mean_100: mean_100.mean(),
+                epsilon,
+            });
+            if trainer.episodes_done() % options.checkpoint_every.max(1) == 0 {
+                self.save(trainer.as_ref(), seed, &log)?;
+            }
+        }
+        self.save(trainer.as_ref(), seed, &log)?;
+        trainer.save_model(&seed_dir)?;
+        let evaluation = evaluate_agent(
+            trainer.as_ref(),
+            &self.config,
+            options.eval_episodes,
+            EVAL_SEED_BASE,
+            0.0,
+        )?;
+        let result = SeedResult {
+            seed,
+            episodes: trainer.episodes_done(),
+            env_steps: trainer.env_steps(),
+            solved_at: first_reached(&log, 100, 200.0),
+            evaluation,
+        };
+        self.dir
+            .write_json(format!("seed-{seed}/result.json"), &result)?;
+        let m = &result.evaluation.metrics;
+        bar.finish(&format!(
+            "done: {} episodes; eval score {:.1}, success {:.2}, eps {epsilon:.3}",
+            result.episodes, m.average_score.mean, m.probability_of_success.mean
+        ));
+        Ok(Ended::Done(Box::new(result)))
+    }
+
+    /// Writes the log, then the checkpoint. In that order a crash between
+    /// the two leaves a log that is ahead of the checkpoint, which resuming
+    /// cuts back, never one that is behind it.
+    fn save(&self, trainer: &dyn Trainer, seed: u64, log: &[EpisodeLog]) -> Result<(), TrainError> {
+        self.dir.write_log(seed, log)?;
+        trainer.save_checkpoint(&checkpoint_path(&self.dir.seed_dir(seed)?))
+    }
+}
+
+/// Plays `episodes` held-out episodes with `agent` in its configuration's
+/// environment.
+fn evaluate_agent(
+    agent: &dyn Trainer,
+    config: &RunConfig,
+    episodes: usize,
+    seed_base: u64,
+    epsilon: f64,
+) -> Result<Evaluation, TrainError> {
+    let eval = EvalConfig {
+        episodes,
+        seed_base,
+        env: config.agent.env(),
+    };
+    let mut policy = agent.policy(epsilon);
+    Ok(evaluate(policy.as_mut(), &eval)?)
+}
+
+/// The command that trains an old run folder again in this build's format.
+fn retrain_command(path: &Path, manifest: &Manifest) -> String {
+    let from = match &manifest.preset {
+        Some(preset) => format!("--preset {preset}"),
+        None => format!("--algo {} --heuristic {}", manifest.algo, manifest.heuristic),
+    };
+    let seeds: Vec<String> = manifest.seeds.iter().map(u64::to_string).collect();
+    format!(
+        "lunarlab train {from} --seeds {} --out {} --force",
+        seeds.join(","),
+        path.display()
+    )
+}
+
+/// Runs `work` on every item with `jobs` threads of a rayon pool, and
+/// returns the results in the items' order. Each item is an independent run
+/// with its own seed, so the results do not depend on `jobs`.
+pub fn in_parallel<T: Sync, R: Send>(
+    jobs: usize,
+    items: &[T],
+    work: impl Fn(&T) -> R + Sync + Send,
+) -> Vec<R> {
+    use rayon::prelude::*;
+    match rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.clamp(1, items.len().max(1)))
+        .build()
+    {
+        Ok(pool) => pool.install(|| items.par_iter().with_max_len(1).map(&work).collect()),
+        Err(_) => items.iter().map(work).collect(),
+    }
+}
+
+/// One seed of one run, to train.
+pub struct Task<'a> {
+    /// The run.
+    pub run: &'a Run,
+    /// The seed.
+    pub seed: u64,
+    /// Its progress label.
+    pub label: String,
+}
+
+/// Trains every task, `jobs` at a time, and returns their results in task
+/// order; `None` if an interrupt stopped them (every unfinished seed has
+/// written a checkpoint).
+pub fn train_all(
+    tasks: &[Task],
+    jobs: usize,
+    options: &TrainOptions,
+) -> Result<Option<Vec<SeedResult>>, TrainError> {
+    let ended = in_parallel(jobs, tasks, |task| {
+        task.run.train_seed(task.seed, &task.label, options)
+    });
+    let mut results = Vec::with_capacity(tasks.len());
+    let mut interrupted = false;
+    for outcome in ended {
+        match outcome? {
+            Ended::Done(result) => results.push(*result),
+            Ended::Interrupted => interrupted = true,
+        }
+    }
+    Ok((!interrupted).then_some(results))
+}
+
+/// The default run folder of a configuration: `runs/<preset or algorithm>`.
+pub fn default_out(config: &RunConfig, preset: Option<&str>) -> PathBuf {
+    PathBuf::from("runs").join(preset.unwrap_or(config.agent.algorithm()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seeds_parse_as_ranges_lists_or_one() {
+        assert_eq!(parse_seeds("0..3").unwrap(), vec![0, 1, 2]);
+        assert_eq!(parse_seeds("4, 7").unwrap(), vec![4, 7]);
+        assert_eq!(parse_seeds("9").unwrap(), vec![9]);
+        assert!(parse_seeds("3..3").is_err());
+        assert!(parse_seeds("x").is_err());
+        let err = parse_seeds("5000000000").unwrap_err().to_string();
+        assert!(err.contains("5000000000") && err.contains("2^32"), "{err}");
+        assert!(parse_seeds(&(MAX_RUN_SEED - 1).to_string()).is_ok());
+    }
+}

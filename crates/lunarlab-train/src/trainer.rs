@@ -1,0 +1,145 @@
+//! [`Trainer`]: what every agent family offers the run loop, and the two
+//! implementations, thin shims over `lunarlab-tabular` and `lunarlab-dqn`.
+//! Everything that runs, evaluates, draws or reports an agent goes through
+//! this interface, so none of it matches on the family.
+
+use std::path::Path;
+
+use lunarlab_env::{Env, LunarLander, Observation, Policy, ACTIONS};
+use lunarlab_eval::EpisodeLog;
+use lunarlab_tabular::QFunction;
+
+use crate::{AgentConfig, TrainError};
+
+/// One agent in training, of either family.
+pub trait Trainer {
+    /// Plays one training episode and learns from it.
+    fn train_episode(&mut self) -> Result<EpisodeLog, TrainError>;
+    /// Episodes completed.
+    fn episodes_done(&self) -> u64;
+    /// Environment steps taken.
+    fn env_steps(&self) -> u64;
+    /// Writes everything needed to continue bit for bit (atomically).
+    fn save_checkpoint(&self, path: &Path) -> Result<(), TrainError>;
+    /// Writes the trained model for use outside lunarlab, if the family has
+    /// a separate model file (DQN: `model.safetensors`), into `dir`.
+    fn save_model(&self, dir: &Path) -> Result<(), TrainError>;
+    /// The agent acting epsilon-greedily (greedily at 0) with exploration
+    /// drawn from its own stream.
+    fn policy(&self, epsilon: f64) -> Box<dyn Policy + '_>;
+    /// The agent's action values at `obs` (for Q-value surfaces).
+    fn q_values(&self, obs: &Observation) -> [f64; ACTIONS];
+}
+
+/// The checkpoint file of a seed.
+pub fn checkpoint_path(seed_dir: &Path) -> std::path::PathBuf {
+    seed_dir.join("checkpoint.bin")
+}
+
+/// Seed of a tabular agent's exploration stream when it acts with epsilon >
+/// 0 outside training (the paper's epsilon table). One fixed stream for
+/// every agent and seed, so two agents evaluated at the same epsilon meet
+/// the same exploration draws.
+const EVALUATION_EXPLORATION_SEED: u64 = 0;
+
+impl<E: Env> Trainer for lunarlab_tabular::Trainer<E> {
+    fn train_episode(&mut self) -> Result<EpisodeLog, TrainError> {
+        Ok(lunarlab_tabular::Trainer::train_episode(self)?)
+    }
+
+    fn episodes_done(&self) -> u64 {
+        lunarlab_tabular::Trainer::episodes_done(self)
+    }
+
+    fn env_steps(&self) -> u64 {
+        lunarlab_tabular::Trainer::env_steps(self)
+    }
+
+    fn save_checkpoint(&self, path: &Path) -> Result<(), TrainError> {
+        Ok(self.checkpoint().save(path)?)
+    }
+
+    fn save_model(&self, _dir: &Path) -> Result<(), TrainError> {
+        Ok(())
+    }
+
+    fn policy(&self, epsilon: f64) -> Box<dyn Policy + '_> {
+        Box::new(lunarlab_tabular::Trainer::policy(
+            self,
+            epsilon,
+            EVALUATION_EXPLORATION_SEED,
+        ))
+    }
+
+    fn q_values(&self, obs: &Observation) -> [f64; ACTIONS] {
+        self.q().values(obs)
+    }
+}
+
+impl<E: Env> Trainer for lunarlab_dqn::Trainer<E> {
+    fn train_episode(&mut self) -> Result<EpisodeLog, TrainError> {
+        Ok(lunarlab_dqn::Trainer::train_episode(self)?)
+    }
+
+    fn episodes_done(&self) -> u64 {
+        lunarlab_dqn::Trainer::episodes_done(self)
+    }
+
+    fn env_steps(&self) -> u64 {
+        lunarlab_dqn::Trainer::env_steps(self)
+    }
+
+    fn save_checkpoint(&self, path: &Path) -> Result<(), TrainError> {
+        Ok(lunarlab_dqn::Trainer::save_checkpoint(self, path)?)
+    }
+
+    fn save_model(&self, dir: &Path) -> Result<(), TrainError> {
+        let path = dir.join("model.safetensors");
+        Ok(lunarlab_dqn::save_weights(self.agent().online(), &path)?)
+    }
+
+    /// DQN agents act greedily whatever `epsilon` says (the epsilon table
+    /// is the tabular agents').
+    fn policy(&self, _epsilon: f64) -> Box<dyn Policy + '_> {
+        Box::new(self.agent().greedy_policy())
+    }
+
+    fn q_values(&self, obs: &Observation) -> [f64; ACTIONS] {
+        let net = self.agent().online();
+        let mut workspace = lunarlab_dqn::Workspace::new(net.sizes(), 1);
+        let q = net.forward(obs, 1, &mut workspace);
+        [0, 1, 2, 3].map(|a| f64::from(q[a]))
+    }
+}
+
+impl AgentConfig {
+    /// A fresh agent with run seed `seed`, in a Lunar Lander of this
+    /// configuration's environment.
+    pub fn start(&self, seed: u64) -> Result<Box<dyn Trainer>, TrainError> {
+        let env = LunarLander::new(self.env())?;
+        Ok(match self {
+            AgentConfig::Tabular(c) => {
+                Box::new(lunarlab_tabular::Trainer::new(c.clone(), seed, env)?)
+            }
+            AgentConfig::Dqn(c) => Box::new(lunarlab_dqn::Trainer::new(c.clone(), seed, env)?),
+        })
+    }
+
+    /// The agent saved at `path`, refused if it was trained with another
+    /// configuration than this one.
+    pub fn resume(&self, path: &Path) -> Result<Box<dyn Trainer>, TrainError> {
+        let env = LunarLander::new(self.env())?;
+        Ok(match self {
+            AgentConfig::Tabular(expected) => {
+                let checkpoint = lunarlab_tabular::Checkpoint::load(path)?;
+                if checkpoint.config != *expected {
+                    return Err(TrainError::CheckpointConfig(path.to_path_buf()));
+                }
+                Box::new(lunarlab_tabular::Trainer::resume(checkpoint, env)?)
+            }
+            AgentConfig::Dqn(expected) => Box::new(lunarlab_dqn::Trainer::resume_expecting(
+                path, expected, env,
+            )?),
+        })
+    }
+}
