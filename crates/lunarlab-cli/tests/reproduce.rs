@@ -209,7 +209,19 @@ fn tiny_reproduction_writes_every_table_figure_and_file() {
     let html = fs::read_to_string(out.join("index.html")).unwrap();
     let formatted = format!("{shown:.2}");
     assert!(readme.contains(&formatted) && html.contains(&formatted));
-    for page in [&readme, &html] {
+    // No NaN in the text (the embedded PNGs' base64 may spell it by chance).
+    let html_text: String = html
+        .split("data:image/png;base64,")
+        .enumerate()
+        .map(|(i, part)| {
+            if i == 0 {
+                part
+            } else {
+                part.split_once('"').map_or("", |p| p.1)
+            }
+        })
+        .collect();
+    for page in [&readme, &html_text] {
         assert!(!page.contains("NaN"));
     }
     assert!(html.matches("data:image/png;base64,").count() >= 6 + FLOWN.len());

@@ -47,9 +47,9 @@ fn every_algorithm_trains_and_its_run_can_be_evaluated_rendered_and_plotted() {
         ("sarsa", "episodes=4"),
         ("mc-first-visit", "episodes=4"),
         ("mc-every-visit", "episodes=4"),
-        ("dqn", "max_episodes=4"),
-        ("double-dqn", "max_episodes=4"),
-        ("clipped-dqn", "max_episodes=4"),
+        ("dqn", "episodes=4"),
+        ("double-dqn", "episodes=4"),
+        ("clipped-dqn", "episodes=4"),
     ];
     for (algo, budget) in short {
         let out = path(dir.path(), algo);
@@ -152,12 +152,9 @@ fn wait_for(file: &Path, timeout: Duration) {
     }
 }
 
-/// The DQN log without its wall-clock column, which differs between runs.
-fn log_without_timing(run: &Path) -> Vec<String> {
-    let csv = std::fs::read_to_string(run.join("seed-0/episodes.csv")).unwrap();
-    csv.lines()
-        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
-        .collect()
+/// A seed's training log as written.
+fn log(run: &Path) -> String {
+    std::fs::read_to_string(run.join("seed-0/episodes.csv")).unwrap()
 }
 
 #[test]
@@ -170,7 +167,7 @@ fn ctrl_c_checkpoints_and_resume_matches_an_uninterrupted_run() {
         "--heuristic",
         "vanishing",
         "--set",
-        "max_episodes=40",
+        "episodes=40",
         "--checkpoint-every",
         "2",
         "--eval-episodes",
@@ -215,7 +212,7 @@ fn ctrl_c_checkpoints_and_resume_matches_an_uninterrupted_run() {
         .file_name()
         .to_string_lossy()
         .ends_with(".tmp")));
-    assert_eq!(log_without_timing(&whole), log_without_timing(&cut));
+    assert_eq!(log(&whole), log(&cut));
 }
 
 #[test]
@@ -296,7 +293,7 @@ fn resume_refuses_a_checkpoint_of_another_configuration() {
     )
     .unwrap();
     let err = fails(&["train", "--resume", &run.display().to_string()]);
-    assert!(err.contains("different configuration"), "{err}");
+    assert!(err.contains("another configuration"), "{err}");
 }
 
 #[test]
@@ -418,7 +415,6 @@ fn presets_list_every_paper_configuration() {
         "table1-monte-carlo",
         "tiles-t2-res1",
         "tiles-t8-res2",
-        "epsilon-0.05",
         "dqn",
         "dqn-heuristic",
         "double-dqn",
@@ -433,4 +429,99 @@ fn presets_list_every_paper_configuration() {
         );
     }
     let _ = PathBuf::new();
+}
+
+#[test]
+fn every_agent_trains_in_the_environment_its_config_names() {
+    let dir = tempfile::tempdir().unwrap();
+    for algo in ["q-learning", "dqn"] {
+        let mut logs = Vec::new();
+        for (name, wind) in [
+            ("calm", "env.enable_wind=false"),
+            ("windy", "env.enable_wind=true"),
+        ] {
+            let out = path(dir.path(), &format!("{algo}-{name}"));
+            ok(&[
+                "train",
+                "--algo",
+                algo,
+                "--set",
+                "episodes=2",
+                "--set",
+                wind,
+                "--set",
+                "env.wind_power=15",
+                "--set",
+                "env.gravity=-8",
+                "--eval-episodes",
+                "2",
+                "--out",
+                &out,
+            ]);
+            let config = std::fs::read_to_string(Path::new(&out).join("config.toml")).unwrap();
+            assert!(
+                config.contains("wind_power = 15.0") && config.contains("gravity = -8.0"),
+                "{config}"
+            );
+            logs.push(log(Path::new(&out)));
+        }
+        assert_ne!(logs[0], logs[1], "{algo}: wind changed nothing");
+    }
+}
+
+#[test]
+fn seeds_are_checked_before_any_file_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = path(dir.path(), "big");
+    let err = fails(&[
+        "train",
+        "--algo",
+        "dqn",
+        "--seeds",
+        "4294967296",
+        "--out",
+        &out,
+    ]);
+    assert!(err.contains("4294967296") && err.contains("2^32"), "{err}");
+    let err = fails(&["train", "--algo", "sarsa", "--seeds", "0..x", "--out", &out]);
+    assert!(err.contains("--seeds"), "{err}");
+    assert!(!Path::new(&out).exists());
+}
+
+#[test]
+fn a_run_folder_of_the_old_format_is_refused_with_the_command_that_retrains_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("old");
+    std::fs::create_dir_all(run.join("seed-0")).unwrap();
+    // What lunarlab wrote before the training seam: no `format`, DQN keys
+    // `target_rule` and `max_episodes`.
+    std::fs::write(
+        run.join("run.toml"),
+        "algo = \"dqn\"\nheuristic = \"off\"\npreset = \"dqn\"\nseeds = [0, 1]\n\
+         lunarlab_version = \"0.1.0\"\ngit_commit = \"abc\"\ncommand = []\n",
+    )
+    .unwrap();
+    std::fs::write(
+        run.join("config.toml"),
+        "target_rule = \"dqn\"\nmax_episodes = 2000\n",
+    )
+    .unwrap();
+    let run_s = run.display().to_string();
+    for command in [
+        &["eval", &run_s][..],
+        &["train", "--resume", &run_s],
+        &["render", &run_s, "--gif", "x.gif"],
+    ] {
+        let err = fails(command);
+        assert!(
+            err.contains("older lunarlab") && err.contains("format 1"),
+            "{err}"
+        );
+        assert!(
+            err.contains(&format!(
+                "lunarlab train --preset dqn --seeds 0,1 --out {run_s} --force"
+            )),
+            "{err}"
+        );
+    }
 }

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
     /// The file system refused: missing directory, no permission, disk full.
-    #[error("cannot write {}: {source}", path.display())]
+    #[error("cannot write {}", path.display())]
     Io {
         /// The destination that could not be written.
         path: PathBuf,
@@ -16,7 +16,7 @@ pub enum RenderError {
         source: std::io::Error,
     },
     /// The GIF encoder failed (usually an I/O error underneath).
-    #[error("cannot write {}: {source}", path.display())]
+    #[error("cannot write {}", path.display())]
     Gif {
         /// The destination GIF.
         path: PathBuf,
@@ -25,7 +25,7 @@ pub enum RenderError {
         source: gif::EncodingError,
     },
     /// The PNG encoder failed (usually an I/O error underneath).
-    #[error("cannot write {}: {source}", path.display())]
+    #[error("cannot write {}", path.display())]
     Png {
         /// The destination PNG.
         path: PathBuf,
