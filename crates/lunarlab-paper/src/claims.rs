@@ -1,5 +1,11 @@
 //! Each of the paper's claims that its tables and figures can check, with a
 //! verdict computed from our numbers.
+//!
+//! The claims are a table, [`CLAIMS`]: each entry holds the claim, where the
+//! paper makes it, the rule that says what held, weak and not held mean for
+//! it, and a small check that applies the rule to a [`Reproduction`]. A claim
+//! is added, dropped or re-judged by editing its entry and its check, without
+//! reading the others.
 
 use super::tables::final_mean;
 use super::*;
@@ -34,6 +40,39 @@ pub(super) fn above_all(best: &Aggregate, others: &[Aggregate]) -> Verdict {
         .fold(Verdict::Held, weakest)
 }
 
+/// Every one of `others` above `worst`: the weakest of the comparisons.
+fn below_all(worst: &Aggregate, others: &[Aggregate]) -> Verdict {
+    others
+        .iter()
+        .map(|o| above(o, worst))
+        .fold(Verdict::Held, weakest)
+}
+
+/// `a` at `bound` or more: held when its whole interval is, weak when only
+/// its mean is.
+fn at_least(a: &Aggregate, bound: f64) -> Verdict {
+    if a.n >= 2 && a.mean_ci.0 >= bound {
+        Verdict::Held
+    } else if a.mean >= bound {
+        Verdict::Weak
+    } else {
+        Verdict::NotHeld
+    }
+}
+
+/// `a` under `bound`: held when its whole interval is, weak when only its
+/// mean is.
+fn under(a: &Aggregate, bound: f64) -> Verdict {
+    if a.n >= 2 && a.mean_ci.1 < bound {
+        Verdict::Held
+    } else if a.mean < bound {
+        Verdict::Weak
+    } else {
+        Verdict::NotHeld
+    }
+}
+
+/// The verdict of two conditions that must both hold.
 pub(super) fn weakest(a: Verdict, b: Verdict) -> Verdict {
     match (a, b) {
         (Verdict::NotHeld, _) | (_, Verdict::NotHeld) => Verdict::NotHeld,
@@ -42,6 +81,8 @@ pub(super) fn weakest(a: Verdict, b: Verdict) -> Verdict {
     }
 }
 
+/// The mean with its interval, as the evidence quotes it (no interval from
+/// a single value).
 pub(super) fn show(a: &Aggregate, decimals: usize) -> String {
     if a.n >= 2 {
         format!(
@@ -80,359 +121,6 @@ pub(super) fn q_peak(surface: &QSurface) -> (f64, f64, f64) {
     best
 }
 
-/// Every claim of the paper that its tables and figures can check.
-pub(super) fn claims(r: &Reproduction) -> Vec<Claim> {
-    let m = |id: &str, metric| r.outcome(id).metric(metric);
-    let score = |id: &str| m(id, Metric::Score);
-    let label = |id: &str| r.outcome(id).experiment.label;
-    let mut out = Vec::new();
-
-    let others: Vec<Aggregate> = TABLE_1
-        .iter()
-        .filter(|id| **id != "dqn-heuristic")
-        .map(|id| score(id))
-        .collect();
-    let (best_id, best) =
-        TABLE_1
-            .iter()
-            .map(|id| (*id, score(id)))
-            .fold(("", f64::NEG_INFINITY), |acc, (id, a)| {
-                if a.mean > acc.1 {
-                    (id, a.mean)
-                } else {
-                    acc
-                }
-            });
-    out.push(claim(
-        "Heuristic DQN has the best performance of all the algorithms (258.23 average score).",
-        "Quantitative Analysis; Table 1",
-        above_all(&score("dqn-heuristic"), &others),
-        format!(
-            "DQN+Heuristic scores {}; the best of Table 1 here is {} at {best:.2}.",
-            show(&score("dqn-heuristic"), 2),
-            label(best_id)
-        ),
-    ));
-
-    let (h, d) = (score("dqn-heuristic"), score("dqn"));
-    let (hs, ds) = (
-        m("dqn-heuristic", Metric::Success),
-        m("dqn", Metric::Success),
-    );
-    out.push(claim(
-        "The heuristic improves DQN by near 60 average score and 30% more success.",
-        "Quantitative Analysis",
-        weakest(
-            gain(&h, &d, 59.39 / 2.0),
-            gain(&hs, &ds, 0.36 / 2.0),
-        ),
-        format!(
-            "Score {} against {} (difference {:+.2}; paper +59.39); success {} against {} (difference {:+.2}; paper +0.36). \
-             Held needs separated intervals and at least half the paper's gain in both.",
-            show(&h, 2),
-            show(&d, 2),
-            h.mean - d.mean,
-            show(&hs, 2),
-            show(&ds, 2),
-            hs.mean - ds.mean
-        ),
-    ));
-
-    let heuristic_rows = [
-        "dqn-heuristic",
-        "double-dqn-heuristic",
-        "clipped-dqn-heuristic",
-    ];
-    let satisfactory = heuristic_rows
-        .iter()
-        .map(|id| {
-            let a = score(id);
-            if a.n >= 2 && a.mean_ci.0 >= 200.0 {
-                Verdict::Held
-            } else if a.mean >= 200.0 {
-                Verdict::Weak
-            } else {
-                Verdict::NotHeld
-            }
-        })
-        .fold(Verdict::Held, weakest);
-    out.push(claim(
-        "All three heuristic-guided algorithms achieve satisfactory results (read here as an average score of at least 200).",
-        "Quantitative Analysis",
-        satisfactory,
-        format!(
-            "{}. Held needs every lower interval bound at 200 or more; weak, every mean.",
-            heuristic_rows
-                .iter()
-                .map(|id| format!("{} {}", label(id), show(&score(id), 2)))
-                .collect::<Vec<_>>()
-                .join("; ")
-        ),
-    ));
-
-    let deep: Vec<(&str, Aggregate)> = TABLE_1[3..].iter().map(|id| (*id, score(id))).collect();
-    let tabular: Vec<(&str, Aggregate)> = TABLE_1[..3].iter().map(|id| (*id, score(id))).collect();
-    let worst_deep = deep
-        .iter()
-        .min_by(|a, b| a.1.mean.total_cmp(&b.1.mean))
-        .expect("six deep rows");
-    let best_tabular = tabular
-        .iter()
-        .max_by(|a, b| a.1.mean.total_cmp(&b.1.mean))
-        .expect("three tabular rows");
-    let every_pair = deep
-        .iter()
-        .flat_map(|(_, d)| tabular.iter().map(move |(_, t)| above(d, t)))
-        .fold(Verdict::Held, weakest);
-    out.push(claim(
-        "Even the worst NN-based method outperforms all the classical methods.",
-        "Quantitative Analysis",
-        every_pair,
-        format!(
-            "Worst deep agent: {} {}; best tile-coded agent: {} {}.",
-            label(worst_deep.0),
-            show(&worst_deep.1, 2),
-            label(best_tabular.0),
-            show(&best_tabular.1, 2)
-        ),
-    ));
-
-    let others: Vec<Aggregate> = deep
-        .iter()
-        .filter(|(id, _)| *id != "double-dqn")
-        .map(|(_, a)| *a)
-        .collect();
-    let lowest = others
-        .iter()
-        .map(|o| above(o, &score("double-dqn")))
-        .fold(Verdict::Held, weakest);
-    out.push(claim(
-        "Among the NN-based methods, Double DQN has the lowest average score (104.82).",
-        "Quantitative Analysis",
-        lowest,
-        format!(
-            "Double DQN {}; lowest deep agent here: {} {}.",
-            show(&score("double-dqn"), 2),
-            label(worst_deep.0),
-            show(&worst_deep.1, 2)
-        ),
-    ));
-
-    let (dh, dd) = (score("double-dqn-heuristic"), score("double-dqn"));
-    out.push(claim(
-        "The heuristic about doubles Double DQN's average score (228.52 against 104.82).",
-        "Quantitative Analysis",
-        gain(&dh, &dd, (228.52 - 104.82) / 2.0),
-        format!(
-            "Double DQN+Heuristic {} against Double DQN {} (difference {:+.2}; paper +123.70). \
-             Held needs separated intervals and at least half the paper's gain.",
-            show(&dh, 2),
-            show(&dd, 2),
-            dh.mean - dd.mean
-        ),
-    ));
-
-    let (cf, hf) = (
-        m("clipped-dqn", Metric::Fuel),
-        m("dqn-heuristic", Metric::Fuel),
-    );
-    out.push(claim(
-        "Heuristic DQN uses less fuel than Clipped DQN (201.34 against 206.09).",
-        "Quantitative Analysis",
-        above(&cf, &hf),
-        format!(
-            "Fuel: DQN+Heuristic {}, Clipped DQN {}.",
-            show(&hf, 1),
-            show(&cf, 1)
-        ),
-    ));
-
-    let q = score("table1-q-learning");
-    let rest: Vec<Aggregate> = TABLE_1[1..3].iter().map(|id| score(id)).collect();
-    out.push(claim(
-        "Among the classical algorithms, Q-learning achieves the best result.",
-        "Quantitative Analysis",
-        above_all(&q, &rest),
-        format!(
-            "Q-learning {}, SARSA {}, Monte Carlo {}.",
-            show(&q, 2),
-            show(&rest[0], 2),
-            show(&rest[1], 2)
-        ),
-    ));
-
-    let mc = score("table1-monte-carlo");
-    let not_mc: Vec<Aggregate> = TABLE_1
-        .iter()
-        .filter(|id| **id != "table1-monte-carlo")
-        .map(|id| score(id))
-        .collect();
-    out.push(claim(
-        "The Monte Carlo algorithm performs the worst.",
-        "Quantitative Analysis",
-        not_mc
-            .iter()
-            .map(|o| above(o, &mc))
-            .fold(Verdict::Held, weakest),
-        format!("Monte Carlo {}.", show(&mc, 2)),
-    ));
-
-    let mc_fuel = m("table1-monte-carlo", Metric::Fuel);
-    out.push(claim(
-        "Monte Carlo decides to do nothing (average fuel 0.72): zero-valued Q dominates and action 0 is noop.",
-        "Quantitative Analysis",
-        if mc_fuel.n >= 2 && mc_fuel.mean_ci.1 < 10.0 {
-            Verdict::Held
-        } else if mc_fuel.mean < 10.0 {
-            Verdict::Weak
-        } else {
-            Verdict::NotHeld
-        },
-        format!(
-            "Monte Carlo fires an engine on {} steps per episode. Held needs the upper interval bound below 10 steps; weak, the mean.",
-            show(&mc_fuel, 1)
-        ),
-    ));
-
-    let t2: Vec<Aggregate> = ["tiles-t2-res1", "tiles-t2-res3"]
-        .iter()
-        .map(|id| score(id))
-        .collect();
-    out.push(claim(
-        "With 2 tilings, the second resolution (res2) achieves the highest average score.",
-        "Quantitative Analysis; tile-coding table",
-        above_all(&score("tiles-t2-res2"), &t2),
-        format!(
-            "res1 {}, res2 {}, res3 {}.",
-            show(&t2[0], 2),
-            show(&score("tiles-t2-res2"), 2),
-            show(&t2[1], 2)
-        ),
-    ));
-
-    let success = |id: &str| m(id, Metric::Success);
-    let res2: Vec<Aggregate> = ["tiles-t2-res2", "tiles-t8-res2"]
-        .iter()
-        .map(|id| success(id))
-        .collect();
-    out.push(claim(
-        "With res2, 4 tilings give the highest probability of success.",
-        "Quantitative Analysis; tile-coding table",
-        above_all(&success("tiles-t4-res2"), &res2),
-        format!(
-            "Success with T=2 {}, T=4 {}, T=8 {}.",
-            show(&res2[0], 2),
-            show(&success("tiles-t4-res2"), 2),
-            show(&res2[1], 2)
-        ),
-    ));
-
-    let eps: Vec<Aggregate> = r
-        .epsilon
-        .iter()
-        .map(|(_, evals)| across(evals.iter(), Metric::Score))
-        .collect();
-    out.push(claim(
-        "The smaller the evaluation epsilon, the better the average score.",
-        "Quantitative Analysis; epsilon table",
-        weakest(above(&eps[0], &eps[1]), above(&eps[1], &eps[2])),
-        format!(
-            "epsilon 0.00: {}; 0.01: {}; 0.05: {}.",
-            show(&eps[0], 2),
-            show(&eps[1], 2),
-            show(&eps[2], 2)
-        ),
-    ));
-
-    let to_200 = |id: &str| agg(&r.outcome(id).episodes_to_200());
-    let clipped = to_200("clipped-dqn");
-    out.push(claim(
-        "Clipped DQN converges slightly faster than DQN and Double DQN.",
-        "NN-based methods; Figure 1",
-        above_all(
-            &negate(&clipped),
-            &[negate(&to_200("dqn")), negate(&to_200("double-dqn"))],
-        ),
-        format!(
-            "Episodes to a 100-episode mean of 200: Clipped DQN {}, DQN {}, Double DQN {}.",
-            show(&clipped, 0),
-            show(&to_200("dqn"), 0),
-            show(&to_200("double-dqn"), 0)
-        ),
-    ));
-
-    let faster: Vec<(String, Verdict)> = [
-        ("dqn", "DQN"),
-        ("double-dqn", "Double DQN"),
-        ("clipped-dqn", "Clipped DQN"),
-    ]
-    .iter()
-    .map(|(rule, name)| {
-        let (with, without) = (to_200(&format!("{rule}-heuristic")), to_200(rule));
-        (
-            format!(
-                "{name} {} with, {} without",
-                show(&with, 0),
-                show(&without, 0)
-            ),
-            above(&negate(&with), &negate(&without)),
-        )
-    })
-    .collect();
-    out.push(claim(
-        "The heuristic guides the agent early in training, so it learns faster (fewer episodes to solve).",
-        "Abstract; NN-based methods",
-        faster.iter().map(|f| f.1).fold(Verdict::Held, weakest),
-        format!(
-            "Episodes to 200: {}.",
-            faster.iter().map(|f| f.0.as_str()).collect::<Vec<_>>().join("; ")
-        ),
-    ));
-
-    let (plain, guided) = (r.outcome(FIGURE_2[0]), r.outcome(FIGURE_2[1]));
-    out.push(claim(
-        "At batch 1024, DQN diverges while heuristic DQN still converges and solves the problem.",
-        "NN-based methods; Figure 2",
-        if guided.solved() == guided.seeds() && plain.solved() == 0 {
-            Verdict::Held
-        } else if guided.solved() > plain.solved() {
-            Verdict::Weak
-        } else {
-            Verdict::NotHeld
-        },
-        format!(
-            "Seeds reaching a 100-episode mean of 200 within {} episodes: DQN {}/{}, heuristic DQN {}/{}; last-100-episode training mean {} against {}. \
-             Held needs every heuristic seed and no plain seed to get there; weak, more heuristic seeds than plain ones.",
-            plain.budget,
-            plain.solved(),
-            plain.seeds(),
-            guided.solved(),
-            guided.seeds(),
-            show(&final_mean(plain), 1),
-            show(&final_mean(guided), 1)
-        ),
-    ));
-
-    let (x, y, v) = q_peak(&r.q_surface);
-    let distance = x.hypot(y);
-    out.push(claim(
-        "Heuristic DQN's Q-values over (x, y) are highest near the landing pad at [0, 0].",
-        "Visualization; Q-value figure",
-        if distance <= 0.25 {
-            Verdict::Held
-        } else if distance <= 0.5 {
-            Verdict::Weak
-        } else {
-            Verdict::NotHeld
-        },
-        format!(
-            "The highest Q on the grid (training seed 0, all four actions) is {v:.2} at x = {x:.1}, y = {y:.1}, {distance:.2} from [0, 0]. \
-             Held needs it within 0.25 of [0, 0]; weak, within 0.5."
-        ),
-    ));
-    out
-}
-
 /// An aggregate of the negated values, so "fewer episodes" reads as "above".
 pub(super) fn negate(a: &Aggregate) -> Aggregate {
     Aggregate {
@@ -442,6 +130,527 @@ pub(super) fn negate(a: &Aggregate) -> Aggregate {
         mean_ci: (-a.mean_ci.1, -a.mean_ci.0),
         iqm_ci: (-a.iqm_ci.1, -a.iqm_ci.0),
     }
+}
+
+/// Where the report states a claim's rule.
+enum RuleShown {
+    /// Once, above all the claims: the shared rule for comparisons
+    /// (separated intervals, or only the means, in the claimed direction).
+    AboveClaims,
+    /// After the claim's evidence: a rule the shared one does not cover.
+    AfterEvidence,
+}
+
+/// One claim of the paper that its tables and figures can check.
+struct PaperClaim {
+    /// The claim, in the paper's words or close to them.
+    text: &'static str,
+    /// Where the paper makes it.
+    source: &'static str,
+    /// What our numbers must show for each verdict.
+    rule: &'static str,
+    /// Where the report states `rule`.
+    rule_shown: RuleShown,
+    /// The verdict from our numbers, and the numbers behind it as a
+    /// sentence; [`claims`] adds the rule after it when it is shown there.
+    check: fn(&Reproduction) -> (Verdict, String),
+}
+
+/// Every claim of the paper that its tables and figures can check, in the
+/// order the report lists them.
+const CLAIMS: [PaperClaim; 17] = [
+    PaperClaim {
+        text: "Heuristic DQN has the best performance of all the algorithms (258.23 average score).",
+        source: "Quantitative Analysis; Table 1",
+        rule: "Held when DQN+Heuristic's score interval lies above every other Table 1 row's; \
+             weak when its mean is only above every other mean.",
+        rule_shown: RuleShown::AboveClaims,
+        check: heuristic_dqn_is_best,
+    },
+    PaperClaim {
+        text: "The heuristic improves DQN by near 60 average score and 30% more success.",
+        source: "Quantitative Analysis",
+        rule: "Held needs separated intervals and at least half the paper's gain in both.",
+        rule_shown: RuleShown::AfterEvidence,
+        check: heuristic_improves_dqn,
+    },
+    PaperClaim {
+        text: "All three heuristic-guided algorithms achieve satisfactory results (read here as an average score of at least 200).",
+        source: "Quantitative Analysis",
+        rule: "Held needs every lower interval bound at 200 or more; weak, every mean.",
+        rule_shown: RuleShown::AfterEvidence,
+        check: heuristic_agents_are_satisfactory,
+    },
+    PaperClaim {
+        text: "Even the worst NN-based method outperforms all the classical methods.",
+        source: "Quantitative Analysis",
+        rule: "Held when every deep agent's score interval lies above every tile-coded agent's; \
+             weak when every deep mean is only above every tile-coded mean.",
+        rule_shown: RuleShown::AboveClaims,
+        check: worst_deep_beats_classical,
+    },
+    PaperClaim {
+        text: "Among the NN-based methods, Double DQN has the lowest average score (104.82).",
+        source: "Quantitative Analysis",
+        rule: "Held when every other deep agent's score interval lies above Double DQN's; \
+             weak when every other deep mean is only above Double DQN's.",
+        rule_shown: RuleShown::AboveClaims,
+        check: double_dqn_is_lowest_deep,
+    },
+    PaperClaim {
+        text: "The heuristic about doubles Double DQN's average score (228.52 against 104.82).",
+        source: "Quantitative Analysis",
+        rule: "Held needs separated intervals and at least half the paper's gain.",
+        rule_shown: RuleShown::AfterEvidence,
+        check: heuristic_doubles_double_dqn,
+    },
+    PaperClaim {
+        text: "Heuristic DQN uses less fuel than Clipped DQN (201.34 against 206.09).",
+        source: "Quantitative Analysis",
+        rule: "Held when Clipped DQN's fuel interval lies above DQN+Heuristic's; \
+             weak when only its mean is higher.",
+        rule_shown: RuleShown::AboveClaims,
+        check: heuristic_dqn_saves_fuel,
+    },
+    PaperClaim {
+        text: "Among the classical algorithms, Q-learning achieves the best result.",
+        source: "Quantitative Analysis",
+        rule: "Held when Q-learning's score interval lies above SARSA's and Monte Carlo's; \
+             weak when its mean is only above theirs.",
+        rule_shown: RuleShown::AboveClaims,
+        check: q_learning_is_best_classical,
+    },
+    PaperClaim {
+        text: "The Monte Carlo algorithm performs the worst.",
+        source: "Quantitative Analysis",
+        rule: "Held when every other Table 1 row's score interval lies above Monte Carlo's; \
+             weak when every other mean is only above Monte Carlo's.",
+        rule_shown: RuleShown::AboveClaims,
+        check: monte_carlo_is_worst,
+    },
+    PaperClaim {
+        text: "Monte Carlo decides to do nothing (average fuel 0.72): zero-valued Q dominates and action 0 is noop.",
+        source: "Quantitative Analysis",
+        rule: "Held needs the upper interval bound below 10 steps; weak, the mean.",
+        rule_shown: RuleShown::AfterEvidence,
+        check: monte_carlo_does_nothing,
+    },
+    PaperClaim {
+        text: "With 2 tilings, the second resolution (res2) achieves the highest average score.",
+        source: "Quantitative Analysis; tile-coding table",
+        rule: "Held when res2's score interval at 2 tilings lies above res1's and res3's; \
+             weak when its mean is only above theirs.",
+        rule_shown: RuleShown::AboveClaims,
+        check: res2_is_best_with_two_tilings,
+    },
+    PaperClaim {
+        text: "With res2, 4 tilings give the highest probability of success.",
+        source: "Quantitative Analysis; tile-coding table",
+        rule: "Held when the success interval of 4 tilings at res2 lies above those of 2 and 8 tilings; \
+             weak when its mean is only above theirs.",
+        rule_shown: RuleShown::AboveClaims,
+        check: four_tilings_succeed_most,
+    },
+    PaperClaim {
+        text: "The smaller the evaluation epsilon, the better the average score.",
+        source: "Quantitative Analysis; epsilon table",
+        rule: "Held when the score interval at epsilon 0 lies above the one at 0.01, and that above the one at 0.05; \
+             weak when the means are only in that order.",
+        rule_shown: RuleShown::AboveClaims,
+        check: smaller_epsilon_scores_better,
+    },
+    PaperClaim {
+        text: "Clipped DQN converges slightly faster than DQN and Double DQN.",
+        source: "NN-based methods; Figure 1",
+        rule: "Held when Clipped DQN's interval of episodes to 200 lies below DQN's and Double DQN's; \
+             weak when its mean is only lower than theirs.",
+        rule_shown: RuleShown::AboveClaims,
+        check: clipped_dqn_converges_fastest,
+    },
+    PaperClaim {
+        text: "The heuristic guides the agent early in training, so it learns faster (fewer episodes to solve).",
+        source: "Abstract; NN-based methods",
+        rule: "Held when, for each of DQN, Double DQN and Clipped DQN, the interval of episodes to 200 with \
+             the heuristic lies below the one without; weak when each mean is only lower.",
+        rule_shown: RuleShown::AboveClaims,
+        check: heuristic_learns_faster,
+    },
+    PaperClaim {
+        text: "At batch 1024, DQN diverges while heuristic DQN still converges and solves the problem.",
+        source: "NN-based methods; Figure 2",
+        rule: "Held needs every heuristic seed and no plain seed to get there; weak, more heuristic seeds than plain ones.",
+        rule_shown: RuleShown::AfterEvidence,
+        check: heuristic_survives_batch_1024,
+    },
+    PaperClaim {
+        text: "Heuristic DQN's Q-values over (x, y) are highest near the landing pad at [0, 0].",
+        source: "Visualization; Q-value figure",
+        rule: "Held needs it within 0.25 of [0, 0]; weak, within 0.5.",
+        rule_shown: RuleShown::AfterEvidence,
+        check: q_peaks_at_pad,
+    },
+];
+
+/// Every claim of the paper that its tables and figures can check.
+pub(super) fn claims(r: &Reproduction) -> Vec<Claim> {
+    CLAIMS
+        .iter()
+        .map(|c| {
+            let (verdict, numbers) = (c.check)(r);
+            let evidence = match c.rule_shown {
+                RuleShown::AboveClaims => numbers,
+                RuleShown::AfterEvidence => format!("{numbers} {}", c.rule),
+            };
+            claim(c.text, c.source, verdict, evidence)
+        })
+        .collect()
+}
+
+/// Experiment `id`'s held-out `metric`, aggregated across seeds.
+fn metric(r: &Reproduction, id: &str, metric: Metric) -> Aggregate {
+    r.outcome(id).metric(metric)
+}
+
+/// Experiment `id`'s held-out average score, aggregated across seeds.
+fn score(r: &Reproduction, id: &str) -> Aggregate {
+    metric(r, id, Metric::Score)
+}
+
+/// The scores of experiments `ids`, in order, leaving out `except`.
+fn scores_except(r: &Reproduction, ids: &[&str], except: &str) -> Vec<Aggregate> {
+    ids.iter()
+        .filter(|id| **id != except)
+        .map(|id| score(r, id))
+        .collect()
+}
+
+/// Experiment `id`'s label in tables.
+fn label(r: &Reproduction, id: &str) -> &'static str {
+    r.outcome(id).experiment.label
+}
+
+/// Experiment `id`'s episodes to a 100-episode training mean of 200,
+/// aggregated across seeds.
+fn to_200(r: &Reproduction, id: &str) -> Aggregate {
+    agg(&r.outcome(id).episodes_to_200())
+}
+
+/// Table 1's deep agents: its last six rows.
+fn deep_rows() -> &'static [&'static str] {
+    &TABLE_1[3..]
+}
+
+/// Table 1's tile-coded agents: its first three rows.
+fn tabular_rows() -> &'static [&'static str] {
+    &TABLE_1[..3]
+}
+
+/// The deep agent with the lowest mean score, and its score.
+fn worst_deep(r: &Reproduction) -> (&'static str, Aggregate) {
+    deep_rows()
+        .iter()
+        .map(|id| (*id, score(r, id)))
+        .min_by(|a, b| a.1.mean.total_cmp(&b.1.mean))
+        .expect("six deep rows")
+}
+
+fn heuristic_dqn_is_best(r: &Reproduction) -> (Verdict, String) {
+    let heuristic = score(r, "dqn-heuristic");
+    let others = scores_except(r, &TABLE_1, "dqn-heuristic");
+    let (best_id, best) = TABLE_1.iter().map(|id| (*id, score(r, id))).fold(
+        ("", f64::NEG_INFINITY),
+        |acc, (id, a)| {
+            if a.mean > acc.1 {
+                (id, a.mean)
+            } else {
+                acc
+            }
+        },
+    );
+    (
+        above_all(&heuristic, &others),
+        format!(
+            "DQN+Heuristic scores {}; the best of Table 1 here is {} at {best:.2}.",
+            show(&heuristic, 2),
+            label(r, best_id)
+        ),
+    )
+}
+
+fn heuristic_improves_dqn(r: &Reproduction) -> (Verdict, String) {
+    let (h, d) = (score(r, "dqn-heuristic"), score(r, "dqn"));
+    let (hs, ds) = (
+        metric(r, "dqn-heuristic", Metric::Success),
+        metric(r, "dqn", Metric::Success),
+    );
+    (
+        weakest(gain(&h, &d, 59.39 / 2.0), gain(&hs, &ds, 0.36 / 2.0)),
+        format!(
+            "Score {} against {} (difference {:+.2}; paper +59.39); success {} against {} (difference {:+.2}; paper +0.36).",
+            show(&h, 2),
+            show(&d, 2),
+            h.mean - d.mean,
+            show(&hs, 2),
+            show(&ds, 2),
+            hs.mean - ds.mean
+        ),
+    )
+}
+
+fn heuristic_agents_are_satisfactory(r: &Reproduction) -> (Verdict, String) {
+    let rows = [
+        "dqn-heuristic",
+        "double-dqn-heuristic",
+        "clipped-dqn-heuristic",
+    ];
+    let verdict = rows
+        .iter()
+        .map(|id| at_least(&score(r, id), 200.0))
+        .fold(Verdict::Held, weakest);
+    let scores: Vec<String> = rows
+        .iter()
+        .map(|id| format!("{} {}", label(r, id), show(&score(r, id), 2)))
+        .collect();
+    (verdict, format!("{}.", scores.join("; ")))
+}
+
+fn worst_deep_beats_classical(r: &Reproduction) -> (Verdict, String) {
+    let tabular: Vec<(&str, Aggregate)> = tabular_rows()
+        .iter()
+        .map(|id| (*id, score(r, id)))
+        .collect();
+    let tabular_scores: Vec<Aggregate> = tabular.iter().map(|(_, a)| *a).collect();
+    let every_pair = deep_rows()
+        .iter()
+        .map(|id| above_all(&score(r, id), &tabular_scores))
+        .fold(Verdict::Held, weakest);
+    let (worst_id, worst) = worst_deep(r);
+    let (best_id, best) = tabular
+        .iter()
+        .max_by(|a, b| a.1.mean.total_cmp(&b.1.mean))
+        .expect("three tabular rows");
+    (
+        every_pair,
+        format!(
+            "Worst deep agent: {} {}; best tile-coded agent: {} {}.",
+            label(r, worst_id),
+            show(&worst, 2),
+            label(r, best_id),
+            show(best, 2)
+        ),
+    )
+}
+
+fn double_dqn_is_lowest_deep(r: &Reproduction) -> (Verdict, String) {
+    let double = score(r, "double-dqn");
+    let others = scores_except(r, deep_rows(), "double-dqn");
+    let (worst_id, worst) = worst_deep(r);
+    (
+        below_all(&double, &others),
+        format!(
+            "Double DQN {}; lowest deep agent here: {} {}.",
+            show(&double, 2),
+            label(r, worst_id),
+            show(&worst, 2)
+        ),
+    )
+}
+
+fn heuristic_doubles_double_dqn(r: &Reproduction) -> (Verdict, String) {
+    let (dh, dd) = (score(r, "double-dqn-heuristic"), score(r, "double-dqn"));
+    (
+        gain(&dh, &dd, (228.52 - 104.82) / 2.0),
+        format!(
+            "Double DQN+Heuristic {} against Double DQN {} (difference {:+.2}; paper +123.70).",
+            show(&dh, 2),
+            show(&dd, 2),
+            dh.mean - dd.mean
+        ),
+    )
+}
+
+fn heuristic_dqn_saves_fuel(r: &Reproduction) -> (Verdict, String) {
+    let clipped = metric(r, "clipped-dqn", Metric::Fuel);
+    let heuristic = metric(r, "dqn-heuristic", Metric::Fuel);
+    (
+        above(&clipped, &heuristic),
+        format!(
+            "Fuel: DQN+Heuristic {}, Clipped DQN {}.",
+            show(&heuristic, 1),
+            show(&clipped, 1)
+        ),
+    )
+}
+
+fn q_learning_is_best_classical(r: &Reproduction) -> (Verdict, String) {
+    let q = score(r, "table1-q-learning");
+    let (sarsa, monte_carlo) = (score(r, "table1-sarsa"), score(r, "table1-monte-carlo"));
+    (
+        above_all(&q, &[sarsa, monte_carlo]),
+        format!(
+            "Q-learning {}, SARSA {}, Monte Carlo {}.",
+            show(&q, 2),
+            show(&sarsa, 2),
+            show(&monte_carlo, 2)
+        ),
+    )
+}
+
+fn monte_carlo_is_worst(r: &Reproduction) -> (Verdict, String) {
+    let mc = score(r, "table1-monte-carlo");
+    let others = scores_except(r, &TABLE_1, "table1-monte-carlo");
+    (
+        below_all(&mc, &others),
+        format!("Monte Carlo {}.", show(&mc, 2)),
+    )
+}
+
+fn monte_carlo_does_nothing(r: &Reproduction) -> (Verdict, String) {
+    let fuel = metric(r, "table1-monte-carlo", Metric::Fuel);
+    (
+        under(&fuel, 10.0),
+        format!(
+            "Monte Carlo fires an engine on {} steps per episode.",
+            show(&fuel, 1)
+        ),
+    )
+}
+
+fn res2_is_best_with_two_tilings(r: &Reproduction) -> (Verdict, String) {
+    let res1 = score(r, "tiles-t2-res1");
+    let res2 = score(r, "tiles-t2-res2");
+    let res3 = score(r, "tiles-t2-res3");
+    (
+        above_all(&res2, &[res1, res3]),
+        format!(
+            "res1 {}, res2 {}, res3 {}.",
+            show(&res1, 2),
+            show(&res2, 2),
+            show(&res3, 2)
+        ),
+    )
+}
+
+fn four_tilings_succeed_most(r: &Reproduction) -> (Verdict, String) {
+    let success = |id: &str| metric(r, id, Metric::Success);
+    let (t2, t4, t8) = (
+        success("tiles-t2-res2"),
+        success("tiles-t4-res2"),
+        success("tiles-t8-res2"),
+    );
+    (
+        above_all(&t4, &[t2, t8]),
+        format!(
+            "Success with T=2 {}, T=4 {}, T=8 {}.",
+            show(&t2, 2),
+            show(&t4, 2),
+            show(&t8, 2)
+        ),
+    )
+}
+
+fn smaller_epsilon_scores_better(r: &Reproduction) -> (Verdict, String) {
+    let eps: Vec<Aggregate> = r
+        .epsilon
+        .iter()
+        .map(|(_, evals)| across(evals.iter(), Metric::Score))
+        .collect();
+    (
+        weakest(above(&eps[0], &eps[1]), above(&eps[1], &eps[2])),
+        format!(
+            "epsilon 0.00: {}; 0.01: {}; 0.05: {}.",
+            show(&eps[0], 2),
+            show(&eps[1], 2),
+            show(&eps[2], 2)
+        ),
+    )
+}
+
+fn clipped_dqn_converges_fastest(r: &Reproduction) -> (Verdict, String) {
+    let (clipped, dqn, double) = (
+        to_200(r, "clipped-dqn"),
+        to_200(r, "dqn"),
+        to_200(r, "double-dqn"),
+    );
+    (
+        above_all(&negate(&clipped), &[negate(&dqn), negate(&double)]),
+        format!(
+            "Episodes to a 100-episode mean of 200: Clipped DQN {}, DQN {}, Double DQN {}.",
+            show(&clipped, 0),
+            show(&dqn, 0),
+            show(&double, 0)
+        ),
+    )
+}
+
+fn heuristic_learns_faster(r: &Reproduction) -> (Verdict, String) {
+    let (verdicts, episodes): (Vec<Verdict>, Vec<String>) = [
+        ("dqn", "DQN"),
+        ("double-dqn", "Double DQN"),
+        ("clipped-dqn", "Clipped DQN"),
+    ]
+    .iter()
+    .map(|(id, name)| {
+        let with = to_200(r, &format!("{id}-heuristic"));
+        let without = to_200(r, id);
+        (
+            above(&negate(&with), &negate(&without)),
+            format!(
+                "{name} {} with, {} without",
+                show(&with, 0),
+                show(&without, 0)
+            ),
+        )
+    })
+    .unzip();
+    (
+        verdicts.into_iter().fold(Verdict::Held, weakest),
+        format!("Episodes to 200: {}.", episodes.join("; ")),
+    )
+}
+
+fn heuristic_survives_batch_1024(r: &Reproduction) -> (Verdict, String) {
+    let (plain, guided) = (r.outcome(FIGURE_2[0]), r.outcome(FIGURE_2[1]));
+    let verdict = if guided.solved() == guided.seeds() && plain.solved() == 0 {
+        Verdict::Held
+    } else if guided.solved() > plain.solved() {
+        Verdict::Weak
+    } else {
+        Verdict::NotHeld
+    };
+    (
+        verdict,
+        format!(
+            "Seeds reaching a 100-episode mean of 200 within {} episodes: DQN {}/{}, heuristic DQN {}/{}; \
+             last-100-episode training mean {} against {}.",
+            plain.budget,
+            plain.solved(),
+            plain.seeds(),
+            guided.solved(),
+            guided.seeds(),
+            show(&final_mean(plain), 1),
+            show(&final_mean(guided), 1)
+        ),
+    )
+}
+
+fn q_peaks_at_pad(r: &Reproduction) -> (Verdict, String) {
+    let (x, y, v) = q_peak(&r.q_surface);
+    let distance = x.hypot(y);
+    let verdict = if distance <= 0.25 {
+        Verdict::Held
+    } else if distance <= 0.5 {
+        Verdict::Weak
+    } else {
+        Verdict::NotHeld
+    };
+    (
+        verdict,
+        format!(
+            "The highest Q on the grid (training seed 0, all four actions) is {v:.2} at x = {x:.1}, y = {y:.1}, \
+             {distance:.2} from [0, 0]."
+        ),
+    )
 }
 
 #[cfg(test)]
@@ -468,5 +677,17 @@ mod tests {
         assert_eq!(above(&low, &high), Verdict::NotHeld);
         assert_eq!(above_all(&high, &[low, close]), Verdict::Weak);
         assert_eq!(above(&negate(&low), &negate(&high)), Verdict::Held);
+    }
+
+    #[test]
+    fn every_claim_says_when_it_held() {
+        for c in &CLAIMS {
+            assert!(
+                c.rule.starts_with("Held ") && c.rule.ends_with('.'),
+                "{}: {}",
+                c.text,
+                c.rule
+            );
+        }
     }
 }
