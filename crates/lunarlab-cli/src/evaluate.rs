@@ -5,9 +5,8 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use lunarlab_eval::{MetricsAcross, PaperMetrics, EVAL_SEED_BASE};
+use lunarlab_eval::EVAL_SEED_BASE;
 use lunarlab_train::Run;
-use serde::Serialize;
 
 /// Examples shown by `lunarlab eval --help`.
 pub const EXAMPLES: &str = "Examples:
@@ -30,22 +29,6 @@ pub struct EvalArgs {
     epsilon: f64,
 }
 
-#[derive(Serialize)]
-struct SeedMetrics {
-    seed: u64,
-    metrics: PaperMetrics,
-}
-
-#[derive(Serialize)]
-struct EvalReport {
-    episodes_per_seed: u64,
-    first_seed: u64,
-    epsilon: f64,
-    per_seed: Vec<SeedMetrics>,
-    #[serde(flatten)]
-    metrics: MetricsAcross,
-}
-
 /// Runs `lunarlab eval`.
 pub fn run(args: &EvalArgs) -> Result<()> {
     if !(0.0..=1.0).contains(&args.epsilon) {
@@ -55,23 +38,11 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         );
     }
     let run = Run::open(&args.run)?;
-    let first_seed = EVAL_SEED_BASE + args.seed_offset;
-    let mut per_seed = Vec::new();
-    for &seed in run.seeds() {
-        let evaluation =
-            run.evaluate_seed(seed, args.episodes as usize, first_seed, args.epsilon)?;
-        per_seed.push(SeedMetrics {
-            seed,
-            metrics: evaluation.metrics,
-        });
-    }
-    let report = EvalReport {
-        episodes_per_seed: args.episodes,
-        first_seed,
-        epsilon: args.epsilon,
-        metrics: MetricsAcross::of(per_seed.iter().map(|s| &s.metrics)),
-        per_seed,
-    };
+    let report = run.evaluate(
+        args.episodes as usize,
+        EVAL_SEED_BASE + args.seed_offset,
+        args.epsilon,
+    )?;
     println!(
         "{} ({}), {} held-out episodes per seed from seed 2^40+{}, epsilon {}",
         run.path().display(),

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use lunarlab_env::{LunarLander, Policy};
-use lunarlab_render::{write_strip, Frame, GifRecorder, Renderer};
+use lunarlab_render::{Recorded, Recording, Targets};
 use lunarlab_train::Run;
 
 use crate::episode::{self, Agent, EpisodeArgs};
@@ -45,33 +45,6 @@ pub struct RenderArgs {
     columns: u16,
 }
 
-/// What is collected while the episode plays.
-struct Outputs {
-    renderer: Renderer,
-    gif: Option<GifRecorder>,
-    strip: Vec<(u32, Frame)>,
-    last: Option<(u32, Frame)>,
-    every: u32,
-}
-
-impl Outputs {
-    fn frame(&mut self, env: &LunarLander) -> Result<()> {
-        let scene = env.scene().context("no episode to draw")?;
-        let frame = self.renderer.draw(&scene);
-        if let Some(gif) = &mut self.gif {
-            gif.push(&frame)?;
-        }
-        let step = scene.step;
-        if step % self.every == 0 {
-            self.strip.push((step, frame));
-            self.last = None;
-        } else {
-            self.last = Some((step, frame));
-        }
-        Ok(())
-    }
-}
-
 /// What one rendered episode amounted to.
 #[derive(Debug, Clone, Copy)]
 pub struct Rendered {
@@ -79,24 +52,8 @@ pub struct Rendered {
     pub steps: u32,
     /// The episode's return.
     pub total_reward: f64,
-    /// Frames in the GIF, if one was written.
-    pub gif_frames: Option<u64>,
-    /// Frames in the strip, if one was written.
-    pub strip_frames: Option<usize>,
-}
-
-/// Where a rendered episode goes: a GIF and/or a strip of every `every`-th
-/// frame, `columns` to a row.
-#[derive(Debug, Clone, Copy)]
-pub struct Targets<'a> {
-    /// The GIF file.
-    pub gif: Option<&'a std::path::Path>,
-    /// The PNG strip.
-    pub strip: Option<&'a std::path::Path>,
-    /// Step between strip frames.
-    pub every: u32,
-    /// Frames per strip row.
-    pub columns: usize,
+    /// What was written.
+    pub recorded: Recorded,
 }
 
 /// Plays one episode as `episode` (and `agent`, if given) say, and writes it
@@ -105,41 +62,27 @@ pub fn record(episode: &EpisodeArgs, agent: Option<Agent>, targets: Targets) -> 
     if targets.gif.is_none() && targets.strip.is_none() {
         bail!("nothing to write: give --gif FILE and/or --strip FILE");
     }
-    let gif = targets.gif.map(GifRecorder::create).transpose()?;
-    let outputs = RefCell::new(Outputs {
-        renderer: Renderer::new(),
-        gif,
-        strip: Vec::new(),
-        last: None,
-        every: targets.every,
-    });
+    let recording = RefCell::new(Recording::new(targets)?);
+    let draw = |env: &LunarLander| -> Result<()> {
+        let scene = env.scene().context("no episode to draw")?;
+        Ok(recording.borrow_mut().frame(&scene)?)
+    };
     let mut total_reward = 0.0;
     let mut steps = 0;
     episode::play(
         episode,
         agent,
-        |env, _| outputs.borrow_mut().frame(env),
+        |env, _| draw(env),
         |env, _, step| {
             total_reward += step.reward;
             steps += 1;
-            outputs.borrow_mut().frame(env)
+            draw(env)
         },
     )?;
-    let mut outputs = outputs.into_inner();
-    let gif_frames = outputs.gif.take().map(GifRecorder::finish).transpose()?;
-    let strip_frames = match targets.strip {
-        Some(path) => {
-            outputs.strip.extend(outputs.last.take());
-            write_strip(path, &outputs.strip, targets.columns)?;
-            Some(outputs.strip.len())
-        }
-        None => None,
-    };
     Ok(Rendered {
         steps,
         total_reward,
-        gif_frames,
-        strip_frames,
+        recorded: recording.into_inner().finish()?,
     })
 }
 
@@ -164,10 +107,10 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             columns: usize::from(args.columns),
         },
     )?;
-    if let (Some(path), Some(frames)) = (&args.gif, rendered.gif_frames) {
+    if let (Some(path), Some(frames)) = (&args.gif, rendered.recorded.gif_frames) {
         eprintln!("wrote {} ({frames} frames)", path.display());
     }
-    if let (Some(path), Some(frames)) = (&args.strip, rendered.strip_frames) {
+    if let (Some(path), Some(frames)) = (&args.strip, rendered.recorded.strip_frames) {
         eprintln!("wrote {} ({frames} frames)", path.display());
     }
     eprintln!(

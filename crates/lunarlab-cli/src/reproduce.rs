@@ -13,15 +13,16 @@ use anyhow::{Context, Result};
 use clap::Args;
 use lunarlab_env::LunarLanderConfig;
 use lunarlab_eval::EVAL_SEED_BASE;
-use lunarlab_paper::reproduce::{train, Setup, StageTime, Trained};
+use lunarlab_paper::reproduce::{timed, train, Setup, StageTime, Trained};
 use lunarlab_paper::{named_plan, Reproduction};
-use lunarlab_plot::{learning_curves, q_surface_heatmaps, Series};
 use lunarlab_train::{in_parallel, Origin};
 
 use crate::episode::EpisodeArgs;
 use crate::interrupt;
 use crate::progress::Progress;
-use crate::render::{record, Targets};
+use lunarlab_render::Targets;
+
+use crate::render::record;
 
 /// Examples shown by `lunarlab reproduce --help`.
 pub const EXAMPLES: &str = "Examples:
@@ -70,33 +71,10 @@ fn command_line() -> String {
         .join(" ")
 }
 
-/// The figures: learning curves, Figure 2, the Q-surface, and a strip and
-/// GIF of one held-out episode of every agent.
+/// The figures: the paper's charts, and a strip and GIF of one held-out
+/// episode of every agent.
 fn draw_figures(r: &Reproduction, out: &Path, jobs: usize) -> Result<()> {
-    let series = |ids: &[&str]| -> Vec<Series> {
-        ids.iter()
-            .map(|id| {
-                let o = r.outcome(id);
-                Series {
-                    label: o.experiment.label.to_string(),
-                    runs: o.scores(),
-                }
-            })
-            .collect()
-    };
-    for figure in lunarlab_paper::curve_figures(r) {
-        let path = out.join(&figure.file);
-        learning_curves(&path, &figure.title, &series(&figure.ids), figure.smoothing)?;
-    }
-    q_surface_heatmaps(
-        out.join(lunarlab_paper::Q_SURFACE_PNG),
-        lunarlab_paper::Q_SURFACE_TITLE,
-        &r.q_surface,
-    )?;
-    let csv = r.q_surface.to_csv();
-    lunarlab_io::write_atomic(out.join(lunarlab_paper::Q_SURFACE_CSV), csv.as_bytes())
-        .with_context(|| format!("cannot write {}", lunarlab_paper::Q_SURFACE_CSV))?;
-
+    lunarlab_paper::draw_charts(r, out)?;
     let flights = lunarlab_paper::flights(r);
     let rendered = in_parallel(jobs, &flights, |flight| -> Result<()> {
         let episode = EpisodeArgs {
@@ -134,38 +112,6 @@ fn draw_figures(r: &Reproduction, out: &Path, jobs: usize) -> Result<()> {
     });
     rendered.into_iter().collect::<Result<Vec<()>>>()?;
     Ok(())
-}
-
-/// A short description of the machine, for the report.
-fn machine() -> String {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let cpu = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|text| {
-            text.lines()
-                .find_map(|l| l.strip_prefix("model name"))
-                .map(|l| l.trim_start_matches([' ', '\t', ':']).trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown CPU".into());
-    format!("{cpu}, {cores} cores available")
-}
-
-/// Runs `work` as the stage `stage`, printing and recording its time.
-fn timed<T>(
-    times: &mut Vec<StageTime>,
-    stage: &str,
-    work: impl FnOnce() -> Result<T>,
-) -> Result<T> {
-    let started = Instant::now();
-    let value = work()?;
-    let time = StageTime {
-        stage: stage.to_string(),
-        runs: 0,
-        seconds: started.elapsed().as_secs_f64(),
-    };
-    print_stage(&time);
-    times.push(time);
-    Ok(value)
 }
 
 fn print_stage(t: &StageTime) {
@@ -209,7 +155,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
                 .collect(),
             version: (version.clone(), commit.clone()),
         },
-        machine: machine(),
+        machine: lunarlab_paper::reproduce::machine(),
         built_by: format!("lunarlab {version}, commit {commit}"),
         interrupted: &interrupt::requested,
         progress: &progress,
@@ -227,15 +173,16 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             std::process::exit(130);
         }
     };
-    timed(&mut times, "figures, strips and GIFs", || {
+    let stage = ("figures, strips and GIFs", 0);
+    timed(&mut times, stage, &print_stage, || -> Result<()> {
         for dir in ["figures", "strips", "gifs", "data"] {
             std::fs::create_dir_all(out.join(dir))
                 .with_context(|| format!("cannot create {}", out.join(dir).display()))?;
         }
         draw_figures(&reproduction, out, jobs)
     })?;
-    let written = timed(&mut times, "report", || {
-        Ok(lunarlab_paper::write(&reproduction, out)?)
+    let written = timed(&mut times, ("report", 0), &print_stage, || {
+        lunarlab_paper::write(&reproduction, out)
     })?;
     let total = started.elapsed();
     times.push(StageTime {
@@ -261,31 +208,4 @@ fn print_times(times: &[StageTime], total: Duration) {
         eprintln!("  {:<28} {:>4} runs {:>9.1} s", t.stage, t.runs, t.seconds);
     }
     eprintln!("done in {total:.0?}");
-}
-
-#[cfg(test)]
-mod tests {
-    use lunarlab_paper::plan::REPRODUCE_PRESETS;
-    use lunarlab_paper::{named_plan, EXPERIMENTS};
-    use lunarlab_train::{resolve, Overrides};
-
-    #[test]
-    fn every_reproduce_preset_is_a_valid_plan_of_valid_configs() {
-        assert!(REPRODUCE_PRESETS.len() >= 3);
-        for (name, _) in REPRODUCE_PRESETS {
-            let (plan, _) = named_plan(name, None).unwrap();
-            for e in &EXPERIMENTS {
-                resolve(&Overrides {
-                    preset: Some(e.preset),
-                    heuristic: e.heuristic,
-                    sets: plan.sets(e.stage),
-                    ..Overrides::default()
-                })
-                .unwrap_or_else(|err| panic!("{name}: {}: {err}", e.id));
-            }
-        }
-        let (plan, _) = named_plan("full", Some(3)).unwrap();
-        assert_eq!((plan.seeds, plan.figure2_seeds), (3, 3));
-        assert!(named_plan("nope", None).is_err());
-    }
 }

@@ -6,13 +6,10 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use lunarlab_eval::MetricsAcross;
-use lunarlab_runs::SeedResult;
 use lunarlab_train::{
-    default_out, parse_seeds, resolve, train_all, Existing, Origin, Overrides, Run, Task,
-    TrainOptions,
+    default_out, parse_seeds, resolve, train_all, Existing, Origin, Overrides, Run, RunSummary,
+    Task, TrainOptions,
 };
-use serde::Serialize;
 
 use crate::interrupt;
 use crate::progress::Progress;
@@ -69,18 +66,6 @@ pub struct TrainArgs {
     /// Evaluation episodes per seed at the end of training.
     #[arg(long, default_value_t = 100)]
     eval_episodes: usize,
-}
-
-/// The summary a run prints at the end, also written to `summary.json`.
-#[derive(Debug, Serialize)]
-struct Summary<'a> {
-    algo: &'a str,
-    heuristic: &'a str,
-    seeds: usize,
-    eval_episodes_per_seed: usize,
-    #[serde(flatten)]
-    metrics: MetricsAcross,
-    per_seed: &'a [SeedResult],
 }
 
 /// Runs `lunarlab train`.
@@ -150,20 +135,12 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         );
         std::process::exit(130);
     };
-    let summary = Summary {
-        algo: &manifest.algo,
-        heuristic: &manifest.heuristic,
-        seeds: results.len(),
-        eval_episodes_per_seed: args.eval_episodes,
-        metrics: MetricsAcross::of(results.iter().map(|r| &r.evaluation.metrics)),
-        per_seed: &results,
-    };
-    run.dir().write_json("summary.json", &summary)?;
+    let summary = run.summarise(results)?;
     print_summary(&summary, progress.elapsed());
     Ok(())
 }
 
-fn print_summary(s: &Summary, elapsed: std::time::Duration) {
+fn print_summary(s: &RunSummary, elapsed: std::time::Duration) {
     println!(
         "{} (heuristic {}): {} seeds x {} held-out episodes, {:.0?}",
         s.algo, s.heuristic, s.seeds, s.eval_episodes_per_seed, elapsed
@@ -174,7 +151,7 @@ fn print_summary(s: &Summary, elapsed: std::time::Duration) {
             a.mean, a.mean_ci.0, a.mean_ci.1, a.iqm
         );
     }
-    for r in s.per_seed {
+    for r in &s.per_seed {
         let solved = r.solved_at.map_or("not reached".to_string(), |(e, steps)| {
             format!("episode {e} ({steps} steps)")
         });

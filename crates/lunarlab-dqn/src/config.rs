@@ -80,12 +80,7 @@ impl Default for DqnConfig {
     }
 }
 
-fn check(
-    ok: bool,
-    key: &str,
-    value: impl ToString,
-    allowed: &'static str,
-) -> Result<(), DqnError> {
+fn check(ok: bool, key: &str, value: impl ToString, allowed: &'static str) -> Result<(), DqnError> {
     if ok {
         Ok(())
     } else {

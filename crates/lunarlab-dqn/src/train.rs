@@ -2,7 +2,7 @@
 //! for every target rule, read top to bottom in [`Trainer::train_episode`].
 
 use lunarlab_env::{Action, Env};
-use lunarlab_eval::{EpisodeLog, EpisodeSeeds, EpisodeTracker, MAX_RUN_SEED};
+use lunarlab_eval::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker, MAX_RUN_SEED};
 use lunarlab_rng::Generator;
 use lunarlab_shaping::Shaping;
 
@@ -107,14 +107,18 @@ impl<E: Env> Trainer<E> {
     /// Plays one training episode, learning every `learn_every` steps.
     pub fn train_episode(&mut self) -> Result<EpisodeLog, DqnError> {
         let episode = self.episodes_done;
-        let epsilon = self.config.epsilon_at(episode);
-        let weight = self.shaping.weight_at(episode);
-        let gamma = self.config.gamma;
+        let start = EpisodeStart {
+            episode,
+            seed: self.episode_seeds.next_seed(),
+            epsilon: self.config.epsilon_at(episode),
+            heuristic_weight: self.shaping.weight_at(episode),
+            learning_rate: self.config.learning_rate,
+        };
+        let (epsilon, weight, gamma) = (start.epsilon, start.heuristic_weight, self.config.gamma);
         let (mut loss_sum, mut q_sum, mut n_updates) = (0.0f64, 0.0f64, 0u64);
         let mut shaped_return = 0.0;
 
-        let seed = self.episode_seeds.next_seed();
-        let mut obs = self.env.reset(Some(seed));
+        let mut obs = self.env.reset(Some(start.seed));
         let mut tracker = EpisodeTracker::new();
         loop {
             // Epsilon-greedy: one uniform draw, and a second for a random action.
@@ -155,22 +159,10 @@ impl<E: Env> Trainer<E> {
         self.episodes_done += 1;
         let mean = |sum: f64| (n_updates > 0).then(|| sum / n_updates as f64);
         Ok(EpisodeLog {
-            episode,
-            seed,
-            score: summary.score,
-            shaped_return,
-            length: summary.length,
-            fuel: summary.fuel,
-            terminal_reward: summary.terminal_reward,
-            epsilon,
-            heuristic_weight: weight,
-            learning_rate: self.config.learning_rate,
-            env_steps: self.env_steps,
             loss: mean(loss_sum),
             mean_q: mean(q_sum),
             updates: Some(self.updates),
-            greedy_ties: None,
-            tiles: None,
+            ..EpisodeLog::new(start, &summary, shaped_return, self.env_steps)
         })
     }
 

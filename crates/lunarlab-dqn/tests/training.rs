@@ -197,7 +197,9 @@ fn resume_continues_bit_identically() {
     assert!(whole_log.iter().all(|l| l.loss.is_some_and(f64::is_finite)));
     let steps: u64 = whole_log.iter().map(|l| u64::from(l.length)).sum();
     assert_eq!(whole_log.last().unwrap().env_steps, steps);
-    assert!(whole_log.iter().all(|l| l.tiles.is_none() && l.updates.is_some()));
+    assert!(whole_log
+        .iter()
+        .all(|l| l.tiles.is_none() && l.updates.is_some()));
 }
 
 #[test]

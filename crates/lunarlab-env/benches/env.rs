@@ -4,7 +4,7 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use lunarlab_env::{
-    Action, AutoresetMode, BaselinePolicy, Policy, LunarLander, LunarLanderConfig, VectorEnv,
+    Action, AutoresetMode, BaselinePolicy, LunarLander, LunarLanderConfig, Policy, VectorEnv,
 };
 
 fn step_random_autoreset(c: &mut Criterion) {

@@ -12,7 +12,7 @@
 use std::time::{Duration, Instant};
 
 use lunarlab_env::{
-    Action, AutoresetMode, BaselinePolicy, Policy, LunarLander, LunarLanderConfig, VectorEnv,
+    Action, AutoresetMode, BaselinePolicy, LunarLander, LunarLanderConfig, Policy, VectorEnv,
 };
 
 struct Options {

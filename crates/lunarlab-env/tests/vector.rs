@@ -2,7 +2,8 @@
 //! modes, and identical results on one thread or several.
 
 use lunarlab_env::{
-    Action, AutoresetMode, BaselinePolicy, Policy, EnvError, LunarLander, LunarLanderConfig, VectorEnv,
+    Action, AutoresetMode, BaselinePolicy, EnvError, LunarLander, LunarLanderConfig, Policy,
+    VectorEnv,
 };
 
 fn random_actions(policy: &mut BaselinePolicy, n: usize) -> Vec<Action> {

@@ -24,7 +24,7 @@
 
 mod log;
 
-pub use log::{first_reached, EpisodeLog, EpisodeSeeds, TrailingMean, MAX_RUN_SEED};
+pub use log::{first_reached, EpisodeLog, EpisodeSeeds, EpisodeStart, TrailingMean, MAX_RUN_SEED};
 
 use lunarlab_env::{EnvError, LunarLander, LunarLanderConfig, Policy, Step, Termination};
 use lunarlab_rng::Generator;

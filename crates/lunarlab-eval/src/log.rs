@@ -6,6 +6,8 @@ use std::collections::VecDeque;
 use lunarlab_rng::{Generator, Pcg64State, SeedSequence};
 use serde::{Deserialize, Serialize};
 
+use crate::EpisodeSummary;
+
 /// Run seeds are below this (2^32): numpy's 32-bit seed range, so a run
 /// can be named the same way from Python.
 pub const MAX_RUN_SEED: u64 = 1 << 32;
@@ -94,6 +96,53 @@ pub struct EpisodeLog {
     pub tiles: Option<u64>,
 }
 
+/// What a trainer decides before an episode starts: its index and seed and
+/// the schedules' values for it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeStart {
+    /// Episode index, from 0.
+    pub episode: u64,
+    /// The environment seed it is reset with.
+    pub seed: u64,
+    /// Exploration rate.
+    pub epsilon: f64,
+    /// Heuristic weight alpha_t.
+    pub heuristic_weight: f64,
+    /// Learning rate.
+    pub learning_rate: f64,
+}
+
+impl EpisodeLog {
+    /// The columns every trainer fills: how the episode started, what it
+    /// amounted to, the return learned from and the steps so far. The
+    /// family-only columns are `None`, for the trainer to fill.
+    pub fn new(
+        start: EpisodeStart,
+        summary: &EpisodeSummary,
+        shaped_return: f64,
+        env_steps: u64,
+    ) -> EpisodeLog {
+        EpisodeLog {
+            episode: start.episode,
+            seed: start.seed,
+            score: summary.score,
+            shaped_return,
+            length: summary.length,
+            fuel: summary.fuel,
+            terminal_reward: summary.terminal_reward,
+            epsilon: start.epsilon,
+            heuristic_weight: start.heuristic_weight,
+            learning_rate: start.learning_rate,
+            env_steps,
+            loss: None,
+            mean_q: None,
+            updates: None,
+            greedy_ties: None,
+            tiles: None,
+        }
+    }
+}
+
 /// The mean of the last `window` values pushed (of all of them while fewer
 /// have come), summed front to back so the same values give the same bits.
 #[derive(Debug, Clone)]
@@ -142,7 +191,8 @@ pub fn first_reached(log: &[EpisodeLog], window: usize, threshold: f64) -> Optio
     let mut mean = TrailingMean::new(window);
     log.iter().enumerate().find_map(|(i, row)| {
         mean.push(row.score);
-        mean.reached(threshold).then_some((i as u64 + 1, row.env_steps))
+        mean.reached(threshold)
+            .then_some((i as u64 + 1, row.env_steps))
     })
 }
 

@@ -29,7 +29,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use lunarlab_eval::{across_seeds, Aggregate, EpisodeLog, Evaluation, PaperMetrics};
-use lunarlab_plot::{QSurface, Smoothing};
+use lunarlab_plot::{learning_curves, q_surface_heatmaps, QSurface, Series, Smoothing};
 use lunarlab_report::{
     html, markdown, Block, Cell, Claim, Figure, Measured, Report, Section, Table, Verdict,
 };
@@ -66,6 +66,9 @@ pub enum PaperError {
     /// The environment refused an evaluation.
     #[error(transparent)]
     Env(#[from] lunarlab_env::EnvError),
+    /// A chart could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] lunarlab_plot::PlotError),
     /// A file could not be written.
     #[error("cannot write {path}")]
     Write {
@@ -90,7 +93,7 @@ pub const Q_SURFACE_PNG: &str = "figures/qsurface-heuristic-dqn.png";
 /// Where the Q-surface values go.
 pub const Q_SURFACE_CSV: &str = "data/qsurface-heuristic-dqn.csv";
 /// The title drawn on the Q-surface picture.
-pub const Q_SURFACE_TITLE: &str = "Heuristic DQN: Q(x, y, 0, 0, 0, 0, 0, 0; a), seed 0";
+const Q_SURFACE_TITLE: &str = "Heuristic DQN: Q(x, y, 0, 0, 0, 0, 0, 0; a), seed 0";
 /// Bootstrap resamples behind every interval (the workspace's one number).
 const RESAMPLES: usize = lunarlab_eval::BOOTSTRAP_RESAMPLES;
 /// The experiment whose Q-values the report pictures (its seed 0).
@@ -398,6 +401,30 @@ pub fn curve_figures(r: &Reproduction) -> Vec<CurveFigure> {
         smoothing: Smoothing::Blocks(block),
     });
     figures
+}
+
+/// Draws the report's charts into `out`: every learning-curve figure and
+/// the Q-surface (with its values as CSV). The strips and GIFs of
+/// [`flights`] are the caller's, who flies the agents.
+pub fn draw_charts(r: &Reproduction, out: &Path) -> Result<(), PaperError> {
+    for figure in curve_figures(r) {
+        let series: Vec<Series> = figure
+            .ids
+            .iter()
+            .map(|id| {
+                let o = r.outcome(id);
+                Series {
+                    label: o.experiment.label.to_string(),
+                    runs: o.scores(),
+                }
+            })
+            .collect();
+        let path = out.join(&figure.file);
+        learning_curves(&path, &figure.title, &series, figure.smoothing)?;
+    }
+    q_surface_heatmaps(out.join(Q_SURFACE_PNG), Q_SURFACE_TITLE, &r.q_surface)?;
+    write_file(out, Q_SURFACE_CSV, r.q_surface.to_csv().as_bytes())?;
+    Ok(())
 }
 
 /// One agent flown on the first held-out episode for its strip and GIF.
@@ -725,6 +752,27 @@ mod tests {
         assert!(matches!(err, PaperError::Incomplete(_)), "{err}");
         assert!(err.to_string().contains("table1-q-learning"), "{err}");
         assert!(!dir.join("index.html").exists());
+    }
+
+    #[test]
+    fn every_reproduce_preset_is_a_valid_plan_of_valid_configs() {
+        assert!(plan::REPRODUCE_PRESETS.len() >= 3);
+        for (name, _) in plan::REPRODUCE_PRESETS {
+            let (plan, _) = named_plan(name, None).unwrap();
+            for e in &EXPERIMENTS {
+                lunarlab_train::resolve(&lunarlab_train::Overrides {
+                    preset: Some(e.preset),
+                    heuristic: e.heuristic,
+                    sets: plan.sets(e.stage),
+                    ..lunarlab_train::Overrides::default()
+                })
+                .unwrap_or_else(|err| panic!("{name}: {}: {err}", e.id));
+            }
+        }
+        let (plan, _) = named_plan("full", Some(3)).unwrap();
+        assert_eq!((plan.seeds, plan.figure2_seeds), (3, 3));
+        let err = named_plan("nope", None).unwrap_err().to_string();
+        assert!(err.contains("nope") && err.contains("quick"), "{err}");
     }
 
     #[test]

@@ -67,26 +67,38 @@ pub enum Trained {
     Interrupted,
 }
 
-impl Setup<'_> {
-    /// Runs `work` and records its wall time as `stage`.
-    fn timed<T>(
-        &self,
-        times: &mut Vec<StageTime>,
-        stage: &str,
-        runs: usize,
-        work: impl FnOnce() -> Result<T, PaperError>,
-    ) -> Result<T, PaperError> {
-        let started = Instant::now();
-        let value = work()?;
-        let time = StageTime {
-            stage: stage.to_string(),
-            runs,
-            seconds: started.elapsed().as_secs_f64(),
-        };
-        (self.on_stage)(&time);
-        times.push(time);
-        Ok(value)
-    }
+/// Runs `work` as the stage `stage` of `runs` seeds, tells `on_stage` its
+/// time, and appends it to `times`.
+pub fn timed<T, E>(
+    times: &mut Vec<StageTime>,
+    (stage, runs): (&str, usize),
+    on_stage: &dyn Fn(&StageTime),
+    work: impl FnOnce() -> Result<T, E>,
+) -> Result<T, E> {
+    let started = Instant::now();
+    let value = work()?;
+    let time = StageTime {
+        stage: stage.to_string(),
+        runs,
+        seconds: started.elapsed().as_secs_f64(),
+    };
+    on_stage(&time);
+    times.push(time);
+    Ok(value)
+}
+
+/// A short description of this machine, for the report.
+pub fn machine() -> String {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|text| {
+            text.lines()
+                .find_map(|l| l.strip_prefix("model name"))
+                .map(|l| l.trim_start_matches([' ', '\t', ':']).trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    format!("{cpu}, {cores} cores available")
 }
 
 /// Trains and evaluates every experiment of the plan and gathers what the
@@ -150,8 +162,8 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
                 })
             })
             .collect();
-        let trained = setup.timed(times, stage.name(), tasks.len(), || {
-            Ok(train_all(&tasks, setup.jobs, &options)?)
+        let trained = timed(times, (stage.name(), tasks.len()), setup.on_stage, || {
+            train_all(&tasks, setup.jobs, &options)
         })?;
         let Some(mut results) = trained else {
             return Ok(Trained::Interrupted);
@@ -179,16 +191,17 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
         .iter()
         .find(|o| o.experiment.id == EPSILON_OF)
         .ok_or_else(|| PaperError::Incomplete(format!("no runs of {EPSILON_OF}")))?;
-    let epsilon = setup.timed(times, "epsilon table", plan.seeds as usize * 2, || {
+    let runs = plan.seeds as usize * 2;
+    let epsilon = timed(times, ("epsilon table", runs), setup.on_stage, || {
         epsilon_evaluations(q_learning, plan.eval_episodes, setup.jobs)
     })?;
-    let gym = setup.timed(times, "gymnasium heuristic", 1, || {
+    let gym = timed(times, ("gymnasium heuristic", 1), setup.on_stage, || {
         let eval = EvalConfig {
             episodes: plan.eval_episodes,
             seed_base: EVAL_SEED_BASE,
             env: LunarLanderConfig::default(),
         };
-        Ok(evaluate(&mut BaselinePolicy::heuristic(false), &eval)?)
+        evaluate(&mut BaselinePolicy::heuristic(false), &eval)
     })?;
     let q_surface = {
         let o = outcomes

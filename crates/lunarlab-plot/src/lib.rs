@@ -511,12 +511,18 @@ mod tests {
     #[test]
     fn the_paper_grid_samples_every_point_once_in_csv_order() {
         let surface = QSurface::paper_grid(|x, y| [x, y, x + y, 0.0]);
-        assert_eq!((surface.xs.len(), surface.xs[0], surface.xs[20]), (21, -1.0, 1.0));
+        assert_eq!(
+            (surface.xs.len(), surface.xs[0], surface.xs[20]),
+            (21, -1.0, 1.0)
+        );
         assert_eq!(surface.q[0][3][13], surface.xs[13]);
         assert_eq!(surface.q[1][3][13], surface.ys[3]);
         let csv = surface.to_csv();
         assert_eq!(csv.lines().count(), 1 + 21 * 21);
-        assert!(csv.starts_with("x,y,q0,q1,q2,q3\n-1,-1,-1,-1,-2,0\n-0.9,-1,"), "{csv}");
+        assert!(
+            csv.starts_with("x,y,q0,q1,q2,q3\n-1,-1,-1,-1,-2,0\n-0.9,-1,"),
+            "{csv}"
+        );
     }
 
     #[test]

@@ -8,6 +8,7 @@
 //!   the renderer, so the same episode always renders to the same pixels.
 //! * [`GifRecorder`] streams frames into a GIF at gymnasium's 50 fps.
 //! * [`write_strip`] lays a handful of frames out in a labelled PNG grid.
+//! * [`Recording`] draws one episode, scene by scene, into both.
 //!
 //! Every file is written to a temporary name next to its destination and
 //! renamed into place only once complete, so a crash never leaves a
@@ -24,12 +25,14 @@ mod frame;
 mod palette;
 mod particles;
 mod recorder;
+mod recording;
 mod renderer;
 mod strip;
 
 pub use error::RenderError;
 pub use frame::Frame;
 pub use recorder::GifRecorder;
+pub use recording::{Recorded, Recording, Targets};
 pub use renderer::Renderer;
 pub use strip::{strip_size, write_strip};
 

@@ -39,7 +39,7 @@
 
 use ahash::AHashMap;
 use lunarlab_env::{Action, Env, Observation, ACTIONS};
-use lunarlab_eval::{EpisodeLog, EpisodeSeeds, EpisodeTracker, MAX_RUN_SEED};
+use lunarlab_eval::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker, MAX_RUN_SEED};
 use lunarlab_rng::Generator;
 use lunarlab_shaping::Shaping;
 
@@ -148,8 +148,7 @@ impl<E: Env> Trainer<E> {
     pub fn resume(checkpoint: Checkpoint, env: E) -> Result<Trainer<E>, TabularError> {
         checkpoint.config.validate()?;
         Ok(Trainer {
-            shaping: Shaping::new(checkpoint.config.heuristic)
-                .expect("validated with the config"),
+            shaping: Shaping::new(checkpoint.config.heuristic).expect("validated with the config"),
             config: checkpoint.config,
             env,
             q: checkpoint.q,
@@ -302,23 +301,17 @@ impl<E: Env> Trainer<E> {
         self.episodes_completed += 1;
         let summary = tracker.finish();
         self.env_steps += u64::from(summary.length);
-        Ok(EpisodeLog {
+        let start = EpisodeStart {
             episode,
             seed,
-            score: summary.score,
-            shaped_return,
-            length: summary.length,
-            fuel: summary.fuel,
-            terminal_reward: summary.terminal_reward,
             epsilon,
             heuristic_weight: weight,
             learning_rate: alpha,
-            env_steps: self.env_steps,
-            loss: None,
-            mean_q: None,
-            updates: None,
+        };
+        Ok(EpisodeLog {
             greedy_ties: Some(ties),
             tiles: Some(self.q.tiles_stored() as u64),
+            ..EpisodeLog::new(start, &summary, shaped_return, self.env_steps)
         })
     }
 

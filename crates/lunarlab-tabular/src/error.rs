@@ -20,7 +20,7 @@ pub enum TabularError {
         allowed: String,
     },
     /// The TOML text could not be parsed into a configuration.
-    #[error("cannot parse config {path}: {message}")]
+    #[error("cannot parse {path}: {message}")]
     ConfigParse {
         /// Where the text came from (a file, or `<string>`).
         path: String,

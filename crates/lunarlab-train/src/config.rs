@@ -247,17 +247,25 @@ impl RunConfig {
             }
             None => {}
         }
-        let stop: StopRule = Value::Table(stop).try_into().map_err(|e: toml::de::Error| {
-            TrainError::Toml {
+        let stop: StopRule = Value::Table(stop)
+            .try_into()
+            .map_err(|e: toml::de::Error| TrainError::Toml {
                 origin: format!("{origin}, [stop]"),
                 message: e.message().to_string(),
-            }
-        })?;
-        stop.validate()?;
+            })?;
+        let in_origin = |source: TrainError| TrainError::Invalid {
+            origin: origin.to_string(),
+            source: Box::new(source),
+        };
+        stop.validate().map_err(in_origin)?;
         let text = toml::to_string(&table).expect("a TOML table serialises");
         let agent = match family {
-            Family::Tabular => AgentConfig::Tabular(TabularConfig::from_toml_str(&text, origin)?),
-            Family::Dqn => AgentConfig::Dqn(DqnConfig::from_toml_str(&text)?),
+            Family::Tabular => TabularConfig::from_toml_str(&text, "the tabular configuration")
+                .map(AgentConfig::Tabular)
+                .map_err(|e| in_origin(e.into()))?,
+            Family::Dqn => DqnConfig::from_toml_str(&text)
+                .map(AgentConfig::Dqn)
+                .map_err(|e| in_origin(e.into()))?,
         };
         Ok(RunConfig { agent, stop })
     }
@@ -360,12 +368,10 @@ fn set_path(table: &mut Table, key: &str, value: Value) -> Result<(), TrainError
 /// Parses `--set key=value`: the value as TOML (`0.5`, `true`, `[64, 64]`,
 /// `"text"`), or as a bare string when it is not TOML (`vanishing`).
 fn parse_set(assignment: &str) -> Result<(String, Value), TrainError> {
-    let (key, raw) = assignment
-        .split_once('=')
-        .ok_or_else(|| TrainError::Set {
-            key: assignment.to_string(),
-            reason: "expected key=value, e.g. --set learning_rate=1e-3".into(),
-        })?;
+    let (key, raw) = assignment.split_once('=').ok_or_else(|| TrainError::Set {
+        key: assignment.to_string(),
+        reason: "expected key=value, e.g. --set learning_rate=1e-3".into(),
+    })?;
     let raw = raw.trim();
     let value = format!("v = {raw}")
         .parse::<Table>()
@@ -378,6 +384,13 @@ fn parse_set(assignment: &str) -> Result<(String, Value), TrainError> {
 /// The configuration the overrides describe, validated by the agent crate
 /// (unknown keys and out-of-range values are refused with the key's name).
 pub fn resolve(o: &Overrides) -> Result<RunConfig, TrainError> {
+    let mut sources = Vec::new();
+    sources.extend(o.preset.map(|p| format!("preset {p}")));
+    sources.extend(o.file.map(|f| f.display().to_string()));
+    sources.extend(o.algo.map(|a| format!("--algo {a}")));
+    sources.extend(o.heuristic.map(|h| format!("--heuristic {h}")));
+    sources.extend(o.sets.iter().map(|s| format!("--set {s}")));
+    let origin = format!("the configuration from {}", sources.join(", "));
     let mut table = Table::new();
     let mut family = None;
     if let Some(name) = o.preset {
@@ -412,7 +425,7 @@ pub fn resolve(o: &Overrides) -> Result<RunConfig, TrainError> {
         let (key, value) = parse_set(assignment)?;
         set_path(&mut table, &key, value)?;
     }
-    RunConfig::from_table(table, "the resolved configuration")
+    RunConfig::from_table(table, &origin)
 }
 
 #[cfg(test)]
@@ -506,17 +519,29 @@ mod tests {
         assert_eq!(dqn.stop, StopRule::default_for(Family::Dqn));
     }
 
+    /// The error and its causes, joined as the command line prints them.
+    fn chain(err: &dyn std::error::Error) -> String {
+        let mut text = err.to_string();
+        let mut cause = err.source();
+        while let Some(c) = cause {
+            text = format!("{text}: {c}");
+            cause = c.source();
+        }
+        text
+    }
+
     #[test]
     fn errors_name_the_key_and_the_value() {
         let err = |sets: &[&str], algo: &str| {
             let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-            resolve(&Overrides {
-                algo: Some(algo),
-                sets: &sets,
-                ..Overrides::default()
-            })
-            .unwrap_err()
-            .to_string()
+            chain(
+                &resolve(&Overrides {
+                    algo: Some(algo),
+                    sets: &sets,
+                    ..Overrides::default()
+                })
+                .unwrap_err(),
+            )
         };
         let e = err(&["env.gravity=3.0"], "dqn");
         assert!(e.contains("env.gravity") && e.contains('3'), "{e}");
@@ -526,6 +551,10 @@ mod tests {
         assert!(e.contains("stop.window") && e.contains('0'), "{e}");
         let e = err(&["target_rule=\"dqn\""], "dqn");
         assert!(e.contains("target_rule"), "{e}");
+        assert!(
+            e.starts_with("the configuration from --algo dqn, --set target_rule"),
+            "{e}"
+        );
         let e = resolve(&Overrides::default()).unwrap_err().to_string();
         assert!(e.contains("--algo"), "{e}");
         let e = resolve(&Overrides {

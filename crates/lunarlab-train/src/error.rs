@@ -44,6 +44,14 @@ pub enum TrainError {
         /// What is wrong.
         reason: String,
     },
+    /// A configuration is invalid; the cause names the key and value.
+    #[error("{origin}")]
+    Invalid {
+        /// Where the configuration came from (its file, or its sources).
+        origin: String,
+        /// What is wrong.
+        source: Box<TrainError>,
+    },
     /// A run-level value is out of range.
     #[error("invalid config: {key} = {value} is out of range; allowed: {allowed}")]
     Range {

@@ -39,6 +39,7 @@ pub use config::{
 pub use error::TrainError;
 pub use run::{
     check_seeds, default_out, in_parallel, parse_seeds, train_all, Ended, Existing, Origin,
-    Progress, Quiet, Run, SeedProgress, Snapshot, Task, TrainOptions,
+    Progress, Quiet, Run, RunEvaluation, RunSummary, SeedMetrics, SeedProgress, Snapshot, Task,
+    TrainOptions,
 };
 pub use trainer::{checkpoint_path, Trainer};

@@ -6,13 +6,14 @@
 use std::path::{Path, PathBuf};
 
 use lunarlab_eval::{
-    evaluate, first_reached, EpisodeLog, EvalConfig, Evaluation, TrailingMean, EVAL_SEED_BASE,
-    MAX_RUN_SEED,
+    evaluate, first_reached, EpisodeLog, EvalConfig, Evaluation, MetricsAcross, PaperMetrics,
+    TrailingMean, EVAL_SEED_BASE, MAX_RUN_SEED,
 };
 use lunarlab_runs::{Manifest, RunDir, SeedResult, CONFIG, MANIFEST, RUN_FORMAT};
+use serde::Serialize;
 
 use crate::trainer::checkpoint_path;
-use crate::{RunConfig, StopKind, Trainer, TrainError};
+use crate::{RunConfig, StopKind, TrainError, Trainer};
 
 /// Live numbers of one seed's training, for progress displays.
 #[derive(Debug, Clone, Copy, Default)]
@@ -180,12 +181,12 @@ impl Run {
             command: origin.command.clone(),
         };
         let config_path = dir.path().join(CONFIG);
-        lunarlab_io::write_atomic(&config_path, config.to_toml().as_bytes()).map_err(
-            |source| TrainError::Write {
+        lunarlab_io::write_atomic(&config_path, config.to_toml().as_bytes()).map_err(|source| {
+            TrainError::Write {
                 path: config_path,
                 source,
-            },
-        )?;
+            }
+        })?;
         dir.write_toml(MANIFEST, &manifest)?;
         Ok(Run {
             dir,
@@ -281,6 +282,48 @@ impl Run {
         evaluate_agent(agent.as_ref(), &self.config, episodes, seed_base, epsilon)
     }
 
+    /// The summary of a finished run, from its seeds' results, written to
+    /// `summary.json`.
+    pub fn summarise(&self, per_seed: Vec<SeedResult>) -> Result<RunSummary, TrainError> {
+        let summary = RunSummary {
+            algo: self.manifest.algo.clone(),
+            heuristic: self.manifest.heuristic.clone(),
+            seeds: per_seed.len(),
+            eval_episodes_per_seed: per_seed.first().map_or(0, |r| r.evaluation.episodes.len()),
+            metrics: MetricsAcross::of(per_seed.iter().map(|r| &r.evaluation.metrics)),
+            per_seed,
+        };
+        self.dir.write_json("summary.json", &summary)?;
+        Ok(summary)
+    }
+
+    /// Evaluates every seed's saved agent (see [`Run::evaluate_seed`]) and
+    /// aggregates the paper's four metrics across them.
+    pub fn evaluate(
+        &self,
+        episodes: usize,
+        seed_base: u64,
+        epsilon: f64,
+    ) -> Result<RunEvaluation, TrainError> {
+        let per_seed = self
+            .seeds()
+            .iter()
+            .map(|&seed| {
+                let metrics = self
+                    .evaluate_seed(seed, episodes, seed_base, epsilon)?
+                    .metrics;
+                Ok(SeedMetrics { seed, metrics })
+            })
+            .collect::<Result<Vec<_>, TrainError>>()?;
+        Ok(RunEvaluation {
+            episodes_per_seed: episodes,
+            first_seed: seed_base,
+            epsilon,
+            metrics: MetricsAcross::of(per_seed.iter().map(|s| &s.metrics)),
+            per_seed,
+        })
+    }
+
     /// Trains seed `seed` to the end of its budget or stop rule (resuming
     /// from its checkpoint if there is one), evaluates it on held-out
     /// episodes and writes `seed-N/result.json`. A seed whose `result.json`
@@ -358,7 +401,7 @@ impl Run {
                 mean_100: mean_100.mean(),
                 epsilon,
             });
-            if trainer.episodes_done() % options.checkpoint_every.max(1) == 0 {
+            if trainer.episodes_done().is_multiple_of(options.checkpoint_every.max(1)) {
                 self.save(trainer.as_ref(), seed, &log)?;
             }
         }
@@ -397,6 +440,50 @@ impl Run {
     }
 }
 
+/// What a finished run amounts to (`summary.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    /// The algorithm.
+    pub algo: String,
+    /// The heuristic's mode.
+    pub heuristic: String,
+    /// Seeds trained.
+    pub seeds: usize,
+    /// Held-out episodes each seed was evaluated on.
+    pub eval_episodes_per_seed: usize,
+    /// The four metrics across seeds.
+    #[serde(flatten)]
+    pub metrics: MetricsAcross,
+    /// Each seed's result.
+    pub per_seed: Vec<SeedResult>,
+}
+
+/// One seed's metrics in a [`RunEvaluation`].
+#[derive(Debug, Clone, Serialize)]
+pub struct SeedMetrics {
+    /// The run seed.
+    pub seed: u64,
+    /// The paper's four metrics over its held-out episodes.
+    pub metrics: PaperMetrics,
+}
+
+/// Every seed of a run evaluated on the same held-out episodes (what
+/// `lunarlab eval` prints and writes to `eval.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct RunEvaluation {
+    /// Held-out episodes per seed.
+    pub episodes_per_seed: usize,
+    /// Reset seed of the first.
+    pub first_seed: u64,
+    /// The agents' exploration while evaluated.
+    pub epsilon: f64,
+    /// Each seed's metrics.
+    pub per_seed: Vec<SeedMetrics>,
+    /// The four metrics across seeds.
+    #[serde(flatten)]
+    pub metrics: MetricsAcross,
+}
+
 /// Plays `episodes` held-out episodes with `agent` in its configuration's
 /// environment.
 fn evaluate_agent(
@@ -419,7 +506,10 @@ fn evaluate_agent(
 fn retrain_command(path: &Path, manifest: &Manifest) -> String {
     let from = match &manifest.preset {
         Some(preset) => format!("--preset {preset}"),
-        None => format!("--algo {} --heuristic {}", manifest.algo, manifest.heuristic),
+        None => format!(
+            "--algo {} --heuristic {}",
+            manifest.algo, manifest.heuristic
+        ),
     };
     let seeds: Vec<String> = manifest.seeds.iter().map(u64::to_string).collect();
     format!(

@@ -1,0 +1,88 @@
+//! [`Recording`]: one episode drawn frame by frame into a GIF and/or a
+//! strip of every K-th frame, whoever flies it.
+
+use std::path::Path;
+
+use lunarlab_env::Scene;
+
+use crate::{write_strip, Frame, GifRecorder, RenderError, Renderer};
+
+/// Where a recorded episode goes: a GIF and/or a strip of every `every`-th
+/// frame (and the last), `columns` to a row.
+#[derive(Debug, Clone, Copy)]
+pub struct Targets<'a> {
+    /// The GIF file.
+    pub gif: Option<&'a Path>,
+    /// The PNG strip.
+    pub strip: Option<&'a Path>,
+    /// Step between strip frames (at least 1).
+    pub every: u32,
+    /// Frames per strip row.
+    pub columns: usize,
+}
+
+/// What a finished recording wrote.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Recorded {
+    /// Frames in the GIF, if one was written.
+    pub gif_frames: Option<u64>,
+    /// Frames in the strip, if one was written.
+    pub strip_frames: Option<usize>,
+}
+
+/// An episode being recorded: call [`Recording::frame`] with the scene after
+/// the reset and after every step, then [`Recording::finish`].
+pub struct Recording<'a> {
+    targets: Targets<'a>,
+    renderer: Renderer,
+    gif: Option<GifRecorder>,
+    strip: Vec<(u32, Frame)>,
+    last: Option<(u32, Frame)>,
+}
+
+impl<'a> Recording<'a> {
+    /// Starts a recording into `targets` (the GIF is opened now, so a bad
+    /// path fails before the episode is played).
+    pub fn new(targets: Targets<'a>) -> Result<Recording<'a>, RenderError> {
+        Ok(Recording {
+            gif: targets.gif.map(GifRecorder::create).transpose()?,
+            renderer: Renderer::new(),
+            strip: Vec::new(),
+            last: None,
+            targets,
+        })
+    }
+
+    /// Draws one scene: into the GIF, and into the strip if its step is a
+    /// multiple of `every` (the latest other frame is kept as the last).
+    pub fn frame(&mut self, scene: &Scene) -> Result<(), RenderError> {
+        let frame = self.renderer.draw(scene);
+        if let Some(gif) = &mut self.gif {
+            gif.push(&frame)?;
+        }
+        if scene.step.is_multiple_of(self.targets.every.max(1)) {
+            self.strip.push((scene.step, frame));
+            self.last = None;
+        } else {
+            self.last = Some((scene.step, frame));
+        }
+        Ok(())
+    }
+
+    /// Writes the GIF and the strip (with the episode's last frame).
+    pub fn finish(mut self) -> Result<Recorded, RenderError> {
+        let gif_frames = self.gif.take().map(GifRecorder::finish).transpose()?;
+        let strip_frames = match self.targets.strip {
+            Some(path) => {
+                self.strip.extend(self.last.take());
+                write_strip(path, &self.strip, self.targets.columns)?;
+                Some(self.strip.len())
+            }
+            None => None,
+        };
+        Ok(Recorded {
+            gif_frames,
+            strip_frames,
+        })
+    }
+}
