@@ -401,7 +401,10 @@ impl Run {
                 mean_100: mean_100.mean(),
                 epsilon,
             });
-            if trainer.episodes_done().is_multiple_of(options.checkpoint_every.max(1)) {
+            if trainer
+                .episodes_done()
+                .is_multiple_of(options.checkpoint_every.max(1))
+            {
                 self.save(trainer.as_ref(), seed, &log)?;
             }
         }
