@@ -17,11 +17,11 @@ use lunarlab_paper::reproduce::{timed, train, Setup, StageTime, Trained};
 use lunarlab_paper::{named_plan, Reproduction};
 use lunarlab_train::{in_parallel, Origin};
 
+use lunarlab_render::Targets;
+
 use crate::episode::EpisodeArgs;
 use crate::interrupt;
 use crate::progress::Progress;
-use lunarlab_render::Targets;
-
 use crate::render::record;
 
 /// Examples shown by `lunarlab reproduce --help`.
@@ -91,8 +91,8 @@ fn draw_figures(r: &Reproduction, out: &Path, jobs: usize) -> Result<()> {
         let targets = Targets {
             gif: Some(&out.join(&flight.gif)),
             strip: Some(&out.join(&flight.strip)),
-            every: 40,
-            columns: 4,
+            every: lunarlab_paper::STRIP_EVERY,
+            columns: lunarlab_paper::STRIP_COLUMNS,
         };
         match &flight.run {
             Some(run) => {

@@ -94,6 +94,10 @@ pub const Q_SURFACE_PNG: &str = "figures/qsurface-heuristic-dqn.png";
 pub const Q_SURFACE_CSV: &str = "data/qsurface-heuristic-dqn.csv";
 /// The title drawn on the Q-surface picture.
 const Q_SURFACE_TITLE: &str = "Heuristic DQN: Q(x, y, 0, 0, 0, 0, 0, 0; a), seed 0";
+/// Steps between two frames of an agent's strip.
+pub const STRIP_EVERY: u32 = 40;
+/// Frames per row of an agent's strip.
+pub const STRIP_COLUMNS: usize = 4;
 /// Bootstrap resamples behind every interval (the workspace's one number).
 const RESAMPLES: usize = lunarlab_eval::BOOTSTRAP_RESAMPLES;
 /// The experiment whose Q-values the report pictures (its seed 0).
@@ -558,7 +562,7 @@ pub fn build(r: &Reproduction) -> Report {
         .map(|f| Figure {
             path: f.strip,
             caption: format!(
-                "{}: frames every 40 steps of held-out episode 2^40 ({})",
+                "{}: frames every {STRIP_EVERY} steps of held-out episode 2^40 ({})",
                 f.label, f.pilot
             ),
             link: Some(f.gif),

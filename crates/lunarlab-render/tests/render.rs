@@ -282,7 +282,10 @@ fn gif_into_missing_directory_fails_naming_the_path() {
     let err = GifRecorder::create(&path).unwrap_err();
     let msg = err.to_string();
     assert!(msg.contains(&path.display().to_string()), "{msg}");
-    assert!(msg.contains("No such file or directory"), "{msg}");
+    // The message names the file; the operating system's reason is its cause.
+    let cause = std::error::Error::source(&err).unwrap().to_string();
+    assert!(cause.contains("No such file or directory"), "{cause}");
+    assert!(!msg.contains(&cause), "the cause is not repeated: {msg}");
     assert!(matches!(err, RenderError::Io { .. }));
     assert!(entries(dir.path()).is_empty());
 }
