@@ -63,8 +63,11 @@ fn main() {
     let rule = match flag("--rule").as_deref() {
         None | Some("dqn") => TargetRule::Dqn,
         Some("double-dqn") => TargetRule::DoubleDqn,
-        Some("clipped-double-q") => TargetRule::ClippedDoubleQ,
-        Some(other) => panic!("unknown --rule {other}"),
+        Some("clipped-dqn" | "clipped-double-q") => TargetRule::ClippedDoubleQ,
+        Some(other) => {
+            eprintln!("error: unknown --rule {other}; choose dqn, double-dqn or clipped-dqn");
+            std::process::exit(2);
+        }
     };
     // AVX-512 FMA peak of one core: 2 FMA units x 16 lanes x 2 FLOP per cycle.
     let ghz = std::fs::read_to_string("/proc/cpuinfo")
