@@ -87,7 +87,9 @@ pub fn run(args: &TrainArgs) -> Result<()> {
                 .unwrap_or_else(|| default_out(&config, args.preset.as_deref()));
             let origin = Origin {
                 preset: args.preset.clone(),
-                command: std::env::args().collect(),
+                command: std::env::args_os()
+                    .map(|a| a.to_string_lossy().into_owned())
+                    .collect(),
                 version: crate::version(),
             };
             let existing = if args.force {

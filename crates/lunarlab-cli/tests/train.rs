@@ -88,6 +88,8 @@ fn every_algorithm_trains_and_its_run_can_be_evaluated_rendered_and_plotted() {
     assert!(dir.path().join("dqn/seed-0/model.safetensors").is_file());
 
     let eval = ok(&["eval", &path(dir.path(), "dqn"), "--episodes", "3"]);
+    let err = fails(&["eval", &path(dir.path(), "dqn"), "--epsilon", "0.05"]);
+    assert!(err.contains("greedily"), "{err}");
     assert!(eval.contains("across seeds, average score"), "{eval}");
     assert!(dir.path().join("dqn/eval.json").is_file());
     ok(&[
@@ -386,6 +388,47 @@ fn bad_input_fails_cleanly_and_leaves_files_alone() {
         );
     }
 
+    // A folder that is not a run is never deleted without --force.
+    let other = dir.path().join("notes");
+    std::fs::create_dir_all(&other).unwrap();
+    std::fs::write(other.join("keep.txt"), "mine").unwrap();
+    let other_s = other.display().to_string();
+    let err = fails(&[
+        "train",
+        "--algo",
+        "sarsa",
+        "--set",
+        "episodes=1",
+        "--out",
+        &other_s,
+    ]);
+    assert!(err.contains("--force"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(other.join("keep.txt")).unwrap(),
+        "mine"
+    );
+    let err = fails(&[
+        "train",
+        "--algo",
+        "sarsa",
+        "--seeds",
+        "3,3",
+        "--out",
+        &path(dir.path(), "u"),
+    ]);
+    assert!(err.contains("twice"), "{err}");
+    let err = fails(&[
+        "train",
+        "--algo",
+        "sarsa",
+        "--seeds",
+        "0..99999999999",
+        "--out",
+        &path(dir.path(), "u"),
+    ]);
+    assert!(err.contains("2^32"), "{err}");
+    assert!(!dir.path().join("u").exists());
+
     let err = fails(&["eval", &path(dir.path(), "missing-run")]);
     assert!(
         err.contains("missing-run") && err.contains("run.toml"),
@@ -519,7 +562,7 @@ fn a_run_folder_of_the_old_format_is_refused_with_the_command_that_retrains_it()
         );
         assert!(
             err.contains(&format!(
-                "lunarlab train --preset dqn --seeds 0,1 --out {run_s} --force"
+                "lunarlab train --preset dqn --seeds 0,1 --out '{run_s}' --force"
             )),
             "{err}"
         );

@@ -205,7 +205,11 @@ impl DqnConfig {
             self.episodes,
             "1 to 1000000",
         )?;
-        self.heuristic.validate()?;
+        self.heuristic.validate().map_err(|e| DqnError::Config {
+            key: format!("heuristic.{}", e.key),
+            value: e.value.to_string(),
+            allowed: e.allowed,
+        })?;
         self.env.validate().map_err(|e| match e {
             EnvError::Config {
                 field,

@@ -67,8 +67,9 @@ pub struct EpisodeLog {
     pub seed: u64,
     /// The environment's return, unshaped.
     pub score: f64,
-    /// The return with the heuristic's term, as the agent learned from it
-    /// (equal to `score` when the heuristic is off).
+    /// The return with the heuristic's term at this episode's weight
+    /// (equal to `score` when the heuristic is off; a DQN agent's replayed
+    /// transitions are shaped again with later weights).
     pub shaped_return: f64,
     /// Steps.
     pub length: u32,

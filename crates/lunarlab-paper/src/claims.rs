@@ -623,7 +623,7 @@ fn heuristic_survives_batch_1024(r: &Reproduction) -> (Verdict, String) {
         format!(
             "Seeds reaching a 100-episode mean of 200 within {} episodes: DQN {}/{}, heuristic DQN {}/{}; \
              last-100-episode training mean {} against {}.",
-            plain.budget,
+            plain.budget(),
             plain.solved(),
             plain.seeds(),
             guided.solved(),

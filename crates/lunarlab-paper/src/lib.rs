@@ -143,12 +143,8 @@ fn ids_of(groups: &[&[&'static str]]) -> Vec<&'static str> {
 pub struct Outcome {
     /// What was trained.
     pub experiment: Experiment,
-    /// Its run folder.
+    /// Its run folder, with its configuration.
     pub run: Run,
-    /// Its configuration.
-    pub config: RunConfig,
-    /// Its episode budget.
-    pub budget: u64,
     /// Each seed's result, in seed order.
     pub results: Vec<SeedResult>,
     /// Each seed's training log.
@@ -156,6 +152,16 @@ pub struct Outcome {
 }
 
 impl Outcome {
+    /// Its configuration.
+    pub fn config(&self) -> &RunConfig {
+        self.run.config()
+    }
+
+    /// Its training episode budget.
+    pub fn budget(&self) -> u64 {
+        self.config().agent.episodes()
+    }
+
     /// Training returns, `[seed][episode]`.
     pub fn scores(&self) -> Vec<Vec<f64>> {
         self.logs
@@ -411,6 +417,10 @@ pub fn curve_figures(r: &Reproduction) -> Vec<CurveFigure> {
 /// the Q-surface (with its values as CSV). The strips and GIFs of
 /// [`flights`] are the caller's, who flies the agents.
 pub fn draw_charts(r: &Reproduction, out: &Path) -> Result<(), PaperError> {
+    for dir in ["figures", "data"] {
+        let path = out.join(dir);
+        std::fs::create_dir_all(&path).map_err(|source| PaperError::Write { path, source })?;
+    }
     for figure in curve_figures(r) {
         let series: Vec<Series> = figure
             .ids
@@ -509,7 +519,7 @@ fn differences(r: &Reproduction) -> String {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
             (lo.min(v), hi.max(v))
         });
-    let heuristic = *r.outcome("dqn-heuristic").config.agent.heuristic();
+    let heuristic = *r.outcome("dqn-heuristic").config().agent.heuristic();
     let mc_fuel = r.outcome("table1-monte-carlo").metric(Metric::Fuel).mean;
     let monte_carlo = if mc_fuel > 10.0 {
         format!(

@@ -179,8 +179,6 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
             outcomes.push(Outcome {
                 experiment: EXPERIMENTS[i],
                 run: run.clone(),
-                config: run.config().clone(),
-                budget: run.config().agent.episodes(),
                 results,
                 logs,
             });

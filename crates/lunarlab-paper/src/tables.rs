@@ -102,11 +102,11 @@ pub(super) fn few_seeds(seeds: usize) -> &'static str {
 }
 
 pub(super) fn tabular_training(o: &Outcome) -> String {
-    format!("{} training episodes each", o.budget)
+    format!("{} training episodes each", o.budget())
 }
 
 pub(super) fn deep_training(outcomes: &[&Outcome]) -> String {
-    let cap = outcomes.iter().map(|o| o.budget).max().unwrap_or(0);
+    let cap = outcomes.iter().map(|o| o.budget()).max().unwrap_or(0);
     let trained: Vec<f64> = outcomes
         .iter()
         .flat_map(|o| o.results.iter().map(|r| r.episodes as f64))

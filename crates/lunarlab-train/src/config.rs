@@ -54,8 +54,19 @@ pub const ALGORITHMS: [(&str, Family); 8] = [
     ("clipped-dqn", Family::Dqn),
 ];
 
-/// The family of an algorithm name.
+/// Every algorithm name, for messages.
+pub(crate) fn algorithm_names() -> String {
+    let names: Vec<&str> = ALGORITHMS.iter().map(|(name, _)| *name).collect();
+    names.join(", ")
+}
+
+/// The family of an algorithm name (`clipped-double-q`, the name Clipped
+/// DQN had before, is still understood).
 pub fn family_of(algorithm: &str) -> Result<Family, TrainError> {
+    let algorithm = match algorithm {
+        "clipped-double-q" => "clipped-dqn",
+        name => name,
+    };
     ALGORITHMS
         .iter()
         .find(|(name, _)| *name == algorithm)
@@ -227,7 +238,10 @@ impl RunConfig {
         let algorithm = match table.get("algorithm") {
             Some(Value::String(name)) => name.clone(),
             Some(other) => {
-                return Err(TrainError::UnknownAlgorithm(other.to_string()));
+                return Err(TrainError::Invalid {
+                    origin: origin.to_string(),
+                    source: Box::new(TrainError::UnknownAlgorithm(other.to_string())),
+                });
             }
             None => return Err(TrainError::NoAlgorithm(origin.to_string())),
         };
@@ -390,7 +404,11 @@ pub fn resolve(o: &Overrides) -> Result<RunConfig, TrainError> {
     sources.extend(o.algo.map(|a| format!("--algo {a}")));
     sources.extend(o.heuristic.map(|h| format!("--heuristic {h}")));
     sources.extend(o.sets.iter().map(|s| format!("--set {s}")));
-    let origin = format!("the configuration from {}", sources.join(", "));
+    let origin = if sources.is_empty() {
+        "the configuration (no preset, file or flag given)".to_string()
+    } else {
+        format!("the configuration from {}", sources.join(", "))
+    };
     let mut table = Table::new();
     let mut family = None;
     if let Some(name) = o.preset {

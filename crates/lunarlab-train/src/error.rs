@@ -13,7 +13,7 @@ pub enum TrainError {
     #[error("unknown preset {0:?}; `lunarlab presets` lists them")]
     UnknownPreset(String),
     /// No algorithm has this name.
-    #[error("unknown algorithm {0}; choose one of q-learning, sarsa, mc-first-visit, mc-every-visit, dqn, double-dqn, double-dqn-paper, clipped-dqn")]
+    #[error("unknown algorithm {name}; choose one of {}", crate::config::algorithm_names(), name = .0)]
     UnknownAlgorithm(String),
     /// The configuration does not say which algorithm to train.
     #[error("{0} names no algorithm: give --algo NAME, or --preset NAME (`lunarlab presets` lists them)")]
@@ -65,6 +65,14 @@ pub enum TrainError {
     /// `--seeds` does not parse.
     #[error("--seeds {0:?}: expected a range like 0..5, a list like 1,3,7, or one seed")]
     Seeds(String),
+    /// A seed is given twice.
+    #[error("run seed {0} is given twice; each seed trains once")]
+    SeedTwice(u64),
+    /// Exploration asked of an agent that only acts greedily.
+    #[error(
+        "--epsilon {0}: DQN agents are evaluated greedily; epsilon applies to the tabular agents"
+    )]
+    GreedyOnly(f64),
     /// A run seed is out of range.
     #[error("run seed {0} is out of range: run seeds must be below 2^32")]
     SeedRange(u64),

@@ -103,11 +103,23 @@ pub struct Origin {
     pub version: (String, String),
 }
 
-/// Checks every run seed before anything is written.
+/// The "episodes to 200" every seed result records, whatever its stop
+/// rule: the first trailing 100-episode mean training return of 200.
+const TO_200: (usize, f64) = (100, 200.0);
+
+/// Checks a run's seeds before anything is written: at least one, each
+/// below 2^32, none twice (two trainers in one seed folder would clash).
 pub fn check_seeds(seeds: &[u64]) -> Result<(), TrainError> {
-    match seeds.iter().find(|&&s| s >= MAX_RUN_SEED) {
-        Some(&seed) => Err(TrainError::SeedRange(seed)),
-        None if seeds.is_empty() => Err(TrainError::Seeds(String::new())),
+    if seeds.is_empty() {
+        return Err(TrainError::Seeds(String::new()));
+    }
+    if let Some(&seed) = seeds.iter().find(|&&s| s >= MAX_RUN_SEED) {
+        return Err(TrainError::SeedRange(seed));
+    }
+    let mut sorted = seeds.to_vec();
+    sorted.sort_unstable();
+    match sorted.windows(2).find(|w| w[0] == w[1]) {
+        Some(twice) => Err(TrainError::SeedTwice(twice[0])),
         None => Ok(()),
     }
 }
@@ -117,7 +129,15 @@ pub fn parse_seeds(text: &str) -> Result<Vec<u64>, TrainError> {
     let bad = || TrainError::Seeds(text.to_string());
     let number = |s: &str| s.trim().parse::<u64>().map_err(|_| bad());
     let seeds: Vec<u64> = match text.split_once("..") {
-        Some((a, b)) => (number(a)?..number(b)?).collect(),
+        Some((a, b)) => {
+            let (first, end) = (number(a)?, number(b)?);
+            // Checked before the range is made, so a huge one is an error,
+            // not an allocation.
+            if end > MAX_RUN_SEED {
+                return Err(TrainError::SeedRange(end - 1));
+            }
+            (first..end).collect()
+        }
         None => text.split(',').map(number).collect::<Result<_, _>>()?,
     };
     if seeds.is_empty() {
@@ -157,19 +177,22 @@ impl Run {
                         }
                         return Ok(run);
                     }
-                    Ok(_) | Err(TrainError::OldRun { .. }) if replace_other => {}
+                    // Another configuration, an older format, or a folder
+                    // that no longer parses: all replaced when asked to.
+                    _ if replace_other => {}
                     Ok(_) => return Err(TrainError::OtherConfig(path.to_path_buf())),
                     Err(err) => return Err(err),
                 }
             }
         }
-        // A folder without a manifest was left half-made by a crash: made again.
-        let half_made = path.exists() && !path.join(MANIFEST).exists();
+        // Only a reproduction's own folders are remade when they lack a
+        // manifest (a crash left them half-made); `train` never deletes a
+        // folder unless told to.
         let replace = match existing {
             Existing::Refuse => false,
             Existing::Replace | Existing::KeepSame { .. } => true,
         };
-        let dir = RunDir::create(path, replace || half_made)?;
+        let dir = RunDir::create(path, replace)?;
         let manifest = Manifest {
             format: RUN_FORMAT,
             algo: config.agent.algorithm().to_string(),
@@ -201,6 +224,7 @@ impl Run {
     pub fn open(path: &Path) -> Result<Run, TrainError> {
         let dir = RunDir::open(path)?;
         let manifest = dir.manifest()?;
+        check_seeds(&manifest.seeds)?;
         if manifest.format != RUN_FORMAT {
             return Err(TrainError::OldRun {
                 path: path.to_path_buf(),
@@ -278,6 +302,9 @@ impl Run {
         seed_base: u64,
         epsilon: f64,
     ) -> Result<Evaluation, TrainError> {
+        if epsilon != 0.0 && self.config.agent.family() == crate::Family::Dqn {
+            return Err(TrainError::GreedyOnly(epsilon));
+        }
         let agent = self.load_seed(seed)?;
         evaluate_agent(agent.as_ref(), &self.config, episodes, seed_base, epsilon)
     }
@@ -363,7 +390,7 @@ impl Run {
         };
         let stop = self.config.stop;
         let budget = self.config.agent.episodes();
-        let mut mean_100 = TrailingMean::new(100);
+        let mut mean_100 = TrailingMean::new(TO_200.0);
         let mut stop_mean = TrailingMean::new(stop.window);
         for row in &log {
             mean_100.push(row.score);
@@ -421,7 +448,7 @@ impl Run {
             seed,
             episodes: trainer.episodes_done(),
             env_steps: trainer.env_steps(),
-            solved_at: first_reached(&log, 100, 200.0),
+            solved_at: first_reached(&log, TO_200.0, TO_200.1),
             evaluation,
         };
         self.dir
@@ -505,8 +532,17 @@ fn evaluate_agent(
     Ok(evaluate(policy.as_mut(), &eval)?)
 }
 
-/// The command that trains an old run folder again in this build's format.
+/// How to make an old run folder again in this build's format: the
+/// command that made it (as its manifest recorded it) with `--force`, or,
+/// without one, the `train` command of its preset or algorithm.
 fn retrain_command(path: &Path, manifest: &Manifest) -> String {
+    if !manifest.command.is_empty() {
+        return format!(
+            "{} --force\n(renamed keys: max_episodes is episodes, target_rule is algorithm, \
+             [shaping] is [heuristic], max_episode_steps is env.max_episode_steps)",
+            manifest.command.join(" ")
+        );
+    }
     let from = match &manifest.preset {
         Some(preset) => format!("--preset {preset}"),
         None => format!(
@@ -516,7 +552,7 @@ fn retrain_command(path: &Path, manifest: &Manifest) -> String {
     };
     let seeds: Vec<String> = manifest.seeds.iter().map(u64::to_string).collect();
     format!(
-        "lunarlab train {from} --seeds {} --out {} --force",
+        "lunarlab train {from} --seeds {} --out '{}' --force",
         seeds.join(","),
         path.display()
     )
