@@ -2,7 +2,8 @@
 
 use std::path::Path;
 
-use lunarlab_env::{EnvError, LunarLanderConfig};
+use lunarlab_env::LunarLanderConfig;
+use lunarlab_eval::check_shared_sections;
 use lunarlab_shaping::HeuristicConfig;
 use serde::{Deserialize, Serialize};
 
@@ -205,30 +206,11 @@ impl DqnConfig {
             self.episodes,
             "1 to 1000000",
         )?;
-        self.heuristic.validate().map_err(|e| DqnError::Config {
-            key: format!("heuristic.{}", e.key),
-            value: e.value.to_string(),
+        check_shared_sections(&self.heuristic, &self.env).map_err(|e| DqnError::Config {
+            key: e.key,
+            value: e.value,
             allowed: e.allowed,
-        })?;
-        self.env.validate().map_err(|e| match e {
-            EnvError::Config {
-                field,
-                value,
-                allowed,
-            } => DqnError::Config {
-                key: format!("env.{field}"),
-                value: value.to_string(),
-                allowed,
-            },
-            other => DqnError::Env(other),
-        })?;
-        check(
-            !self.env.continuous,
-            "env.continuous",
-            true,
-            "false (DQN agents choose among the four discrete actions)",
-        )?;
-        Ok(())
+        })
     }
 }
 

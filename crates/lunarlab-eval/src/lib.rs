@@ -23,8 +23,10 @@
 #![warn(missing_docs)]
 
 mod log;
+mod sections;
 
 pub use log::{first_reached, EpisodeLog, EpisodeSeeds, EpisodeStart, TrailingMean, MAX_RUN_SEED};
+pub use sections::{check_shared_sections, InvalidKey};
 
 use lunarlab_env::{EnvError, LunarLander, LunarLanderConfig, Policy, Step, Termination};
 use lunarlab_rng::Generator;

@@ -8,8 +8,9 @@
 
 use std::path::Path;
 
-use lunarlab_env::{EnvError, LunarLanderConfig};
-use lunarlab_shaping::{HeuristicConfig, Shaping};
+use lunarlab_env::LunarLanderConfig;
+use lunarlab_eval::check_shared_sections;
+use lunarlab_shaping::HeuristicConfig;
 use serde::{Deserialize, Serialize};
 
 use crate::{Preset, Resolution, TabularError, TieBreak, DEFAULT_CLIP_HIGH, DEFAULT_CLIP_LOW};
@@ -256,26 +257,7 @@ impl TabularConfig {
         check_unit("exploration.epsilon", self.exploration.epsilon)?;
         check_unit("exploration.epsilon_final", self.exploration.epsilon_final)?;
         crate::agent::Coder::new(&self.coder)?;
-        Shaping::new(self.heuristic).map_err(|e| TabularError::Config {
-            key: format!("heuristic.{}", e.key),
-            value: e.value.to_string(),
-            allowed: e.allowed.into(),
-        })?;
-        self.env.validate().map_err(|e| match e {
-            EnvError::Config {
-                field,
-                value,
-                allowed,
-            } => range_error(&format!("env.{field}"), value, allowed),
-            other => TabularError::Env(other),
-        })?;
-        if self.env.continuous {
-            return Err(range_error(
-                "env.continuous",
-                true,
-                "false (tabular agents choose among the four discrete actions)",
-            ));
-        }
-        Ok(())
+        check_shared_sections(&self.heuristic, &self.env)
+            .map_err(|e| range_error(&e.key, e.value, e.allowed))
     }
 }
