@@ -3,14 +3,16 @@
 //!
 //! ```text
 //! runs/NAME/
-//!   run.toml            manifest: algorithm, seeds, lunarlab version, git commit, command
-//!   config.toml         the fully resolved configuration
+//!   run.toml            manifest: folder format, algorithm, seeds, lunarlab version, git commit, command
+//!   config.toml         the fully resolved configuration (`lunarlab_train::RunConfig`)
 //!   seed-0/
-//!     episodes.csv      per-episode training log
+//!     episodes.csv      per-episode training log (`lunarlab_eval::EpisodeLog` rows)
 //!     episodes.jsonl    the same, one JSON object per line
 //!     checkpoint.bin    the agent's checkpoint (format owned by the agent crate)
-//!     eval.json         evaluation results
-//!   summary.json        what the terminal printed at the end
+//!     model.safetensors the trained network (DQN)
+//!     result.json       the held-out evaluation and episodes to 200
+//!   summary.json        the four metrics across seeds, per seed results
+//!   eval.json           the latest `lunarlab eval`
 //! ```
 //!
 //! Every file is written atomically (through `lunarlab-io`), so a crash or
