@@ -15,7 +15,7 @@ use lunarlab_env::LunarLanderConfig;
 use lunarlab_eval::EVAL_SEED_BASE;
 use lunarlab_paper::reproduce::{timed, train, Setup, StageTime, Trained};
 use lunarlab_paper::{named_plan, Reproduction};
-use lunarlab_train::{in_parallel, Origin};
+use lunarlab_train::{in_parallel, Origin, Protocol};
 
 use lunarlab_render::Targets;
 
@@ -28,10 +28,12 @@ use crate::render::record;
 pub const EXAMPLES: &str = "Examples:
   lunarlab reproduce                      # the quick preset into report/
   lunarlab reproduce --preset full --out results/full
+  lunarlab reproduce --preset full --protocol lunarlab --out results/full
   lunarlab reproduce --preset quick --seeds 3 --jobs 2
 
-Presets: quick (under 10 minutes on 2 cores), full (the paper's budgets,
-5 seeds), tiny (a smoke test). Run the same command again to resume after
+Presets: quick (under 10 minutes on 2 cores, the paper's protocol), full
+(the paper's budgets, 5 seeds, both protocols), tiny (a smoke test of
+both). Run the same command again to resume after
 Ctrl-C or to rebuild the report: finished seeds are reused.";
 
 /// Flags of `lunarlab reproduce`.
@@ -53,6 +55,10 @@ pub struct ReproduceArgs {
     /// preset's, instead of stopping with an error.
     #[arg(long)]
     force: bool,
+    /// Train only the paper's protocol or only lunarlab's [default: every
+    /// protocol the preset plans].
+    #[arg(long, value_parser = ["paper", "lunarlab"])]
+    protocol: Option<String>,
 }
 
 /// The command line as text; arguments that are not UTF-8 are shown lossily
@@ -124,6 +130,19 @@ fn print_stage(t: &StageTime) {
 /// Runs `lunarlab reproduce`.
 pub fn run(args: &ReproduceArgs) -> Result<()> {
     let (plan, plan_text) = named_plan(&args.preset, args.seeds)?;
+    let protocols = match &args.protocol {
+        None => plan.protocols(),
+        Some(name) => {
+            let protocol = Protocol::from_name(name)?;
+            if !plan.protocols().contains(&protocol) {
+                anyhow::bail!(
+                    "--protocol {name}: preset {} plans no {name} experiments (its [lunarlab] table is missing)",
+                    args.preset
+                );
+            }
+            vec![protocol]
+        }
+    };
     let jobs = args.jobs.map_or_else(
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
         |j| j as usize,
@@ -145,6 +164,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         plan,
         plan_text,
         seeds_override: args.seeds,
+        protocols,
         out,
         jobs,
         force: args.force,

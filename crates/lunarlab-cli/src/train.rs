@@ -7,8 +7,8 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use lunarlab_train::{
-    default_out, parse_seeds, resolve, train_all, Existing, Origin, Overrides, Run, RunSummary,
-    Task, TrainOptions,
+    default_out, parse_seeds, resolve, train_all, Existing, Origin, Overrides, Protocol, Run,
+    RunSummary, Task, TrainOptions,
 };
 
 use crate::interrupt;
@@ -17,6 +17,7 @@ use crate::progress::Progress;
 /// Examples shown by `lunarlab train --help`.
 pub const EXAMPLES: &str = "Examples:
   lunarlab train --preset dqn-heuristic --seeds 0..5 --out runs/dqn-h
+  lunarlab train --preset dqn --protocol lunarlab --seeds 0..5 --out runs/dqn-lunarlab
   lunarlab train --algo q-learning --set episodes=500 --out runs/q
   lunarlab train --algo dqn --heuristic potential --set batch_size=128 --out runs/dqn-pot
   lunarlab train --preset dqn --set env.enable_wind=true --set env.wind_power=15
@@ -32,9 +33,14 @@ pub struct TrainArgs {
     /// double-dqn, double-dqn-paper, clipped-dqn.
     #[arg(long)]
     algo: Option<String>,
-    /// The paper's vanishing heuristic, its potential-based form, or off.
-    #[arg(long, value_parser = ["off", "vanishing", "potential"])]
+    /// The paper's vanishing heuristic, its potential-based form, HuRL
+    /// (deep agents), or off.
+    #[arg(long, value_parser = ["off", "vanishing", "potential", "hurl"])]
     heuristic: Option<String>,
+    /// paper: the paper's stop rule, final weights and buffer; lunarlab: a
+    /// fixed budget and the best-validated weights (configs/protocols/).
+    #[arg(long, default_value = "paper", value_parser = ["paper", "lunarlab"])]
+    protocol: String,
     /// Start from a named preset (`lunarlab presets` lists them).
     #[arg(long)]
     preset: Option<String>,
@@ -55,7 +61,7 @@ pub struct TrainArgs {
     #[arg(long)]
     force: bool,
     /// Continue an interrupted run (all other flags come from its folder).
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["algo", "heuristic", "preset", "config", "sets", "out", "force"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["algo", "heuristic", "preset", "config", "sets", "out", "force", "protocol"])]
     resume: Option<PathBuf>,
     /// Seeds trained at once [default: min(seeds, cores)].
     #[arg(long)]
@@ -78,6 +84,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
                 file: args.config.as_deref(),
                 algo: args.algo.as_deref(),
                 heuristic: args.heuristic.as_deref(),
+                protocol: Protocol::from_name(&args.protocol)?,
                 sets: &args.sets,
             })?;
             let seeds = parse_seeds(&args.seeds)?;

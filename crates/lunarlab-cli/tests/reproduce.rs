@@ -13,28 +13,37 @@ fn lunarlab() -> Command {
 }
 
 /// Every agent flown for a strip and a GIF.
-const FLOWN: [&str; 13] = [
+const FLOWN: [&str; 17] = [
     "table1-q-learning",
     "table1-sarsa",
     "table1-monte-carlo",
     "dqn",
     "dqn-heuristic",
     "double-dqn",
+    "double-dqn-paper",
     "double-dqn-heuristic",
     "clipped-dqn",
     "clipped-dqn-heuristic",
     "dqn-potential",
     "double-dqn-potential",
     "clipped-dqn-potential",
+    "lunarlab-dqn",
+    "lunarlab-dqn-heuristic-tuned",
+    "lunarlab-dqn-hurl",
     "gym-heuristic",
 ];
 
 /// (section id, captions of its tables with their row counts).
-const TABLES: [(&str, &str, usize); 8] = [
-    ("table-1", "Table 1: evaluation results", 9),
+const TABLES: [(&str, &str, usize); 13] = [
+    ("table-1", "Table 1: evaluation results", 10),
     ("table-1", "Table 1, extended", 4),
-    ("seeds", "rliable style", 14),
-    ("sample-efficiency", "Sample efficiency", 11),
+    ("seeds", "rliable style", 15),
+    ("sample-efficiency", "Sample efficiency", 12),
+    ("lunarlab-protocol", "under both protocols", 14),
+    ("lunarlab-protocol", "Ablation", 2),
+    ("lunarlab-protocol", "Tile-coded agents", 3),
+    ("heuristic-tested", "Learning speed", 5),
+    ("heuristic-tested", "Heuristic sweep", 18),
     ("tile-coding", "different tile coding", 5),
     ("epsilon", "different epsilon", 3),
     ("figure-2", "Figure 2's runs", 2),
@@ -145,6 +154,7 @@ fn tiny_reproduction_writes_every_table_figure_and_file() {
         "figures/heuristics-double-dqn.png",
         "figures/heuristics-clipped-dqn.png",
         "figures/qsurface-heuristic-dqn.png",
+        "figures/validation-dqn.png",
     ] {
         assert_png(&out.join(file));
     }
@@ -228,8 +238,13 @@ fn tiny_reproduction_writes_every_table_figure_and_file() {
     assert!(html.contains("gifs/dqn-heuristic.gif"));
 
     // The raw data: a line per training episode of every seed.
-    let training = fs::read_to_string(out.join("data/training-episodes.csv")).unwrap();
+    let mut training = String::new();
+    let gz = fs::File::open(out.join("data/training-episodes.csv.gz")).unwrap();
+    std::io::Read::read_to_string(&mut flate2::read::GzDecoder::new(gz), &mut training).unwrap();
     assert!(training.lines().count() > 19 * 2 * 3);
+    assert!(training.contains("\nlunarlab-dqn-hurl,"));
+    let checks = fs::read_to_string(out.join("data/validation-checks.csv")).unwrap();
+    assert!(checks.contains("\nlunarlab-dqn,0,2,"), "{checks}");
     let summary = fs::read_to_string(out.join("data/summary.csv")).unwrap();
     assert!(summary.lines().count() > 9 * 4);
     assert!(out.join("timings.json").exists());

@@ -34,10 +34,10 @@ fn bench(c: &mut Criterion) {
         let mut batch = Batch::with_size(batch_size);
         for _ in 0..300 {
             buf.sample(&mut rng, &mut batch);
-            agent.update(&batch);
+            agent.update(&batch, 0.99);
         }
         c.bench_function(&format!("update_batch_{batch_size}"), |b| {
-            b.iter(|| agent.update(&batch))
+            b.iter(|| agent.update(&batch, 0.99))
         });
         if batch_size == 64 {
             let obs = [0.1f32, 1.2, 0.0, -0.3, 0.05, 0.0, 0.0, 0.0];

@@ -109,12 +109,12 @@ fn main() {
         // Warm up into a realistic regime (Adam moments small, some subnormal).
         for _ in 0..300 {
             buf.sample(&mut rng, &mut batch);
-            agent.update(&batch);
+            agent.update(&batch, 0.99);
         }
         buf.sample(&mut rng, &mut batch);
         let inner = if batch_size == 64 { 200 } else { 20 };
         let (us, wall_us) = time_us(ms, inner, || {
-            agent.update(&batch);
+            agent.update(&batch, 0.99);
         });
         let macs = agent.online().macs_per_row() as f64;
         let flop = 4.0 * batch_size as f64 * macs * 2.0;

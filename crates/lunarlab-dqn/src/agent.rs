@@ -29,7 +29,6 @@ pub struct UpdateStats {
 #[derive(Debug, Clone)]
 pub struct DqnAgent {
     rule: TargetRule,
-    gamma: f32,
     tau: f32,
     flush_denormals: bool,
     pub(crate) online: Mlp,
@@ -61,7 +60,6 @@ impl DqnAgent {
         let n = online.params().len();
         DqnAgent {
             rule: config.algorithm,
-            gamma: config.gamma as f32,
             tau: config.tau as f32,
             flush_denormals: config.flush_denormals,
             target: online.clone(),
@@ -117,8 +115,9 @@ impl DqnAgent {
     }
 
     /// One gradient step on `batch`, whose `rewards` are the rewards to use
-    /// in the targets (already shaped, if a heuristic is on).
-    pub fn update(&mut self, batch: &Batch) -> UpdateStats {
+    /// in the targets (already shaped, if a heuristic is on), discounting
+    /// by `gamma` (the configuration's, or HuRL's shorter one).
+    pub fn update(&mut self, batch: &Batch, gamma: f32) -> UpdateStats {
         let _ftz = FlushDenormals::new(self.flush_denormals);
         let b = batch.len();
         assert!(
@@ -137,7 +136,7 @@ impl DqnAgent {
         // 2. TD targets.
         td_targets(
             self.rule,
-            self.gamma,
+            gamma,
             &batch.rewards,
             &batch.terminated,
             &self.q_next_target[..b * ACTIONS],

@@ -4,7 +4,7 @@
 use lunarlab_env::{Action, Env};
 use lunarlab_eval::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker, MAX_RUN_SEED};
 use lunarlab_rng::Generator;
-use lunarlab_shaping::Shaping;
+use lunarlab_shaping::{HeuristicValue, Shaping, ShapingMode};
 
 use crate::agent::DqnAgent;
 use crate::replay::{Batch, ReplayBuffer, Transition};
@@ -53,8 +53,12 @@ impl<E: Env> Trainer<E> {
         (rng, episode_seeds): (Generator, EpisodeSeeds),
         env: E,
     ) -> Result<Trainer<E>, DqnError> {
+        let mut shaping = Shaping::new(config.heuristic)?;
+        if config.heuristic.mode == ShapingMode::Hurl {
+            shaping = shaping.with_value(HeuristicValue::fit(config.env, config.gamma)?);
+        }
         Ok(Trainer {
-            shaping: Shaping::new(config.heuristic)?,
+            shaping,
             replay: ReplayBuffer::new(config.replay_capacity),
             batch: Batch::with_size(config.batch_size),
             env,
@@ -167,7 +171,8 @@ impl<E: Env> Trainer<E> {
     }
 
     /// Samples a batch, shapes its rewards with the current heuristic
-    /// weight, and takes one gradient step; a NaN or infinite loss is an error.
+    /// weight (and, for HuRL, its discount), and takes one gradient step; a
+    /// NaN or infinite loss is an error.
     fn learn(&mut self, weight: f64) -> Result<crate::UpdateStats, DqnError> {
         self.replay.sample(&mut self.rng, &mut self.batch);
         if self.shaping.is_on() {
@@ -184,7 +189,8 @@ impl<E: Env> Trainer<E> {
                 self.batch.rewards[i] = shaped as f32;
             }
         }
-        let stats = self.agent.update(&self.batch);
+        let discount = self.shaping.discount(self.config.gamma, weight);
+        let stats = self.agent.update(&self.batch, discount as f32);
         if !stats.loss.is_finite() {
             return Err(DqnError::NonFiniteLoss {
                 loss: stats.loss,

@@ -72,7 +72,7 @@ fn every_target_rule_learns_a_short_chain() {
         let mut batch = Batch::with_size(32);
         for _ in 0..1500 {
             buf.sample(&mut rng, &mut batch);
-            agent.update(&batch);
+            agent.update(&batch, config.gamma as f32);
         }
         for (s, want) in expected.iter().enumerate() {
             let q = agent.q_values(&onehot(s));
@@ -115,7 +115,7 @@ fn contextual_bandit_converges_to_expected_rewards() {
     let mut batch = Batch::with_size(64);
     for _ in 0..1500 {
         buf.sample(&mut rng, &mut batch);
-        agent.update(&batch);
+        agent.update(&batch, 0.99);
     }
     for c in 0..4 {
         let q = agent.q_values(&onehot(c));

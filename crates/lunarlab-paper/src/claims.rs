@@ -106,13 +106,14 @@ pub(super) fn claim(claim: &str, source: &str, verdict: Verdict, evidence: Strin
     }
 }
 
-/// Where the Q-surface is highest (over actions and the grid).
-pub(super) fn q_peak(surface: &QSurface) -> (f64, f64, f64) {
+/// Where the Q-surface is highest (over actions and the grid points with
+/// `y >= min_y`).
+pub(super) fn q_peak(surface: &QSurface, min_y: f64) -> (f64, f64, f64) {
     let mut best = (0.0, 0.0, f64::NEG_INFINITY);
     for grid in &surface.q {
         for (iy, row) in grid.iter().enumerate() {
             for (ix, &v) in row.iter().enumerate() {
-                if v > best.2 {
+                if v > best.2 && surface.ys[iy] >= min_y {
                     best = (surface.xs[ix], surface.ys[iy], v);
                 }
             }
@@ -285,7 +286,8 @@ const CLAIMS: [PaperClaim; 17] = [
     PaperClaim {
         text: "Heuristic DQN's Q-values over (x, y) are highest near the landing pad at [0, 0].",
         source: "Visualization; Q-value figure",
-        rule: "Held needs it within 0.25 of [0, 0]; weak, within 0.5.",
+        rule: "Judged over the states a lander can reach (y >= 0: below it is under the ground, where the \
+               network only extrapolates). Held needs the peak within 0.25 of [0, 0]; weak, within 0.5.",
         rule_shown: RuleShown::AfterEvidence,
         check: q_peaks_at_pad,
     },
@@ -635,7 +637,12 @@ fn heuristic_survives_batch_1024(r: &Reproduction) -> (Verdict, String) {
 }
 
 fn q_peaks_at_pad(r: &Reproduction) -> (Verdict, String) {
-    let (x, y, v) = q_peak(&r.q_surface);
+    let surface = r
+        .q_surface
+        .as_ref()
+        .expect("checked with the paper's protocol");
+    let (x, y, v) = q_peak(surface, 0.0);
+    let (ax, ay, av) = q_peak(surface, f64::NEG_INFINITY);
     let distance = x.hypot(y);
     let verdict = if distance <= 0.25 {
         Verdict::Held
@@ -647,8 +654,9 @@ fn q_peaks_at_pad(r: &Reproduction) -> (Verdict, String) {
     (
         verdict,
         format!(
-            "The highest Q on the grid (training seed 0, all four actions) is {v:.2} at x = {x:.1}, y = {y:.1}, \
-             {distance:.2} from [0, 0]."
+            "The highest Q over reachable states (training seed 0, all four actions, y >= 0) is {v:.2} at \
+             x = {x:.1}, y = {y:.1}, {distance:.2} from [0, 0]; over the whole grid it is {av:.2} at x = {ax:.1}, \
+             y = {ay:.1}."
         ),
     )
 }

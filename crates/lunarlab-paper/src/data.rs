@@ -121,3 +121,21 @@ pub(super) fn summary_csv(report: &Report) -> String {
     }
     out
 }
+
+/// Every greedy validation check of every seed, as CSV.
+pub(super) fn validation_csv(r: &Reproduction) -> String {
+    let mut out = String::from("experiment,seed,episode,env_steps,score,success\n");
+    for o in &r.outcomes {
+        for (result, checks) in o.results.iter().zip(&o.validation) {
+            for c in checks {
+                writeln!(
+                    out,
+                    "{},{},{},{},{},{}",
+                    o.experiment.id, result.seed, c.episode, c.env_steps, c.score, c.success
+                )
+                .expect("writing to a String cannot fail");
+            }
+        }
+    }
+    out
+}

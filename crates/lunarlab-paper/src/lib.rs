@@ -15,12 +15,15 @@
 
 mod claims;
 mod data;
+mod ours;
 pub mod plan;
 pub mod published;
 pub mod reproduce;
 mod tables;
 
-pub use plan::{experiment_by_id, named_plan, Experiment, Plan, Stage, EXPERIMENTS};
+pub use plan::{
+    config_of, experiment_by_id, named_plan, Experiment, LunarlabPlan, Plan, Stage, EXPERIMENTS,
+};
 
 use data::{evaluation_csv, summary_csv, training_csv};
 use tables::*;
@@ -33,8 +36,8 @@ use lunarlab_plot::{learning_curves, q_surface_heatmaps, QSurface, Series, Smoot
 use lunarlab_report::{
     html, markdown, Block, Cell, Claim, Figure, Measured, Report, Section, Table, Verdict,
 };
-use lunarlab_runs::SeedResult;
-use lunarlab_train::{Run, RunConfig};
+use lunarlab_runs::{SeedResult, ValidationRow};
+use lunarlab_train::{Protocol, Run, RunConfig};
 use published::{paper_row, PaperRow};
 
 /// Why a reproduction's report could not be made.
@@ -105,14 +108,16 @@ const Q_SURFACE_OF: &str = "dqn-heuristic";
 /// The experiment the epsilon table evaluates again.
 const EPSILON_OF: &str = "table1-q-learning";
 
-/// The rows of Table 1, in the paper's order.
-const TABLE_1: [&str; 9] = [
+/// The rows of Table 1, in the paper's order, with the paper's own Double
+/// DQN (its Algorithm 2) beside the standard one.
+const TABLE_1: [&str; 10] = [
     "table1-q-learning",
     "table1-sarsa",
     "table1-monte-carlo",
     "dqn",
     "dqn-heuristic",
     "double-dqn",
+    "double-dqn-paper",
     "double-dqn-heuristic",
     "clipped-dqn",
     "clipped-dqn-heuristic",
@@ -149,6 +154,8 @@ pub struct Outcome {
     pub results: Vec<SeedResult>,
     /// Each seed's training log.
     pub logs: Vec<Vec<EpisodeLog>>,
+    /// Each seed's validation checks (none under the paper's protocol).
+    pub validation: Vec<Vec<ValidationRow>>,
 }
 
 impl Outcome {
@@ -209,18 +216,21 @@ pub struct Reproduction {
     pub plan: Plan,
     /// `--seeds`, if it replaced the preset's.
     pub seeds_override: Option<u64>,
+    /// The protocols it trained.
+    pub protocols: Vec<Protocol>,
     /// The machine it ran on.
     pub machine: String,
     /// The program that built the report, e.g. "lunarlab 0.1.0, commit abc".
     pub built_by: String,
     /// Every experiment.
     pub outcomes: Vec<Outcome>,
-    /// The epsilon table: each epsilon's evaluations of the Q-learning seeds.
+    /// The epsilon table: each epsilon's evaluations of the Q-learning
+    /// seeds (the paper's protocol only).
     pub epsilon: Vec<(f64, Vec<Evaluation>)>,
     /// Gymnasium's heuristic controller on the held-out episodes.
     pub gym: Evaluation,
-    /// Heuristic DQN's Q-surface (seed 0).
-    pub q_surface: QSurface,
+    /// Heuristic DQN's Q-surface, seed 0 (the paper's protocol only).
+    pub q_surface: Option<QSurface>,
 }
 
 impl Reproduction {
@@ -228,7 +238,10 @@ impl Reproduction {
     /// a log per seed, and that the epsilon table and the reference row are
     /// there: what the tables and claims index without looking.
     pub fn check(&self) -> Result<(), PaperError> {
-        for e in &EXPERIMENTS {
+        let trained = EXPERIMENTS
+            .iter()
+            .filter(|e| self.protocols.contains(&e.stage.protocol()));
+        for e in trained {
             let o = self
                 .outcomes
                 .iter()
@@ -244,10 +257,15 @@ impl Reproduction {
             }
         }
         let epsilons: Vec<f64> = self.epsilon.iter().map(|(e, _)| *e).collect();
-        if epsilons != EPSILONS || self.epsilon.iter().any(|(_, evals)| evals.is_empty()) {
+        let paper = self.has(Protocol::Paper);
+        if paper && (epsilons != EPSILONS || self.epsilon.iter().any(|(_, evals)| evals.is_empty()))
+        {
             return Err(PaperError::Incomplete(
                 "the epsilon table needs evaluations at 0, 0.01 and 0.05".into(),
             ));
+        }
+        if paper && self.q_surface.is_none() {
+            return Err(PaperError::Incomplete("no Q-surface".into()));
         }
         if self.gym.episodes.is_empty() {
             return Err(PaperError::Incomplete(
@@ -255,6 +273,11 @@ impl Reproduction {
             ));
         }
         Ok(())
+    }
+
+    /// Whether it trained a protocol's experiments.
+    pub fn has(&self, protocol: Protocol) -> bool {
+        self.protocols.contains(&protocol)
     }
 
     /// The outcome of experiment `id`.
@@ -421,23 +444,45 @@ pub fn draw_charts(r: &Reproduction, out: &Path) -> Result<(), PaperError> {
         let path = out.join(dir);
         std::fs::create_dir_all(&path).map_err(|source| PaperError::Write { path, source })?;
     }
-    for figure in curve_figures(r) {
-        let series: Vec<Series> = figure
-            .ids
-            .iter()
-            .map(|id| {
-                let o = r.outcome(id);
-                Series {
-                    label: o.experiment.label.to_string(),
-                    runs: o.scores(),
-                }
-            })
-            .collect();
-        let path = out.join(&figure.file);
-        learning_curves(&path, &figure.title, &series, figure.smoothing)?;
+    if r.has(Protocol::Paper) {
+        for figure in curve_figures(r) {
+            draw_curves(
+                r,
+                out,
+                &figure.file,
+                &figure.title,
+                &figure.ids,
+                figure.smoothing,
+            )?;
+        }
     }
-    q_surface_heatmaps(out.join(Q_SURFACE_PNG), Q_SURFACE_TITLE, &r.q_surface)?;
-    write_file(out, Q_SURFACE_CSV, r.q_surface.to_csv().as_bytes())?;
+    if let Some(surface) = &r.q_surface {
+        q_surface_heatmaps(out.join(Q_SURFACE_PNG), Q_SURFACE_TITLE, surface)?;
+        write_file(out, Q_SURFACE_CSV, surface.to_csv().as_bytes())?;
+    }
+    ours::draw_charts(r, out)
+}
+
+/// Draws learning curves of `ids` into `out/file`.
+fn draw_curves(
+    r: &Reproduction,
+    out: &Path,
+    file: &str,
+    title: &str,
+    ids: &[&str],
+    smoothing: Smoothing,
+) -> Result<(), PaperError> {
+    let series: Vec<Series> = ids
+        .iter()
+        .map(|id| {
+            let o = r.outcome(id);
+            Series {
+                label: o.experiment.label.to_string(),
+                runs: o.scores(),
+            }
+        })
+        .collect();
+    learning_curves(out.join(file), title, &series, smoothing)?;
     Ok(())
 }
 
@@ -458,7 +503,14 @@ pub struct Flight {
 /// The agents whose episodes the report shows: Table 1's, the potential
 /// rows and gymnasium's heuristic.
 pub fn flights(r: &Reproduction) -> Vec<Flight> {
-    let mut flights: Vec<Flight> = ids_of(&[&TABLE_1, &POTENTIAL])
+    let mut ids = Vec::new();
+    if r.has(Protocol::Paper) {
+        ids.extend(ids_of(&[&TABLE_1, &POTENTIAL]));
+    }
+    if r.has(Protocol::Lunarlab) {
+        ids.extend(ours::FLOWN);
+    }
+    let mut flights: Vec<Flight> = ids
         .into_iter()
         .map(|id| {
             let o = r.outcome(id);
@@ -578,7 +630,9 @@ pub fn build(r: &Reproduction) -> Report {
             link: Some(f.gif),
         })
         .collect();
-    let sections = vec![
+    let mut sections = Vec::new();
+    if r.has(Protocol::Paper) {
+        sections.extend([
         section(
             "claims",
             "Which of the paper's claims held",
@@ -645,6 +699,12 @@ pub fn build(r: &Reproduction) -> Report {
                     .into(),
             )],
         ),
+        ]);
+    }
+    if r.has(Protocol::Lunarlab) {
+        sections.extend(ours::sections(r));
+    }
+    sections.extend([
         section(
             "episodes",
             "Episodes of every agent",
@@ -662,22 +722,37 @@ pub fn build(r: &Reproduction) -> Report {
             vec![
                 paragraph(
                     "Every number on this page was computed by this run of lunarlab reproduce from the runs under runs/. \
-                     The raw data is beside it: data/training-episodes.csv (every training episode of every seed), \
+                     The raw data is beside it: data/training-episodes.csv.gz (every training episode of every seed, \
+                     gzip-compressed), data/validation-checks.csv (every greedy validation check during training), \
                      data/evaluation-episodes.csv (every held-out episode), data/summary.csv (every measured table \
                      cell, with its interval and the paper's value) and results.json (this report as data). \
                      The plan, with any --seeds applied:",
                 ),
                 Block::Preformatted(plan_toml(r)),
-                paragraph(differences(r)),
+                paragraph(if r.has(Protocol::Paper) {
+                    differences(r)
+                } else {
+                    String::new()
+                }),
             ],
         ),
-    ];
+    ]);
     Report {
         title: "lunarlab: reproducing \"Vanishing Bias Heuristic-guided Reinforcement Learning\""
             .into(),
         facts,
         sections,
     }
+}
+
+/// `bytes` gzip-compressed (deterministically: no file name or time in
+/// the header), so the training log of a full run is small enough to
+/// commit beside the report that links it.
+fn gzip(bytes: &[u8]) -> Vec<u8> {
+    use std::io::Write as _;
+    let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+    encoder.write_all(bytes).expect("writing to memory");
+    encoder.finish().expect("writing to memory")
 }
 
 /// Writes `bytes` to `out/name` atomically.
@@ -699,8 +774,13 @@ pub fn write(r: &Reproduction, out: &Path) -> Result<Vec<PathBuf>, PaperError> {
     let mut written = vec![
         write_file(
             out,
-            "data/training-episodes.csv",
-            training_csv(r).as_bytes(),
+            "data/training-episodes.csv.gz",
+            &gzip(training_csv(r).as_bytes()),
+        )?,
+        write_file(
+            out,
+            "data/validation-checks.csv",
+            data::validation_csv(r).as_bytes(),
         )?,
         write_file(
             out,
@@ -725,11 +805,20 @@ mod tests {
 
     #[test]
     fn every_experiment_is_drawn_or_tabled_once() {
-        let mut ids = ids_of(&[&TABLE_1, &POTENTIAL, &TILES, &FIGURE_2]);
+        const ABLATION: [&str; 2] = ["dqn-replay-1e5", "dqn-heuristic-replay-1e5"];
+        let mut ids = ids_of(&[&TABLE_1, &POTENTIAL, &TILES, &FIGURE_2, &ABLATION]);
         ids.sort_unstable();
-        let mut all: Vec<&str> = EXPERIMENTS.iter().map(|e| e.id).collect();
+        let mut all: Vec<&str> = EXPERIMENTS
+            .iter()
+            .filter(|e| e.stage.protocol() == Protocol::Paper)
+            .map(|e| e.id)
+            .collect();
         all.sort_unstable();
         assert_eq!(ids, all);
+        let mut unique: Vec<&str> = EXPERIMENTS.iter().map(|e| e.id).collect();
+        unique.sort_unstable();
+        unique.dedup();
+        assert_eq!(unique.len(), EXPERIMENTS.len());
         assert!(EXPERIMENTS
             .iter()
             .filter(|e| e.stage != Stage::Tabular)
@@ -754,12 +843,13 @@ mod tests {
             description: String::new(),
             plan,
             seeds_override: None,
+            protocols: vec![Protocol::Paper],
             machine: String::new(),
             built_by: String::new(),
             outcomes: Vec::new(),
             epsilon: Vec::new(),
             gym: nothing,
-            q_surface: QSurface::lander(vec![0.0, 1.0], Vec::new()),
+            q_surface: None,
         };
         let dir = std::env::temp_dir().join("lunarlab-paper-incomplete-test");
         let err = write(&r, &dir).unwrap_err();
@@ -774,13 +864,7 @@ mod tests {
         for (name, _) in plan::REPRODUCE_PRESETS {
             let (plan, _) = named_plan(name, None).unwrap();
             for e in &EXPERIMENTS {
-                lunarlab_train::resolve(&lunarlab_train::Overrides {
-                    preset: Some(e.preset),
-                    heuristic: e.heuristic,
-                    sets: plan.sets(e.stage),
-                    ..lunarlab_train::Overrides::default()
-                })
-                .unwrap_or_else(|err| panic!("{name}: {}: {err}", e.id));
+                config_of(&plan, e).unwrap_or_else(|err| panic!("{name}: {}: {err}", e.id));
             }
         }
         let (plan, _) = named_plan("full", Some(3)).unwrap();

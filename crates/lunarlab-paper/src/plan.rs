@@ -1,6 +1,7 @@
 //! What the reproduction trains: every experiment of the paper (which preset
 //! makes which row or curve) and the budget presets (`configs/reproduce/`).
 
+use lunarlab_train::{resolve, Overrides, Protocol, RunConfig, TrainError};
 use serde::{Deserialize, Serialize};
 
 use crate::PaperError;
@@ -43,7 +44,33 @@ pub struct Plan {
     pub figure2_seeds: u64,
     /// `--set` overrides for Figure 2's runs.
     pub figure2_sets: Vec<String>,
+    /// The experiments of lunarlab's protocol, if the preset plans them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lunarlab: Option<LunarlabPlan>,
 }
+
+/// How much of lunarlab's protocol a preset trains (its `[lunarlab]`
+/// table).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LunarlabPlan {
+    /// Training seeds of each row (0..seeds).
+    pub seeds: u64,
+    /// Training seeds of the rows the heuristic verdicts compare (0..verdict_seeds).
+    pub verdict_seeds: u64,
+    /// Training seeds of each heuristic-sweep configuration, from
+    /// [`SWEEP_SEED_BASE`], apart from the rows' seeds.
+    pub sweep_seeds: u64,
+    /// `--set` overrides for the tile-coded rows.
+    pub tabular_sets: Vec<String>,
+    /// `--set` overrides for the deep rows.
+    pub deep_sets: Vec<String>,
+    /// `--set` overrides for the sweep's runs.
+    pub sweep_sets: Vec<String>,
+}
+
+/// The first training seed of the heuristic sweep.
+pub const SWEEP_SEED_BASE: u64 = 100;
 
 impl Plan {
     /// Parses a preset's TOML text (`origin` names it in errors) and
@@ -57,30 +84,71 @@ impl Plan {
             plan.seeds = n;
             plan.figure2_seeds = n;
         }
+        if let (Some(n), Some(l)) = (seeds, plan.lunarlab.as_mut()) {
+            l.seeds = n;
+            l.verdict_seeds = l.verdict_seeds.max(n);
+        }
         if plan.seeds == 0 || plan.figure2_seeds == 0 || plan.eval_episodes == 0 {
             return Err(PaperError::Plan {
                 origin: origin.to_string(),
                 message: "seeds, figure2_seeds and eval_episodes must be at least 1".into(),
             });
         }
+        if let Some(l) = &plan.lunarlab {
+            if l.seeds == 0 || l.verdict_seeds < l.seeds || l.sweep_seeds == 0 {
+                return Err(PaperError::Plan {
+                    origin: origin.to_string(),
+                    message: "[lunarlab]: seeds and sweep_seeds must be at least 1, verdict_seeds at least seeds".into(),
+                });
+            }
+        }
         Ok(plan)
     }
 
     /// The `--set` overrides of a stage's experiments.
     pub fn sets(&self, stage: Stage) -> &[String] {
+        let lunarlab = self.lunarlab.as_ref();
+        let none: &[String] = &[];
         match stage {
             Stage::Tabular => &self.tabular_sets,
             Stage::Deep => &self.deep_sets,
             Stage::Figure2 => &self.figure2_sets,
+            Stage::LunarlabTabular => lunarlab.map_or(none, |l| &l.tabular_sets),
+            Stage::Sweep => lunarlab.map_or(none, |l| &l.sweep_sets),
+            Stage::LunarlabDeep => lunarlab.map_or(none, |l| &l.deep_sets),
         }
     }
 
-    /// The training seeds of a stage's experiments.
-    pub fn seeds_of(&self, stage: Stage) -> Vec<u64> {
-        match stage {
+    /// The training seeds of an experiment.
+    pub fn seeds_of(&self, experiment: &Experiment) -> Vec<u64> {
+        let lunarlab = self.lunarlab.as_ref();
+        match experiment.stage {
             Stage::Figure2 => (0..self.figure2_seeds).collect(),
-            _ => (0..self.seeds).collect(),
+            Stage::Tabular | Stage::Deep => (0..self.seeds).collect(),
+            Stage::Sweep => {
+                let n = lunarlab.map_or(0, |l| l.sweep_seeds);
+                (SWEEP_SEED_BASE..SWEEP_SEED_BASE + n).collect()
+            }
+            Stage::LunarlabTabular | Stage::LunarlabDeep => {
+                let n = lunarlab.map_or(0, |l| {
+                    if experiment.verdict {
+                        l.verdict_seeds
+                    } else {
+                        l.seeds
+                    }
+                });
+                (0..n).collect()
+            }
         }
+    }
+
+    /// The protocols the preset plans.
+    pub fn protocols(&self) -> Vec<Protocol> {
+        let mut protocols = vec![Protocol::Paper];
+        if self.lunarlab.is_some() {
+            protocols.push(Protocol::Lunarlab);
+        }
+        protocols
     }
 }
 
@@ -96,6 +164,13 @@ pub enum Stage {
     Deep,
     /// DQN against heuristic DQN at batch 1024.
     Figure2,
+    /// lunarlab's protocol: Table 1's tile-coded rows, best-validated.
+    LunarlabTabular,
+    /// lunarlab's protocol: the heuristic's constants swept, judged on
+    /// validation episodes only.
+    Sweep,
+    /// lunarlab's protocol: the deep rows, the ablations and the verdicts.
+    LunarlabDeep,
 }
 
 impl Stage {
@@ -105,6 +180,28 @@ impl Stage {
             Stage::Tabular => "tile-coded agents",
             Stage::Deep => "deep agents (batch 64)",
             Stage::Figure2 => "Figure 2 (batch 1024)",
+            Stage::LunarlabTabular => "lunarlab protocol: tile-coded agents",
+            Stage::Sweep => "lunarlab protocol: heuristic sweep",
+            Stage::LunarlabDeep => "lunarlab protocol: deep agents",
+        }
+    }
+
+    /// Every stage, in the order they train (the sweep before the rows
+    /// whose constants it chose).
+    pub const ALL: [Stage; 6] = [
+        Stage::Tabular,
+        Stage::Deep,
+        Stage::Figure2,
+        Stage::LunarlabTabular,
+        Stage::Sweep,
+        Stage::LunarlabDeep,
+    ];
+
+    /// The protocol its experiments follow.
+    pub fn protocol(self) -> Protocol {
+        match self {
+            Stage::Tabular | Stage::Deep | Stage::Figure2 => Protocol::Paper,
+            _ => Protocol::Lunarlab,
         }
     }
 }
@@ -123,6 +220,11 @@ pub struct Experiment {
     pub heuristic: Option<&'static str>,
     /// Its stage.
     pub stage: Stage,
+    /// `--set` overrides of its own, after the plan's.
+    pub sets: &'static [&'static str],
+    /// Trained on the verdict seeds (lunarlab's rows the heuristic verdicts
+    /// compare).
+    pub verdict: bool,
 }
 
 const fn experiment(
@@ -138,12 +240,35 @@ const fn experiment(
         preset,
         heuristic,
         stage,
+        sets: &[],
+        verdict: false,
     }
+}
+
+/// An experiment with overrides of its own.
+const fn with_sets(e: Experiment, sets: &'static [&'static str]) -> Experiment {
+    Experiment { sets, ..e }
+}
+
+/// An experiment trained on the verdict seeds.
+const fn verdict(e: Experiment) -> Experiment {
+    Experiment { verdict: true, ..e }
+}
+
+/// The sweep's normalised vanishing heuristic: `alpha0` is the penalty per
+/// step at spawn, and terminal transitions are left unbiased.
+macro_rules! sweep {
+    ($id:literal, $label:literal, [$($set:literal),*]) => {
+        with_sets(
+            experiment($id, $label, "dqn-heuristic", None, Stage::Sweep),
+            &["heuristic.alpha_per_spawn_step=true", "heuristic.bias_terminal=false", $($set),*],
+        )
+    };
 }
 
 /// Everything the reproduction trains. The epsilon table evaluates
 /// `table1-q-learning` again, so it needs no runs of its own.
-pub const EXPERIMENTS: [Experiment; 19] = [
+pub const EXPERIMENTS: [Experiment; 55] = [
     experiment(
         "table1-q-learning",
         "Q Learning",
@@ -265,7 +390,307 @@ pub const EXPERIMENTS: [Experiment; 19] = [
         None,
         Stage::Figure2,
     ),
+    experiment(
+        "double-dqn-paper",
+        "Double DQN (the paper's Algorithm 2)",
+        "double-dqn-paper",
+        None,
+        Stage::Deep,
+    ),
+    with_sets(
+        experiment(
+            "dqn-replay-1e5",
+            "DQN, buffer 10^5",
+            "dqn",
+            None,
+            Stage::Deep,
+        ),
+        &["replay_capacity=100000"],
+    ),
+    with_sets(
+        experiment(
+            "dqn-heuristic-replay-1e5",
+            "DQN+Heuristic, buffer 10^5",
+            "dqn-heuristic",
+            None,
+            Stage::Deep,
+        ),
+        &["replay_capacity=100000"],
+    ),
+    experiment(
+        "lunarlab-q-learning",
+        "Q Learning",
+        "table1-q-learning",
+        None,
+        Stage::LunarlabTabular,
+    ),
+    experiment(
+        "lunarlab-sarsa",
+        "SARSA",
+        "table1-sarsa",
+        None,
+        Stage::LunarlabTabular,
+    ),
+    experiment(
+        "lunarlab-monte-carlo",
+        "Monte Carlo",
+        "table1-monte-carlo",
+        None,
+        Stage::LunarlabTabular,
+    ),
+    experiment("sweep-off", "no heuristic", "dqn", None, Stage::Sweep),
+    experiment(
+        "sweep-paper-literal",
+        "paper-literal (k1 = 1, k2 = 0.1, alpha0 = 100, p = 0.9)",
+        "dqn-heuristic",
+        None,
+        Stage::Sweep,
+    ),
+    sweep!(
+        "sweep-literal-a0.3-p0.9",
+        "literal k, alpha0 0.3, p 0.9",
+        ["heuristic.alpha0=0.3", "heuristic.decay=0.9"]
+    ),
+    sweep!(
+        "sweep-literal-a0.3-p0.97",
+        "literal k, alpha0 0.3, p 0.97",
+        ["heuristic.alpha0=0.3", "heuristic.decay=0.97"]
+    ),
+    sweep!(
+        "sweep-literal-a1.0-p0.9",
+        "literal k, alpha0 1, p 0.9",
+        ["heuristic.alpha0=1.0", "heuristic.decay=0.9"]
+    ),
+    sweep!(
+        "sweep-literal-a1.0-p0.97",
+        "literal k, alpha0 1, p 0.97",
+        ["heuristic.alpha0=1.0", "heuristic.decay=0.97"]
+    ),
+    sweep!(
+        "sweep-literal-a3.0-p0.9",
+        "literal k, alpha0 3, p 0.9",
+        ["heuristic.alpha0=3.0", "heuristic.decay=0.9"]
+    ),
+    sweep!(
+        "sweep-literal-a3.0-p0.97",
+        "literal k, alpha0 3, p 0.97",
+        ["heuristic.alpha0=3.0", "heuristic.decay=0.97"]
+    ),
+    sweep!(
+        "sweep-inequality-a0.3-p0.9",
+        "k1 << k2, alpha0 0.3, p 0.9",
+        [
+            "heuristic.k1=0.1",
+            "heuristic.k2=1.0",
+            "heuristic.alpha0=0.3",
+            "heuristic.decay=0.9"
+        ]
+    ),
+    sweep!(
+        "sweep-inequality-a0.3-p0.97",
+        "k1 << k2, alpha0 0.3, p 0.97",
+        [
+            "heuristic.k1=0.1",
+            "heuristic.k2=1.0",
+            "heuristic.alpha0=0.3",
+            "heuristic.decay=0.97"
+        ]
+    ),
+    sweep!(
+        "sweep-inequality-a1.0-p0.9",
+        "k1 << k2, alpha0 1, p 0.9",
+        [
+            "heuristic.k1=0.1",
+            "heuristic.k2=1.0",
+            "heuristic.alpha0=1.0",
+            "heuristic.decay=0.9"
+        ]
+    ),
+    sweep!(
+        "sweep-inequality-a1.0-p0.97",
+        "k1 << k2, alpha0 1, p 0.97",
+        [
+            "heuristic.k1=0.1",
+            "heuristic.k2=1.0",
+            "heuristic.alpha0=1.0",
+            "heuristic.decay=0.97"
+        ]
+    ),
+    sweep!(
+        "sweep-inequality-a3.0-p0.9",
+        "k1 << k2, alpha0 3, p 0.9",
+        [
+            "heuristic.k1=0.1",
+            "heuristic.k2=1.0",
+            "heuristic.alpha0=3.0",
+            "heuristic.decay=0.9"
+        ]
+    ),
+    sweep!(
+        "sweep-inequality-a3.0-p0.97",
+        "k1 << k2, alpha0 3, p 0.97",
+        [
+            "heuristic.k1=0.1",
+            "heuristic.k2=1.0",
+            "heuristic.alpha0=3.0",
+            "heuristic.decay=0.97"
+        ]
+    ),
+    with_sets(
+        experiment(
+            "sweep-terminal-biased",
+            "check: the chosen constants with terminal transitions biased",
+            "dqn-heuristic-tuned",
+            None,
+            Stage::Sweep,
+        ),
+        &["heuristic.bias_terminal=true"],
+    ),
+    with_sets(
+        experiment(
+            "sweep-hurl-l0.9",
+            "HuRL, lambda0 0.9",
+            "dqn-heuristic",
+            Some("hurl"),
+            Stage::Sweep,
+        ),
+        &["heuristic.lambda0=0.9", "heuristic.decay=0.97"],
+    ),
+    with_sets(
+        experiment(
+            "sweep-hurl-l0.95",
+            "HuRL, lambda0 0.95",
+            "dqn-heuristic",
+            Some("hurl"),
+            Stage::Sweep,
+        ),
+        &["heuristic.lambda0=0.95", "heuristic.decay=0.97"],
+    ),
+    with_sets(
+        experiment(
+            "sweep-hurl-l0.98",
+            "HuRL, lambda0 0.98",
+            "dqn-heuristic",
+            Some("hurl"),
+            Stage::Sweep,
+        ),
+        &["heuristic.lambda0=0.98", "heuristic.decay=0.97"],
+    ),
+    verdict(experiment(
+        "lunarlab-dqn",
+        "DQN",
+        "dqn",
+        None,
+        Stage::LunarlabDeep,
+    )),
+    experiment(
+        "lunarlab-dqn-heuristic",
+        "DQN+Heuristic (paper-literal)",
+        "dqn-heuristic",
+        None,
+        Stage::LunarlabDeep,
+    ),
+    verdict(experiment(
+        "lunarlab-dqn-heuristic-tuned",
+        "DQN+Heuristic (swept)",
+        "dqn-heuristic-tuned",
+        None,
+        Stage::LunarlabDeep,
+    )),
+    experiment(
+        "lunarlab-double-dqn",
+        "Double DQN",
+        "double-dqn",
+        None,
+        Stage::LunarlabDeep,
+    ),
+    experiment(
+        "lunarlab-double-dqn-paper",
+        "Double DQN (the paper's Algorithm 2)",
+        "double-dqn-paper",
+        None,
+        Stage::LunarlabDeep,
+    ),
+    with_sets(
+        experiment(
+            "lunarlab-double-dqn-heuristic-tuned",
+            "Double DQN+Heuristic (swept)",
+            "dqn-heuristic-tuned",
+            None,
+            Stage::LunarlabDeep,
+        ),
+        &["algorithm=double-dqn"],
+    ),
+    experiment(
+        "lunarlab-clipped-dqn",
+        "Clipped DQN",
+        "clipped-dqn",
+        None,
+        Stage::LunarlabDeep,
+    ),
+    with_sets(
+        experiment(
+            "lunarlab-clipped-dqn-heuristic-tuned",
+            "Clipped DQN+Heuristic (swept)",
+            "dqn-heuristic-tuned",
+            None,
+            Stage::LunarlabDeep,
+        ),
+        &["algorithm=clipped-dqn"],
+    ),
+    experiment(
+        "lunarlab-dqn-potential",
+        "DQN+Potential",
+        "dqn-heuristic",
+        Some("potential"),
+        Stage::LunarlabDeep,
+    ),
+    verdict(experiment(
+        "lunarlab-dqn-hurl",
+        "DQN+HuRL",
+        "dqn-hurl",
+        None,
+        Stage::LunarlabDeep,
+    )),
+    with_sets(
+        experiment(
+            "lunarlab-dqn-replay-1e4",
+            "DQN, buffer 10^4",
+            "dqn",
+            None,
+            Stage::LunarlabDeep,
+        ),
+        &["replay_capacity=10000"],
+    ),
+    with_sets(
+        experiment(
+            "lunarlab-dqn-heuristic-replay-1e4",
+            "DQN+Heuristic, buffer 10^4",
+            "dqn-heuristic",
+            None,
+            Stage::LunarlabDeep,
+        ),
+        &["replay_capacity=10000"],
+    ),
 ];
+
+/// The configuration an experiment trains under a plan: its preset, under
+/// its stage's protocol, with the plan's overrides and then its own.
+pub fn config_of(plan: &Plan, e: &Experiment) -> Result<RunConfig, TrainError> {
+    let sets: Vec<String> = plan
+        .sets(e.stage)
+        .iter()
+        .cloned()
+        .chain(e.sets.iter().map(|s| s.to_string()))
+        .collect();
+    resolve(&Overrides {
+        preset: Some(e.preset),
+        heuristic: e.heuristic,
+        protocol: e.stage.protocol(),
+        sets: &sets,
+        ..Overrides::default()
+    })
+}
 
 /// The experiment with this id.
 pub fn experiment_by_id(id: &str) -> &'static Experiment {

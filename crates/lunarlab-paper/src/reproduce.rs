@@ -11,8 +11,8 @@ use lunarlab_env::{BaselinePolicy, LunarLanderConfig};
 use lunarlab_eval::{evaluate, EvalConfig, Evaluation, EVAL_SEED_BASE};
 use lunarlab_plot::QSurface;
 use lunarlab_train::{
-    in_parallel, leading_comment, resolve, train_all, Existing, Origin, Overrides, Progress, Run,
-    Task, TrainOptions,
+    in_parallel, leading_comment, train_all, Existing, Origin, Progress, Protocol, Run, Task,
+    TrainOptions,
 };
 use serde::Serialize;
 
@@ -39,6 +39,8 @@ pub struct Setup<'a> {
     pub plan_text: &'static str,
     /// `--seeds`, if given.
     pub seeds_override: Option<u64>,
+    /// The protocols to train (`--protocol`, or every one the plan has).
+    pub protocols: Vec<Protocol>,
     /// The report folder; runs go to its `runs/`.
     pub out: &'a Path,
     /// Seeds trained at once.
@@ -111,17 +113,16 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
         source,
     })?;
     let plan = &setup.plan;
-    let runs = EXPERIMENTS
+    let planned: Vec<&crate::Experiment> = EXPERIMENTS
+        .iter()
+        .filter(|e| setup.protocols.contains(&e.stage.protocol()))
+        .filter(|e| !plan.seeds_of(e).is_empty())
+        .collect();
+    let runs = planned
         .iter()
         .map(|e| {
             let in_experiment = |source| PaperError::Experiment { id: e.id, source };
-            let config = resolve(&Overrides {
-                preset: Some(e.preset),
-                heuristic: e.heuristic,
-                sets: plan.sets(e.stage),
-                ..Overrides::default()
-            })
-            .map_err(in_experiment)?;
+            let config = crate::plan::config_of(plan, e).map_err(in_experiment)?;
             let origin = Origin {
                 preset: Some(e.preset.to_string()),
                 ..setup.origin.clone()
@@ -132,7 +133,7 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
             Run::create(
                 &root.join(e.id),
                 &config,
-                &plan.seeds_of(e.stage),
+                &plan.seeds_of(e),
                 &origin,
                 existing,
             )
@@ -146,19 +147,23 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
         progress: setup.progress,
     };
     let mut outcomes = Vec::new();
-    for stage in [Stage::Tabular, Stage::Deep, Stage::Figure2] {
+    for stage in Stage::ALL {
         let in_stage: Vec<(usize, &Run)> = runs
             .iter()
             .enumerate()
-            .filter(|(i, _)| EXPERIMENTS[*i].stage == stage)
+            .filter(|(i, _)| planned[*i].stage == stage)
             .collect();
+        if in_stage.is_empty() {
+            continue;
+        }
         let tasks: Vec<Task> = in_stage
             .iter()
             .flat_map(|&(i, run)| {
+                let id = planned[i].id;
                 run.seeds().iter().map(move |&seed| Task {
                     run,
                     seed,
-                    label: format!("{} s{seed}", EXPERIMENTS[i].id),
+                    label: format!("{id} s{seed}"),
                 })
             })
             .collect();
@@ -176,8 +181,14 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
                 .iter()
                 .map(|&s| run.log(s))
                 .collect::<Result<_, _>>()?;
+            let validation = run
+                .seeds()
+                .iter()
+                .map(|&s| run.validation(s))
+                .collect::<Result<_, _>>()?;
             outcomes.push(Outcome {
-                experiment: EXPERIMENTS[i],
+                experiment: *planned[i],
+                validation,
                 run: run.clone(),
                 results,
                 logs,
@@ -185,14 +196,6 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
         }
     }
     outcomes.sort_by_key(|o| EXPERIMENTS.iter().position(|e| e.id == o.experiment.id));
-    let q_learning = outcomes
-        .iter()
-        .find(|o| o.experiment.id == EPSILON_OF)
-        .ok_or_else(|| PaperError::Incomplete(format!("no runs of {EPSILON_OF}")))?;
-    let runs = plan.seeds as usize * 2;
-    let epsilon = timed(times, ("epsilon table", runs), setup.on_stage, || {
-        epsilon_evaluations(q_learning, plan.eval_episodes, setup.jobs)
-    })?;
     let gym = timed(times, ("gymnasium heuristic", 1), setup.on_stage, || {
         let eval = EvalConfig {
             episodes: plan.eval_episodes,
@@ -201,15 +204,26 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
         };
         evaluate(&mut BaselinePolicy::heuristic(false), &eval)
     })?;
-    let q_surface = {
+    let (epsilon, q_surface) = if setup.protocols.contains(&Protocol::Paper) {
+        let q_learning = outcomes
+            .iter()
+            .find(|o| o.experiment.id == EPSILON_OF)
+            .ok_or_else(|| PaperError::Incomplete(format!("no runs of {EPSILON_OF}")))?;
+        let runs = plan.seeds as usize * 2;
+        let epsilon = timed(times, ("epsilon table", runs), setup.on_stage, || {
+            epsilon_evaluations(q_learning, plan.eval_episodes, setup.jobs)
+        })?;
         let o = outcomes
             .iter()
             .find(|o| o.experiment.id == crate::Q_SURFACE_OF)
             .ok_or_else(|| PaperError::Incomplete(format!("no runs of {}", crate::Q_SURFACE_OF)))?;
         let agent = o.run.load_seed(0)?;
-        QSurface::paper_grid(|x, y| {
+        let q_surface = QSurface::paper_grid(|x, y| {
             agent.q_values(&[x as f32, y as f32, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-        })
+        });
+        (epsilon, Some(q_surface))
+    } else {
+        (Vec::new(), None)
     };
     let reproduction = Reproduction {
         preset: setup.preset.to_string(),
@@ -217,6 +231,7 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
         description: leading_comment(setup.plan_text),
         plan: plan.clone(),
         seeds_override: setup.seeds_override,
+        protocols: setup.protocols.clone(),
         machine: setup.machine.clone(),
         built_by: setup.built_by.clone(),
         outcomes,

@@ -129,6 +129,9 @@ pub enum Smoothing {
     /// per block at the block's last episode (Figure 2: "the average score
     /// for every 100 episode").
     Blocks(usize),
+    /// No smoothing: greedy validation scores on a grid of this many
+    /// training env steps (point `i` at `(i + 1) * steps`).
+    EnvSteps(u64),
 }
 
 impl Smoothing {
@@ -136,6 +139,7 @@ impl Smoothing {
         match self {
             Smoothing::Trailing(window) => moving_average(values, window),
             Smoothing::Blocks(size) => block_means(values, size),
+            Smoothing::EnvSteps(_) => values.to_vec(),
         }
     }
 
@@ -144,6 +148,7 @@ impl Smoothing {
         match self {
             Smoothing::Trailing(_) => (i + 1) as f64,
             Smoothing::Blocks(size) => ((i + 1) * size.max(1)) as f64,
+            Smoothing::EnvSteps(steps) => (i as u64 + 1) as f64 * steps as f64,
         }
     }
 
@@ -151,6 +156,14 @@ impl Smoothing {
         match self {
             Smoothing::Trailing(window) => format!("return, mean of last {window} episodes"),
             Smoothing::Blocks(size) => format!("mean return of each {size} episodes"),
+            Smoothing::EnvSteps(_) => "greedy validation score".into(),
+        }
+    }
+
+    fn x_desc(self) -> &'static str {
+        match self {
+            Smoothing::EnvSteps(_) => "training env steps",
+            _ => "training episode",
         }
     }
 }
@@ -266,7 +279,7 @@ pub fn learning_curves(
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
-            .x_desc("training episode")
+            .x_desc(smoothing.x_desc())
             .x_label_formatter(&|x| format!("{x:.0}"))
             .y_label_formatter(&|y| format!("{y:.0}"))
             .y_desc(smoothing.describe())

@@ -8,6 +8,8 @@
 //!   seed-0/
 //!     episodes.csv      per-episode training log (`lunarlab_eval::EpisodeLog` rows)
 //!     episodes.jsonl    the same, one JSON object per line
+//!     validation.csv    greedy validation checks during training, if any (and .jsonl)
+//!     best.safetensors  the best-validated network (DQN; tabular: best.bin)
 //!     checkpoint.bin    the agent's checkpoint (format owned by the agent crate)
 //!     model.safetensors the trained network (DQN)
 //!     result.json       the held-out evaluation and episodes to 200
@@ -25,7 +27,7 @@
 
 mod result;
 
-pub use result::SeedResult;
+pub use result::{SeedResult, ValidationRow};
 
 use std::path::{Path, PathBuf};
 
@@ -214,8 +216,24 @@ impl RunDir {
     /// Rewrites a seed's training log whole, as `episodes.csv` and
     /// `episodes.jsonl`, atomically.
     pub fn write_log<T: Serialize>(&self, seed: u64, rows: &[T]) -> Result<(), RunError> {
+        self.write_rows(seed, "episodes", rows)
+    }
+
+    /// Reads a seed's training log from `episodes.jsonl`.
+    pub fn read_log<T: DeserializeOwned>(&self, seed: u64) -> Result<Vec<T>, RunError> {
+        self.read_rows(seed, "episodes")
+    }
+
+    /// Rewrites the table `stem` of a seed whole, as `stem.csv` and
+    /// `stem.jsonl`, atomically.
+    pub fn write_rows<T: Serialize>(
+        &self,
+        seed: u64,
+        stem: &str,
+        rows: &[T],
+    ) -> Result<(), RunError> {
         let dir = self.seed_dir(seed)?;
-        let csv_path = dir.join("episodes.csv");
+        let csv_path = dir.join(format!("{stem}.csv"));
         let mut csv = csv::Writer::from_writer(Vec::new());
         for row in rows {
             csv.serialize(row).map_err(|e| RunError::Parse {
@@ -231,7 +249,7 @@ impl RunDir {
         })?;
         lunarlab_io::write_atomic(&csv_path, &bytes).map_err(io(&csv_path))?;
 
-        let jsonl_path = dir.join("episodes.jsonl");
+        let jsonl_path = dir.join(format!("{stem}.jsonl"));
         let mut lines = Vec::new();
         for row in rows {
             serde_json::to_writer(&mut lines, row).map_err(|e| RunError::Parse {
@@ -244,12 +262,16 @@ impl RunDir {
         lunarlab_io::write_atomic(&jsonl_path, &lines).map_err(io(&jsonl_path))
     }
 
-    /// Reads a seed's training log from `episodes.jsonl`.
-    pub fn read_log<T: DeserializeOwned>(&self, seed: u64) -> Result<Vec<T>, RunError> {
+    /// Reads the table `stem` of a seed from `stem.jsonl`.
+    pub fn read_rows<T: DeserializeOwned>(
+        &self,
+        seed: u64,
+        stem: &str,
+    ) -> Result<Vec<T>, RunError> {
         let path = self
             .path
             .join(format!("seed-{seed}"))
-            .join("episodes.jsonl");
+            .join(format!("{stem}.jsonl"));
         let text = std::fs::read_to_string(&path).map_err(io(&path))?;
         text.lines()
             .enumerate()

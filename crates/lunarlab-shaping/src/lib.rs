@@ -35,8 +35,26 @@
 //! The potential is `Phi(x) = -k(x) * phi(x)` with the same `k1`/`k2` ball
 //! rule applied to `x` itself, and `Phi` of a terminal state is 0, as
 //! potential-based shaping of episodic tasks requires.
+//!
+//! # Beyond the paper (lunarlab's, each a named variant in `configs/dqn/`)
+//!
+//! * `bias_terminal = false` leaves the reward of a transition into a
+//!   terminal state as it is (the landing bonus or crash penalty is the
+//!   environment's, unbiased).
+//! * `alpha_per_spawn_step = true` reads `alpha0` as the penalty per step at
+//!   the spawn point, `alpha0 / h(spawn)`, so that one number means the same
+//!   whatever `k1`, `k2`, `a` and `b` are (the paper's 100 is about 20 reward
+//!   units a step at spawn, against an environment reward of a few).
+//! * HuRL ([`ShapingMode::Hurl`]; Cheng, Kolobov, Swaminathan, NeurIPS
+//!   2021) with a heuristic value from [`HeuristicValue`]; the weight is `1 -
+//!   lambda_t`, with `lambda` rising from `lambda0` to 1 on the same
+//!   schedule as the paper's `alpha_t`.
 
 #![warn(missing_docs)]
+
+mod value;
+
+pub use value::{HeuristicValue, FIT_EPISODES, FIT_SEED_BASE};
 
 use lunarlab_env::Observation;
 use serde::{Deserialize, Serialize};
@@ -53,7 +71,27 @@ pub enum ShapingMode {
     Vanishing,
     /// `r + alpha_t * (gamma * Phi(x') - Phi(x))`, policy-invariant.
     Potential,
+    /// HuRL: reward `r + (1 - lambda_t) * gamma * h(x')` (`h` of a terminal
+    /// state is 0) and discount `lambda_t * gamma`, with `h` a heuristic
+    /// value ([`HeuristicValue`]).
+    Hurl,
 }
+
+impl ShapingMode {
+    /// Its name in configurations.
+    pub fn name(self) -> &'static str {
+        match self {
+            ShapingMode::Off => "off",
+            ShapingMode::Vanishing => "vanishing",
+            ShapingMode::Potential => "potential",
+            ShapingMode::Hurl => "hurl",
+        }
+    }
+}
+
+/// The observation at spawn (the lander at rest before the random push),
+/// where `alpha_per_spawn_step` measures the penalty.
+pub const SPAWN_OBSERVATION: Observation = [0.0, 1.41, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
 
 /// The heuristic's constants and its vanishing schedule.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -79,6 +117,13 @@ pub struct HeuristicConfig {
     pub decay: f64,
     /// Episodes between two decays (paper: 10).
     pub decay_every: u64,
+    /// Whether transitions into a terminal state are biased too (the
+    /// paper's algorithms bias every target).
+    pub bias_terminal: bool,
+    /// Read `alpha0` as the penalty per step at the spawn point (ours).
+    pub alpha_per_spawn_step: bool,
+    /// HuRL's initial `lambda`, in [0, 1) (its MuJoCo runs: 0.9-0.99).
+    pub lambda0: f64,
 }
 
 impl Default for HeuristicConfig {
@@ -93,6 +138,9 @@ impl Default for HeuristicConfig {
             alpha0: 100.0,
             decay: 0.9,
             decay_every: 10,
+            bias_terminal: true,
+            alpha_per_spawn_step: false,
+            lambda0: 0.9,
         }
     }
 }
@@ -120,7 +168,7 @@ impl HeuristicConfig {
 
     /// Checks every value; the error names the key and the allowed range.
     pub fn validate(&self) -> Result<(), ShapingError> {
-        let checks: [(&'static str, f64, bool, &'static str); 8] = [
+        let checks: [(&'static str, f64, bool, &'static str); 9] = [
             ("k1", self.k1, self.k1 >= 0.0, "a finite number >= 0"),
             ("k2", self.k2, self.k2 >= 0.0, "a finite number >= 0"),
             ("a", self.a, self.a >= 0.0, "a finite number >= 0"),
@@ -149,6 +197,12 @@ impl HeuristicConfig {
                 self.decay_every >= 1,
                 "an integer >= 1",
             ),
+            (
+                "lambda0",
+                self.lambda0,
+                (0.0..1.0).contains(&self.lambda0),
+                "in [0, 1)",
+            ),
         ];
         for (key, value, ok, allowed) in checks {
             if !(ok && value.is_finite()) {
@@ -159,6 +213,13 @@ impl HeuristicConfig {
                 });
             }
         }
+        if self.alpha_per_spawn_step && self.k2 * self.a == 0.0 {
+            return Err(ShapingError {
+                key: "k2",
+                value: self.k2,
+                allowed: "> 0 (with a > 0) when alpha_per_spawn_step is on: h(spawn) must not be 0",
+            });
+        }
         Ok(())
     }
 }
@@ -167,13 +228,26 @@ impl HeuristicConfig {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Shaping {
     config: HeuristicConfig,
+    value: Option<HeuristicValue>,
 }
 
 impl Shaping {
-    /// Validates the configuration.
+    /// Validates the configuration. HuRL needs its heuristic value too
+    /// ([`Shaping::with_value`]); until it has one it shapes nothing.
     pub fn new(config: HeuristicConfig) -> Result<Shaping, ShapingError> {
         config.validate()?;
-        Ok(Shaping { config })
+        Ok(Shaping {
+            config,
+            value: None,
+        })
+    }
+
+    /// HuRL's heuristic value.
+    pub fn with_value(self, value: HeuristicValue) -> Shaping {
+        Shaping {
+            value: Some(value),
+            ..self
+        }
     }
 
     /// The configuration.
@@ -187,14 +261,30 @@ impl Shaping {
     }
 
     /// The weight alpha_t after `episodes_completed` training episodes:
-    /// `alpha0 * decay^(episodes_completed / decay_every)` (0 when off).
-    /// A pure function of the episode count, so a resumed run needs no state.
+    /// `alpha0 * decay^(episodes_completed / decay_every)` (0 when off),
+    /// divided by `h(spawn)` when `alpha_per_spawn_step`; for HuRL, `1 -
+    /// lambda_t = (1 - lambda0) * decay^(...)`. A pure function of the
+    /// episode count, so a resumed run needs no state.
     pub fn weight_at(&self, episodes_completed: u64) -> f64 {
-        if !self.is_on() {
-            return 0.0;
+        let c = &self.config;
+        let vanishing = c.decay.powf((episodes_completed / c.decay_every) as f64);
+        match c.mode {
+            ShapingMode::Off => 0.0,
+            ShapingMode::Hurl => (1.0 - c.lambda0) * vanishing,
+            _ if c.alpha_per_spawn_step => {
+                c.alpha0 / self.scaled_phi(&SPAWN_OBSERVATION) * vanishing
+            }
+            _ => c.alpha0 * vanishing,
         }
-        let periods = episodes_completed / self.config.decay_every;
-        self.config.alpha0 * self.config.decay.powf(periods as f64)
+    }
+
+    /// The discount of the targets at weight `weight`: `gamma`, or HuRL's
+    /// `lambda_t * gamma`.
+    pub fn discount(&self, gamma: f64, weight: f64) -> f64 {
+        match self.config.mode {
+            ShapingMode::Hurl => (1.0 - weight) * gamma,
+            _ => gamma,
+        }
     }
 
     /// `phi(x) = a * (x^2 + y^2) + b * |theta|`, scaled by `k1` inside the
@@ -241,7 +331,12 @@ impl Shaping {
     ) -> f64 {
         match self.config.mode {
             ShapingMode::Off => reward,
+            ShapingMode::Vanishing if terminated && !self.config.bias_terminal => reward,
             ShapingMode::Vanishing => reward - weight * self.heuristic(state, next_state),
+            ShapingMode::Hurl => match (&self.value, terminated) {
+                (Some(h), false) => reward + weight * gamma * h.at(next_state),
+                _ => reward,
+            },
             ShapingMode::Potential => {
                 let next = if terminated {
                     0.0

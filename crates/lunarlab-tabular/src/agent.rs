@@ -183,6 +183,12 @@ impl<E: Env> Trainer<E> {
         &self.q
     }
 
+    /// Replaces the table (to act with one saved earlier, e.g. the
+    /// best-validated one).
+    pub fn replace_q(&mut self, q: Coder) {
+        self.q = q;
+    }
+
     /// The environment.
     pub fn env(&self) -> &E {
         &self.env

@@ -257,6 +257,13 @@ impl TabularConfig {
         check_unit("exploration.epsilon", self.exploration.epsilon)?;
         check_unit("exploration.epsilon_final", self.exploration.epsilon_final)?;
         crate::agent::Coder::new(&self.coder)?;
+        if self.heuristic.mode == lunarlab_shaping::ShapingMode::Hurl {
+            return Err(range_error(
+                "heuristic.mode",
+                "\"hurl\"",
+                "off, vanishing or potential (HuRL changes the discount of a deep agent's targets)",
+            ));
+        }
         check_shared_sections(&self.heuristic, &self.env)
             .map_err(|e| range_error(&e.key, e.value, e.allowed))
     }

@@ -83,6 +83,12 @@ pub enum StopKind {
     /// The paper's early stop: at the first episode whose trailing
     /// `window`-episode mean training return reaches `threshold`.
     Paper,
+    /// A fixed budget of environment steps: stop after the episode that
+    /// reaches `env_steps`.
+    EnvSteps,
+    /// Stop once `checks` greedy validations in a row score at least
+    /// `threshold` (needs `[validation]`).
+    Validated,
 }
 
 /// The `[stop]` table.
@@ -91,12 +97,19 @@ pub enum StopKind {
 pub struct StopRule {
     /// Which rule.
     pub rule: StopKind,
-    /// The paper rule's threshold (its base code: 200).
+    /// The score the paper rule's training mean, or the validated rule's
+    /// validation scores, must reach (the paper's base code: 200).
     #[serde(default = "default_threshold")]
     pub threshold: f64,
     /// The paper rule's window, in episodes (its base code: 100).
     #[serde(default = "default_window")]
     pub window: usize,
+    /// The env-steps rule's budget.
+    #[serde(default = "default_env_steps")]
+    pub env_steps: u64,
+    /// The validated rule's number of checks in a row.
+    #[serde(default = "default_checks")]
+    pub checks: usize,
 }
 
 fn default_threshold() -> f64 {
@@ -105,6 +118,14 @@ fn default_threshold() -> f64 {
 
 fn default_window() -> usize {
     100
+}
+
+fn default_env_steps() -> u64 {
+    500_000
+}
+
+fn default_checks() -> usize {
+    3
 }
 
 impl StopRule {
@@ -119,27 +140,164 @@ impl StopRule {
             },
             threshold: default_threshold(),
             window: default_window(),
+            env_steps: default_env_steps(),
+            checks: default_checks(),
         }
     }
 
-    fn validate(&self) -> Result<(), TrainError> {
+    fn validate(&self, validation: &Validation) -> Result<(), TrainError> {
+        let range = |key, value: String, allowed| {
+            Err(TrainError::Range {
+                key,
+                value,
+                allowed,
+            })
+        };
         if !self.threshold.is_finite() {
-            return Err(TrainError::Range {
-                key: "stop.threshold",
-                value: self.threshold.to_string(),
-                allowed: "a finite number",
-            });
+            return range(
+                "stop.threshold",
+                self.threshold.to_string(),
+                "a finite number",
+            );
         }
         if !(1..=100_000).contains(&self.window) {
+            return range(
+                "stop.window",
+                self.window.to_string(),
+                "1 to 100000 episodes",
+            );
+        }
+        if !(1..=1_000_000_000).contains(&self.env_steps) {
+            return range("stop.env_steps", self.env_steps.to_string(), "1 to 10^9");
+        }
+        if !(1..=1000).contains(&self.checks) {
+            return range("stop.checks", self.checks.to_string(), "1 to 1000");
+        }
+        if self.rule == StopKind::Validated && validation.every == 0 {
+            return range(
+                "stop.rule",
+                "\"validated\"".into(),
+                "\"validated\" only with validation.every >= 1",
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Which weights a run is evaluated (and drawn, and loaded) with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Select {
+    /// The weights training ended with (the paper's protocol).
+    Final,
+    /// The weights of the best greedy validation score.
+    BestValidated,
+}
+
+/// The `[validation]` table: greedy checks during training on episodes of
+/// their own reset seeds (from [`crate::VALIDATION_SEED_BASE`], apart from
+/// the training seeds, below 2^32, and the test seeds, from 2^40).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Validation {
+    /// Training episodes between two checks; 0 never validates (the
+    /// paper's protocol).
+    #[serde(default)]
+    pub every: u64,
+    /// Greedy episodes per check; every check plays the same ones.
+    #[serde(default = "default_validation_episodes")]
+    pub episodes: usize,
+    /// Which weights evaluation uses.
+    #[serde(default = "default_select")]
+    pub select: Select,
+}
+
+fn default_validation_episodes() -> usize {
+    10
+}
+
+fn default_select() -> Select {
+    Select::Final
+}
+
+impl Default for Validation {
+    fn default() -> Self {
+        Validation {
+            every: 0,
+            episodes: default_validation_episodes(),
+            select: default_select(),
+        }
+    }
+}
+
+impl Validation {
+    /// Whether the run validates at all.
+    pub fn is_on(&self) -> bool {
+        self.every > 0
+    }
+
+    fn validate(&self) -> Result<(), TrainError> {
+        if !(1..=10_000).contains(&self.episodes) {
             return Err(TrainError::Range {
-                key: "stop.window",
-                value: self.window.to_string(),
-                allowed: "1 to 100000 episodes",
+                key: "validation.episodes",
+                value: self.episodes.to_string(),
+                allowed: "1 to 10000",
+            });
+        }
+        if self.select == Select::BestValidated && !self.is_on() {
+            return Err(TrainError::Range {
+                key: "validation.select",
+                value: "\"best-validated\"".into(),
+                allowed: "\"best-validated\" only with validation.every >= 1",
             });
         }
         Ok(())
     }
 }
+
+/// The protocol a run follows: the paper's as printed, or ours.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Protocol {
+    /// The paper's: its stop rule, the final weights, its buffer.
+    #[default]
+    Paper,
+    /// lunarlab's: a fixed budget, the best-validated weights, and the
+    /// changes `configs/protocols/` lists, each with its ablation.
+    Lunarlab,
+}
+
+impl Protocol {
+    /// Its name, as `--protocol` takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Protocol::Paper => "paper",
+            Protocol::Lunarlab => "lunarlab",
+        }
+    }
+
+    /// Parses `--protocol`.
+    pub fn from_name(name: &str) -> Result<Protocol, TrainError> {
+        match name {
+            "paper" => Ok(Protocol::Paper),
+            "lunarlab" => Ok(Protocol::Lunarlab),
+            other => Err(TrainError::Protocol(other.to_string())),
+        }
+    }
+
+    /// The keys this protocol sets for a family, over the preset's (none
+    /// for the paper's).
+    pub fn overrides(self, family: Family) -> Option<&'static str> {
+        match (self, family) {
+            (Protocol::Paper, _) => None,
+            (Protocol::Lunarlab, Family::Dqn) => Some(LUNARLAB_DQN),
+            (Protocol::Lunarlab, Family::Tabular) => Some(LUNARLAB_TABULAR),
+        }
+    }
+}
+
+const LUNARLAB_DQN: &str = include_str!("../../../configs/protocols/lunarlab-dqn.toml");
+const LUNARLAB_TABULAR: &str = include_str!("../../../configs/protocols/lunarlab-tabular.toml");
 
 /// One agent's hyperparameters, as its crate defines and validates them.
 #[derive(Debug, Clone, PartialEq)]
@@ -189,14 +347,9 @@ impl AgentConfig {
         }
     }
 
-    /// The heuristic's mode name: `off`, `vanishing` or `potential`.
+    /// The heuristic's mode name: `off`, `vanishing`, `potential` or `hurl`.
     pub fn heuristic_mode(&self) -> &'static str {
-        use lunarlab_shaping::ShapingMode;
-        match self.heuristic().mode {
-            ShapingMode::Off => "off",
-            ShapingMode::Vanishing => "vanishing",
-            ShapingMode::Potential => "potential",
-        }
+        self.heuristic().mode.name()
     }
 
     /// The environment the agent trains (and is evaluated) in.
@@ -226,6 +379,8 @@ pub struct RunConfig {
     pub agent: AgentConfig,
     /// When training stops before the budget.
     pub stop: StopRule,
+    /// Greedy checks during training, and which weights count.
+    pub validation: Validation,
 }
 
 impl RunConfig {
@@ -271,7 +426,17 @@ impl RunConfig {
             origin: origin.to_string(),
             source: Box::new(source),
         };
-        stop.validate().map_err(in_origin)?;
+        let validation: Validation = match table.remove("validation") {
+            Some(value) => value
+                .try_into()
+                .map_err(|e: toml::de::Error| TrainError::Toml {
+                    origin: format!("{origin}, [validation]"),
+                    message: e.message().to_string(),
+                })?,
+            None => Validation::default(),
+        };
+        validation.validate().map_err(in_origin)?;
+        stop.validate(&validation).map_err(in_origin)?;
         let text = toml::to_string(&table).expect("a TOML table serialises");
         let agent = match family {
             Family::Tabular => TabularConfig::from_toml_str(&text, "the tabular configuration")
@@ -281,7 +446,11 @@ impl RunConfig {
                 .map(AgentConfig::Dqn)
                 .map_err(|e| in_origin(e.into()))?,
         };
-        Ok(RunConfig { agent, stop })
+        Ok(RunConfig {
+            agent,
+            stop,
+            validation,
+        })
     }
 
     /// The configuration as TOML, every key written out (what `config.toml`
@@ -290,6 +459,8 @@ impl RunConfig {
         let mut table = self.agent.to_table();
         let stop = Value::try_from(self.stop).expect("the stop rule serialises");
         table.insert("stop".into(), stop);
+        let validation = Value::try_from(self.validation).expect("validation serialises");
+        table.insert("validation".into(), validation);
         toml::to_string(&table).expect("a TOML table serialises")
     }
 }
@@ -327,6 +498,8 @@ pub struct Overrides<'a> {
     pub preset: Option<&'a str>,
     /// `--config FILE`.
     pub file: Option<&'a Path>,
+    /// `--protocol paper|lunarlab`, applied over the preset and file.
+    pub protocol: Protocol,
     /// `--algo NAME`.
     pub algo: Option<&'a str>,
     /// `--heuristic off|vanishing|potential`.
@@ -401,6 +574,9 @@ pub fn resolve(o: &Overrides) -> Result<RunConfig, TrainError> {
     let mut sources = Vec::new();
     sources.extend(o.preset.map(|p| format!("preset {p}")));
     sources.extend(o.file.map(|f| f.display().to_string()));
+    if o.protocol != Protocol::Paper {
+        sources.push(format!("--protocol {}", o.protocol.name()));
+    }
     sources.extend(o.algo.map(|a| format!("--algo {a}")));
     sources.extend(o.heuristic.map(|h| format!("--heuristic {h}")));
     sources.extend(o.sets.iter().map(|s| format!("--set {s}")));
@@ -422,6 +598,15 @@ pub fn resolve(o: &Overrides) -> Result<RunConfig, TrainError> {
             source,
         })?;
         merge(&mut table, parse_table(&text, &path.display().to_string())?);
+    }
+    let protocol_family = match (o.algo, table.get("algorithm")) {
+        (Some(algo), _) => Some(family_of(algo)?),
+        (None, Some(Value::String(name))) => family_of(name).ok(),
+        _ => family,
+    };
+    if let Some(text) = protocol_family.and_then(|f| o.protocol.overrides(f)) {
+        let name = format!("configs/protocols/{}", o.protocol.name());
+        merge(&mut table, parse_table(text, &name)?);
     }
     if let Some(algo) = o.algo {
         let algo_family = family_of(algo)?;

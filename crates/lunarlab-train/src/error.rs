@@ -62,6 +62,9 @@ pub enum TrainError {
         /// What is accepted.
         allowed: &'static str,
     },
+    /// `--protocol` names no protocol.
+    #[error("--protocol {0}: choose paper or lunarlab")]
+    Protocol(String),
     /// `--seeds` does not parse.
     #[error("--seeds {0:?}: expected a range like 0..5, a list like 1,3,7, or one seed")]
     Seeds(String),

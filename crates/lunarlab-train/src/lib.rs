@@ -33,13 +33,13 @@ mod run;
 mod trainer;
 
 pub use config::{
-    family_of, leading_comment, preset, resolve, AgentConfig, Family, Overrides, RunConfig,
-    StopKind, StopRule, ALGORITHMS, PRESETS,
+    family_of, leading_comment, preset, resolve, AgentConfig, Family, Overrides, Protocol,
+    RunConfig, Select, StopKind, StopRule, Validation, ALGORITHMS, PRESETS,
 };
 pub use error::TrainError;
 pub use run::{
-    check_seeds, default_out, in_parallel, parse_seeds, train_all, Ended, Existing, Origin,
-    Progress, Quiet, Run, RunEvaluation, RunSummary, SeedMetrics, SeedProgress, Snapshot, Task,
-    TrainOptions,
+    best_check, check_seeds, default_out, in_parallel, parse_seeds, train_all, Ended, Existing,
+    Origin, Progress, Quiet, Run, RunEvaluation, RunSummary, SeedMetrics, SeedProgress, Snapshot,
+    Task, TrainOptions, VALIDATION_SEED_BASE,
 };
 pub use trainer::{checkpoint_path, Trainer};

@@ -9,11 +9,20 @@ use lunarlab_eval::{
     evaluate, first_reached, EpisodeLog, EvalConfig, Evaluation, MetricsAcross, PaperMetrics,
     TrailingMean, EVAL_SEED_BASE, MAX_RUN_SEED,
 };
-use lunarlab_runs::{Manifest, RunDir, SeedResult, CONFIG, MANIFEST, RUN_FORMAT};
+use lunarlab_runs::{Manifest, RunDir, SeedResult, ValidationRow, CONFIG, MANIFEST, RUN_FORMAT};
 use serde::Serialize;
 
 use crate::trainer::checkpoint_path;
-use crate::{RunConfig, StopKind, TrainError, Trainer};
+use crate::{RunConfig, Select, StopKind, TrainError, Trainer};
+
+/// Reset seed of the first validation episode: apart from the training
+/// episodes (reset seeds below 2^32) and the test episodes (from
+/// `lunarlab_eval::EVAL_SEED_BASE`, 2^40), so that choosing weights on
+/// validation never looks at a test episode.
+pub const VALIDATION_SEED_BASE: u64 = 1 << 39;
+
+/// The table of validation checks in a seed folder.
+const VALIDATION_ROWS: &str = "validation";
 
 /// Live numbers of one seed's training, for progress displays.
 #[derive(Debug, Clone, Copy, Default)]
@@ -26,6 +35,8 @@ pub struct Snapshot {
     pub mean_100: f64,
     /// Exploration rate of the last episode.
     pub epsilon: f64,
+    /// Score of the latest validation check, if the run validates.
+    pub validation: Option<f64>,
 }
 
 /// Where training progress is shown (the command line draws bars).
@@ -280,7 +291,9 @@ impl Run {
         self.dir.read_json(format!("seed-{seed}/result.json")).ok()
     }
 
-    /// The latest saved state of one seed (the final one once it finished).
+    /// The saved agent of one seed, as evaluation uses it: the latest state
+    /// (the final one once it finished), acting with its best-validated
+    /// policy if the run selects that one and has checked it.
     pub fn load_seed(&self, seed: u64) -> Result<Box<dyn Trainer>, TrainError> {
         if !self.manifest.seeds.contains(&seed) {
             return Err(TrainError::NoSeed {
@@ -289,8 +302,26 @@ impl Run {
                 seeds: self.manifest.seeds.clone(),
             });
         }
-        let path = checkpoint_path(&self.path().join(format!("seed-{seed}")));
-        self.config.agent.resume(&path)
+        let seed_dir = self.path().join(format!("seed-{seed}"));
+        let mut trainer = self.config.agent.resume(&checkpoint_path(&seed_dir))?;
+        let best = seed_dir.join(trainer.best_file());
+        if self.config.validation.select == Select::BestValidated && best.exists() {
+            trainer.load_policy(&best)?;
+        }
+        Ok(trainer)
+    }
+
+    /// A seed's validation checks so far (none if the run does not
+    /// validate).
+    pub fn validation(&self, seed: u64) -> Result<Vec<ValidationRow>, TrainError> {
+        let path = self
+            .path()
+            .join(format!("seed-{seed}"))
+            .join(format!("{VALIDATION_ROWS}.jsonl"));
+        if !path.exists() {
+            return Ok(Vec::new());
+        }
+        Ok(self.dir.read_rows(seed, VALIDATION_ROWS)?)
     }
 
     /// Evaluates one seed's saved agent on `episodes` held-out episodes
@@ -370,25 +401,27 @@ impl Run {
         }
         let seed_dir = self.dir.seed_dir(seed)?;
         let checkpoint = checkpoint_path(&seed_dir);
-        let (mut trainer, mut log) = if checkpoint.exists() {
+        let (mut trainer, mut log, mut checks) = if checkpoint.exists() {
             let trainer = self.config.agent.resume(&checkpoint)?;
             let mut log = self.log(seed)?;
-            let done = trainer.episodes_done() as usize;
-            if log.len() < done {
+            let done = trainer.episodes_done();
+            if log.len() < done as usize {
                 return Err(TrainError::ShortLog {
                     path: seed_dir,
                     rows: log.len(),
-                    episodes: done,
+                    episodes: done as usize,
                 });
             }
-            // The log is written before the checkpoint, so after a crash
-            // between the two it may be ahead: cut back to the checkpoint.
-            log.truncate(done);
-            (trainer, log)
+            // The logs are written before the checkpoint, so after a crash
+            // between them they may be ahead: cut back to the checkpoint.
+            log.truncate(done as usize);
+            let mut checks = self.validation(seed)?;
+            checks.retain(|c| c.episode <= done);
+            (trainer, log, checks)
         } else {
-            (self.config.agent.start(seed)?, Vec::new())
+            (self.config.agent.start(seed)?, Vec::new(), Vec::new())
         };
-        let stop = self.config.stop;
+        let (stop, validation) = (self.config.stop, self.config.validation);
         let budget = self.config.agent.episodes();
         let mut mean_100 = TrailingMean::new(TO_200.0);
         let mut stop_mean = TrailingMean::new(stop.window);
@@ -396,15 +429,25 @@ impl Run {
             mean_100.push(row.score);
             stop_mean.push(row.score);
         }
-        let finished = |trainer: &dyn Trainer, stop_mean: &TrailingMean| {
-            trainer.episodes_done() >= budget
-                || (stop.rule == StopKind::Paper && stop_mean.reached(stop.threshold))
-        };
+        let finished =
+            |trainer: &dyn Trainer, stop_mean: &TrailingMean, checks: &[ValidationRow]| {
+                trainer.episodes_done() >= budget
+                    || match stop.rule {
+                        StopKind::Budget => false,
+                        StopKind::Paper => stop_mean.reached(stop.threshold),
+                        StopKind::EnvSteps => trainer.env_steps() >= stop.env_steps,
+                        StopKind::Validated => {
+                            checks.len() >= stop.checks
+                                && checks[checks.len() - stop.checks..]
+                                    .iter()
+                                    .all(|c| c.score >= stop.threshold)
+                        }
+                    }
+            };
         let mut bar = options.progress.seed(label, budget);
-        let mut epsilon = 0.0;
-        while !finished(trainer.as_ref(), &stop_mean) {
+        while !finished(trainer.as_ref(), &stop_mean, &checks) {
             if (options.interrupted)() {
-                self.save(trainer.as_ref(), seed, &log)?;
+                self.save(trainer.as_ref(), seed, &log, &checks)?;
                 bar.finish(&format!(
                     "interrupted at episode {}, checkpoint written",
                     trainer.episodes_done()
@@ -418,25 +461,42 @@ impl Run {
                     episode: trainer.episodes_done() + 1,
                     source: Box::new(source),
                 })?;
-            epsilon = row.epsilon;
+            let epsilon = row.epsilon;
             mean_100.push(row.score);
             stop_mean.push(row.score);
             log.push(row);
+            let done = trainer.episodes_done();
+            // A check is always followed by a checkpoint, so a best policy
+            // written by a check that a crash then loses is written again,
+            // the same, when the resumed run reaches it.
+            let check_due = validation.is_on() && done.is_multiple_of(validation.every);
+            if check_due {
+                self.validate(trainer.as_ref(), &seed_dir, &mut checks)?;
+            }
             bar.update(&Snapshot {
-                episode: trainer.episodes_done(),
+                episode: done,
                 env_steps: trainer.env_steps(),
                 mean_100: mean_100.mean(),
                 epsilon,
+                validation: checks.last().map(|c| c.score),
             });
-            if trainer
-                .episodes_done()
-                .is_multiple_of(options.checkpoint_every.max(1))
-            {
-                self.save(trainer.as_ref(), seed, &log)?;
+            if check_due || done.is_multiple_of(options.checkpoint_every.max(1)) {
+                self.save(trainer.as_ref(), seed, &log, &checks)?;
             }
         }
-        self.save(trainer.as_ref(), seed, &log)?;
+        let done = trainer.episodes_done();
+        if validation.is_on() && checks.last().map(|c| c.episode) != Some(done) {
+            self.validate(trainer.as_ref(), &seed_dir, &mut checks)?;
+        }
+        self.save(trainer.as_ref(), seed, &log, &checks)?;
         trainer.save_model(&seed_dir)?;
+        let selected = match validation.select {
+            Select::Final => None,
+            Select::BestValidated => {
+                trainer.load_policy(&seed_dir.join(trainer.best_file()))?;
+                best_check(&checks).copied()
+            }
+        };
         let evaluation = evaluate_agent(
             trainer.as_ref(),
             &self.config,
@@ -449,25 +509,81 @@ impl Run {
             episodes: trainer.episodes_done(),
             env_steps: trainer.env_steps(),
             solved_at: first_reached(&log, TO_200.0, TO_200.1),
+            selected,
             evaluation,
         };
         self.dir
             .write_json(format!("seed-{seed}/result.json"), &result)?;
         let m = &result.evaluation.metrics;
+        let chosen = match &result.selected {
+            Some(c) => format!(
+                " (weights of episode {}, validation {:.1})",
+                c.episode, c.score
+            ),
+            None => String::new(),
+        };
         bar.finish(&format!(
-            "done: {} episodes; eval score {:.1}, success {:.2}, eps {epsilon:.3}",
+            "done: {} episodes; eval score {:.1}, success {:.2}{chosen}",
             result.episodes, m.average_score.mean, m.probability_of_success.mean
         ));
         Ok(Ended::Done(Box::new(result)))
     }
 
-    /// Writes the log, then the checkpoint. In that order a crash between
-    /// the two leaves a log that is ahead of the checkpoint, which resuming
-    /// cuts back, never one that is behind it.
-    fn save(&self, trainer: &dyn Trainer, seed: u64, log: &[EpisodeLog]) -> Result<(), TrainError> {
+    /// One greedy check on the validation episodes; a new best score saves
+    /// the policy as the seed's best.
+    fn validate(
+        &self,
+        trainer: &dyn Trainer,
+        seed_dir: &Path,
+        checks: &mut Vec<ValidationRow>,
+    ) -> Result<(), TrainError> {
+        let played = evaluate_agent(
+            trainer,
+            &self.config,
+            self.config.validation.episodes,
+            VALIDATION_SEED_BASE,
+            0.0,
+        )?;
+        let row = ValidationRow {
+            episode: trainer.episodes_done(),
+            env_steps: trainer.env_steps(),
+            score: played.metrics.average_score.mean,
+            success: played.metrics.probability_of_success.mean,
+        };
+        if best_check(checks).is_none_or(|best| row.score > best.score) {
+            trainer.save_policy(&seed_dir.join(trainer.best_file()))?;
+        }
+        checks.push(row);
+        Ok(())
+    }
+
+    /// Writes the logs, then the checkpoint. In that order a crash between
+    /// them leaves logs that are ahead of the checkpoint, which resuming
+    /// cuts back, never behind it.
+    fn save(
+        &self,
+        trainer: &dyn Trainer,
+        seed: u64,
+        log: &[EpisodeLog],
+        checks: &[ValidationRow],
+    ) -> Result<(), TrainError> {
         self.dir.write_log(seed, log)?;
+        if self.config.validation.is_on() {
+            self.dir.write_rows(seed, VALIDATION_ROWS, checks)?;
+        }
         trainer.save_checkpoint(&checkpoint_path(&self.dir.seed_dir(seed)?))
     }
+}
+
+/// The check with the best score (the first of equals): the one whose
+/// policy a run that selects its best-validated weights is evaluated with.
+pub fn best_check(checks: &[ValidationRow]) -> Option<&ValidationRow> {
+    checks
+        .iter()
+        .fold(None, |best: Option<&ValidationRow>, c| match best {
+            Some(b) if b.score >= c.score => Some(b),
+            _ => Some(c),
+        })
 }
 
 /// What a finished run amounts to (`summary.json`).

@@ -29,6 +29,13 @@ pub trait Trainer {
     fn policy(&self, epsilon: f64) -> Box<dyn Policy + '_>;
     /// The agent's action values at `obs` (for Q-value surfaces).
     fn q_values(&self, obs: &Observation) -> [f64; ACTIONS];
+    /// The file, in a seed folder, that holds the best-validated policy.
+    fn best_file(&self) -> &'static str;
+    /// Writes what the greedy policy needs (DQN: the online network;
+    /// tabular: the table) to `path`, atomically.
+    fn save_policy(&self, path: &Path) -> Result<(), TrainError>;
+    /// Replaces the greedy policy by the one saved at `path`.
+    fn load_policy(&mut self, path: &Path) -> Result<(), TrainError>;
 }
 
 /// The checkpoint file of a seed.
@@ -74,6 +81,25 @@ impl<E: Env> Trainer for lunarlab_tabular::Trainer<E> {
     fn q_values(&self, obs: &Observation) -> [f64; ACTIONS] {
         self.q().values(obs)
     }
+
+    fn best_file(&self) -> &'static str {
+        "best.bin"
+    }
+
+    /// The whole checkpoint: the table is nearly all of it, and the format
+    /// is checked on load.
+    fn save_policy(&self, path: &Path) -> Result<(), TrainError> {
+        Ok(self.checkpoint().save(path)?)
+    }
+
+    fn load_policy(&mut self, path: &Path) -> Result<(), TrainError> {
+        let saved = lunarlab_tabular::Checkpoint::load(path)?;
+        if saved.config != *self.config() {
+            return Err(TrainError::CheckpointConfig(path.to_path_buf()));
+        }
+        self.replace_q(saved.q);
+        Ok(())
+    }
 }
 
 impl<E: Env> Trainer for lunarlab_dqn::Trainer<E> {
@@ -109,6 +135,20 @@ impl<E: Env> Trainer for lunarlab_dqn::Trainer<E> {
         let mut workspace = lunarlab_dqn::Workspace::new(net.sizes(), 1);
         let q = net.forward(obs, 1, &mut workspace);
         [0, 1, 2, 3].map(|a| f64::from(q[a]))
+    }
+
+    fn best_file(&self) -> &'static str {
+        "best.safetensors"
+    }
+
+    fn save_policy(&self, path: &Path) -> Result<(), TrainError> {
+        Ok(lunarlab_dqn::save_weights(self.agent().online(), path)?)
+    }
+
+    fn load_policy(&mut self, path: &Path) -> Result<(), TrainError> {
+        let sizes = self.agent().online().sizes().to_vec();
+        *self.agent_mut().online_mut() = lunarlab_dqn::load_weights(path, &sizes)?;
+        Ok(())
     }
 }
 

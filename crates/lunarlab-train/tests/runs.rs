@@ -100,6 +100,163 @@ fn an_interrupted_run_resumes_to_the_same_log_and_weights() {
     }
 }
 
+/// The same training stopped between checks and resumed: the same
+/// validation history, best policy and evaluation as a run never stopped.
+#[test]
+fn validation_checks_and_the_best_policy_survive_an_interrupt() {
+    let dir = tempfile::tempdir().unwrap();
+    for algo in ["q-learning", "dqn"] {
+        let c = config(
+            algo,
+            &[
+                "episodes=9",
+                "env.max_episode_steps=50",
+                "stop.rule=budget",
+                "validation.every=2",
+                "validation.episodes=3",
+                "validation.select=best-validated",
+            ],
+        );
+        let whole = create(dir.path(), &format!("{algo}-whole"), &c, Existing::Refuse);
+        assert_eq!(train(&whole, &|| false), Some(vec![9, 9]));
+        let checks = whole.validation(0).unwrap();
+        // Every 2 episodes, and once more at the end.
+        let episodes: Vec<u64> = checks.iter().map(|c| c.episode).collect();
+        assert_eq!(episodes, vec![2, 4, 6, 8, 9], "{algo}");
+        let result = whole.result(0).unwrap();
+        let best = lunarlab_train::best_check(&checks).copied();
+        assert_eq!(result.selected, best, "{algo}");
+        let best_file = if algo == "dqn" {
+            "best.safetensors"
+        } else {
+            "best.bin"
+        };
+        assert!(whole.path().join("seed-0").join(best_file).exists());
+        // The saved agent, as `eval` loads it, is the selected one: its
+        // evaluation on the same episodes is the run's.
+        let again = whole
+            .evaluate_seed(0, 2, lunarlab_eval::EVAL_SEED_BASE, 0.0)
+            .unwrap();
+        assert_eq!(again, result.evaluation, "{algo}");
+
+        let cut = create(dir.path(), &format!("{algo}-cut"), &c, Existing::Refuse);
+        let asked = AtomicUsize::new(0);
+        let interrupt = || asked.fetch_add(1, Ordering::SeqCst) >= 7;
+        assert_eq!(train(&cut, &interrupt), None);
+        let reopened = Run::open(cut.path()).unwrap();
+        assert_eq!(train(&reopened, &|| false), Some(vec![9, 9]));
+        for seed in [0, 1] {
+            assert_eq!(
+                whole.validation(seed).unwrap(),
+                cut.validation(seed).unwrap()
+            );
+            for file in [best_file, "validation.csv", "result.json", "checkpoint.bin"] {
+                let read =
+                    |run: &Run| std::fs::read(run.path().join(format!("seed-{seed}/{file}")));
+                assert_eq!(read(&whole).unwrap(), read(&cut).unwrap(), "{algo} {file}");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_env_step_and_validated_stops_end_where_they_say() {
+    let dir = tempfile::tempdir().unwrap();
+    let steps = config(
+        "dqn",
+        &[
+            "episodes=50",
+            "env.max_episode_steps=40",
+            "stop.rule=env-steps",
+            "stop.env_steps=100",
+        ],
+    );
+    let run = create(dir.path(), "steps", &steps, Existing::Refuse);
+    train(&run, &|| false).unwrap();
+    let result = run.result(0).unwrap();
+    let log = run.log(0).unwrap();
+    // It stops after the episode that reaches the budget, not before.
+    assert!(result.env_steps >= 100, "{}", result.env_steps);
+    assert!(log[log.len() - 2].env_steps < 100);
+
+    // Any 40-step validation score is above -10^4: two checks in a row
+    // reach it at the second check, episode 4.
+    let validated = config(
+        "q-learning",
+        &[
+            "episodes=50",
+            "env.max_episode_steps=40",
+            "validation.every=2",
+            "validation.episodes=1",
+            "stop.rule=validated",
+            "stop.threshold=-1e4",
+            "stop.checks=2",
+        ],
+    );
+    let run = create(dir.path(), "validated", &validated, Existing::Refuse);
+    assert_eq!(train(&run, &|| false), Some(vec![4, 4]));
+}
+
+#[test]
+fn validation_settings_that_cannot_work_are_refused_by_name() {
+    let sets = |s: &[&str]| -> Vec<String> { s.iter().map(|x| x.to_string()).collect() };
+    for (given, key) in [
+        (sets(&["stop.rule=validated"]), "stop.rule"),
+        (
+            sets(&["validation.select=best-validated"]),
+            "validation.select",
+        ),
+        (
+            sets(&["validation.every=5", "validation.episodes=0"]),
+            "validation.episodes",
+        ),
+        (sets(&["stop.env_steps=0"]), "stop.env_steps"),
+    ] {
+        let err = resolve(&Overrides {
+            algo: Some("dqn"),
+            sets: &given,
+            ..Overrides::default()
+        })
+        .unwrap_err();
+        let text = format!("{err}: {}", std::error::Error::source(&err).unwrap());
+        assert!(text.contains(key), "{text}");
+    }
+    let err = resolve(&Overrides {
+        algo: Some("sarsa"),
+        heuristic: Some("hurl"),
+        ..Overrides::default()
+    })
+    .unwrap_err();
+    let text = format!("{err}: {}", std::error::Error::source(&err).unwrap());
+    assert!(text.contains("heuristic.mode"), "{text}");
+}
+
+#[test]
+fn the_lunarlab_protocol_sets_its_keys_over_any_preset() {
+    use lunarlab_train::{Protocol, Select, PRESETS};
+    assert!(PRESETS.len() > 20);
+    for &(_, preset, _) in PRESETS {
+        let config = resolve(&Overrides {
+            preset: Some(preset),
+            protocol: Protocol::Lunarlab,
+            ..Overrides::default()
+        })
+        .unwrap();
+        assert_eq!(config.validation.select, Select::BestValidated, "{preset}");
+        if let lunarlab_train::AgentConfig::Dqn(c) = &config.agent {
+            assert_eq!(c.replay_capacity, 100_000);
+            assert_eq!(config.stop.rule, StopKind::EnvSteps);
+        }
+        let paper = resolve(&Overrides {
+            preset: Some(preset),
+            ..Overrides::default()
+        })
+        .unwrap();
+        assert!(!paper.validation.is_on(), "{preset}");
+        assert_eq!(paper.agent.algorithm(), config.agent.algorithm());
+    }
+}
+
 #[test]
 fn a_kept_folder_reuses_finished_seeds_and_refuses_another_configuration() {
     let dir = tempfile::tempdir().unwrap();
