@@ -5,7 +5,7 @@ use std::io::IsTerminal;
 use std::time::{Duration, Instant};
 
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
-use lunarlab_train::{SeedProgress, Snapshot};
+use lunarlab_train::{Budget, SeedProgress, Snapshot};
 
 /// The bars of a job with several seeds.
 pub struct Progress {
@@ -16,6 +16,8 @@ pub struct Progress {
 /// One seed's bar (or its plain-line reporter).
 struct SeedBar {
     bar: Option<ProgressBar>,
+    /// Whether the bar counts env steps (an env-step budget) or episodes.
+    in_steps: bool,
     label: String,
     started: Instant,
     last_line: Instant,
@@ -40,13 +42,17 @@ impl Progress {
 }
 
 impl lunarlab_train::Progress for Progress {
-    fn seed(&self, label: &str, budget: u64) -> Box<dyn SeedProgress> {
+    fn seed(&self, label: &str, budget: Budget) -> Box<dyn SeedProgress> {
+        let (length, unit) = match budget {
+            Budget::Episodes(n) => (n, "ep"),
+            Budget::EnvSteps(n) => (n, "steps"),
+        };
         let bar = self.bars.as_ref().map(|bars| {
-            let bar = bars.add(ProgressBar::new(budget));
+            let bar = bars.add(ProgressBar::new(length));
             bar.set_style(
-                ProgressStyle::with_template(
-                    "{prefix:>14} {bar:24.cyan/blue} {pos:>5}/{len} ep  {msg}  {elapsed_precise} (ETA {eta})",
-                )
+                ProgressStyle::with_template(&format!(
+                    "{{prefix:>14}} {{bar:24.cyan/blue}} {{pos:>5}}/{{len}} {unit}  {{msg}}  {{elapsed_precise}} (ETA {{eta}})",
+                ))
                 .expect("a valid template")
                 .progress_chars("=> "),
             );
@@ -55,6 +61,7 @@ impl lunarlab_train::Progress for Progress {
         });
         Box::new(SeedBar {
             bar,
+            in_steps: matches!(budget, Budget::EnvSteps(_)),
             label: label.to_string(),
             started: Instant::now(),
             last_line: Instant::now(),
@@ -66,13 +73,20 @@ impl SeedProgress for SeedBar {
     /// Shows the latest numbers (plain lines at most every 10 seconds).
     fn update(&mut self, s: &Snapshot) {
         let rate = s.env_steps as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
+        let validation = s
+            .validation
+            .map_or(String::new(), |v| format!(", validation {v:.1}"));
         let msg = format!(
-            "{} steps, {:.0} steps/s, mean100 {:.1}, eps {:.3}",
+            "{} steps, {:.0} steps/s, mean100 {:.1}, eps {:.3}{validation}",
             s.env_steps, rate, s.mean_100, s.epsilon
         );
         match &self.bar {
             Some(bar) => {
-                bar.set_position(s.episode);
+                bar.set_position(if self.in_steps {
+                    s.env_steps
+                } else {
+                    s.episode
+                });
                 bar.set_message(msg);
             }
             None if self.last_line.elapsed() >= Duration::from_secs(10) => {

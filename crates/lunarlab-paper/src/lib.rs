@@ -240,7 +240,7 @@ impl Reproduction {
     pub fn check(&self) -> Result<(), PaperError> {
         let trained = EXPERIMENTS
             .iter()
-            .filter(|e| self.protocols.contains(&e.stage.protocol()));
+            .filter(|e| self.protocols.contains(&e.stage.part()));
         for e in trained {
             let o = self
                 .outcomes
@@ -805,12 +805,11 @@ mod tests {
 
     #[test]
     fn every_experiment_is_drawn_or_tabled_once() {
-        const ABLATION: [&str; 2] = ["dqn-replay-1e5", "dqn-heuristic-replay-1e5"];
-        let mut ids = ids_of(&[&TABLE_1, &POTENTIAL, &TILES, &FIGURE_2, &ABLATION]);
+        let mut ids = ids_of(&[&TABLE_1, &POTENTIAL, &TILES, &FIGURE_2]);
         ids.sort_unstable();
         let mut all: Vec<&str> = EXPERIMENTS
             .iter()
-            .filter(|e| e.stage.protocol() == Protocol::Paper)
+            .filter(|e| e.stage.part() == Protocol::Paper)
             .map(|e| e.id)
             .collect();
         all.sort_unstable();

@@ -116,6 +116,7 @@ impl Plan {
             Stage::LunarlabTabular => lunarlab.map_or(none, |l| &l.tabular_sets),
             Stage::Sweep => lunarlab.map_or(none, |l| &l.sweep_sets),
             Stage::LunarlabDeep => lunarlab.map_or(none, |l| &l.deep_sets),
+            Stage::Ablation => &self.deep_sets,
         }
     }
 
@@ -129,7 +130,7 @@ impl Plan {
                 let n = lunarlab.map_or(0, |l| l.sweep_seeds);
                 (SWEEP_SEED_BASE..SWEEP_SEED_BASE + n).collect()
             }
-            Stage::LunarlabTabular | Stage::LunarlabDeep => {
+            Stage::LunarlabTabular | Stage::LunarlabDeep | Stage::Ablation => {
                 let n = lunarlab.map_or(0, |l| {
                     if experiment.verdict {
                         l.verdict_seeds
@@ -171,6 +172,9 @@ pub enum Stage {
     Sweep,
     /// lunarlab's protocol: the deep rows, the ablations and the verdicts.
     LunarlabDeep,
+    /// The ablation's runs under the paper's protocol with one of lunarlab's
+    /// changes (they belong to lunarlab's part of the report).
+    Ablation,
 }
 
 impl Stage {
@@ -183,22 +187,33 @@ impl Stage {
             Stage::LunarlabTabular => "lunarlab protocol: tile-coded agents",
             Stage::Sweep => "lunarlab protocol: heuristic sweep",
             Stage::LunarlabDeep => "lunarlab protocol: deep agents",
+            Stage::Ablation => "lunarlab protocol: ablation under the paper's stop",
         }
     }
 
     /// Every stage, in the order they train (the sweep before the rows
     /// whose constants it chose).
-    pub const ALL: [Stage; 6] = [
+    pub const ALL: [Stage; 7] = [
         Stage::Tabular,
         Stage::Deep,
         Stage::Figure2,
         Stage::LunarlabTabular,
         Stage::Sweep,
         Stage::LunarlabDeep,
+        Stage::Ablation,
     ];
 
-    /// The protocol its experiments follow.
+    /// The protocol its experiments train with.
     pub fn protocol(self) -> Protocol {
+        match self {
+            Stage::Tabular | Stage::Deep | Stage::Figure2 | Stage::Ablation => Protocol::Paper,
+            _ => Protocol::Lunarlab,
+        }
+    }
+
+    /// The protocol whose part of the report it belongs to (it is trained
+    /// when that protocol is).
+    pub fn part(self) -> Protocol {
         match self {
             Stage::Tabular | Stage::Deep | Stage::Figure2 => Protocol::Paper,
             _ => Protocol::Lunarlab,
@@ -403,7 +418,7 @@ pub const EXPERIMENTS: [Experiment; 55] = [
             "DQN, buffer 10^5",
             "dqn",
             None,
-            Stage::Deep,
+            Stage::Ablation,
         ),
         &["replay_capacity=100000"],
     ),
@@ -413,7 +428,7 @@ pub const EXPERIMENTS: [Experiment; 55] = [
             "DQN+Heuristic, buffer 10^5",
             "dqn-heuristic",
             None,
-            Stage::Deep,
+            Stage::Ablation,
         ),
         &["replay_capacity=100000"],
     ),

@@ -115,7 +115,7 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
     let plan = &setup.plan;
     let planned: Vec<&crate::Experiment> = EXPERIMENTS
         .iter()
-        .filter(|e| setup.protocols.contains(&e.stage.protocol()))
+        .filter(|e| setup.protocols.contains(&e.stage.part()))
         .filter(|e| !plan.seeds_of(e).is_empty())
         .collect();
     let runs = planned

@@ -38,8 +38,8 @@ pub use config::{
 };
 pub use error::TrainError;
 pub use run::{
-    best_check, check_seeds, default_out, in_parallel, parse_seeds, train_all, Ended, Existing,
-    Origin, Progress, Quiet, Run, RunEvaluation, RunSummary, SeedMetrics, SeedProgress, Snapshot,
-    Task, TrainOptions, VALIDATION_SEED_BASE,
+    best_check, check_seeds, default_out, in_parallel, parse_seeds, train_all, Budget, Ended,
+    Existing, Origin, Progress, Quiet, Run, RunEvaluation, RunSummary, SeedMetrics, SeedProgress,
+    Snapshot, Task, TrainOptions, VALIDATION_SEED_BASE,
 };
 pub use trainer::{checkpoint_path, Trainer};

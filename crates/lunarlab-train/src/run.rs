@@ -39,10 +39,19 @@ pub struct Snapshot {
     pub validation: Option<f64>,
 }
 
+/// What a seed's training runs to, for a progress bar.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Budget {
+    /// This many episodes (or fewer, if a stop rule ends it first).
+    Episodes(u64),
+    /// This many env steps.
+    EnvSteps(u64),
+}
+
 /// Where training progress is shown (the command line draws bars).
 pub trait Progress: Sync {
-    /// A display for one seed, labelled `label`, running to `budget` episodes.
-    fn seed(&self, label: &str, budget: u64) -> Box<dyn SeedProgress>;
+    /// A display for one seed, labelled `label`, running to `budget`.
+    fn seed(&self, label: &str, budget: Budget) -> Box<dyn SeedProgress>;
 }
 
 /// One seed's progress display.
@@ -57,7 +66,7 @@ pub trait SeedProgress {
 pub struct Quiet;
 
 impl Progress for Quiet {
-    fn seed(&self, _label: &str, _budget: u64) -> Box<dyn SeedProgress> {
+    fn seed(&self, _label: &str, _budget: Budget) -> Box<dyn SeedProgress> {
         Box::new(Quiet)
     }
 }
@@ -444,7 +453,11 @@ impl Run {
                         }
                     }
             };
-        let mut bar = options.progress.seed(label, budget);
+        let bar_budget = match stop.rule {
+            StopKind::EnvSteps => Budget::EnvSteps(stop.env_steps),
+            _ => Budget::Episodes(budget),
+        };
+        let mut bar = options.progress.seed(label, bar_budget);
         while !finished(trainer.as_ref(), &stop_mean, &checks) {
             if (options.interrupted)() {
                 self.save(trainer.as_ref(), seed, &log, &checks)?;

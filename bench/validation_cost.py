@@ -1,0 +1,69 @@
+#!/usr/bin/env python3
+"""What validation inside training costs: lunarlab's protocol against the
+same training without its validation checks, side by side in one run.
+
+For each family it times `lunarlab train --protocol lunarlab` on one seed
+(short budgets) with the protocol's `[validation]` and with
+`validation.every=0`, three times each, and prints the medians and the
+ratio. Training is the same either way (validation plays its own episodes
+and touches no training state), so the difference is the checks alone.
+
+    python3 bench/validation_cost.py            # both families
+    python3 bench/validation_cost.py --runs 5
+
+Run it while nothing else heavy runs: the machine has 2 cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+BINARY = ROOT / "target" / "release" / "lunarlab"
+
+# (label, preset, the budget of one timed run)
+CASES = [
+    ("DQN, 150000 env steps", "dqn", ["stop.env_steps=150000"]),
+    ("Q-learning (Table 1), 2000 episodes", "table1-q-learning", ["episodes=2000"]),
+]
+WITHOUT = ["validation.every=0", "validation.select=final"]
+
+
+def timed_train(preset: str, sets: list[str]) -> float:
+    with tempfile.TemporaryDirectory() as tmp:
+        command = [str(BINARY), "train", "--preset", preset, "--protocol", "lunarlab"]
+        for s in sets:
+            command += ["--set", s]
+        command += ["--seeds", "0", "--jobs", "1", "--eval-episodes", "1", "--out", os.path.join(tmp, "run")]
+        started = time.perf_counter()
+        subprocess.run(command, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        return time.perf_counter() - started
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--runs", type=int, default=3, help="timed runs per side (median)")
+    args = parser.parse_args()
+    subprocess.run(["cargo", "build", "--release", "-q", "-p", "lunarlab-cli"], cwd=ROOT, check=True)
+    print(f"load average at start: {os.getloadavg()[0]:.2f}")
+    print("| training | with validation (s) | without (s) | validation / training |")
+    print("| --- | ---: | ---: | ---: |")
+    for label, preset, budget in CASES:
+        with_checks, without = [], []
+        for _ in range(args.runs):
+            with_checks.append(timed_train(preset, budget))
+            without.append(timed_train(preset, budget + WITHOUT))
+        on, off = statistics.median(with_checks), statistics.median(without)
+        print(f"| {label} | {on:.2f} | {off:.2f} | {100 * (on - off) / off:.1f}% |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
