@@ -164,8 +164,14 @@ fn print_summary(s: &RunSummary, elapsed: std::time::Duration) {
         let solved = r.solved_at.map_or("not reached".to_string(), |(e, steps)| {
             format!("episode {e} ({steps} steps)")
         });
+        let selected = r.selected.map_or(String::new(), |c| {
+            format!(
+                "  evaluated: best-validated weights of episode {} (validation {:.2})",
+                c.episode, c.score
+            )
+        });
         println!(
-            "  seed {:<3} {:>5} episodes {:>8} steps  score {:>7.2}  success {:.2}  mean100 >= 200: {solved}",
+            "  seed {:<3} {:>5} episodes {:>8} steps  score {:>7.2}  success {:.2}  mean100 >= 200: {solved}{selected}",
             r.seed, r.episodes, r.env_steps, r.evaluation.metrics.average_score.mean, r.evaluation.metrics.probability_of_success.mean
         );
     }

@@ -337,9 +337,18 @@ fn to_200(r: &Reproduction, id: &str) -> Aggregate {
     agg(&r.outcome(id).episodes_to_200())
 }
 
-/// Table 1's deep agents: its last six rows.
+/// The paper's six deep agents of Table 1 (the row of its own Double DQN
+/// reading, `double-dqn-paper`, is one of them read another way, so it is
+/// not counted twice).
 fn deep_rows() -> &'static [&'static str] {
-    &TABLE_1[3..]
+    &[
+        "dqn",
+        "dqn-heuristic",
+        "double-dqn",
+        "double-dqn-heuristic",
+        "clipped-dqn",
+        "clipped-dqn-heuristic",
+    ]
 }
 
 /// Table 1's tile-coded agents: its first three rows.
@@ -450,10 +459,12 @@ fn double_dqn_is_lowest_deep(r: &Reproduction) -> (Verdict, String) {
     (
         below_all(&double, &others),
         format!(
-            "Double DQN {}; lowest deep agent here: {} {}.",
+            "Double DQN {}; lowest deep agent here: {} {}. The paper's own Double DQN (its Algorithm 2, \
+             not counted among the others): {}.",
             show(&double, 2),
             label(r, worst_id),
-            show(&worst, 2)
+            show(&worst, 2),
+            show(&score(r, "double-dqn-paper"), 2)
         ),
     )
 }

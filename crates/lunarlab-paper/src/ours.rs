@@ -58,7 +58,7 @@ const HEADLINE: [(&str, &str, Option<&str>, &str); 14] = [
     (
         "Double DQN+Heuristic (swept constants)",
         "double-dqn-heuristic",
-        Some("double-dqn-heuristic"),
+        None,
         "lunarlab-double-dqn-heuristic-tuned",
     ),
     (
@@ -70,7 +70,7 @@ const HEADLINE: [(&str, &str, Option<&str>, &str); 14] = [
     (
         "Clipped DQN+Heuristic (swept constants)",
         "clipped-dqn-heuristic",
-        Some("clipped-dqn-heuristic"),
+        None,
         "lunarlab-clipped-dqn-heuristic-tuned",
     ),
     (
@@ -184,7 +184,9 @@ fn steps_to_200(o: &Outcome) -> Vec<f64> {
             checks
                 .iter()
                 .find(|c| c.score >= 200.0)
-                .map_or(trained_steps(o, seed), |c| c.env_steps) as f64
+                .map_or(trained_steps(o, seed), |c| {
+                    c.env_steps.min(trained_steps(o, seed))
+                }) as f64
         })
         .collect()
 }
@@ -279,10 +281,12 @@ fn headline(r: &Reproduction) -> Table {
             "IQM across training seeds (interquartile mean, rliable style) of each seed's mean over {} held-out \
              episodes (reset seeds from 2^40), with its 95% stratified-bootstrap interval ({RESAMPLES} resamples). \
              Paper protocol: the paper's stop (first 100-episode training mean of 200), the final weights, \
-             buffer 10^4. lunarlab protocol: a fixed budget of env steps, the weights of the best greedy \
-             validation check (validation episodes from reset seed 2^39, apart from training and test), \
-             buffer 10^5; see the deviations below. Crashed or hovering: held-out episodes that crashed, \
-             left the screen or hit the 1000-step limit.",
+             buffer 10^4. lunarlab protocol: the weights (or table) of the best greedy validation check \
+             (validation episodes from reset seed 2^39, apart from training and test); the deep rows also \
+             train a fixed budget of env steps with buffer 10^5 (the last row keeps 10^4), the tile-coded ones \
+             the paper's budget; see the deviations above. Rows differ in seeds (the verdict rows have more): \
+             see the last column. Crashed or hovering: held-out episodes that crashed, left the screen or hit \
+             the 1000-step limit.",
             r.plan.eval_episodes
         ),
         columns: columns(
@@ -517,7 +521,8 @@ fn speed_table(r: &Reproduction) -> Option<Table> {
             "lunarlab protocol, {} env steps per run. Mean validation score: the area under the greedy validation \
              curve ({} validation episodes from reset seed 2^39) divided by the budget. Steps to 200: env steps \
              until a check scores 200, counted at the budget for seeds that never did (censored). Means across \
-             seeds with 95% bootstrap intervals.",
+             seeds with 95% bootstrap intervals. The swept constants were chosen on these same validation \
+             episodes (with other training seeds), so the comparison leans their way, if anything.",
             step_budget(o),
             o.config().validation.episodes,
         ),
@@ -661,7 +666,8 @@ fn deviations(r: &Reproduction) -> String {
          (1) the deep agents train a fixed budget of {steps} env steps instead of stopping at the first 100-episode \
          training mean of 200, and (2) are evaluated with the weights of their best greedy validation check \
          ({episodes} episodes every {every} training episodes, reset seeds from 2^39, never a test seed) instead of \
-         the weights of the stop: the ablation table's \"paper stop\" against \"best-validated\" columns; \
+         the weights of the stop: these two go together, and the ablation table's \"paper stop\" against \
+         \"best-validated\" columns measure them together; \
          (3) the replay buffer is the paper's base code's 10^5, not its text's 10^4: the ablation table's buffer \
          columns; (4) the heuristic rows marked \"swept\" use the constants the sweep chose on validation episodes \
          (the paper-literal row keeps the paper's). The tile-coded agents keep the paper's budget and only select \
@@ -680,7 +686,8 @@ pub(super) fn sections(r: &Reproduction) -> Vec<Section> {
             SPEED_PNG,
             format!(
                 "Greedy validation score against training env steps under lunarlab's protocol: line = mean across \
-                 seeds of each seed's latest check, on a grid of {GRID_STEPS} env steps; band = lowest to highest seed."
+                 seeds of each seed's latest check, on a grid of {GRID_STEPS} env steps (before a seed's first check, \
+                 at episode 30, its first check's score); band = lowest to highest seed."
             ),
         ));
     }

@@ -65,9 +65,19 @@ pub(super) fn outcome_rows(r: &Reproduction, ids: &[&str]) -> Vec<Vec<Cell>> {
     ids.iter()
         .map(|id| {
             let o = r.outcome(id);
-            metric_row(o.experiment.label, |m| o.metric(m), id)
+            metric_row(o.experiment.label, |m| o.metric(m), published_key(id))
         })
         .collect()
+}
+
+/// The published row an experiment is compared with: its own, except that
+/// the paper's own Double DQN reading sits beside the paper's Double DQN
+/// row, which its numbers are about.
+pub(super) fn published_key(id: &str) -> &str {
+    match id {
+        "double-dqn-paper" => "double-dqn",
+        other => other,
+    }
 }
 
 pub(super) fn seed_list(n: usize) -> String {

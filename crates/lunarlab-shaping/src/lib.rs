@@ -213,11 +213,16 @@ impl HeuristicConfig {
                 });
             }
         }
-        if self.alpha_per_spawn_step && self.k2 * self.a == 0.0 {
+        let spawn = Shaping {
+            config: *self,
+            value: None,
+        }
+        .scaled_phi(&SPAWN_OBSERVATION);
+        if self.alpha_per_spawn_step && spawn <= 0.0 {
             return Err(ShapingError {
-                key: "k2",
-                value: self.k2,
-                allowed: "> 0 (with a > 0) when alpha_per_spawn_step is on: h(spawn) must not be 0",
+                key: "alpha_per_spawn_step",
+                value: spawn,
+                allowed: "on only when h(spawn) > 0 (k and a large enough at the spawn point)",
             });
         }
         Ok(())
@@ -281,8 +286,8 @@ impl Shaping {
     /// The discount of the targets at weight `weight`: `gamma`, or HuRL's
     /// `lambda_t * gamma`.
     pub fn discount(&self, gamma: f64, weight: f64) -> f64 {
-        match self.config.mode {
-            ShapingMode::Hurl => (1.0 - weight) * gamma,
+        match (self.config.mode, &self.value) {
+            (ShapingMode::Hurl, Some(_)) => (1.0 - weight) * gamma,
             _ => gamma,
         }
     }
@@ -420,6 +425,63 @@ mod tests {
         }
         total += s.shape(0.0, &path[2], &obs(0.0, 0.0, 0.0), true, 1.0, w);
         assert!((total - (-w * s.potential(&path[0]))).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_normalised_alpha0_is_the_penalty_per_step_at_spawn() {
+        let s = Shaping::new(HeuristicConfig {
+            alpha_per_spawn_step: true,
+            alpha0: 1.0,
+            ..HeuristicConfig::paper()
+        })
+        .unwrap();
+        let penalty = s.weight_at(0) * s.heuristic(&obs(0.0, 0.0, 0.0), &SPAWN_OBSERVATION);
+        assert!((penalty - 1.0).abs() < 1e-12, "{penalty}");
+        // The paper's alpha0 = 100 is about 20 reward units a step there.
+        let paper = Shaping::new(HeuristicConfig::paper()).unwrap();
+        let paper_penalty = paper.weight_at(0) * paper.scaled_phi(&SPAWN_OBSERVATION);
+        assert!((19.0..21.0).contains(&paper_penalty), "{paper_penalty}");
+        let zero = HeuristicConfig {
+            alpha_per_spawn_step: true,
+            k2: 0.0,
+            ..HeuristicConfig::paper()
+        };
+        assert_eq!(Shaping::new(zero).unwrap_err().key, "alpha_per_spawn_step");
+    }
+
+    #[test]
+    fn unbiased_terminal_transitions_keep_their_reward() {
+        let s = Shaping::new(HeuristicConfig {
+            bias_terminal: false,
+            ..HeuristicConfig::paper()
+        })
+        .unwrap();
+        let (a, b) = (obs(0.5, 0.5, 0.0), obs(0.9, 0.1, 0.3));
+        assert_eq!(s.shape(-100.0, &a, &b, true, 0.99, 100.0), -100.0);
+        assert!(s.shape(-1.0, &a, &b, false, 0.99, 100.0) < -1.0);
+    }
+
+    #[test]
+    fn hurl_mixes_in_the_value_and_shortens_the_discount_as_lambda_rises() {
+        let config = HeuristicConfig {
+            mode: ShapingMode::Hurl,
+            lambda0: 0.9,
+            decay: 0.5,
+            ..HeuristicConfig::default()
+        };
+        let bare = Shaping::new(config).unwrap();
+        // Without a heuristic value it changes nothing.
+        assert_eq!(bare.discount(0.99, bare.weight_at(0)), 0.99);
+        let h = HeuristicValue::fit(lunarlab_env::LunarLanderConfig::default(), 0.99).unwrap();
+        let s = bare.with_value(h);
+        let w = s.weight_at(0);
+        assert!((w - 0.1).abs() < 1e-12);
+        assert!((s.weight_at(10) - 0.05).abs() < 1e-12);
+        assert!((s.discount(0.99, w) - 0.9 * 0.99).abs() < 1e-12);
+        let (a, b) = (obs(0.2, 0.4, 0.0), obs(0.1, 0.3, 0.0));
+        let shaped = s.shape(1.0, &a, &b, false, 0.99, w);
+        assert!((shaped - (1.0 + w * 0.99 * h.at(&b))).abs() < 1e-9);
+        assert_eq!(s.shape(1.0, &a, &b, true, 0.99, w), 1.0);
     }
 
     #[test]

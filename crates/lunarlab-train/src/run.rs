@@ -502,7 +502,6 @@ impl Run {
             self.validate(trainer.as_ref(), &seed_dir, &mut checks)?;
         }
         self.save(trainer.as_ref(), seed, &log, &checks)?;
-        trainer.save_model(&seed_dir)?;
         let selected = match validation.select {
             Select::Final => None,
             Select::BestValidated => {
@@ -510,6 +509,8 @@ impl Run {
                 best_check(&checks).copied()
             }
         };
+        // The model file holds the weights that are evaluated.
+        trainer.save_model(&seed_dir)?;
         let evaluation = evaluate_agent(
             trainer.as_ref(),
             &self.config,
