@@ -3,13 +3,13 @@
 same training without its validation checks, side by side in one run.
 
 For each family it times `lunarlab train --protocol lunarlab` on one seed
-(short budgets) with the protocol's `[validation]` and with
+(the protocol's budgets by default) with its `[validation]` and with
 `validation.every=0`, three times each, and prints the medians and the
 ratio. Training is the same either way (validation plays its own episodes
 and touches no training state), so the difference is the checks alone.
 
-    python3 bench/validation_cost.py            # both families
-    python3 bench/validation_cost.py --runs 5
+    python3 bench/validation_cost.py            # both families, about 12 minutes
+    python3 bench/validation_cost.py --runs 1 --dqn-steps 150000
 
 Run it while nothing else heavy runs: the machine has 2 cores.
 """
@@ -28,11 +28,16 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 BINARY = ROOT / "target" / "release" / "lunarlab"
 
-# (label, preset, the budget of one timed run)
-CASES = [
-    ("DQN, 150000 env steps", "dqn", ["stop.env_steps=150000"]),
-    ("Q-learning (Table 1), 2000 episodes", "table1-q-learning", ["episodes=2000"]),
-]
+def cases(dqn_steps: int, tabular_episodes: int) -> list[tuple[str, str, list[str]]]:
+    """(label, preset, the budget of one timed run)."""
+    return [
+        (f"DQN, {dqn_steps} env steps", "dqn", [f"stop.env_steps={dqn_steps}"]),
+        (
+            f"Q-learning (Table 1), {tabular_episodes} episodes",
+            "table1-q-learning",
+            [f"episodes={tabular_episodes}"],
+        ),
+    ]
 WITHOUT = ["validation.every=0", "validation.select=final"]
 
 
@@ -50,12 +55,18 @@ def timed_train(preset: str, sets: list[str]) -> float:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--runs", type=int, default=3, help="timed runs per side (median)")
+    parser.add_argument(
+        "--dqn-steps", type=int, default=500_000, help="DQN budget (the protocol's: 500000)"
+    )
+    parser.add_argument(
+        "--tabular-episodes", type=int, default=5000, help="tabular budget (the paper's: 5000)"
+    )
     args = parser.parse_args()
     subprocess.run(["cargo", "build", "--release", "-q", "-p", "lunarlab-cli"], cwd=ROOT, check=True)
     print(f"load average at start: {os.getloadavg()[0]:.2f}")
     print("| training | with validation (s) | without (s) | validation / training |")
     print("| --- | ---: | ---: | ---: |")
-    for label, preset, budget in CASES:
+    for label, preset, budget in cases(args.dqn_steps, args.tabular_episodes):
         with_checks, without = [], []
         for _ in range(args.runs):
             with_checks.append(timed_train(preset, budget))
