@@ -286,8 +286,8 @@ const CLAIMS: [PaperClaim; 17] = [
     PaperClaim {
         text: "Heuristic DQN's Q-values over (x, y) are highest near the landing pad at [0, 0].",
         source: "Visualization; Q-value figure",
-        rule: "Judged over the states a lander can reach (y >= 0: below it is under the ground, where the \
-               network only extrapolates). Held needs the peak within 0.25 of [0, 0]; weak, within 0.5.",
+        rule: "Held needs the peak over the states a lander can reach (y >= 0: below it is under the ground, \
+               where the network only extrapolates) within 0.25 of [0, 0]; weak, within 0.5.",
         rule_shown: RuleShown::AfterEvidence,
         check: q_peaks_at_pad,
     },
