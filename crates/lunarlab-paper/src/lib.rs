@@ -463,6 +463,24 @@ pub fn draw_charts(r: &Reproduction, out: &Path) -> Result<(), PaperError> {
     ours::draw_charts(r, out)
 }
 
+/// One chart series per experiment of `ids`, labelled as the experiment,
+/// its runs' values as `runs` takes them from the outcome.
+fn labelled_series(
+    r: &Reproduction,
+    ids: &[&str],
+    runs: impl Fn(&Outcome) -> Vec<Vec<f64>>,
+) -> Vec<Series> {
+    ids.iter()
+        .map(|id| {
+            let o = r.outcome(id);
+            Series {
+                label: o.experiment.label.to_string(),
+                runs: runs(o),
+            }
+        })
+        .collect()
+}
+
 /// Draws learning curves of `ids` into `out/file`.
 fn draw_curves(
     r: &Reproduction,
@@ -472,16 +490,7 @@ fn draw_curves(
     ids: &[&str],
     smoothing: Smoothing,
 ) -> Result<(), PaperError> {
-    let series: Vec<Series> = ids
-        .iter()
-        .map(|id| {
-            let o = r.outcome(id);
-            Series {
-                label: o.experiment.label.to_string(),
-                runs: o.scores(),
-            }
-        })
-        .collect();
+    let series = labelled_series(r, ids, Outcome::scores);
     learning_curves(out.join(file), title, &series, smoothing)?;
     Ok(())
 }

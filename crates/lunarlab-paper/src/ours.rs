@@ -717,21 +717,13 @@ pub(super) fn draw_charts(r: &Reproduction, out: &Path) -> Result<(), PaperError
     if ids.is_empty() {
         return Ok(());
     }
-    let series: Vec<Series> = ids
-        .iter()
-        .map(|id| {
-            let o = r.outcome(id);
-            Series {
-                label: o.experiment.label.to_string(),
-                runs: o
-                    .validation
-                    .iter()
-                    .enumerate()
-                    .map(|(seed, c)| on_grid(c, trained_steps(o, seed).max(GRID_STEPS)))
-                    .collect(),
-            }
-        })
-        .collect();
+    let series = labelled_series(r, &ids, |o| {
+        o.validation
+            .iter()
+            .enumerate()
+            .map(|(seed, c)| on_grid(c, trained_steps(o, seed).max(GRID_STEPS)))
+            .collect()
+    });
     learning_curves(
         out.join(SPEED_PNG),
         "Greedy validation score during training (lunarlab protocol)",

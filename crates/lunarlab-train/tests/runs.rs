@@ -52,6 +52,19 @@ fn create(dir: &std::path::Path, name: &str, config: &RunConfig, existing: Exist
     .unwrap()
 }
 
+/// Asserts that two runs wrote the same bytes to each of `files` of a seed.
+fn same_files(a: &Run, b: &Run, seed: u64, files: &[&str]) {
+    for file in files {
+        let read = |run: &Run| std::fs::read(run.path().join(format!("seed-{seed}/{file}")));
+        assert_eq!(
+            read(a).unwrap(),
+            read(b).unwrap(),
+            "{} {file}",
+            a.path().display()
+        );
+    }
+}
+
 #[test]
 fn the_paper_stop_ends_at_the_first_window_that_reaches_the_threshold() {
     let dir = tempfile::tempdir().unwrap();
@@ -91,11 +104,12 @@ fn an_interrupted_run_resumes_to_the_same_log_and_weights() {
         assert_eq!(train(&reopened, &|| false), Some(vec![7, 7]));
         for seed in [0, 1] {
             assert_eq!(whole.log(seed).unwrap(), cut.log(seed).unwrap(), "{algo}");
-            for file in ["checkpoint.bin", "episodes.csv", "result.json"] {
-                let read =
-                    |run: &Run| std::fs::read(run.path().join(format!("seed-{seed}/{file}")));
-                assert_eq!(read(&whole).unwrap(), read(&cut).unwrap(), "{algo} {file}");
-            }
+            same_files(
+                &whole,
+                &cut,
+                seed,
+                &["checkpoint.bin", "episodes.csv", "result.json"],
+            );
         }
     }
 }
@@ -150,11 +164,8 @@ fn validation_checks_and_the_best_policy_survive_an_interrupt() {
                 whole.validation(seed).unwrap(),
                 cut.validation(seed).unwrap()
             );
-            for file in [best_file, "validation.csv", "result.json", "checkpoint.bin"] {
-                let read =
-                    |run: &Run| std::fs::read(run.path().join(format!("seed-{seed}/{file}")));
-                assert_eq!(read(&whole).unwrap(), read(&cut).unwrap(), "{algo} {file}");
-            }
+            let files = [best_file, "validation.csv", "result.json", "checkpoint.bin"];
+            same_files(&whole, &cut, seed, &files);
         }
     }
 }
