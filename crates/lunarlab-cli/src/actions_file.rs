@@ -31,8 +31,8 @@ fn parse_line(line: &str, continuous: bool) -> Result<Action> {
         let [main, lateral] = fields[..] else {
             bail!("expected two floats (main lateral) for a continuous action");
         };
-        let parse = |s: &str| -> Result<f32> {
-            let v: f32 = s
+        let parse = |s: &str| -> Result<f64> {
+            let v: f64 = s
                 .parse()
                 .with_context(|| format!("{s:?} is not a number"))?;
             if !v.is_finite() {

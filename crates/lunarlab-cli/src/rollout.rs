@@ -37,7 +37,7 @@ struct ResetLine<'a> {
 #[serde(untagged)]
 enum JsonAction {
     Discrete(u8),
-    Continuous([f32; 2]),
+    Continuous([f64; 2]),
 }
 
 #[derive(Serialize)]

@@ -70,7 +70,9 @@ impl Policy for BaselinePolicy {
         match &mut self.pilot {
             Pilot::Heuristic => heuristic_action(obs, self.continuous),
             Pilot::Random(rng) if self.continuous => {
-                Action::Continuous([rng.uniform(-1.0, 1.0) as f32, rng.uniform(-1.0, 1.0) as f32])
+                // A float32 Box's sample: drawn in float64, stored as float32.
+                let mut draw = || f64::from(rng.uniform(-1.0, 1.0) as f32);
+                Action::Continuous([draw(), draw()])
             }
             Pilot::Random(rng) => Action::Discrete(rng.integers(0, 4) as u8),
             Pilot::Noop => Action::noop(self.continuous),

@@ -40,15 +40,11 @@ impl Default for LunarLanderConfig {
 }
 
 impl LunarLanderConfig {
-    /// Checks every field and says which one is wrong and what is allowed.
+    /// Checks every field and says which one is wrong and what is allowed:
+    /// what gymnasium refuses ([`LunarLanderConfig::validate_as_gymnasium`])
+    /// and also what it only warns about ([`LunarLanderConfig::warnings`]).
     pub fn validate(&self) -> Result<(), EnvError> {
-        if !(self.gravity > -12.0 && self.gravity < 0.0) {
-            return Err(EnvError::Config {
-                field: "gravity",
-                value: self.gravity,
-                allowed: "strictly between -12 and 0 (gymnasium asserts this)",
-            });
-        }
+        self.validate_as_gymnasium()?;
         if !(0.0..=20.0).contains(&self.wind_power) {
             return Err(EnvError::Config {
                 field: "wind_power",
@@ -63,6 +59,32 @@ impl LunarLanderConfig {
                 allowed: "between 0 and 2 (gymnasium's recommended range)",
             });
         }
+        Ok(())
+    }
+
+    /// What gymnasium itself refuses (gravity outside (-12, 0)), plus what
+    /// would only give NaN observations (non-finite wind or turbulence) and
+    /// a time limit of zero steps.
+    pub fn validate_as_gymnasium(&self) -> Result<(), EnvError> {
+        if !(self.gravity > -12.0 && self.gravity < 0.0) {
+            return Err(EnvError::Config {
+                field: "gravity",
+                value: self.gravity,
+                allowed: "strictly between -12 and 0 (gymnasium asserts this)",
+            });
+        }
+        for (field, value) in [
+            ("wind_power", self.wind_power),
+            ("turbulence_power", self.turbulence_power),
+        ] {
+            if !value.is_finite() {
+                return Err(EnvError::Config {
+                    field,
+                    value,
+                    allowed: "a finite number",
+                });
+            }
+        }
         if self.max_episode_steps == 0 {
             return Err(EnvError::Config {
                 field: "max_episode_steps",
@@ -71,5 +93,33 @@ impl LunarLanderConfig {
             });
         }
         Ok(())
+    }
+
+    /// Gymnasium's warnings, word for word, for wind and turbulence outside
+    /// its recommended ranges (it warns whether or not wind is enabled).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut warnings = Vec::new();
+        if !(0.0..=20.0).contains(&self.wind_power) {
+            warnings.push(format!(
+                "wind_power value is recommended to be between 0.0 and 20.0, (current value: {})",
+                python_float(self.wind_power)
+            ));
+        }
+        if !(0.0..=2.0).contains(&self.turbulence_power) {
+            warnings.push(format!(
+                "turbulence_power value is recommended to be between 0.0 and 2.0, (current value: {})",
+                python_float(self.turbulence_power)
+            ));
+        }
+        warnings
+    }
+}
+
+/// A float as Python's `str` prints it when it is integral (`25.0`, not `25`).
+fn python_float(value: f64) -> String {
+    if value.fract() == 0.0 && value.abs() < 1e16 {
+        format!("{value:.1}")
+    } else {
+        value.to_string()
     }
 }

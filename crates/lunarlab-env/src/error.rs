@@ -20,7 +20,7 @@ pub enum EnvError {
     DiscreteActionOutOfRange(i64),
     /// A continuous action with a NaN or infinite component.
     #[error("invalid action [{0}, {1}]: continuous actions must be finite numbers")]
-    NonFiniteAction(f32, f32),
+    NonFiniteAction(f64, f64),
     /// A discrete action given to a continuous environment or the reverse.
     #[error("wrong action kind: this environment is {expected}, got a {got} action")]
     WrongActionKind {
@@ -35,6 +35,16 @@ pub enum EnvError {
     /// `step` was called after the episode ended.
     #[error("the episode is over (terminated or truncated): call reset before stepping again")]
     EpisodeOver,
+    /// A vector environment with auto-reset disabled was asked to step a
+    /// copy whose episode is over.
+    #[error("sub-environment {index}'s episode is over and autoreset is disabled: reset it (reset with a mask selecting it) before stepping it again")]
+    CopyEpisodeOver {
+        /// The copy's index.
+        index: usize,
+    },
+    /// A vector environment was built from copies of different configurations.
+    #[error("the sub-environments of a vector environment must share one configuration")]
+    MixedConfigs,
     /// A vector environment got the wrong number of actions or seeds.
     #[error("expected {expected} {what} (one per sub-environment), got {got}")]
     BatchSize {

@@ -26,8 +26,8 @@ pub fn heuristic_action(s: &Observation, continuous: bool) -> Action {
     let (angle_todo, hover_todo) = todo(s);
     if continuous {
         Action::Continuous([
-            (hover_todo * 20.0 - 1.0).clamp(-1.0, 1.0),
-            (-angle_todo * 20.0).clamp(-1.0, 1.0),
+            f64::from((hover_todo * 20.0 - 1.0).clamp(-1.0, 1.0)),
+            f64::from((-angle_todo * 20.0).clamp(-1.0, 1.0)),
         ])
     } else if hover_todo > angle_todo.abs() && hover_todo > 0.05 {
         Action::Discrete(2)

@@ -5,7 +5,7 @@
 //! exactly where pybox2d rounds (when a value is handed to Box2D). That is
 //! what makes observations bit-identical to gymnasium's in free flight.
 
-use lunarlab_rng::Generator;
+use lunarlab_rng::{Generator, Pcg64State};
 use wrapped2d::b2;
 
 use crate::consts::*;
@@ -23,7 +23,9 @@ pub enum Action {
     Discrete(u8),
     /// `[main, lateral]`, each clipped to [-1, 1]: main fires above 0 (throttle
     /// 50% to 100%), lateral fires beyond ±0.5 (left below, right above).
-    Continuous([f32; 2]),
+    /// Float64, as gymnasium computes with `action.astype(np.float64)`: a
+    /// float32 action widens exactly, a float64 one is used as given.
+    Continuous([f64; 2]),
 }
 
 impl Action {
@@ -112,14 +114,28 @@ pub struct LunarLander {
 }
 
 impl LunarLander {
-    /// Creates an environment; fails if the config is out of gymnasium's ranges.
+    /// Creates an environment; fails if the config is outside gymnasium's
+    /// recommended ranges (see [`LunarLanderConfig::validate`]).
     pub fn new(config: LunarLanderConfig) -> Result<LunarLander, EnvError> {
         config.validate()?;
-        Ok(LunarLander {
+        Ok(LunarLander::unchecked(config))
+    }
+
+    /// Creates an environment refusing only what gymnasium refuses (and
+    /// non-finite values): wind and turbulence outside the recommended
+    /// ranges are accepted, as `gymnasium.make` accepts them with a warning
+    /// (see [`LunarLanderConfig::warnings`]).
+    pub fn new_as_gymnasium(config: LunarLanderConfig) -> Result<LunarLander, EnvError> {
+        config.validate_as_gymnasium()?;
+        Ok(LunarLander::unchecked(config))
+    }
+
+    fn unchecked(config: LunarLanderConfig) -> LunarLander {
+        LunarLander {
             config,
             rng: None,
             episode: None,
-        })
+        }
     }
 
     /// The configuration this environment was built with.
@@ -194,6 +210,24 @@ impl LunarLander {
     /// Whether `reset` has been called at least once.
     pub fn has_episode(&self) -> bool {
         self.episode.is_some()
+    }
+
+    /// Whether the current episode has ended (terminated or truncated), so
+    /// that only `reset` may follow.
+    pub fn episode_over(&self) -> bool {
+        self.episode.as_ref().is_some_and(|e| e.over)
+    }
+
+    /// The random stream's state (numpy's `PCG64.state`), or `None` before
+    /// the first `reset`: what gymnasium's `env.np_random` holds.
+    pub fn rng_state(&self) -> Option<Pcg64State> {
+        self.rng.as_ref().map(Generator::state)
+    }
+
+    /// Replaces the random stream's state, as assigning gymnasium's
+    /// `env.np_random` does; the next `reset(None)` draws from it.
+    pub fn set_rng_state(&mut self, state: Pcg64State) {
+        self.rng = Some(Generator::from_state(state));
     }
 
     /// Steps taken in the current episode (the TimeLimit's counter).
@@ -398,8 +432,8 @@ fn throttles(action: Action) -> (Option<f64>, Option<(f64, f64)>) {
             (main, side)
         }
         Action::Continuous([m, s]) => {
-            let m = f64::from(m).clamp(-1.0, 1.0);
-            let s = f64::from(s).clamp(-1.0, 1.0);
+            let m = m.clamp(-1.0, 1.0);
+            let s = s.clamp(-1.0, 1.0);
             let main = (m > 0.0).then(|| (m.clamp(0.0, 1.0) + 1.0) * 0.5);
             let side = (s.abs() > 0.5).then(|| (s.signum(), s.abs().clamp(0.5, 1.0)));
             (main, side)

@@ -108,10 +108,8 @@ fn engine_power_is_reported_for_the_fuel_metric() {
     let mut env = LunarLander::new(config).unwrap();
     env.reset(Some(0));
     let both = env.step(Action::Continuous([0.5, -0.8])).unwrap();
-    assert_eq!(
-        (both.main_power, both.side_power),
-        (0.75, f64::from(0.8f32))
-    );
+    // Float64 throttles, as gymnasium's `action.astype(np.float64)`.
+    assert_eq!((both.main_power, both.side_power), (0.75, 0.8));
     let clipped = env.step(Action::Continuous([7.0, -3.0])).unwrap();
     assert_eq!((clipped.main_power, clipped.side_power), (1.0, 1.0));
     let idle = env.step(Action::Continuous([0.0, 0.5])).unwrap();
@@ -150,9 +148,9 @@ fn bad_actions_are_refused_and_change_nothing() {
     .unwrap();
     continuous.reset(Some(0));
     for bad in [
-        [f32::NAN, 0.0],
-        [0.0, f32::INFINITY],
-        [f32::NEG_INFINITY, f32::NAN],
+        [f64::NAN, 0.0],
+        [0.0, f64::INFINITY],
+        [f64::NEG_INFINITY, f64::NAN],
     ] {
         let err = continuous.step(Action::Continuous(bad)).unwrap_err();
         assert!(matches!(err, EnvError::NonFiniteAction(..)), "{err}");

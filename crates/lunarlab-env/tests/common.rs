@@ -51,10 +51,7 @@ impl Episode {
         let a = &self.actions[t];
         if self.continuous {
             let pair = a.as_array().expect("continuous action is a pair");
-            Action::Continuous([
-                pair[0].as_f64().unwrap() as f32,
-                pair[1].as_f64().unwrap() as f32,
-            ])
+            Action::Continuous([pair[0].as_f64().unwrap(), pair[1].as_f64().unwrap()])
         } else {
             Action::Discrete(a.as_u64().expect("discrete action") as u8)
         }

@@ -6,18 +6,18 @@
 use lunarlab_env::{Action, LunarLander, LunarLanderConfig};
 use proptest::prelude::*;
 
-fn extreme_f32() -> impl Strategy<Value = f32> {
+fn extreme_f64() -> impl Strategy<Value = f64> {
     prop_oneof![
-        -1.0f32..1.0,
+        -1.0f64..1.0,
         Just(0.0),
         Just(-0.0),
         Just(0.5),
         Just(-0.5),
-        Just(f32::MAX),
-        Just(f32::MIN),
-        Just(f32::MIN_POSITIVE),
-        Just(1e-45),
-        -1e30f32..1e30,
+        Just(f64::MAX),
+        Just(f64::MIN),
+        Just(f64::MIN_POSITIVE),
+        Just(5e-324),
+        -1e300f64..1e300,
     ]
 }
 
@@ -76,7 +76,7 @@ proptest! {
     fn continuous_actions_never_break_the_physics(
         config in config(),
         seed in any::<u64>(),
-        actions in prop::collection::vec((extreme_f32(), extreme_f32()), 1..500),
+        actions in prop::collection::vec((extreme_f64(), extreme_f64()), 1..500),
     ) {
         let config = LunarLanderConfig { continuous: true, ..config };
         let actions: Vec<Action> = actions.into_iter().map(|(a, b)| Action::Continuous([a, b])).collect();

@@ -35,37 +35,32 @@ fn follow_copy_zero(mode: AutoresetMode) {
     for _ in 0..600 {
         let actions = random_actions(&mut policy, 3);
         let batch = vec.step(&actions).unwrap();
-        let got = batch.steps[0];
+        let got = (batch.rewards[0], batch.terminated[0], batch.truncated[0]);
         if single_needs_reset {
             single_needs_reset = false;
-            assert_eq!(got.obs, single.reset(None));
-            assert_eq!(
-                (got.reward, got.terminated, got.truncated),
-                (0.0, false, false)
-            );
+            assert_eq!(batch.obs[0], single.reset(None));
+            assert_eq!(got, (0.0, false, false));
             continue;
         }
         let want = single.step(actions[0]).unwrap();
-        assert_eq!(
-            (got.reward, got.terminated, got.truncated),
-            (want.reward, want.terminated, want.truncated)
-        );
+        assert_eq!(got, (want.reward, want.terminated, want.truncated));
         if want.done() {
             episodes_ended += 1;
             match mode {
                 AutoresetMode::NextStep => {
-                    assert_eq!(got.obs, want.obs);
-                    assert_eq!(batch.final_obs[0], None);
+                    assert_eq!(batch.obs[0], want.obs);
+                    assert_eq!(batch.final_obs(0), None);
                     single_needs_reset = true;
                 }
                 AutoresetMode::SameStep => {
-                    assert_eq!(batch.final_obs[0], Some(want.obs));
-                    assert_eq!(got.obs, single.reset(None));
+                    assert_eq!(batch.final_obs(0), Some(want.obs));
+                    assert_eq!(batch.obs[0], single.reset(None));
                 }
+                AutoresetMode::Disabled => unreachable!("not followed here"),
             }
         } else {
-            assert_eq!(got.obs, want.obs);
-            assert_eq!(batch.final_obs[0], None);
+            assert_eq!(batch.obs[0], want.obs);
+            assert_eq!(batch.final_obs(0), None);
         }
     }
     assert!(episodes_ended >= 3, "only {episodes_ended} episodes ended");
@@ -94,9 +89,10 @@ fn threads_do_not_change_results() {
             let batch = vec.step(&actions).unwrap();
             trace.extend(
                 batch
-                    .steps
+                    .obs
                     .iter()
-                    .map(|s| (s.obs.map(f32::to_bits), s.reward.to_bits())),
+                    .zip(&batch.rewards)
+                    .map(|(obs, reward)| (obs.map(f32::to_bits), reward.to_bits())),
             );
         }
         trace
@@ -133,8 +129,72 @@ fn bad_batches_are_refused_before_anything_moves() {
     assert_eq!(single.reset(Some(1)), first[0]);
     let step = single.step(Action::Discrete(0)).unwrap();
     assert_eq!(
-        vec.step(&[Action::Discrete(0); 2]).unwrap().steps[0].obs,
+        vec.step(&[Action::Discrete(0); 2]).unwrap().obs[0],
         step.obs
     );
     assert!(VectorEnv::new(config, 0, AutoresetMode::NextStep, 1).is_err());
+}
+
+#[test]
+fn disabled_autoreset_refuses_finished_copies_until_a_masked_reset() {
+    let config = LunarLanderConfig::default();
+    let mut vec = VectorEnv::new(config, 2, AutoresetMode::Disabled, 2).unwrap();
+    vec.reset(Some(5));
+    // Noop crashes every lander within a few hundred steps.
+    let noop = [Action::Discrete(0); 2];
+    let mut ended = None;
+    for _ in 0..1000 {
+        let batch = vec.step(&noop).unwrap();
+        if let Some(i) = (0..2).find(|&i| batch.terminated[i] || batch.truncated[i]) {
+            ended = Some(i);
+            break;
+        }
+    }
+    let ended = ended.expect("a noop lander crashes");
+    let before: Vec<_> = (0..2)
+        .map(|i| vec.envs().nth(i).unwrap().elapsed_steps())
+        .collect();
+    let err = vec.step(&noop).unwrap_err();
+    assert_eq!(err, EnvError::CopyEpisodeOver { index: ended });
+    let after: Vec<_> = (0..2)
+        .map(|i| vec.envs().nth(i).unwrap().elapsed_steps())
+        .collect();
+    assert_eq!(before, after, "a refused batch moves nothing");
+
+    // Reset only the finished copy; the other keeps its observation.
+    let mut mask = [false; 2];
+    mask[ended] = true;
+    let mut obs = [[0.0; 8]; 2];
+    vec.reset_into(&[Some(42), Some(42)], Some(&mask), &mut obs)
+        .unwrap();
+    let mut single = LunarLander::new(config).unwrap();
+    assert_eq!(obs[ended], single.reset(Some(42)));
+    assert_eq!(
+        vec.envs().nth(1 - ended).unwrap().elapsed_steps(),
+        before[1 - ended]
+    );
+    vec.step(&noop).unwrap();
+}
+
+#[test]
+fn partial_resets_report_the_others_latest_observation() {
+    let config = LunarLanderConfig::default();
+    let mut vec = VectorEnv::new(config, 3, AutoresetMode::NextStep, 1).unwrap();
+    vec.reset(Some(0));
+    let latest = vec.step(&[Action::Discrete(2); 3]).unwrap().obs.clone();
+    let mut obs = [[0.0; 8]; 3];
+    vec.reset_into(
+        &[None, Some(7), None],
+        Some(&[false, true, false]),
+        &mut obs,
+    )
+    .unwrap();
+    assert_eq!(obs[0], latest[0]);
+    assert_eq!(obs[2], latest[2]);
+    assert_eq!(obs[1], LunarLander::new(config).unwrap().reset(Some(7)));
+    let err = vec.reset_into(&[None], None, &mut obs).unwrap_err();
+    assert!(
+        matches!(err, EnvError::BatchSize { what: "seeds", .. }),
+        "{err}"
+    );
 }

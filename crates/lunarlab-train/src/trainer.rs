@@ -11,8 +11,9 @@ use lunarlab_tabular::QFunction;
 
 use crate::{AgentConfig, TrainError};
 
-/// One agent in training, of either family.
-pub trait Trainer {
+/// One agent in training, of either family. `Send`, so that a loaded agent
+/// can live in a Python object.
+pub trait Trainer: Send {
     /// Plays one training episode and learns from it.
     fn train_episode(&mut self) -> Result<EpisodeLog, TrainError>;
     /// Episodes completed.
