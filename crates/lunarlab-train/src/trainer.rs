@@ -50,7 +50,7 @@ pub fn checkpoint_path(seed_dir: &Path) -> std::path::PathBuf {
 /// the same exploration draws.
 const EVALUATION_EXPLORATION_SEED: u64 = 0;
 
-impl<E: Env> Trainer for lunarlab_tabular::Trainer<E> {
+impl<E: Env + Send> Trainer for lunarlab_tabular::Trainer<E> {
     fn train_episode(&mut self) -> Result<EpisodeLog, TrainError> {
         Ok(lunarlab_tabular::Trainer::train_episode(self)?)
     }
@@ -103,7 +103,7 @@ impl<E: Env> Trainer for lunarlab_tabular::Trainer<E> {
     }
 }
 
-impl<E: Env> Trainer for lunarlab_dqn::Trainer<E> {
+impl<E: Env + Send> Trainer for lunarlab_dqn::Trainer<E> {
     fn train_episode(&mut self) -> Result<EpisodeLog, TrainError> {
         Ok(lunarlab_dqn::Trainer::train_episode(self)?)
     }
