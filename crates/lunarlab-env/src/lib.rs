@@ -37,4 +37,4 @@ pub use lander::{Action, LunarLander, Observation, Step, Termination};
 #[cfg(feature = "profile")]
 pub use physics::profile;
 pub use scene::{EngineFire, EngineKind, Scene};
-pub use vector::{AutoresetMode, VectorEnv, VectorStep};
+pub use vector::{AutoresetMode, BatchMut, VectorEnv, VectorStep};

@@ -1,0 +1,61 @@
+//! Rust errors as the Python exceptions a gymnasium user catches, with the
+//! Rust message unchanged.
+//!
+//! The exception classes live in `lunarlab/errors.py` (they subclass both
+//! gymnasium's and Python's own, which a Rust-defined class cannot); they are
+//! looked up only when an error is raised.
+
+use lunarlab_env::EnvError;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyType;
+
+/// A plain `ValueError`.
+pub(crate) fn value_error(message: impl Into<String>) -> PyErr {
+    PyValueError::new_err(message.into())
+}
+
+/// `lunarlab.errors.<name>` (or gymnasium's `ResetNeeded`), raised with
+/// `message`; a `ValueError` if the class cannot be found.
+fn raise(py: Python<'_>, module: &str, name: &str, message: String) -> PyErr {
+    let class = py
+        .import(module)
+        .and_then(|m| m.getattr(name))
+        .and_then(|c| c.cast_into::<PyType>().map_err(PyErr::from));
+    match class {
+        Ok(class) => PyErr::from_type(class, message),
+        Err(_) => value_error(message),
+    }
+}
+
+/// An action the environment cannot take: `lunarlab.errors.InvalidAction`
+/// (a `gymnasium.error.InvalidAction` and a `ValueError`).
+pub(crate) fn invalid_action(py: Python<'_>, message: String) -> PyErr {
+    raise(py, "lunarlab.errors", "InvalidAction", message)
+}
+
+/// The environment's own error, as the matching Python exception.
+pub(crate) fn env_error(py: Python<'_>, err: EnvError) -> PyErr {
+    let message = err.to_string();
+    match err {
+        EnvError::Config { .. } => raise(py, "lunarlab.errors", "InvalidConfig", message),
+        EnvError::DiscreteActionOutOfRange(_)
+        | EnvError::NonFiniteAction(..)
+        | EnvError::WrongActionKind { .. } => invalid_action(py, message),
+        EnvError::StepBeforeReset | EnvError::EpisodeOver | EnvError::CopyEpisodeOver { .. } => {
+            raise(py, "gymnasium.error", "ResetNeeded", message)
+        }
+        EnvError::BatchSize { .. } | EnvError::MixedConfigs => value_error(message),
+    }
+}
+
+/// A seed gymnasium would refuse: not an integer, negative, or (lunarlab's
+/// limit) wider than 64 bits.
+pub(crate) fn bad_seed(seed: &Bound<'_, PyAny>) -> PyErr {
+    let shown = seed
+        .repr()
+        .map_or_else(|_| "?".to_string(), |r| r.to_string());
+    value_error(format!(
+        "invalid seed {shown}: seeds are integers from 0 to 2**64 - 1"
+    ))
+}

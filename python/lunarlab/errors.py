@@ -1,0 +1,18 @@
+"""The exceptions lunarlab raises, each also the exception gymnasium's own
+Lunar Lander would raise for the same mistake, so existing ``except`` clauses
+keep working."""
+
+from __future__ import annotations
+
+import gymnasium
+
+
+class InvalidAction(gymnasium.error.InvalidAction, ValueError, AssertionError):
+    """An action outside the action space: wrong type or shape, out of range,
+    NaN or infinite. Gymnasium's Lunar Lander asserts on a bad discrete
+    action, hence ``AssertionError`` too."""
+
+
+class InvalidConfig(ValueError, AssertionError):
+    """A constructor argument gymnasium refuses (gravity outside (-12, 0),
+    which it asserts) or one that would give NaN observations."""
