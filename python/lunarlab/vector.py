@@ -89,7 +89,6 @@ class LunarLanderVectorEnv(VectorEnv):
         self.single_action_space = action_space(continuous)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._obs = self._new_obs()
         self._buffers = self._new_buffers()
 
     @property
@@ -152,7 +151,7 @@ class LunarLanderVectorEnv(VectorEnv):
                     f"True value, got reset_mask={mask}"
                 )
             mask = np.ascontiguousarray(mask)
-        obs = self._new_obs() if self.copy else self._obs
+        obs = self._new_obs() if self.copy else self._buffers[0]
         self._open().reset_into(seeds, mask, obs)
         return obs, {}
 

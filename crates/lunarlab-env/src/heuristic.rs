@@ -14,8 +14,10 @@ fn todo(s: &Observation) -> (f32, f32) {
     let mut angle_todo = (angle_target - s[4]) * 0.5 - s[5] * 1.0;
     let mut hover_todo = (hover_target - s[1]) * 0.5 - s[3] * 0.5;
     if s[6] != 0.0 || s[7] != 0.0 {
-        // Legs down: stop steering and only brake the fall.
-        angle_todo = 0.0;
+        // Legs down: stop steering and only brake the fall. Gymnasium sets
+        // the Python int 0, whose `-0 * 20` is +0.0; -0.0 here gives the
+        // same sign once negated.
+        angle_todo = -0.0;
         hover_todo = -s[3] * 0.5;
     }
     (angle_todo, hover_todo)

@@ -1,0 +1,85 @@
+"""`lunarlab.load_policy` on runs trained here by `lunarlab train`: its greedy
+actions replay the episodes `lunarlab` itself evaluated, step for step."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import lunarlab
+
+TEST_SEED_BASE = 2**40  # where `lunarlab train` starts its held-out episodes
+EVAL_EPISODES = 3
+
+
+def train(binary: Path, out: Path, algo: str, episodes: int, seeds: str) -> Path:
+    subprocess.run(
+        [str(binary), "train", "--algo", algo, "--set", f"episodes={episodes}",
+         "--eval-episodes", str(EVAL_EPISODES), "--seeds", seeds, "--out", str(out)],
+        check=True, capture_output=True,
+    )
+    return out
+
+
+@pytest.fixture(scope="module")
+def runs(lunarlab_bin: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    root = tmp_path_factory.mktemp("runs")
+    return {
+        "dqn": train(lunarlab_bin, root / "dqn", "dqn", 8, "0,1"),
+        "q-learning": train(lunarlab_bin, root / "q", "q-learning", 30, "0"),
+    }
+
+
+def replay_evaluation(policy: lunarlab.Policy, seed_dir: Path) -> None:
+    recorded = json.loads((seed_dir / "result.json").read_text())["evaluation"]["episodes"]
+    assert len(recorded) == EVAL_EPISODES
+    env = gym.make("lunarlab/LunarLander-v3", **policy.env_kwargs)
+    for k, episode in enumerate(recorded):
+        obs, _ = env.reset(seed=TEST_SEED_BASE + k)
+        score, length, done = 0.0, 0, False
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(policy(obs))
+            score += reward
+            length += 1
+            done = terminated or truncated
+        assert length == episode["length"]
+        assert score == pytest.approx(episode["score"], rel=1e-12, abs=1e-9)
+
+
+@pytest.mark.parametrize("algo", ["dqn", "q-learning"])
+def test_greedy_actions_replay_lunarlabs_own_evaluation(runs: dict[str, Path], algo: str) -> None:
+    policy = lunarlab.load_policy(runs[algo] / "seed-0")
+    assert (policy.algorithm, policy.seed, policy.heuristic) == (algo, 0, "off")
+    replay_evaluation(policy, runs[algo] / "seed-0")
+
+
+def test_batches_and_q_values(runs: dict[str, Path]) -> None:
+    policy = lunarlab.load_policy(runs["dqn"], seed=1)
+    assert policy.seed == 1
+    batch = np.stack([gym.make("LunarLander-v3").reset(seed=s)[0] for s in range(6)])
+    actions = policy(batch)
+    q = policy.q_values(batch)
+    assert actions.shape == (6,) and actions.dtype == np.int64
+    assert q.shape == (6, 4) and q.dtype == np.float64
+    assert np.array_equal(actions, np.argmax(q, axis=1))
+    assert policy(batch[0]) == actions[0] and np.array_equal(policy.q_values(batch[0]), q[0])
+    tabular = lunarlab.load_policy(runs["q-learning"])
+    assert tabular.q_values(batch).shape == (6, 4)
+
+
+def test_bad_paths_and_seeds(runs: dict[str, Path], tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="no lunarlab run"):
+        lunarlab.load_policy(tmp_path / "nothing")
+    with pytest.raises(ValueError, match=r"has seeds \[0, 1\]: pass seed="):
+        lunarlab.load_policy(runs["dqn"])
+    with pytest.raises(ValueError, match="seed 7"):
+        lunarlab.load_policy(runs["dqn"], seed=7)
+    with pytest.raises(ValueError, match="seed=1 was asked for"):
+        lunarlab.load_policy(runs["dqn"] / "seed-0", seed=1)
+    with pytest.raises(ValueError, match=r"shape \(8,\) or \(N, 8\)"):
+        lunarlab.load_policy(runs["q-learning"])(np.zeros((2, 3)))
