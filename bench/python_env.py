@@ -129,8 +129,6 @@ def best(results: list[dict[str, Any]]) -> dict[str, Any]:
 def lunarlab_vector(seconds: float, cores: int) -> dict[str, Any]:
     import gymnasium as gym
 
-    import lunarlab  # noqa: F401
-
     results = []
     for n in LUNARLAB_COPIES:
         env = gym.make_vec(
@@ -211,6 +209,8 @@ def versions() -> dict[str, str]:
 
 
 def measure(seconds: float) -> dict[str, Any]:
+    import lunarlab  # noqa: F401  (registers lunarlab/LunarLander-v3)
+
     cores = usable_cores()
     print(f"bench: {cores} cores, load average {os.getloadavg()}", file=sys.stderr)
     out: dict[str, Any] = {
