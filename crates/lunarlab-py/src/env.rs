@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use crate::config::env_config;
-use crate::errors;
+use crate::{errors, frames};
 
 /// What the Python object owns: the environment, its renderer when a render
 /// mode is set, and gymnasium's record of the seed.
@@ -45,11 +45,7 @@ pub struct Lander {
 
 impl Lander {
     fn state(&self) -> PyResult<MutexGuard<'_, State>> {
-        self.state.try_lock().map_err(|_| {
-            pyo3::exceptions::PyRuntimeError::new_err(
-                "this environment is in use by another thread; gymnasium environments are not thread-safe",
-            )
-        })
+        errors::lock(&self.state)
     }
 }
 
@@ -76,16 +72,7 @@ impl Lander {
         turbulence_power: f64,
         max_episode_steps: Option<u64>,
     ) -> PyResult<Lander> {
-        let renderer = match render_mode.as_deref() {
-            None => None,
-            Some("rgb_array") => Some(Renderer::new()),
-            Some(other) => {
-                return Err(errors::value_error(format!(
-                    "render_mode {other:?} is not supported: use None or \"rgb_array\" \
-                     (gymnasium.make(..., render_mode=\"human\") shows rgb_array frames in a window)"
-                )))
-            }
-        };
+        let renderer = frames::renderer_for(render_mode.as_deref())?;
         let config = env_config(
             py,
             continuous,
@@ -136,9 +123,7 @@ impl Lander {
         let obs = state.env.reset(seed);
         if let Some(renderer) = &mut state.renderer {
             renderer.reset();
-            if let Some(scene) = state.env.scene() {
-                renderer.update(&scene);
-            }
+            frames::follow(renderer, &state.env);
         }
         (PyArray1::from_slice(py, &obs), PyDict::new(py)).into_pyobject(py)
     }
@@ -159,9 +144,7 @@ impl Lander {
             .step(action)
             .map_err(|e| errors::env_error(py, e))?;
         if let Some(renderer) = &mut state.renderer {
-            if let Some(scene) = state.env.scene() {
-                renderer.update(&scene);
-            }
+            frames::follow(renderer, &state.env);
         }
         (
             PyArray1::from_slice(py, &step.obs),
@@ -180,16 +163,7 @@ impl Lander {
         let Some(renderer) = &state.renderer else {
             return Ok(None);
         };
-        let Some(scene) = state.env.scene() else {
-            return Err(errors::env_error(
-                py,
-                lunarlab_env::EnvError::StepBeforeReset,
-            ));
-        };
-        let frame = renderer.render(&scene);
-        let (width, height) = (frame.width() as usize, frame.height() as usize);
-        let array = PyArray1::from_vec(py, frame.into_rgb()).reshape([height, width, 3])?;
-        Ok(Some(array.into_any()))
+        frames::frame(py, renderer, &state.env).map(Some)
     }
 
     /// The render mode given at construction.

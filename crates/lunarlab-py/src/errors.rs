@@ -5,6 +5,8 @@
 //! gymnasium's and Python's own, which a Rust-defined class cannot); they are
 //! looked up only when an error is raised.
 
+use std::sync::{Mutex, MutexGuard};
+
 use lunarlab_env::EnvError;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -58,4 +60,15 @@ pub(crate) fn bad_seed(seed: &Bound<'_, PyAny>) -> PyErr {
     value_error(format!(
         "invalid seed {shown}: seeds are integers from 0 to 2**64 - 1"
     ))
+}
+
+/// The object's state, or a `RuntimeError` if another Python thread is using
+/// it (gymnasium environments are not thread-safe; waiting here while that
+/// thread needs the GIL back would deadlock).
+pub(crate) fn lock<'a, T>(state: &'a Mutex<T>) -> PyResult<MutexGuard<'a, T>> {
+    state.try_lock().map_err(|_| {
+        pyo3::exceptions::PyRuntimeError::new_err(
+            "this object is in use by another thread; gymnasium environments are not thread-safe",
+        )
+    })
 }

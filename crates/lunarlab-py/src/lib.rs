@@ -10,6 +10,7 @@
 mod config;
 mod env;
 mod errors;
+mod frames;
 mod policy;
 mod vector;
 

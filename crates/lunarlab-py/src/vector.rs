@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 
 use crate::config::env_config;
 use crate::env::parse_seed;
-use crate::errors;
+use crate::{errors, frames};
 
 /// The vector env, its per-copy renderers, and a reusable action buffer.
 struct State {
@@ -32,11 +32,7 @@ pub struct VectorLander {
 
 impl VectorLander {
     fn state(&self) -> PyResult<MutexGuard<'_, State>> {
-        self.state.try_lock().map_err(|_| {
-            pyo3::exceptions::PyRuntimeError::new_err(
-                "this vector environment is in use by another thread",
-            )
-        })
+        errors::lock(&self.state)
     }
 }
 
@@ -85,15 +81,7 @@ impl VectorLander {
         if num_threads == 0 {
             return Err(errors::value_error("num_threads must be at least 1, got 0"));
         }
-        let renderers = match render_mode {
-            None => None,
-            Some("rgb_array") => Some(vec![Renderer::new(); num_envs]),
-            Some(other) => {
-                return Err(errors::value_error(format!(
-                    "render_mode {other:?} is not supported: use None or \"rgb_array\""
-                )))
-            }
-        };
+        let renderers = frames::renderer_for(render_mode)?.map(|r| vec![r; num_envs]);
         let config = env_config(
             py,
             continuous,
@@ -151,9 +139,7 @@ impl VectorLander {
                 if mask.is_none_or(|m| m[i]) {
                     renderer.reset();
                 }
-                if let Some(scene) = env.scene() {
-                    renderer.update(&scene);
-                }
+                frames::follow(renderer, env);
             }
         }
         Ok(())
@@ -196,9 +182,7 @@ impl VectorLander {
             .map_err(|e| errors::env_error(py, e))?;
         if let Some(renderers) = &mut state.renderers {
             for (renderer, env) in renderers.iter_mut().zip(state.vec.envs()) {
-                if let Some(scene) = env.scene() {
-                    renderer.update(&scene);
-                }
+                frames::follow(renderer, env);
             }
         }
         Ok(())
@@ -211,17 +195,12 @@ impl VectorLander {
         let Some(renderers) = &state.renderers else {
             return Ok(None);
         };
-        let mut frames = Vec::with_capacity(self.num_envs);
-        for (renderer, env) in renderers.iter().zip(state.vec.envs()) {
-            let scene = env
-                .scene()
-                .ok_or_else(|| errors::env_error(py, lunarlab_env::EnvError::StepBeforeReset))?;
-            let frame = renderer.render(&scene);
-            let (width, height) = (frame.width() as usize, frame.height() as usize);
-            let array = PyArray1::from_vec(py, frame.into_rgb()).reshape([height, width, 3])?;
-            frames.push(array.into_any());
-        }
-        Ok(Some(frames))
+        renderers
+            .iter()
+            .zip(state.vec.envs())
+            .map(|(renderer, env)| frames::frame(py, renderer, env))
+            .collect::<PyResult<Vec<_>>>()
+            .map(Some)
     }
 
     /// Threads a batch is stepped on.
