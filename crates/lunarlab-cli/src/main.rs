@@ -10,6 +10,7 @@ mod progress;
 mod render;
 mod reproduce;
 mod rollout;
+mod slurm;
 mod train;
 
 use std::process::ExitCode;
@@ -47,8 +48,15 @@ enum Command {
     /// Reproduce every table and figure of the paper into an HTML report.
     #[command(after_help = reproduce::EXAMPLES)]
     Reproduce(reproduce::ReproduceArgs),
+    /// Show where a Slurm sweep (`--backend slurm`) stands: each task done,
+    /// running, pending or failed, with the logs of failures.
+    #[command(after_help = crate::slurm::STATUS_EXAMPLES)]
+    Status(slurm::StatusArgs),
     /// List the presets: every configuration the paper reports.
     Presets,
+    /// One task of a Slurm job array (what the array's script runs).
+    #[command(hide = true)]
+    SlurmTask(slurm::TaskArgs),
 }
 
 fn main() -> ExitCode {
@@ -61,6 +69,8 @@ fn main() -> ExitCode {
         Command::Plot(args) => plot::plot(&args),
         Command::Qsurface(args) => plot::qsurface(&args),
         Command::Reproduce(args) => reproduce::run(&args),
+        Command::Status(args) => slurm::status(&args),
+        Command::SlurmTask(args) => slurm::task(&args),
         Command::Presets => {
             for (family, name, text) in lunarlab_train::PRESETS {
                 println!("{name:<28} {family:<8} {}", describe(text));

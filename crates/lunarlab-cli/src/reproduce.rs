@@ -13,7 +13,9 @@ use anyhow::{Context, Result};
 use clap::Args;
 use lunarlab_env::LunarLanderConfig;
 use lunarlab_eval::EVAL_SEED_BASE;
-use lunarlab_paper::reproduce::{timed, train, Setup, StageTime, Trained};
+use lunarlab_paper::reproduce::{
+    prepare, timed, train, Setup, StageTime, Trained, CHECKPOINT_EVERY,
+};
 use lunarlab_paper::{named_plan, Reproduction};
 use lunarlab_train::{in_parallel, Origin, Protocol};
 
@@ -23,6 +25,7 @@ use crate::episode::EpisodeArgs;
 use crate::interrupt;
 use crate::progress::Progress;
 use crate::render::record;
+use crate::slurm::{Backend, SlurmArgs, StatusArgs, Sweep};
 
 /// Examples shown by `lunarlab reproduce --help`.
 pub const EXAMPLES: &str = "Examples:
@@ -59,6 +62,16 @@ pub struct ReproduceArgs {
     /// protocol the preset plans].
     #[arg(long, value_parser = ["paper", "lunarlab"])]
     protocol: Option<String>,
+    /// Where the `--backend slurm` sweep of `--out` stands (as `lunarlab
+    /// status`), instead of reproducing.
+    #[arg(long)]
+    status: bool,
+    /// Only build the report: every seed must have finished (the Slurm
+    /// finishing job runs this).
+    #[arg(long, hide = true)]
+    finished_only: bool,
+    #[command(flatten)]
+    slurm: SlurmArgs,
 }
 
 /// The command line as text; arguments that are not UTF-8 are shown lossily
@@ -120,6 +133,44 @@ fn draw_figures(r: &Reproduction, out: &Path, jobs: usize) -> Result<()> {
     Ok(())
 }
 
+/// `--backend slurm`: every (experiment, seed) as one array task, then the
+/// report as a job that builds it from the finished runs.
+fn submit_to_slurm(setup: &Setup, args: &ReproduceArgs) -> Result<()> {
+    let out = std::path::absolute(&args.out)?;
+    let mut tasks = Vec::new();
+    for (experiment, run) in prepare(setup)? {
+        let path = std::path::absolute(run.path())?;
+        for &seed in run.seeds() {
+            tasks.push(lunarlab_slurm::TaskEntry {
+                run: path.clone(),
+                seed,
+                label: format!("{} s{seed}", experiment.id),
+            });
+        }
+    }
+    let mut finish: Vec<String> = ["reproduce", "--preset", &args.preset, "--out"]
+        .map(String::from)
+        .to_vec();
+    finish.push(out.display().to_string());
+    finish.extend(["--jobs".to_string(), args.slurm.cpus_per_task.to_string()]);
+    if let Some(seeds) = args.seeds {
+        finish.extend(["--seeds".to_string(), seeds.to_string()]);
+    }
+    if let Some(protocol) = &args.protocol {
+        finish.extend(["--protocol".to_string(), protocol.clone()]);
+    }
+    finish.push("--finished-only".to_string());
+    let sweep = Sweep {
+        out,
+        tasks,
+        checkpoint_every: CHECKPOINT_EVERY,
+        eval_episodes: setup.plan.eval_episodes,
+        finish,
+        name: format!("lunarlab-{}", args.preset),
+    };
+    crate::slurm::submit(sweep, &args.slurm)
+}
+
 fn print_stage(t: &StageTime) {
     eprintln!(
         "stage done: {}: {} runs in {:.1} s",
@@ -129,6 +180,12 @@ fn print_stage(t: &StageTime) {
 
 /// Runs `lunarlab reproduce`.
 pub fn run(args: &ReproduceArgs) -> Result<()> {
+    if args.status {
+        return crate::slurm::status(&StatusArgs {
+            out: args.out.clone(),
+            wait: args.slurm.wait,
+        });
+    }
     let (plan, plan_text) = named_plan(&args.preset, args.seeds)?;
     let protocols = match &args.protocol {
         None => plan.protocols(),
@@ -177,10 +234,14 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         },
         machine: lunarlab_paper::reproduce::machine(),
         built_by: format!("lunarlab {version}, commit {commit}"),
+        train: !args.finished_only,
         interrupted: &interrupt::requested,
         progress: &progress,
         on_stage: &print_stage,
     };
+    if args.slurm.backend == Backend::Slurm {
+        return submit_to_slurm(&setup, args);
+    }
     let mut times = Vec::new();
     let reproduction = match train(&setup, &mut times)? {
         Trained::Done(reproduction) => reproduction,

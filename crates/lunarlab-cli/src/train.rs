@@ -13,6 +13,7 @@ use lunarlab_train::{
 
 use crate::interrupt;
 use crate::progress::Progress;
+use crate::slurm::{Backend, SlurmArgs, Sweep};
 
 /// Examples shown by `lunarlab train --help`.
 pub const EXAMPLES: &str = "Examples:
@@ -72,6 +73,12 @@ pub struct TrainArgs {
     /// Evaluation episodes per seed at the end of training.
     #[arg(long, default_value_t = 100)]
     eval_episodes: usize,
+    /// Only summarise: every seed must have finished (the Slurm finishing
+    /// job runs this).
+    #[arg(long, hide = true)]
+    finished_only: bool,
+    #[command(flatten)]
+    slurm: SlurmArgs,
 }
 
 /// Runs `lunarlab train`.
@@ -107,6 +114,24 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             Run::create(&out, &config, &seeds, &origin, existing)?
         }
     };
+    if args.slurm.backend == Backend::Slurm {
+        return submit_to_slurm(&run, args);
+    }
+    if args.finished_only {
+        let unfinished: Vec<u64> = run
+            .seeds()
+            .iter()
+            .copied()
+            .filter(|&s| run.result(s).is_none())
+            .collect();
+        if !unfinished.is_empty() {
+            anyhow::bail!(
+                "seeds {unfinished:?} of {} are not trained (see `lunarlab status {}`)",
+                run.path().display(),
+                run.path().display()
+            );
+        }
+    }
     let manifest = run.manifest();
     let seeds = run.seeds();
     let jobs = args
@@ -147,6 +172,42 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     let summary = run.summarise(results)?;
     print_summary(&summary, progress.elapsed());
     Ok(())
+}
+
+/// `--backend slurm`: one task per seed, then the summary as a job.
+fn submit_to_slurm(run: &Run, args: &TrainArgs) -> Result<()> {
+    let path = std::path::absolute(run.path())?;
+    let name = format!("lunarlab-{}", run.manifest().algo);
+    let tasks = run
+        .seeds()
+        .iter()
+        .map(|&seed| lunarlab_slurm::TaskEntry {
+            run: path.clone(),
+            seed,
+            label: format!("seed {seed}"),
+        })
+        .collect();
+    let finish = [
+        "train",
+        "--resume",
+        &path.display().to_string(),
+        "--eval-episodes",
+        &args.eval_episodes.to_string(),
+        "--checkpoint-every",
+        &args.checkpoint_every.to_string(),
+        "--finished-only",
+    ]
+    .map(String::from)
+    .to_vec();
+    let sweep = Sweep {
+        out: path.clone(),
+        tasks,
+        checkpoint_every: args.checkpoint_every,
+        eval_episodes: args.eval_episodes,
+        finish,
+        name,
+    };
+    crate::slurm::submit(sweep, &args.slurm)
 }
 
 fn print_summary(s: &RunSummary, elapsed: std::time::Duration) {

@@ -18,6 +18,9 @@ use serde::Serialize;
 
 use crate::{Outcome, PaperError, Plan, Reproduction, Stage, EPSILONS, EPSILON_OF, EXPERIMENTS};
 
+/// Episodes between checkpoints of every reproduction run.
+pub const CHECKPOINT_EVERY: u64 = 50;
+
 /// How long a stage took, for the closing lines and `timings.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct StageTime {
@@ -53,6 +56,9 @@ pub struct Setup<'a> {
     pub machine: String,
     /// The program, for the report ("lunarlab 0.1.0, commit abc").
     pub built_by: String,
+    /// Train unfinished seeds (`false`: every seed must be finished
+    /// already, as when the Slurm finishing job builds the report).
+    pub train: bool,
     /// Asked between episodes; `true` checkpoints and stops.
     pub interrupted: &'a (dyn Fn() -> bool + Sync),
     /// Where training progress goes.
@@ -103,23 +109,20 @@ pub fn machine() -> String {
     format!("{cpu}, {cores} cores available")
 }
 
-/// Trains and evaluates every experiment of the plan and gathers what the
-/// report is made of; the stages' times are appended to `times`. Every run
-/// folder is checked (or made) before any training starts.
-pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, PaperError> {
+/// The plan's experiments for the setup's protocols, each with its run
+/// folder under `<out>/runs/`, made or checked against its configuration
+/// before anything trains (what both backends start from).
+pub fn prepare(setup: &Setup) -> Result<Vec<(&'static crate::Experiment, Run)>, PaperError> {
     let root = setup.out.join("runs");
     std::fs::create_dir_all(&root).map_err(|source| PaperError::Write {
         path: root.clone(),
         source,
     })?;
     let plan = &setup.plan;
-    let planned: Vec<&crate::Experiment> = EXPERIMENTS
+    EXPERIMENTS
         .iter()
         .filter(|e| setup.protocols.contains(&e.stage.part()))
         .filter(|e| !plan.seeds_of(e).is_empty())
-        .collect();
-    let runs = planned
-        .iter()
         .map(|e| {
             let in_experiment = |source| PaperError::Experiment { id: e.id, source };
             let config = crate::plan::config_of(plan, e).map_err(in_experiment)?;
@@ -130,18 +133,47 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
             let existing = Existing::KeepSame {
                 replace_other: setup.force,
             };
-            Run::create(
+            let run = Run::create(
                 &root.join(e.id),
                 &config,
                 &plan.seeds_of(e),
                 &origin,
                 existing,
             )
-            .map_err(in_experiment)
+            .map_err(in_experiment)?;
+            Ok((e, run))
         })
-        .collect::<Result<Vec<Run>, PaperError>>()?;
+        .collect()
+}
+
+/// Trains and evaluates every experiment of the plan and gathers what the
+/// report is made of; the stages' times are appended to `times`. Every run
+/// folder is checked (or made) before any training starts.
+pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, PaperError> {
+    let prepared = prepare(setup)?;
+    let (planned, runs): (Vec<&crate::Experiment>, Vec<Run>) = prepared.into_iter().unzip();
+    let plan = &setup.plan;
+    if !setup.train {
+        let unfinished: Vec<String> = planned
+            .iter()
+            .zip(&runs)
+            .flat_map(|(e, run)| {
+                run.seeds()
+                    .iter()
+                    .filter(|&&seed| run.result(seed).is_none())
+                    .map(move |seed| format!("{} s{seed}", e.id))
+            })
+            .collect();
+        if !unfinished.is_empty() {
+            return Err(PaperError::Incomplete(format!(
+                "{} seeds are not trained: {}",
+                unfinished.len(),
+                unfinished.join(", ")
+            )));
+        }
+    }
     let options = TrainOptions {
-        checkpoint_every: 50,
+        checkpoint_every: CHECKPOINT_EVERY,
         eval_episodes: plan.eval_episodes,
         interrupted: setup.interrupted,
         progress: setup.progress,
