@@ -490,10 +490,13 @@ fn run(program: &str, args: &[String]) -> Result<String, SlurmError> {
             source,
         })?;
     if !output.status.success() {
-        return Err(SlurmError::Failed {
-            command,
-            stderr: String::from_utf8_lossy(&output.stderr).trim().to_string(),
-        });
+        let mut stderr = String::from_utf8_lossy(&output.stderr).trim().to_string();
+        if stderr.contains("configuration source") {
+            stderr.push_str(
+                " (Slurm found no slurm.conf: set SLURM_CONF; `bash tools/slurm-local.sh start` prints it for the local cluster)",
+            );
+        }
+        return Err(SlurmError::Failed { command, stderr });
     }
     Ok(String::from_utf8_lossy(&output.stdout).into_owned())
 }
@@ -549,6 +552,63 @@ fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, SlurmError>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn plan() -> Plan {
+        Plan {
+            binary: PathBuf::from("/opt/it's here/lunarlab"),
+            workdir: PathBuf::from("/work"),
+            checkpoint_every: 50,
+            eval_episodes: 100,
+            tasks: vec![TaskEntry {
+                run: PathBuf::from("/work/runs/dqn"),
+                seed: 3,
+                label: "dqn s3".into(),
+            }],
+            finish: vec!["reproduce".into(), "--out".into(), "/work/out dir".into()],
+            options: SlurmOptions {
+                job_name: "lunarlab-x".into(),
+                partition: Some("cpu".into()),
+                time: Some("1:00:00".into()),
+                cpus_per_task: 2,
+                mem: None,
+                max_parallel: Some(4),
+                signal_seconds: 90,
+                sbatch_args: vec![],
+            },
+        }
+    }
+
+    #[test]
+    fn a_plan_is_written_and_read_back_with_its_scripts() {
+        let dir = tempfile::tempdir().unwrap();
+        let plan = plan();
+        plan.write(dir.path()).unwrap();
+        assert_eq!(Plan::read(dir.path()).unwrap(), plan);
+        let array = std::fs::read_to_string(dir.path().join(script::ARRAY)).unwrap();
+        for line in [
+            "#SBATCH --requeue",
+            "#SBATCH --signal=B:TERM@90",
+            "#SBATCH --time=1:00:00",
+            "#SBATCH --cpus-per-task=2",
+        ] {
+            assert!(array.contains(line), "{line} missing:\n{array}");
+        }
+        assert!(
+            array.contains(r"'/opt/it'\''s here/lunarlab' slurm-task"),
+            "{array}"
+        );
+        let finish = std::fs::read_to_string(dir.path().join(script::FINISH)).unwrap();
+        assert!(
+            finish.contains("'reproduce' '--out' '/work/out dir'"),
+            "{finish}"
+        );
+        assert!(!finish.contains("--requeue"), "{finish}");
+        let err = plan.task(1, dir.path()).unwrap_err().to_string();
+        assert!(
+            err.contains("task 1") && err.contains("has 1 tasks"),
+            "{err}"
+        );
+    }
 
     #[test]
     fn indices_become_slurm_ranges() {
