@@ -101,7 +101,7 @@ fn tiny_reproduction_through_slurm_equals_the_local_one() {
         "--out",
         local.to_str().unwrap(),
     ]);
-    let stderr = ok(&[
+    let through_slurm = [
         "reproduce",
         "--preset",
         "tiny",
@@ -110,7 +110,8 @@ fn tiny_reproduction_through_slurm_equals_the_local_one() {
         "--backend",
         "slurm",
         "--wait",
-    ]);
+    ];
+    let stderr = ok(&through_slurm);
     assert!(stderr.contains("finishing job done"), "{stderr}");
     same_files(
         &local,
@@ -131,16 +132,7 @@ fn tiny_reproduction_through_slurm_equals_the_local_one() {
         "{stdout}"
     );
     // Submitting again reruns nothing: every task is done.
-    let again = ok(&[
-        "reproduce",
-        "--preset",
-        "tiny",
-        "--out",
-        remote.to_str().unwrap(),
-        "--backend",
-        "slurm",
-        "--wait",
-    ]);
+    let again = ok(&through_slurm);
     assert!(again.contains("tasks are done"), "{again}");
 }
 
