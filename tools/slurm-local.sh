@@ -59,6 +59,9 @@ AuthInfo=cred_expire=10
 ProctrackType=proctrack/linuxproc
 TaskPlugin=task/none
 SchedulerType=sched/backfill
+# Look at pending jobs every 2 s, not Slurm's 60: a requeued task becomes
+# eligible by the clock, and only this loop notices.
+SchedulerParameters=sched_interval=2,bf_interval=5
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
 StateSaveLocation=$dir/state
