@@ -46,13 +46,8 @@ class VectorLander:
         num_envs: int,
         autoreset_mode: str,
         num_threads: int,
-        render_mode: str | None = None,
-        continuous: bool = False,
-        gravity: float = -10.0,
-        enable_wind: bool = False,
-        wind_power: float = 15.0,
-        turbulence_power: float = 1.5,
-        max_episode_steps: int | None = None,
+        render_mode: str | None,
+        env: dict[str, Any],
     ) -> VectorLander: ...
     def reset_into(
         self, seeds: list[int | None], mask: np.ndarray | None, obs: np.ndarray

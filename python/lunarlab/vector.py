@@ -68,12 +68,14 @@ class LunarLanderVectorEnv(VectorEnv):
             }[self.autoreset_mode],
             int(num_threads),
             render_mode,
-            continuous,
-            gravity,
-            enable_wind,
-            wind_power,
-            turbulence_power,
-            max_episode_steps,
+            {
+                "continuous": continuous,
+                "gravity": gravity,
+                "enable_wind": enable_wind,
+                "wind_power": wind_power,
+                "turbulence_power": turbulence_power,
+                "max_episode_steps": max_episode_steps,
+            },
         )
         warn_config(self._core._config_warnings())
         self.num_envs = int(num_envs)

@@ -10,7 +10,7 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::config::env_config;
+use crate::config::EnvKwargs;
 use crate::{errors, frames};
 
 /// What the Python object owns: the environment, its renderer when a render
@@ -73,15 +73,15 @@ impl Lander {
         max_episode_steps: Option<u64>,
     ) -> PyResult<Lander> {
         let renderer = frames::renderer_for(render_mode.as_deref())?;
-        let config = env_config(
-            py,
+        let config = EnvKwargs {
             continuous,
             gravity,
             enable_wind,
             wind_power,
             turbulence_power,
             max_episode_steps,
-        )?;
+        }
+        .config(py)?;
         let env = LunarLander::new_as_gymnasium(config).map_err(|e| errors::env_error(py, e))?;
         Ok(Lander {
             state: Mutex::new(State {

@@ -11,7 +11,7 @@ use numpy::{
 };
 use pyo3::prelude::*;
 
-use crate::config::env_config;
+use crate::config::EnvKwargs;
 use crate::env::parse_seed;
 use crate::{errors, frames};
 
@@ -39,31 +39,13 @@ impl VectorLander {
 #[pymethods]
 impl VectorLander {
     #[new]
-    #[pyo3(signature = (
-        num_envs,
-        autoreset_mode,
-        num_threads,
-        render_mode = None,
-        continuous = false,
-        gravity = -10.0,
-        enable_wind = false,
-        wind_power = 15.0,
-        turbulence_power = 1.5,
-        max_episode_steps = None,
-    ))]
-    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         num_envs: usize,
         autoreset_mode: &str,
         num_threads: usize,
         render_mode: Option<&str>,
-        continuous: bool,
-        gravity: f64,
-        enable_wind: bool,
-        wind_power: f64,
-        turbulence_power: f64,
-        max_episode_steps: Option<u64>,
+        env: EnvKwargs,
     ) -> PyResult<VectorLander> {
         let mode = match autoreset_mode {
             "NextStep" => AutoresetMode::NextStep,
@@ -82,15 +64,7 @@ impl VectorLander {
             return Err(errors::value_error("num_threads must be at least 1, got 0"));
         }
         let renderers = frames::renderer_for(render_mode)?.map(|r| vec![r; num_envs]);
-        let config = env_config(
-            py,
-            continuous,
-            gravity,
-            enable_wind,
-            wind_power,
-            turbulence_power,
-            max_episode_steps,
-        )?;
+        let config = env.config(py)?;
         let envs = (0..num_envs)
             .map(|_| LunarLander::new_as_gymnasium(config))
             .collect::<Result<Vec<_>, _>>()
@@ -103,7 +77,7 @@ impl VectorLander {
                 renderers,
                 actions: Vec::with_capacity(num_envs),
             }),
-            continuous,
+            continuous: env.continuous,
             num_envs,
         })
     }
