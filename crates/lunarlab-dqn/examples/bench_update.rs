@@ -1,7 +1,7 @@
 //! Microseconds per DQN update (batch 64 and 1024) and per greedy action,
 //! on one thread, with the paper's network; prints one JSON object per line.
 //!
-//! `cargo run --release -p lunarlab-dqn --example bench_update -- [--ms 2000] [--no-ftz] [--rule dqn]`
+//! `cargo run --release -p lunarlab-dqn --example bench_update -- [--ms 2000] [--no-ftz] [--rule dqn] [--batch 64]`
 //!
 //! `us` is thread CPU time per call (robust to other processes sharing the
 //! cores), `wall_us` wall-clock time; both medians over rounds.
@@ -80,7 +80,11 @@ fn main() {
         .map_or(2.6, |mhz| mhz / 1000.0);
     let peak_gflops = 2.0 * 16.0 * 2.0 * ghz;
 
-    for batch_size in [64usize, 1024] {
+    let batches: Vec<usize> = match flag("--batch") {
+        Some(b) => vec![b.parse().expect("--batch takes a batch size")],
+        None => vec![64, 1024],
+    };
+    for batch_size in batches {
         let config = DqnConfig {
             batch_size,
             flush_denormals: ftz,

@@ -2,7 +2,9 @@
 //! the paper's vanishing-bias heuristic, on a small hand-written CPU MLP.
 //!
 //! * [`Mlp`]: fully connected ReLU network (8 -> 256 -> 128 -> 64 -> 4 by
-//!   default) with manual backprop on `matrixmultiply`'s sgemm, all buffers
+//!   default) with manual backprop on our own AVX-512 matrix products (bias,
+//!   ReLU and the ReLU mask fused in; the same bits as `matrixmultiply`'s
+//!   sgemm, which remains the fallback on other CPUs), all buffers
 //!   preallocated; [`Adam`] and [`soft_update`].
 //! * [`TargetRule`]: the only difference between the agents, applied by
 //!   [`td_targets`]. Every rule bootstraps through `(1 - terminated)`: a
@@ -42,6 +44,7 @@ mod checkpoint;
 mod config;
 mod denormal;
 mod error;
+mod gemm;
 mod mlp;
 mod optim;
 mod replay;

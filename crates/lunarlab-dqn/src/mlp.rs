@@ -13,6 +13,7 @@
 
 use lunarlab_rng::Generator;
 
+use crate::gemm::{relu, BLayout, Epilogue, Gemm};
 use crate::DqnError;
 
 /// Where one layer's weights and bias sit in the flat parameter vector.
@@ -180,25 +181,26 @@ impl Mlp {
             let z = &mut after[0][..batch * layer.fan_out];
             let w = &self.params[layer.w..layer.b];
             let b = &self.params[layer.b..layer.b + layer.fan_out];
-            // Z = A W, then + b and ReLU in one pass.
-            sgemm(
-                batch,
-                layer.fan_in,
-                layer.fan_out,
-                a,
-                Trans::No,
-                w,
-                Trans::No,
-                z,
-            );
-            for row in z.chunks_exact_mut(layer.fan_out) {
-                if l == last {
-                    row.iter_mut().zip(b).for_each(|(v, &bias)| *v += bias);
-                } else {
-                    row.iter_mut()
-                        .zip(b)
-                        .for_each(|(v, &bias)| *v = relu(*v + bias));
+            let epilogue = if l == last {
+                Epilogue::Bias(b)
+            } else {
+                Epilogue::BiasRelu(b)
+            };
+            if batch <= SMALL_M {
+                forward_rows(a, w, layer.fan_in, z, epilogue);
+            } else {
+                Gemm {
+                    m: batch,
+                    k: layer.fan_in,
+                    n: layer.fan_out,
+                    a,
+                    rsa: layer.fan_in,
+                    csa: 1,
+                    b: w,
+                    b_layout: BLayout::Rows,
+                    epilogue,
                 }
+                .run(z);
             }
         }
         ws.output()
@@ -219,40 +221,37 @@ impl Mlp {
             let a_prev = &ws.acts[l][..batch * layer.fan_in];
             // dW = A_prev^T dZ
             let (gw, gb) = grads[layer.w..layer.b + layer.fan_out].split_at_mut(layer.b - layer.w);
-            sgemm(
-                layer.fan_in,
-                batch,
-                layer.fan_out,
-                a_prev,
-                Trans::Yes,
-                dz,
-                Trans::No,
-                gw,
-            );
-            // db = column sums of dZ
+            Gemm {
+                m: layer.fan_in,
+                k: batch,
+                n: layer.fan_out,
+                a: a_prev,
+                rsa: 1,
+                csa: layer.fan_in,
+                b: dz,
+                b_layout: BLayout::Rows,
+                epilogue: Epilogue::None,
+            }
+            .run(gw);
+            // db = column sums of dZ, row by row.
             gb.copy_from_slice(&dz[..layer.fan_out]);
             for row in dz.chunks_exact(layer.fan_out).skip(1) {
-                gb.iter_mut().zip(row).for_each(|(g, &d)| *g += d);
+                add_assign(gb, row);
             }
             if l > 0 {
                 // dZ_prev = (dZ W^T) * relu'(Z_prev); relu' read off A_prev > 0.
-                let w = &self.params[layer.w..layer.b];
-                let dz_prev = &mut lower[l - 1][..batch * layer.fan_in];
-                sgemm(
-                    batch,
-                    layer.fan_out,
-                    layer.fan_in,
-                    dz,
-                    Trans::No,
-                    w,
-                    Trans::Yes,
-                    dz_prev,
-                );
-                // A select, not a conditional store, so that it vectorises.
-                dz_prev
-                    .iter_mut()
-                    .zip(a_prev)
-                    .for_each(|(d, &a)| *d = if a > 0.0 { *d } else { 0.0 });
+                Gemm {
+                    m: batch,
+                    k: layer.fan_out,
+                    n: layer.fan_in,
+                    a: dz,
+                    rsa: layer.fan_out,
+                    csa: 1,
+                    b: &self.params[layer.w..layer.b],
+                    b_layout: BLayout::Transposed,
+                    epilogue: Epilogue::Gate(a_prev),
+                }
+                .run(&mut lower[l - 1][..batch * layer.fan_in]);
             }
         }
     }
@@ -270,73 +269,63 @@ impl Mlp {
     }
 }
 
-/// ReLU that keeps NaN (as PyTorch's does), so a diverged network shows
-/// up in the loss instead of being silently zeroed (`f32::max` drops NaN).
-#[inline]
-fn relu(v: f32) -> f32 {
-    if v < 0.0 {
-        0.0
-    } else {
-        v
-    }
-}
-
-/// Whether a matrix operand is used as stored or transposed.
-#[derive(Clone, Copy)]
-enum Trans {
-    No,
-    Yes,
-}
-
-/// Up to this many rows, [`sgemm`] skips `matrixmultiply` (whose packing of
-/// B costs more than the product itself at batch 1).
+/// Up to this many rows, the forward pass skips [`Gemm`] (whose packing of
+/// `B` costs more than the product itself at batch 1).
 const SMALL_M: usize = 4;
 
-/// `C (m x n) = op(A) (m x k) * op(B) (k x n)`, all stored row-major, through
-/// `matrixmultiply::sgemm` (single-threaded), or a plain loop for tiny `m`.
-#[allow(clippy::too_many_arguments)]
-fn sgemm(m: usize, k: usize, n: usize, a: &[f32], ta: Trans, b: &[f32], tb: Trans, c: &mut [f32]) {
-    assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n);
-    if m <= SMALL_M && matches!((ta, tb), (Trans::No, Trans::No)) {
-        // A few rows (acting): sum rows of B scaled by A, no packing.
-        for (a_row, c_row) in a.chunks_exact(k).zip(c.chunks_exact_mut(n)).take(m) {
-            c_row.fill(0.0);
-            for (&x, b_row) in a_row.iter().zip(b.chunks_exact(n)) {
-                c_row.iter_mut().zip(b_row).for_each(|(c, &w)| *c += x * w);
-            }
-        }
+/// `z = epilogue(a w)` for a few rows, accumulating each row as a sum of
+/// `w`'s rows scaled by `a` (a multiply, then an add: no FMA), 16 lanes wide
+/// on AVX-512 and the same bits either way.
+fn forward_rows(a: &[f32], w: &[f32], k: usize, z: &mut [f32], epilogue: Epilogue) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::gemm::avx512() {
+        // SAFETY: the CPU has AVX-512F.
+        unsafe { forward_rows_avx512(a, w, k, z, epilogue) };
         return;
     }
-    // Row-major op(A)[i][p]: stored A is m x k (rs k, cs 1) or k x m (rs 1, cs m).
-    let (rsa, csa) = match ta {
-        Trans::No => (k as isize, 1),
-        Trans::Yes => (1, m as isize),
-    };
-    let (rsb, csb) = match tb {
-        Trans::No => (n as isize, 1),
-        Trans::Yes => (1, k as isize),
-    };
-    // SAFETY: the asserts above bound every index sgemm reads (A: m*k, B:
-    // k*n) or writes (C: m*n) for these strides; C does not alias A or B
-    // because it is a distinct `&mut` borrow.
-    unsafe {
-        matrixmultiply::sgemm(
-            m,
-            k,
-            n,
-            1.0,
-            a.as_ptr(),
-            rsa,
-            csa,
-            b.as_ptr(),
-            rsb,
-            csb,
-            0.0,
-            c.as_mut_ptr(),
-            n as isize,
-            1,
-        );
+    forward_rows_portable(a, w, k, z, epilogue);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn forward_rows_avx512(a: &[f32], w: &[f32], k: usize, z: &mut [f32], epilogue: Epilogue) {
+    forward_rows_portable(a, w, k, z, epilogue);
+}
+
+#[inline(always)]
+fn forward_rows_portable(a: &[f32], w: &[f32], k: usize, z: &mut [f32], epilogue: Epilogue) {
+    let n = w.len() / k;
+    for (a_row, z_row) in a.chunks_exact(k).zip(z.chunks_exact_mut(n)) {
+        z_row.fill(0.0);
+        for (&x, w_row) in a_row.iter().zip(w.chunks_exact(n)) {
+            z_row.iter_mut().zip(w_row).for_each(|(z, &w)| *z += x * w);
+        }
+        match epilogue {
+            Epilogue::Bias(b) => z_row.iter_mut().zip(b).for_each(|(v, &b)| *v += b),
+            Epilogue::BiasRelu(b) => z_row
+                .iter_mut()
+                .zip(b)
+                .for_each(|(v, &b)| *v = relu(*v + b)),
+            Epilogue::None | Epilogue::Gate(_) => unreachable!("forward epilogues only"),
+        }
     }
+}
+
+/// `acc += row`, element by element (16 lanes wide on AVX-512).
+fn add_assign(acc: &mut [f32], row: &[f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::gemm::avx512() {
+        // SAFETY: the CPU has AVX-512F.
+        unsafe { add_assign_avx512(acc, row) };
+        return;
+    }
+    acc.iter_mut().zip(row).for_each(|(g, &d)| *g += d);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn add_assign_avx512(acc: &mut [f32], row: &[f32]) {
+    acc.iter_mut().zip(row).for_each(|(g, &d)| *g += d);
 }
 
 #[cfg(test)]

@@ -93,14 +93,80 @@ impl Adam {
             "soft update between different networks"
         );
         let (step_size, bias2_sqrt) = self.next_step();
-        let (b1, b2, eps, keep) = (self.beta1, self.beta2, self.eps, 1.0 - tau);
-        for ((((p, &g), m), v), q) in params
-            .iter_mut()
-            .zip(grads)
-            .zip(self.m.iter_mut())
-            .zip(self.v.iter_mut())
-            .zip(target.iter_mut())
-        {
+        let rule = AdamRule {
+            b1: self.beta1,
+            b2: self.beta2,
+            eps: self.eps,
+            step_size,
+            bias2_sqrt,
+            tau,
+        };
+        rule.apply(params, grads, &mut self.m, &mut self.v, target);
+    }
+}
+
+/// One Adam step's constants, applied element by element.
+#[derive(Clone, Copy)]
+struct AdamRule {
+    b1: f32,
+    b2: f32,
+    eps: f32,
+    step_size: f32,
+    bias2_sqrt: f32,
+    tau: f32,
+}
+
+impl AdamRule {
+    /// The step and soft update on slices of equal length; 16 lanes wide on
+    /// AVX-512 (the same bits: every operation is elementwise and rounded
+    /// as written, with no FMA contraction).
+    fn apply(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], q: &mut [f32]) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::gemm::avx512() {
+            // SAFETY: the CPU has AVX-512F.
+            unsafe { self.apply_avx512(p, g, m, v, q) };
+            return;
+        }
+        self.apply_portable(p, g, m, v, q);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn apply_avx512(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], q: &mut [f32]) {
+        self.apply_portable(p, g, m, v, q);
+    }
+
+    #[inline(always)]
+    fn apply_portable(
+        &self,
+        p: &mut [f32],
+        g: &[f32],
+        m: &mut [f32],
+        v: &mut [f32],
+        q: &mut [f32],
+    ) {
+        let AdamRule {
+            b1,
+            b2,
+            eps,
+            step_size,
+            bias2_sqrt,
+            tau,
+        } = *self;
+        let keep = 1.0 - tau;
+        // After about 17,000 steps `sqrt(1 - b2^t)` rounds to exactly 1 in
+        // f32, and dividing by 1 changes no bits: skip that division (one of
+        // the two per element, and the divider is what bounds this loop).
+        if bias2_sqrt == 1.0 {
+            for ((((p, &g), m), v), q) in p.iter_mut().zip(g).zip(m).zip(v).zip(q) {
+                *m = b1 * *m + (1.0 - b1) * g;
+                *v = b2 * *v + (1.0 - b2) * g * g;
+                *p -= step_size * *m / (v.sqrt() + eps);
+                *q = tau * *p + keep * *q;
+            }
+            return;
+        }
+        for ((((p, &g), m), v), q) in p.iter_mut().zip(g).zip(m).zip(v).zip(q) {
             *m = b1 * *m + (1.0 - b1) * g;
             *v = b2 * *v + (1.0 - b2) * g * g;
             *p -= step_size * *m / (v.sqrt() / bias2_sqrt + eps);

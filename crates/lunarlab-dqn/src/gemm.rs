@@ -1,0 +1,704 @@
+//! The matrix products of [`crate::Mlp`], with their elementwise epilogues
+//! fused in, on AVX-512 when the CPU has it.
+//!
+//! Every product computes each element of `C = op(A) B` as
+//! `matrixmultiply::sgemm` does on AVX-512: a chain of fused multiply-adds
+//! over `k` in order, restarted from zero at every [`KC`] values of `k`, the
+//! chains added in order. So the results are the same bits as the
+//! `matrixmultiply` code this replaced (and its fallback on other CPUs), which
+//! keeps every recorded run reproducible; `tests::same_bits_as_matrixmultiply`
+//! checks it for every shape the network uses.
+//!
+//! What makes it faster on the network's small shapes:
+//! * bias, ReLU and the ReLU mask of backprop are applied while the tile is
+//!   still in registers, instead of in a second pass over memory;
+//! * `A` is never packed (its values are broadcast from where they lie),
+//!   and `B` is packed 128 rows of one 64-column panel at a time, into a
+//!   buffer that stays in L1 while every row tile reads it;
+//! * a 5 x 64 register tile (20 accumulators) keeps both FMA ports busy with
+//!   fewer loads per FMA than `matrixmultiply`'s 16 x 16 one;
+//! * the work splits into independent column panels, so [`Gemm::run`] can
+//!   hand them to two threads with no change in any result.
+
+#[cfg(target_arch = "x86_64")]
+use std::arch::x86_64::*;
+
+/// `matrixmultiply`'s block of `k` on AVX-512 (`S_KC`): each element's FMA
+/// chain restarts every `KC` values of `k`.
+pub(crate) const KC: usize = 256;
+
+/// Columns of one packed panel of `B` (four 16-lane vectors).
+const PANEL: usize = 64;
+
+/// Rows of one register tile: 5 rows x 4 vectors is 20 accumulators, and
+/// each step of `k` is 4 loads of `B` and 5 broadcasts of `A` for 20 FMAs.
+/// (Measured on the network's shapes: 5 x 64 beat 4 x 64, 6 x 64, 8 x 32,
+/// 12 x 32 and 14 x 32; with 6 rows the row pointers no longer fit in
+/// registers.)
+const MR: usize = 5;
+
+/// How `B` is stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum BLayout {
+    /// `B` is `k x n` row-major.
+    Rows,
+    /// `B` is the transpose of a stored `n x k` row-major matrix.
+    Transposed,
+}
+
+/// What happens to each finished element of `C`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Epilogue<'a> {
+    /// `C` as computed.
+    None,
+    /// `C + bias[j]`.
+    Bias(&'a [f32]),
+    /// `relu(C + bias[j])`, NaN kept (as PyTorch's ReLU).
+    BiasRelu(&'a [f32]),
+    /// `C` where `gate[i][j] > 0`, else 0 (the ReLU derivative read off the
+    /// layer's output; `gate` is `m x n` row-major).
+    Gate(&'a [f32]),
+}
+
+/// One product `C (m x n) = op(A) (m x k) * B (k x n)`, all row-major, with
+/// `op(A)[i][p] = a[i * rsa + p * csa]`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Gemm<'a> {
+    pub m: usize,
+    pub k: usize,
+    pub n: usize,
+    pub a: &'a [f32],
+    pub rsa: usize,
+    pub csa: usize,
+    pub b: &'a [f32],
+    pub b_layout: BLayout,
+    pub epilogue: Epilogue<'a>,
+}
+
+impl Gemm<'_> {
+    /// Number of column panels: the unit of work [`Gemm::run_panels`] splits.
+    pub fn panels(&self) -> usize {
+        self.n.div_ceil(PANEL)
+    }
+
+    fn check(&self, c: &[f32]) {
+        let (m, k, n) = (self.m, self.k, self.n);
+        assert!(m > 0 && k > 0 && n > 0, "empty product");
+        assert!(
+            (m - 1) * self.rsa + (k - 1) * self.csa < self.a.len(),
+            "A too short"
+        );
+        assert!(self.b.len() >= k * n, "B too short");
+        assert!(c.len() >= m * n, "C too short");
+        match self.epilogue {
+            Epilogue::None => {}
+            Epilogue::Bias(b) | Epilogue::BiasRelu(b) => assert!(b.len() >= n, "bias too short"),
+            Epilogue::Gate(g) => assert!(g.len() >= m * n, "gate too short"),
+        }
+    }
+
+    /// Computes all of `C`.
+    pub fn run(&self, c: &mut [f32]) {
+        self.check(c);
+        // SAFETY: `check` bounds every read and write for these panels.
+        unsafe { self.run_panels(0..self.panels(), c.as_mut_ptr()) }
+    }
+
+    /// Computes the columns of `C` in the given panels. Distinct panels
+    /// write distinct columns, so two threads may run disjoint ranges into
+    /// the same `C` at once.
+    ///
+    /// # Safety
+    /// [`Gemm::check`] must have passed for `c`'s full extent, `c` must be
+    /// valid for writes of `m * n` values, and no other thread may touch
+    /// these panels' columns meanwhile.
+    pub unsafe fn run_panels(&self, panels: std::ops::Range<usize>, c: *mut f32) {
+        #[cfg(target_arch = "x86_64")]
+        if avx512() {
+            // SAFETY: the CPU has AVX-512F; bounds are the caller's contract.
+            unsafe { self.run_avx512(panels, c) };
+            return;
+        }
+        // SAFETY: as above.
+        unsafe { self.run_portable(panels, c) }
+    }
+
+    /// The fallback: `matrixmultiply` on the panels' columns, then the
+    /// epilogue as a separate pass (the same bits).
+    unsafe fn run_portable(&self, panels: std::ops::Range<usize>, c: *mut f32) {
+        let j0 = panels.start * PANEL;
+        let j1 = (panels.end * PANEL).min(self.n);
+        if j0 >= j1 {
+            return;
+        }
+        let (rsb, csb) = match self.b_layout {
+            BLayout::Rows => (self.n as isize, 1),
+            BLayout::Transposed => (1, self.k as isize),
+        };
+        let b_col = |j: usize| match self.b_layout {
+            BLayout::Rows => j,
+            BLayout::Transposed => j * self.k,
+        };
+        // SAFETY: the caller's bounds; the column offset stays inside B and C.
+        unsafe {
+            matrixmultiply::sgemm(
+                self.m,
+                self.k,
+                j1 - j0,
+                1.0,
+                self.a.as_ptr(),
+                self.rsa as isize,
+                self.csa as isize,
+                self.b.as_ptr().add(b_col(j0)),
+                rsb,
+                csb,
+                0.0,
+                c.add(j0),
+                self.n as isize,
+                1,
+            );
+        }
+        for i in 0..self.m {
+            for j in j0..j1 {
+                // SAFETY: i < m, j < n.
+                let v = unsafe { &mut *c.add(i * self.n + j) };
+                *v = match self.epilogue {
+                    Epilogue::None => *v,
+                    Epilogue::Bias(b) => *v + b[j],
+                    Epilogue::BiasRelu(b) => relu(*v + b[j]),
+                    Epilogue::Gate(g) => {
+                        if g[i * self.n + j] > 0.0 {
+                            *v
+                        } else {
+                            0.0
+                        }
+                    }
+                };
+            }
+        }
+    }
+}
+
+/// ReLU that keeps NaN (`f32::max` would drop it).
+#[inline]
+pub(crate) fn relu(v: f32) -> f32 {
+    if v < 0.0 {
+        0.0
+    } else {
+        v
+    }
+}
+
+/// Whether this CPU runs the AVX-512 kernels (checked once, then cached).
+#[cfg(target_arch = "x86_64")]
+pub(crate) fn avx512() -> bool {
+    std::is_x86_feature_detected!("avx512f")
+}
+
+/// A panel of `B` packed as `k` rows of [`PANEL`] values (zeros past `n`),
+/// 64-byte aligned so each row is aligned vector loads.
+#[repr(C, align(64))]
+#[derive(Clone, Copy)]
+struct PanelRow([f32; PANEL]);
+
+/// Values of `k` per pass over a panel's row tiles: 128 rows of a packed
+/// panel are 32 KiB, which stays in L1 while every row tile reads it. A
+/// divisor of [`KC`], so passes never straddle a chain restart.
+const KB: usize = 128;
+
+/// Per-thread buffers: the packed panel, and the partial chains of a `KC`
+/// block after the first one (which cannot go into `C`: `C` holds the sum
+/// of the earlier blocks until this one is complete).
+#[derive(Default)]
+struct Scratch {
+    panel: Vec<PanelRow>,
+    partial: Vec<PanelRow>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
+/// Where one pass over `k` values `p0..p1` starts and ends its chains.
+#[derive(Clone, Copy)]
+struct Pass {
+    p0: usize,
+    /// The `KC` block this pass is in.
+    block: usize,
+    /// `p0` starts a block: chains start from zero.
+    starts_block: bool,
+    /// `p1` ends a block: chains are added into `C`.
+    ends_block: bool,
+    /// `p1 == k`: the epilogue runs.
+    last: bool,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Gemm<'_> {
+    #[target_feature(enable = "avx512f")]
+    unsafe fn run_avx512(&self, panels: std::ops::Range<usize>, c: *mut f32) {
+        SCRATCH.with(|scratch| {
+            let mut scratch = scratch.borrow_mut();
+            let Scratch { panel, partial } = &mut *scratch;
+            if panel.len() < KB {
+                panel.resize(KB, PanelRow([0.0; PANEL]));
+            }
+            if self.k > KC && partial.len() < self.m {
+                partial.resize(self.m, PanelRow([0.0; PANEL]));
+            }
+            for p in panels {
+                let j0 = p * PANEL;
+                let width = PANEL.min(self.n - j0);
+                // SAFETY: the caller's bounds contract covers these columns.
+                unsafe {
+                    match width.div_ceil(16) {
+                        1 => self.panel::<1>(j0, width, panel, partial, c),
+                        2 => self.panel::<2>(j0, width, panel, partial, c),
+                        _ => self.panel::<{ PANEL / 16 }>(j0, width, panel, partial, c),
+                    }
+                }
+            }
+        });
+    }
+
+    /// Copies rows `p0..p0 + out.len()` of columns `j0..j0 + width` of `B`
+    /// into `out`, zero-padded.
+    #[target_feature(enable = "avx512f")]
+    unsafe fn pack_panel(&self, p0: usize, j0: usize, width: usize, out: &mut [PanelRow]) {
+        match self.b_layout {
+            BLayout::Rows => {
+                let lanes: [__mmask16; PANEL / 16] =
+                    std::array::from_fn(|v| mask(width.saturating_sub(16 * v).min(16)));
+                for (p, row) in (p0..).zip(out.iter_mut()) {
+                    let src = self.b[p * self.n + j0..].as_ptr();
+                    for (v, &lanes) in lanes.iter().enumerate() {
+                        // SAFETY: masked lanes are neither read nor written;
+                        // the others lie inside row p of B and of the panel.
+                        unsafe {
+                            let x = _mm512_maskz_loadu_ps(lanes, src.add(16 * v));
+                            _mm512_store_ps(row.0.as_mut_ptr().add(16 * v), x);
+                        }
+                    }
+                }
+            }
+            BLayout::Transposed => {
+                // B[p][j] = stored[j][p]: read 16 stored rows at a time and
+                // write them as 16 columns.
+                let mut jj = 0;
+                while jj < width {
+                    let cols = (width - jj).min(16);
+                    let rows: [&[f32]; 16] = std::array::from_fn(|r| {
+                        let j = j0 + jj + r.min(cols - 1);
+                        &self.b[j * self.k + p0..j * self.k + p0 + out.len()]
+                    });
+                    let mut p = 0;
+                    while p + 16 <= out.len() {
+                        // SAFETY: each row has k values, p + 16 <= k.
+                        let block: [__m512; 16] = std::array::from_fn(|r| unsafe {
+                            _mm512_loadu_ps(rows[r].as_ptr().add(p))
+                        });
+                        let t = transpose16(block);
+                        for (q, v) in t.iter().enumerate() {
+                            // SAFETY: out rows are 64-byte aligned, PANEL wide.
+                            unsafe { _mm512_store_ps(out[p + q].0.as_mut_ptr().add(jj), *v) };
+                        }
+                        p += 16;
+                    }
+                    for (q, row) in out.iter_mut().enumerate().skip(p) {
+                        for (r, src) in rows.iter().take(cols).enumerate() {
+                            row.0[jj + r] = src[q];
+                        }
+                    }
+                    if cols < 16 {
+                        for row in out.iter_mut() {
+                            row.0[jj + cols..jj + 16].fill(0.0);
+                        }
+                    }
+                    jj += 16;
+                }
+                for row in out.iter_mut() {
+                    row.0[jj.min(PANEL)..].fill(0.0);
+                }
+            }
+        }
+    }
+
+    /// One panel of `NV` vectors: passes of [`KB`] values of `k`, each
+    /// packing its rows of the panel and then running every row tile.
+    #[target_feature(enable = "avx512f")]
+    unsafe fn panel<const NV: usize>(
+        &self,
+        j0: usize,
+        width: usize,
+        packed: &mut [PanelRow],
+        partial: &mut [PanelRow],
+        c: *mut f32,
+    ) {
+        let mut p0 = 0;
+        while p0 < self.k {
+            let p1 = (p0 + KB).min(self.k);
+            let pass = Pass {
+                p0,
+                block: p0 / KC,
+                starts_block: p0.is_multiple_of(KC),
+                ends_block: p1.is_multiple_of(KC) || p1 == self.k,
+                last: p1 == self.k,
+            };
+            // SAFETY: rows p0..p1 and the panel's columns are inside B.
+            unsafe { self.pack_panel(p0, j0, width, &mut packed[..p1 - p0]) };
+            let packed = &packed[..p1 - p0];
+            let mut i = 0;
+            // SAFETY (all tiles): rows i..i+R exist; the caller's contract
+            // covers C.
+            unsafe {
+                while i + MR <= self.m {
+                    self.tile::<MR, NV>(i, j0, width, pass, packed, partial, c);
+                    i += MR;
+                }
+                while self.m - i >= 4 {
+                    self.tile::<4, NV>(i, j0, width, pass, packed, partial, c);
+                    i += 4;
+                }
+                match self.m - i {
+                    0 => {}
+                    1 => self.tile::<1, NV>(i, j0, width, pass, packed, partial, c),
+                    2 => self.tile::<2, NV>(i, j0, width, pass, packed, partial, c),
+                    _ => self.tile::<3, NV>(i, j0, width, pass, packed, partial, c),
+                }
+            }
+            p0 = p1;
+        }
+    }
+
+    /// Rows `i0..i0 + R` of one panel over one pass of `k`.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn tile<const R: usize, const NV: usize>(
+        &self,
+        i0: usize,
+        j0: usize,
+        width: usize,
+        pass: Pass,
+        packed: &[PanelRow],
+        partial: &mut [PanelRow],
+        c: *mut f32,
+    ) {
+        let lanes: [__mmask16; NV] =
+            std::array::from_fn(|v| mask(width.saturating_sub(16 * v).min(16)));
+        // Where this pass's chains live between passes: in C for the first
+        // block, in `partial` for later ones.
+        let in_c = pass.block == 0;
+        // SAFETY: (i, j0 + 16 v + lane) for unmasked lanes is inside C, and
+        // `partial` has m rows of PANEL values.
+        let c_at = |i: usize, v: usize| unsafe { c.add(i * self.n + j0 + 16 * v) };
+        let partial = partial.as_mut_ptr().cast::<f32>();
+        let partial_at = |i: usize, v: usize| unsafe { partial.add(i * PANEL + 16 * v) };
+        let mut acc = [[_mm512_setzero_ps(); NV]; R];
+        if !pass.starts_block {
+            for (r, acc_r) in acc.iter_mut().enumerate() {
+                for (v, x) in acc_r.iter_mut().enumerate() {
+                    // SAFETY: see c_at and partial_at.
+                    *x = unsafe {
+                        if in_c {
+                            _mm512_maskz_loadu_ps(lanes[v], c_at(i0 + r, v))
+                        } else {
+                            _mm512_load_ps(partial_at(i0 + r, v))
+                        }
+                    };
+                }
+            }
+        }
+        let rows = packed;
+        // SAFETY: (i0 + r, p) for r < R, p < k is inside op(A).
+        unsafe {
+            let a = self.a.as_ptr().add(i0 * self.rsa + pass.p0 * self.csa);
+            if self.rsa == 1 {
+                chain_cols::<R, NV>(&mut acc, a, self.csa, rows);
+            } else {
+                chain_rows::<R, NV>(&mut acc, a, self.rsa, self.csa, rows);
+            }
+        }
+        for (r, acc_r) in acc.iter().enumerate() {
+            let i = i0 + r;
+            for (v, &x) in acc_r.iter().enumerate() {
+                // SAFETY: see c_at and partial_at; masked lanes of C are
+                // neither read nor written.
+                unsafe {
+                    if !pass.ends_block {
+                        if in_c {
+                            _mm512_mask_storeu_ps(c_at(i, v), lanes[v], x);
+                        } else {
+                            _mm512_store_ps(partial_at(i, v), x);
+                        }
+                        continue;
+                    }
+                    let mut x = x;
+                    if !in_c {
+                        x = _mm512_add_ps(_mm512_maskz_loadu_ps(lanes[v], c_at(i, v)), x);
+                    }
+                    if pass.last {
+                        x = self.finish(x, i, j0 + 16 * v, lanes[v]);
+                    }
+                    _mm512_mask_storeu_ps(c_at(i, v), lanes[v], x);
+                }
+            }
+        }
+    }
+
+    /// The epilogue on 16 values of row `i` from column `j`.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    unsafe fn finish(&self, x: __m512, i: usize, j: usize, lanes: __mmask16) -> __m512 {
+        let zero = _mm512_setzero_ps();
+        // SAFETY (all arms): `check` bounds bias by n and gate by m * n;
+        // masked lanes are not read.
+        match self.epilogue {
+            Epilogue::None => x,
+            Epilogue::Bias(b) => _mm512_add_ps(x, unsafe {
+                _mm512_maskz_loadu_ps(lanes, b.as_ptr().add(j))
+            }),
+            Epilogue::BiasRelu(b) => {
+                let z = _mm512_add_ps(x, unsafe {
+                    _mm512_maskz_loadu_ps(lanes, b.as_ptr().add(j))
+                });
+                // relu(z) = 0 where z < 0, else z (NaN and -0 kept).
+                let negative = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(z, zero);
+                _mm512_mask_mov_ps(z, negative, zero)
+            }
+            Epilogue::Gate(g) => {
+                let gate = unsafe { _mm512_maskz_loadu_ps(lanes, g.as_ptr().add(i * self.n + j)) };
+                let open = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(gate, zero);
+                _mm512_maskz_mov_ps(open, x)
+            }
+        }
+    }
+}
+
+/// Continues one FMA chain per element of an `R x 16 NV` tile over the
+/// packed rows, with `A`'s rows `R` consecutive values at each step
+/// (`op(A)[r][p] = a[r + p * csa]`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn chain_cols<const R: usize, const NV: usize>(
+    acc: &mut [[__m512; NV]; R],
+    a: *const f32,
+    csa: usize,
+    packed: &[PanelRow],
+) {
+    let mut ap = a;
+    for row in packed {
+        let bp = row.0.as_ptr();
+        // SAFETY: rows are 64-byte aligned and PANEL >= 16 NV wide; ap + r
+        // is inside A by the caller's contract.
+        unsafe {
+            let bv: [__m512; NV] = std::array::from_fn(|v| _mm512_load_ps(bp.add(16 * v)));
+            for (r, acc_r) in acc.iter_mut().enumerate() {
+                let av = _mm512_set1_ps(*ap.add(r));
+                for v in 0..NV {
+                    acc_r[v] = _mm512_fmadd_ps(av, bv[v], acc_r[v]);
+                }
+            }
+            ap = ap.add(csa);
+        }
+    }
+}
+
+/// As [`chain_cols`], with `A`'s rows `rsa` apart (`op(A)[r][p] = a[r * rsa
+/// + p * csa]`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn chain_rows<const R: usize, const NV: usize>(
+    acc: &mut [[__m512; NV]; R],
+    a: *const f32,
+    rsa: usize,
+    csa: usize,
+    packed: &[PanelRow],
+) {
+    // SAFETY: the caller's contract: rows r < R of A start here.
+    let mut rows: [*const f32; R] = std::array::from_fn(|r| unsafe { a.add(r * rsa) });
+    for row in packed {
+        let bp = row.0.as_ptr();
+        // SAFETY: as in chain_cols.
+        unsafe {
+            let bv: [__m512; NV] = std::array::from_fn(|v| _mm512_load_ps(bp.add(16 * v)));
+            for (r, acc_r) in acc.iter_mut().enumerate() {
+                let av = _mm512_set1_ps(*rows[r]);
+                for v in 0..NV {
+                    acc_r[v] = _mm512_fmadd_ps(av, bv[v], acc_r[v]);
+                }
+                rows[r] = rows[r].add(csa);
+            }
+        }
+    }
+}
+
+/// Transposes a 16 x 16 block held as 16 row vectors.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn transpose16(rows: [__m512; 16]) -> [__m512; 16] {
+    // Stage 1: interleave pairs of rows (32-bit), stage 2: pairs of pairs
+    // (64-bit), stages 3-4: 128-bit lanes across groups of 4 and 8 rows.
+    let mut t = [_mm512_setzero_ps(); 16];
+    for i in 0..8 {
+        t[2 * i] = _mm512_unpacklo_ps(rows[2 * i], rows[2 * i + 1]);
+        t[2 * i + 1] = _mm512_unpackhi_ps(rows[2 * i], rows[2 * i + 1]);
+    }
+    let mut u = [_mm512_setzero_ps(); 16];
+    for i in 0..4 {
+        let (a, b, c, d) = (t[4 * i], t[4 * i + 1], t[4 * i + 2], t[4 * i + 3]);
+        u[4 * i] = _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(a), _mm512_castps_pd(c)));
+        u[4 * i + 1] =
+            _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(a), _mm512_castps_pd(c)));
+        u[4 * i + 2] =
+            _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(b), _mm512_castps_pd(d)));
+        u[4 * i + 3] =
+            _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(b), _mm512_castps_pd(d)));
+    }
+    // u[4i + q] holds, in each 128-bit lane L, column 4L + q of rows 4i..4i+4.
+    let mut w = [_mm512_setzero_ps(); 16];
+    for q in 0..4 {
+        let (a, b, c, d) = (u[q], u[4 + q], u[8 + q], u[12 + q]);
+        // Lanes (0, 1) of a, then (0, 1) of b; and the (2, 3) halves.
+        let ab_lo = _mm512_shuffle_f32x4::<0b01_00_01_00>(a, b);
+        let ab_hi = _mm512_shuffle_f32x4::<0b11_10_11_10>(a, b);
+        let cd_lo = _mm512_shuffle_f32x4::<0b01_00_01_00>(c, d);
+        let cd_hi = _mm512_shuffle_f32x4::<0b11_10_11_10>(c, d);
+        // Column 4L + q for L = 0..4: lane L of a, b, c, d in order.
+        w[q] = _mm512_shuffle_f32x4::<0b10_00_10_00>(ab_lo, cd_lo);
+        w[4 + q] = _mm512_shuffle_f32x4::<0b11_01_11_01>(ab_lo, cd_lo);
+        w[8 + q] = _mm512_shuffle_f32x4::<0b10_00_10_00>(ab_hi, cd_hi);
+        w[12 + q] = _mm512_shuffle_f32x4::<0b11_01_11_01>(ab_hi, cd_hi);
+    }
+    w
+}
+
+/// The first `lanes` bits set.
+#[cfg(target_arch = "x86_64")]
+fn mask(lanes: usize) -> __mmask16 {
+    ((1u32 << lanes) - 1) as __mmask16
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lunarlab_rng::Generator;
+
+    fn random(rng: &mut Generator, n: usize) -> Vec<f32> {
+        (0..n).map(|_| rng.uniform(-1.0, 1.0) as f32).collect()
+    }
+
+    /// `matrixmultiply` on the whole product, then the epilogue: the code
+    /// this module replaced.
+    fn reference(g: &Gemm, c: &mut [f32]) {
+        let (rsb, csb) = match g.b_layout {
+            BLayout::Rows => (g.n as isize, 1),
+            BLayout::Transposed => (1, g.k as isize),
+        };
+        unsafe {
+            matrixmultiply::sgemm(
+                g.m,
+                g.k,
+                g.n,
+                1.0,
+                g.a.as_ptr(),
+                g.rsa as isize,
+                g.csa as isize,
+                g.b.as_ptr(),
+                rsb,
+                csb,
+                0.0,
+                c.as_mut_ptr(),
+                g.n as isize,
+                1,
+            );
+        }
+        for i in 0..g.m {
+            for j in 0..g.n {
+                let v = &mut c[i * g.n + j];
+                *v = match g.epilogue {
+                    Epilogue::None => *v,
+                    Epilogue::Bias(b) => *v + b[j],
+                    Epilogue::BiasRelu(b) => relu(*v + b[j]),
+                    Epilogue::Gate(gate) => {
+                        if gate[i * g.n + j] > 0.0 {
+                            *v
+                        } else {
+                            0.0
+                        }
+                    }
+                };
+            }
+        }
+    }
+
+    #[test]
+    fn same_bits_as_matrixmultiply() {
+        let mut rng = Generator::from_seed(5);
+        // (m, k, n) of every product of the 8-256-128-64-4 network at batch
+        // 64 and 1024 (forward, dW, dA), plus odd sizes for the edges.
+        let mut shapes = Vec::new();
+        let sizes = [8usize, 256, 128, 64, 4];
+        for batch in [64usize, 1024, 37] {
+            for w in sizes.windows(2) {
+                let (fan_in, fan_out) = (w[0], w[1]);
+                shapes.push(("forward", batch, fan_in, fan_out));
+                shapes.push(("weights", fan_in, batch, fan_out));
+                shapes.push(("inputs", batch, fan_out, fan_in));
+            }
+        }
+        shapes.push(("forward", 13, 700, 45));
+        for (kind, m, k, n) in shapes {
+            let a = random(&mut rng, m * k);
+            let b = random(&mut rng, k * n);
+            let bias = random(&mut rng, n);
+            let gate = random(&mut rng, m * n);
+            let (rsa, csa, b_layout, epilogues) = match kind {
+                "forward" => (
+                    k,
+                    1,
+                    BLayout::Rows,
+                    vec![Epilogue::Bias(&bias), Epilogue::BiasRelu(&bias)],
+                ),
+                "weights" => (1, m, BLayout::Rows, vec![Epilogue::None]),
+                _ => (k, 1, BLayout::Transposed, vec![Epilogue::Gate(&gate)]),
+            };
+            for epilogue in epilogues {
+                let g = Gemm {
+                    m,
+                    k,
+                    n,
+                    a: &a,
+                    rsa,
+                    csa,
+                    b: &b,
+                    b_layout,
+                    epilogue,
+                };
+                let mut want = vec![0.0; m * n];
+                reference(&g, &mut want);
+                let mut got = vec![f32::NAN; m * n];
+                g.run(&mut got);
+                let same = want
+                    .iter()
+                    .zip(&got)
+                    .all(|(w, g)| w.to_bits() == g.to_bits());
+                assert!(same, "{kind} m={m} k={k} n={n} {epilogue:?} differs");
+                // Two halves of the panels, as two threads would run them.
+                let mut split = vec![f32::NAN; m * n];
+                let half = g.panels() / 2;
+                unsafe {
+                    g.run_panels(0..half, split.as_mut_ptr());
+                    g.run_panels(half..g.panels(), split.as_mut_ptr());
+                }
+                assert_eq!(
+                    split.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    got.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+                );
+            }
+        }
+    }
+}
