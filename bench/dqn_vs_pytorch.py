@@ -5,11 +5,15 @@ The update, identical on both sides: MLP 8 -> 256 -> 128 -> 64 -> 4 (ReLU),
 target forward on s' (no grad), TD target r + gamma * max_a' Q_target(s', a')
 * (1 - terminated), online forward on s, gather Q(s, a), MSE, backward, Adam
 (lr 5e-4), soft update tau = 1e-3. "act" is one greedy forward at batch 1.
-Single-threaded on both sides (torch.set_num_threads(1)); median over rounds
-of thread CPU time, so the figures hold on a machine shared with other work.
+On 1 and on 2 threads (torch.set_num_threads(n); lunarlab's DqnAgent::
+set_threads(n), which gives the same bits on either), the same thread count
+on both sides in each row. Each figure is the median wall-clock µs per call
+over rounds; the whole comparison is repeated --repeats times, the two sides
+interleaved, and the median of those is printed, so a noisy neighbour on a
+shared machine hits both sides alike.
 
     python3 bench/dqn_vs_pytorch.py            # creates .venv-torch on first use
-    python3 bench/dqn_vs_pytorch.py --ms 3000 --no-ftz
+    python3 bench/dqn_vs_pytorch.py --ms 3000 --no-ftz --threads 1
 
 Flush-to-zero: on by default on both sides (torch.set_flush_denormal(True),
 lunarlab's FlushDenormals), off with --no-ftz.
@@ -42,26 +46,27 @@ def ensure_venv():
 
 
 def time_us(fn, ms, inner):
-    """Median µs per call over rounds of `inner` calls, in thread CPU time
-    (robust to other processes sharing the cores, as the Rust side's)."""
+    """Median wall-clock µs per call over rounds of `inner` calls (wall
+    time, as the Rust side's, since a second thread's work does not show in
+    the caller's CPU time)."""
     for _ in range(inner):
         fn()
     rounds = []
     start = time.perf_counter()
     while (time.perf_counter() - start) * 1e3 < ms or len(rounds) < 5:
-        t = time.thread_time_ns()
+        t = time.perf_counter_ns()
         for _ in range(inner):
             fn()
-        rounds.append((time.thread_time_ns() - t) / 1e3 / inner)
+        rounds.append((time.perf_counter_ns() - t) / 1e3 / inner)
     return statistics.median(rounds)
 
 
-def torch_bench(ms, ftz):
+def torch_bench(ms, ftz, threads):
     import torch
     from torch import nn
     import torch.nn.functional as F
 
-    torch.set_num_threads(1)
+    torch.set_num_threads(threads)
     torch.set_flush_denormal(ftz)
     torch.manual_seed(0)
 
@@ -109,16 +114,21 @@ def torch_bench(ms, ftz):
     return results, torch.__version__
 
 
-def rust_bench(ms, ftz):
-    cmd = ["cargo", "run", "--quiet", "--release", "-p", "lunarlab-dqn", "--example", "bench_update",
-           "--", "--ms", str(ms)]
+def build_rust():
+    subprocess.run(["cargo", "build", "--quiet", "--release", "-p", "lunarlab-dqn", "--example", "bench_update"],
+                   cwd=ROOT, check=True)
+    return ROOT / "target" / "release" / "examples" / "bench_update"
+
+
+def rust_bench(binary, ms, ftz, threads):
+    cmd = [str(binary), "--ms", str(ms), "--threads", str(threads)]
     if not ftz:
         cmd.append("--no-ftz")
     out = subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, text=True).stdout
     results, extra = {}, {}
     for line in out.splitlines():
         row = json.loads(line)
-        results[(row["what"], row["batch"])] = row["us"]
+        results[(row["what"], row["batch"])] = row["wall_us"]
         extra[(row["what"], row["batch"])] = row
     return results, extra
 
@@ -127,22 +137,50 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--ms", type=int, default=2000, help="milliseconds of timing per figure")
     parser.add_argument("--no-ftz", action="store_true", help="leave subnormal floats on, both sides")
+    parser.add_argument("--threads", default="1,2", help="thread counts to compare, e.g. 1 or 1,2")
+    parser.add_argument("--repeats", type=int, default=3, help="interleaved repeats of the whole comparison")
+    parser.add_argument("--json", type=Path, help="also write the figures here")
     args = parser.parse_args()
     ensure_venv()
     ftz = not args.no_ftz
-    rust, extra = rust_bench(args.ms, ftz)
-    torch_results, version = torch_bench(args.ms, ftz)
-    print(f"one thread each, flush-to-zero {'on' if ftz else 'off'}, PyTorch {version}")
-    print(f"{'what':<18}{'lunarlab µs':>14}{'PyTorch µs':>14}{'speed-up':>10}{'GFLOP/s':>10}{'of peak':>9}")
-    for key in [("update", 64), ("update", 1024), ("act", 1)]:
-        r, t = rust[key], torch_results[key]
-        row = extra[key]
-        gflops = f"{row['gflops']:.1f}" if "gflops" in row else ""
-        frac = f"{row['fraction_of_peak'] * 100:.0f}%" if "fraction_of_peak" in row else ""
-        print(f"{key[0] + ' batch ' + str(key[1]):<18}{r:>14.1f}{t:>14.1f}{t / r:>9.2f}x{gflops:>10}{frac:>9}")
-    peak = extra[("update", 64)]["peak_gflops"]
-    print(f"peak: one core's AVX-512 FMA rate, 2 units x 16 lanes x 2 FLOP x clock = {peak:.0f} GFLOP/s;"
-          " an update is 4 x batch x 43.3k x 2 FLOP")
+    thread_counts = [int(t) for t in args.threads.split(",")]
+    binary = build_rust()
+    runs = {t: ([], []) for t in thread_counts}
+    extra = {}
+    version = None
+    for _ in range(args.repeats):
+        for threads in thread_counts:
+            rust, extra[threads] = rust_bench(binary, args.ms, ftz, threads)
+            torch_results, version = torch_bench(args.ms, ftz, threads)
+            runs[threads][0].append(rust)
+            runs[threads][1].append(torch_results)
+    keys = [("update", 64), ("update", 1024), ("act", 1)]
+    table = []
+    print(f"flush-to-zero {'on' if ftz else 'off'}, PyTorch {version}, median of {args.repeats} interleaved repeats,"
+          " wall-clock µs per call")
+    print(f"{'what':<18}{'threads':>8}{'lunarlab µs':>14}{'PyTorch µs':>14}{'speed-up':>10}"
+          f"{'lunarlab/PyTorch':>18}{'GFLOP/s':>10}{'of peak':>9}")
+    for threads in thread_counts:
+        for key in keys:
+            if key[0] == "act" and threads != 1:
+                continue
+            r = statistics.median(run[key] for run in runs[threads][0])
+            t = statistics.median(run[key] for run in runs[threads][1])
+            gflops = frac = ""
+            if key[0] == "update":
+                flop = 4 * key[1] * 43_264 * 2
+                gflops = f"{flop / r / 1e3:.1f}"
+                peak = extra[threads][key]["peak_gflops"] * threads
+                frac = f"{flop / r / 1e3 / peak * 100:.0f}%"
+            print(f"{key[0] + ' batch ' + str(key[1]):<18}{threads:>8}{r:>14.1f}{t:>14.1f}{t / r:>9.2f}x"
+                  f"{r / t:>18.2f}{gflops:>10}{frac:>9}")
+            table.append({"what": key[0], "batch": key[1], "threads": threads, "lunarlab_us": round(r, 1),
+                          "pytorch_us": round(t, 1), "speedup": round(t / r, 2)})
+    peak = extra[thread_counts[0]][("update", 64)]["peak_gflops"]
+    print(f"peak: one core's AVX-512 FMA rate at the reported clock, 2 units x 16 lanes x 2 FLOP = {peak:.0f}"
+          " GFLOP/s per thread; an update is 4 x batch x 43.3k x 2 FLOP")
+    if args.json:
+        args.json.write_text(json.dumps({"pytorch": version, "ftz": ftz, "rows": table}, indent=2) + "\n")
 
 
 if __name__ == "__main__":

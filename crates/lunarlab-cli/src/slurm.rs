@@ -257,6 +257,8 @@ pub fn task(args: &TaskArgs) -> Result<()> {
         eval_episodes: plan.eval_episodes,
         interrupted: &interrupt::requested,
         progress: &Quiet,
+        // The CPUs Slurm gave this task (`--cpus-per-task`).
+        threads_per_seed: lunarlab_train::threads_per_seed(1, 1),
     };
     let task = Task {
         run: &run,

@@ -151,6 +151,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         eval_episodes: args.eval_episodes,
         interrupted: &interrupt::requested,
         progress: &progress,
+        threads_per_seed: lunarlab_train::threads_per_seed(jobs, seeds.len()),
     };
     let tasks: Vec<Task> = seeds
         .iter()

@@ -1,7 +1,7 @@
 //! Microseconds per DQN update (batch 64 and 1024) and per greedy action,
 //! on one thread, with the paper's network; prints one JSON object per line.
 //!
-//! `cargo run --release -p lunarlab-dqn --example bench_update -- [--ms 2000] [--no-ftz] [--rule dqn] [--batch 64]`
+//! `cargo run --release -p lunarlab-dqn --example bench_update -- [--ms 2000] [--no-ftz] [--rule dqn] [--batch 64] [--threads 2]`
 //!
 //! `us` is thread CPU time per call (robust to other processes sharing the
 //! cores), `wall_us` wall-clock time; both medians over rounds.
@@ -60,6 +60,8 @@ fn main() {
     };
     let ms: u64 = flag("--ms").map_or(2000, |s| s.parse().expect("--ms takes milliseconds"));
     let ftz = !args.iter().any(|a| a == "--no-ftz");
+    let threads: usize =
+        flag("--threads").map_or(1, |s| s.parse().expect("--threads takes 1 or 2"));
     let rule = match flag("--rule").as_deref() {
         None | Some("dqn") => TargetRule::Dqn,
         Some("double-dqn") => TargetRule::DoubleDqn,
@@ -93,6 +95,7 @@ fn main() {
         };
         let mut rng = Generator::from_seed(0);
         let mut agent = DqnAgent::new(&config, &mut rng).unwrap();
+        agent.set_threads(threads);
         let mut buf = ReplayBuffer::new(10_000);
         for _ in 0..10_000 {
             let mut obs = [0.0f32; 8];
@@ -124,7 +127,7 @@ fn main() {
         let flop = 4.0 * batch_size as f64 * macs * 2.0;
         let gflops = flop / us / 1e3;
         println!(
-            "{{\"what\":\"update\",\"batch\":{batch_size},\"rule\":\"{}\",\"ftz\":{ftz},\"us\":{us:.1},\"wall_us\":{wall_us:.1},\"gflops\":{gflops:.1},\"peak_gflops\":{peak_gflops:.1},\"fraction_of_peak\":{:.3}}}",
+            "{{\"what\":\"update\",\"batch\":{batch_size},\"threads\":{threads},\"rule\":\"{}\",\"ftz\":{ftz},\"us\":{us:.1},\"wall_us\":{wall_us:.1},\"gflops\":{gflops:.1},\"peak_gflops\":{peak_gflops:.1},\"fraction_of_peak\":{:.3}}}",
             rule.name(),
             gflops / peak_gflops
         );

@@ -6,7 +6,10 @@
 //! 3. loss `mean_i (Q(x_i, a_i; theta) - y_i)^2` and its gradient;
 //! 4. backprop, one Adam step, soft update of `theta'`.
 
+use std::sync::{Arc, Mutex};
+
 use lunarlab_env::{Action, Observation, Policy, ACTIONS};
+use lunarlab_pool::SpinPool;
 use lunarlab_rng::Generator;
 
 use crate::mlp::{Mlp, Workspace};
@@ -37,6 +40,10 @@ pub struct DqnAgent {
     ws_train: Workspace,
     ws_next: Workspace,
     ws_act: Workspace,
+    /// A second thread for updates (see [`DqnAgent::set_threads`]); shared
+    /// by clones, which is safe: a pool busy with one caller's job runs
+    /// another caller's alone.
+    pool: Option<Arc<SpinPool>>,
     q_next_target: Vec<f32>,
     q_next_online: Vec<f32>,
     targets: Vec<f32>,
@@ -67,6 +74,7 @@ impl DqnAgent {
             ws_train: Workspace::new(&sizes, b),
             ws_next: Workspace::new(&sizes, b),
             ws_act: Workspace::new(&sizes, 1),
+            pool: None,
             q_next_target: vec![0.0; b * ACTIONS],
             q_next_online: vec![0.0; b * ACTIONS],
             targets: vec![0.0; b],
@@ -74,6 +82,22 @@ impl DqnAgent {
             grads: vec![0.0; n],
             online,
         }
+    }
+
+    /// Runs updates on `threads` threads (1 or 2; more are not used). The
+    /// results are the same bits on any number: the threads split the work
+    /// into parts that are each computed exactly as on one thread.
+    pub fn set_threads(&mut self, threads: usize) {
+        let threads = threads.clamp(1, 2);
+        let current = self.pool.as_ref().map_or(1, |p| p.shares());
+        if threads != current {
+            self.pool = (threads > 1).then(|| Arc::new(SpinPool::new("lunarlab-dqn", threads - 1)));
+        }
+    }
+
+    /// Threads updates run on.
+    pub fn threads(&self) -> usize {
+        self.pool.as_ref().map_or(1, |p| p.shares())
     }
 
     /// The online network `theta`.
@@ -125,11 +149,41 @@ impl DqnAgent {
             "batch {b} larger than the agent's buffers"
         );
 
-        // 1. Value x' with the target network, and the online one if needed.
-        let q_next = self.target.forward(&batch.next_obs, b, &mut self.ws_next);
-        self.q_next_target[..b * ACTIONS].copy_from_slice(q_next);
+        let pool = self.pool.as_deref();
+
+        // 1. Q(x, .; theta); x' valued with the target network, and the
+        // online one if the rule needs it. On two threads the first two
+        // forward passes run side by side.
+        match pool {
+            None => {
+                self.online.forward(&batch.obs, b, &mut self.ws_train);
+                let q_next = self.target.forward(&batch.next_obs, b, &mut self.ws_next);
+                self.q_next_target[..b * ACTIONS].copy_from_slice(q_next);
+            }
+            Some(pool) => {
+                let (online, target) = (&self.online, &self.target);
+                // Each share takes its own buffers; the locks are never
+                // contended.
+                let train = Mutex::new(&mut self.ws_train);
+                let next = Mutex::new((&mut self.ws_next, &mut self.q_next_target));
+                crate::denormal::run_shares(pool, &|share| match share {
+                    0 => {
+                        let mut ws = train.lock().unwrap_or_else(|e| e.into_inner());
+                        online.forward(&batch.obs, b, &mut ws);
+                    }
+                    1 => {
+                        let mut guard = next.lock().unwrap_or_else(|e| e.into_inner());
+                        let (ws, q) = &mut *guard;
+                        q[..b * ACTIONS].copy_from_slice(target.forward(&batch.next_obs, b, ws));
+                    }
+                    _ => {}
+                });
+            }
+        }
         if self.rule.needs_online_next() {
-            let q_next = self.online.forward(&batch.next_obs, b, &mut self.ws_next);
+            let q_next = self
+                .online
+                .forward_on(&batch.next_obs, b, &mut self.ws_next, pool);
             self.q_next_online[..b * ACTIONS].copy_from_slice(q_next);
         }
 
@@ -145,7 +199,7 @@ impl DqnAgent {
         );
 
         // 3. Q(x, a; theta), the MSE loss and dLoss/dQ (nonzero only at a).
-        let q = self.online.forward(&batch.obs, b, &mut self.ws_train);
+        let q = self.ws_train.output();
         let d_out = &mut self.d_out[..b * ACTIONS];
         d_out.fill(0.0);
         let (mut loss, mut sum_q) = (0.0f64, 0.0f64);
@@ -159,12 +213,13 @@ impl DqnAgent {
 
         // 4. Backprop, Adam, soft update of the target network.
         self.online
-            .backward(d_out, &mut self.ws_train, &mut self.grads);
-        self.adam.step_and_soft_update(
+            .backward_on(d_out, &mut self.ws_train, &mut self.grads, pool);
+        self.adam.step_and_soft_update_on(
             self.online.params_mut(),
             &self.grads,
             self.target.params_mut(),
             self.tau,
+            pool,
         );
 
         UpdateStats {
@@ -209,5 +264,72 @@ impl Policy for GreedyPolicy {
         let _ftz = FlushDenormals::new(self.flush_denormals);
         let q = self.net.forward(obs, 1, &mut self.ws);
         Action::Discrete(argmax(q) as u8)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ReplayBuffer, Transition};
+
+    /// Runs `updates` updates on `threads` threads and returns everything
+    /// an update writes: both networks and Adam's state.
+    fn train(rule: TargetRule, batch_size: usize, threads: usize, updates: usize) -> DqnAgent {
+        let config = DqnConfig {
+            algorithm: rule,
+            batch_size,
+            ..DqnConfig::default()
+        };
+        let mut rng = Generator::from_seed(11);
+        let mut agent = DqnAgent::new(&config, &mut rng).unwrap();
+        agent.set_threads(threads);
+        let mut buf = ReplayBuffer::new(2_000);
+        for _ in 0..2_000 {
+            let obs: [f32; 8] = std::array::from_fn(|_| rng.uniform(-1.0, 1.0) as f32);
+            buf.push(&Transition {
+                obs,
+                action: rng.integers(0, 4) as u8,
+                reward: rng.uniform(-2.0, 2.0) as f32,
+                next_obs: std::array::from_fn(|i| obs[i] + rng.uniform(-0.05, 0.05) as f32),
+                terminated: rng.random() < 0.05,
+            });
+        }
+        let mut batch = Batch::with_size(batch_size);
+        for step in 0..updates {
+            if step == updates / 2 {
+                // Jump to where sqrt(1 - beta2^t) has rounded to 1, so that
+                // both of Adam's paths run.
+                agent.adam.t = 20_000;
+            }
+            buf.sample(&mut rng, &mut batch);
+            agent.update(&batch, 0.99);
+        }
+        agent
+    }
+
+    #[test]
+    fn two_threads_give_the_same_bits_as_one() {
+        for (rule, batch) in [
+            (TargetRule::Dqn, 64),
+            (TargetRule::DoubleDqn, 37),
+            (TargetRule::ClippedDoubleQ, 300),
+        ] {
+            let one = train(rule, batch, 1, 40);
+            let two = train(rule, batch, 2, 40);
+            assert_eq!(two.threads(), 2);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                bits(one.online.params()),
+                bits(two.online.params()),
+                "{rule:?} online"
+            );
+            assert_eq!(
+                bits(one.target.params()),
+                bits(two.target.params()),
+                "{rule:?} target"
+            );
+            assert_eq!(bits(&one.adam.m), bits(&two.adam.m), "{rule:?} m");
+            assert_eq!(bits(&one.adam.v), bits(&two.adam.v), "{rule:?} v");
+        }
     }
 }

@@ -10,6 +10,8 @@
 //! bits at the same points every time. On other architectures it does
 //! nothing.
 
+use lunarlab_pool::SpinPool;
+
 /// While alive, subnormal floats are flushed to zero on this thread (x86_64).
 #[derive(Debug)]
 pub struct FlushDenormals {
@@ -40,6 +42,35 @@ impl Drop for FlushDenormals {
         if let Some(saved) = self.saved {
             write_mxcsr(saved);
         }
+    }
+}
+
+/// Runs `job` on every share of `pool` with the calling thread's
+/// floating-point mode (MXCSR: flush-to-zero, rounding) on every thread, so
+/// that work split across threads computes the same bits as on the caller.
+pub(crate) fn run_shares(pool: &SpinPool, job: &(dyn Fn(usize) + Sync)) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let mode = read_mxcsr();
+        pool.run(&|share| {
+            let saved = read_mxcsr();
+            let _restore = Restore(saved);
+            write_mxcsr(mode);
+            job(share);
+        });
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    pool.run(job);
+}
+
+/// Puts MXCSR back when dropped (also when the job panics).
+#[cfg(target_arch = "x86_64")]
+struct Restore(u32);
+
+#[cfg(target_arch = "x86_64")]
+impl Drop for Restore {
+    fn drop(&mut self) {
+        write_mxcsr(self.0);
     }
 }
 
@@ -82,5 +113,35 @@ mod tests {
             }
         }
         assert!(std::hint::black_box(tiny) * std::hint::black_box(scale) > 0.0);
+    }
+
+    #[test]
+    fn pool_threads_share_the_callers_mode() {
+        let pool = SpinPool::new("ftz-test", 1);
+        let tiny = std::hint::black_box(1e-30f32);
+        let scale = std::hint::black_box(1e-10f32);
+        let flushed: Vec<std::sync::atomic::AtomicBool> = (0..2)
+            .map(|_| std::sync::atomic::AtomicBool::new(false))
+            .collect();
+        {
+            let _guard = FlushDenormals::new(true);
+            run_shares(&pool, &|share| {
+                let product = std::hint::black_box(tiny) * std::hint::black_box(scale);
+                flushed[share].store(product == 0.0, std::sync::atomic::Ordering::SeqCst);
+            });
+        }
+        if cfg!(target_arch = "x86_64") {
+            assert!(flushed
+                .iter()
+                .all(|f| f.load(std::sync::atomic::Ordering::SeqCst)));
+        }
+        // The worker is back in its own mode afterwards.
+        run_shares(&pool, &|share| {
+            let product = std::hint::black_box(tiny) * std::hint::black_box(scale);
+            flushed[share].store(product == 0.0, std::sync::atomic::Ordering::SeqCst);
+        });
+        assert!(flushed
+            .iter()
+            .all(|f| !f.load(std::sync::atomic::Ordering::SeqCst)));
     }
 }

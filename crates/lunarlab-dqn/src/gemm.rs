@@ -17,11 +17,13 @@
 //!   buffer that stays in L1 while every row tile reads it;
 //! * a 5 x 64 register tile (20 accumulators) keeps both FMA ports busy with
 //!   fewer loads per FMA than `matrixmultiply`'s 16 x 16 one;
-//! * the work splits into independent column panels, so [`Gemm::run`] can
-//!   hand them to two threads with no change in any result.
+//! * the work splits into independent blocks of rows and column panels, so
+//!   [`Gemm::run_on`] hands them to two threads with no change in any result.
 
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::*;
+
+use lunarlab_pool::SpinPool;
 
 /// `matrixmultiply`'s block of `k` on AVX-512 (`S_KC`): each element's FMA
 /// chain restarts every `KC` values of `k`.
@@ -100,37 +102,81 @@ impl Gemm<'_> {
     /// Computes all of `C`.
     pub fn run(&self, c: &mut [f32]) {
         self.check(c);
-        // SAFETY: `check` bounds every read and write for these panels.
-        unsafe { self.run_panels(0..self.panels(), c.as_mut_ptr()) }
+        // SAFETY: `check` bounds every read and write.
+        unsafe { self.run_part(0..self.m, 0..self.panels(), c.as_mut_ptr()) }
     }
 
-    /// Computes the columns of `C` in the given panels. Distinct panels
-    /// write distinct columns, so two threads may run disjoint ranges into
-    /// the same `C` at once.
+    /// Computes all of `C`, split across the pool's threads if there is
+    /// one: by column panels if there are enough, else by rows. Every
+    /// element is computed exactly as by [`Gemm::run`], whoever computes it.
+    pub fn run_on(&self, c: &mut [f32], pool: Option<&SpinPool>) {
+        self.check(c);
+        let Some(pool) = pool.filter(|p| p.shares() > 1) else {
+            return self.run(c);
+        };
+        let (shares, panels) = (pool.shares(), self.panels());
+        let out = SharedOut(c.as_mut_ptr());
+        let by_panels = panels >= shares;
+        // Row cuts on whole register tiles where the rows allow.
+        let cut = |s: usize| {
+            if s == shares {
+                self.m
+            } else {
+                (s * self.m / shares).next_multiple_of(MR).min(self.m)
+            }
+        };
+        crate::denormal::run_shares(pool, &|share| {
+            let out = &out;
+            // SAFETY: `check` passed for all of C, and the shares write
+            // disjoint panels or disjoint rows.
+            unsafe {
+                if by_panels {
+                    let part = share * panels / shares..(share + 1) * panels / shares;
+                    self.run_part(0..self.m, part, out.0);
+                } else {
+                    self.run_part(cut(share)..cut(share + 1), 0..panels, out.0);
+                }
+            }
+        });
+    }
+
+    /// Computes rows `rows` of the columns in panels `panels` of `C`.
+    /// Distinct (rows, panels) blocks write distinct elements, so several
+    /// threads may run disjoint ones into the same `C` at once.
     ///
     /// # Safety
     /// [`Gemm::check`] must have passed for `c`'s full extent, `c` must be
     /// valid for writes of `m * n` values, and no other thread may touch
-    /// these panels' columns meanwhile.
-    pub unsafe fn run_panels(&self, panels: std::ops::Range<usize>, c: *mut f32) {
+    /// this block meanwhile.
+    unsafe fn run_part(
+        &self,
+        rows: std::ops::Range<usize>,
+        panels: std::ops::Range<usize>,
+        c: *mut f32,
+    ) {
+        if rows.is_empty() || panels.is_empty() {
+            return;
+        }
         #[cfg(target_arch = "x86_64")]
         if avx512() {
             // SAFETY: the CPU has AVX-512F; bounds are the caller's contract.
-            unsafe { self.run_avx512(panels, c) };
+            unsafe { self.run_avx512(rows, panels, c) };
             return;
         }
         // SAFETY: as above.
-        unsafe { self.run_portable(panels, c) }
+        unsafe { self.run_portable(rows, panels, c) }
     }
 
-    /// The fallback: `matrixmultiply` on the panels' columns, then the
-    /// epilogue as a separate pass (the same bits).
-    unsafe fn run_portable(&self, panels: std::ops::Range<usize>, c: *mut f32) {
+    /// The fallback: `matrixmultiply` on the block, then the epilogue as a
+    /// separate pass (the same bits).
+    unsafe fn run_portable(
+        &self,
+        rows: std::ops::Range<usize>,
+        panels: std::ops::Range<usize>,
+        c: *mut f32,
+    ) {
         let j0 = panels.start * PANEL;
         let j1 = (panels.end * PANEL).min(self.n);
-        if j0 >= j1 {
-            return;
-        }
         let (rsb, csb) = match self.b_layout {
             BLayout::Rows => (self.n as isize, 1),
             BLayout::Transposed => (1, self.k as isize),
@@ -142,23 +188,23 @@ impl Gemm<'_> {
         // SAFETY: the caller's bounds; the column offset stays inside B and C.
         unsafe {
             matrixmultiply::sgemm(
-                self.m,
+                rows.len(),
                 self.k,
                 j1 - j0,
                 1.0,
-                self.a.as_ptr(),
+                self.a.as_ptr().add(rows.start * self.rsa),
                 self.rsa as isize,
                 self.csa as isize,
                 self.b.as_ptr().add(b_col(j0)),
                 rsb,
                 csb,
                 0.0,
-                c.add(j0),
+                c.add(rows.start * self.n + j0),
                 self.n as isize,
                 1,
             );
         }
-        for i in 0..self.m {
+        for i in rows {
             for j in j0..j1 {
                 // SAFETY: i < m, j < n.
                 let v = unsafe { &mut *c.add(i * self.n + j) };
@@ -178,6 +224,14 @@ impl Gemm<'_> {
         }
     }
 }
+
+/// `C`'s first element, shared by the threads of [`Gemm::run_on`], which
+/// write disjoint parts of it.
+struct SharedOut(*mut f32);
+
+// SAFETY: the pointer is only written through in disjoint blocks (see
+// `Gemm::run_part`) while the `&mut [f32]` it came from is borrowed.
+unsafe impl Sync for SharedOut {}
 
 /// ReLU that keeps NaN (`f32::max` would drop it).
 #[inline]
@@ -236,7 +290,12 @@ struct Pass {
 #[cfg(target_arch = "x86_64")]
 impl Gemm<'_> {
     #[target_feature(enable = "avx512f")]
-    unsafe fn run_avx512(&self, panels: std::ops::Range<usize>, c: *mut f32) {
+    unsafe fn run_avx512(
+        &self,
+        rows: std::ops::Range<usize>,
+        panels: std::ops::Range<usize>,
+        c: *mut f32,
+    ) {
         SCRATCH.with(|scratch| {
             let mut scratch = scratch.borrow_mut();
             let Scratch { panel, partial } = &mut *scratch;
@@ -252,9 +311,11 @@ impl Gemm<'_> {
                 // SAFETY: the caller's bounds contract covers these columns.
                 unsafe {
                     match width.div_ceil(16) {
-                        1 => self.panel::<1>(j0, width, panel, partial, c),
-                        2 => self.panel::<2>(j0, width, panel, partial, c),
-                        _ => self.panel::<{ PANEL / 16 }>(j0, width, panel, partial, c),
+                        1 => self.panel::<1>(rows.clone(), j0, width, panel, partial, c),
+                        2 => self.panel::<2>(rows.clone(), j0, width, panel, partial, c),
+                        _ => {
+                            self.panel::<{ PANEL / 16 }>(rows.clone(), j0, width, panel, partial, c)
+                        }
                     }
                 }
             }
@@ -328,6 +389,7 @@ impl Gemm<'_> {
     #[target_feature(enable = "avx512f")]
     unsafe fn panel<const NV: usize>(
         &self,
+        rows: std::ops::Range<usize>,
         j0: usize,
         width: usize,
         packed: &mut [PanelRow],
@@ -347,19 +409,19 @@ impl Gemm<'_> {
             // SAFETY: rows p0..p1 and the panel's columns are inside B.
             unsafe { self.pack_panel(p0, j0, width, &mut packed[..p1 - p0]) };
             let packed = &packed[..p1 - p0];
-            let mut i = 0;
+            let mut i = rows.start;
             // SAFETY (all tiles): rows i..i+R exist; the caller's contract
             // covers C.
             unsafe {
-                while i + MR <= self.m {
+                while i + MR <= rows.end {
                     self.tile::<MR, NV>(i, j0, width, pass, packed, partial, c);
                     i += MR;
                 }
-                while self.m - i >= 4 {
+                while rows.end - i >= 4 {
                     self.tile::<4, NV>(i, j0, width, pass, packed, partial, c);
                     i += 4;
                 }
-                match self.m - i {
+                match rows.end - i {
                     0 => {}
                     1 => self.tile::<1, NV>(i, j0, width, pass, packed, partial, c),
                     2 => self.tile::<2, NV>(i, j0, width, pass, packed, partial, c),
@@ -686,17 +748,15 @@ mod tests {
                     .iter()
                     .zip(&got)
                     .all(|(w, g)| w.to_bits() == g.to_bits());
-                assert!(same, "{kind} m={m} k={k} n={n} {epilogue:?} differs");
-                // Two halves of the panels, as two threads would run them.
+                assert!(same, "{kind} m={m} k={k} n={n} differs");
+                // Split across two threads, as a two-thread update does.
+                let pool = SpinPool::new("gemm-test", 1);
                 let mut split = vec![f32::NAN; m * n];
-                let half = g.panels() / 2;
-                unsafe {
-                    g.run_panels(0..half, split.as_mut_ptr());
-                    g.run_panels(half..g.panels(), split.as_mut_ptr());
-                }
+                g.run_on(&mut split, Some(&pool));
                 assert_eq!(
                     split.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-                    got.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+                    got.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    "{kind} m={m} k={k} n={n} on two threads"
                 );
             }
         }

@@ -11,6 +11,9 @@
 //! `dW_l = A_{l-1}^T dZ_l`, `db_l = sum_rows dZ_l`,
 //! `dZ_{l-1} = (dZ_l W_l^T) * [A_{l-1} > 0]`.
 
+use std::sync::Mutex;
+
+use lunarlab_pool::SpinPool;
 use lunarlab_rng::Generator;
 
 use crate::gemm::{relu, BLayout, Epilogue, Gemm};
@@ -166,6 +169,18 @@ impl Mlp {
     /// Forward pass on `batch` rows of `input` (row-major); the result is
     /// [`Workspace::output`]. Keeps every activation for [`Mlp::backward`].
     pub fn forward<'w>(&self, input: &[f32], batch: usize, ws: &'w mut Workspace) -> &'w [f32] {
+        self.forward_on(input, batch, ws, None)
+    }
+
+    /// [`Mlp::forward`] with each layer's product split across `pool`'s
+    /// threads; the same bits.
+    pub fn forward_on<'w>(
+        &self,
+        input: &[f32],
+        batch: usize,
+        ws: &'w mut Workspace,
+        pool: Option<&SpinPool>,
+    ) -> &'w [f32] {
         assert!(
             batch <= ws.capacity,
             "batch {batch} exceeds workspace capacity {}",
@@ -200,7 +215,7 @@ impl Mlp {
                     b_layout: BLayout::Rows,
                     epilogue,
                 }
-                .run(z);
+                .run_on(z, pool);
             }
         }
         ws.output()
@@ -209,6 +224,20 @@ impl Mlp {
     /// Backward pass for the last [`Mlp::forward`] in `ws`: given dL/d(output)
     /// (`batch x outputs`), writes dL/d(params) into `grads` (overwriting it).
     pub fn backward(&self, d_output: &[f32], ws: &mut Workspace, grads: &mut [f32]) {
+        self.backward_on(d_output, ws, grads, None);
+    }
+
+    /// [`Mlp::backward`] on `pool`'s threads: at each layer one thread
+    /// computes the weight and bias gradients while another propagates the
+    /// delta to the layer below (the first layer's weight gradient is split
+    /// across them); the same bits.
+    pub fn backward_on(
+        &self,
+        d_output: &[f32],
+        ws: &mut Workspace,
+        grads: &mut [f32],
+        pool: Option<&SpinPool>,
+    ) {
         let batch = ws.batch;
         assert_eq!(d_output.len(), batch * self.outputs(), "d_output length");
         assert_eq!(grads.len(), self.params.len(), "grads length");
@@ -221,7 +250,7 @@ impl Mlp {
             let a_prev = &ws.acts[l][..batch * layer.fan_in];
             // dW = A_prev^T dZ
             let (gw, gb) = grads[layer.w..layer.b + layer.fan_out].split_at_mut(layer.b - layer.w);
-            Gemm {
+            let weights = Gemm {
                 m: layer.fan_in,
                 k: batch,
                 n: layer.fan_out,
@@ -231,27 +260,47 @@ impl Mlp {
                 b: dz,
                 b_layout: BLayout::Rows,
                 epilogue: Epilogue::None,
+            };
+            if l == 0 {
+                weights.run_on(gw, pool);
+                bias_grad(gb, dz, layer.fan_out);
+                break;
             }
-            .run(gw);
-            // db = column sums of dZ, row by row.
-            gb.copy_from_slice(&dz[..layer.fan_out]);
-            for row in dz.chunks_exact(layer.fan_out).skip(1) {
-                add_assign(gb, row);
-            }
-            if l > 0 {
-                // dZ_prev = (dZ W^T) * relu'(Z_prev); relu' read off A_prev > 0.
-                Gemm {
-                    m: batch,
-                    k: layer.fan_out,
-                    n: layer.fan_in,
-                    a: dz,
-                    rsa: layer.fan_out,
-                    csa: 1,
-                    b: &self.params[layer.w..layer.b],
-                    b_layout: BLayout::Transposed,
-                    epilogue: Epilogue::Gate(a_prev),
+            // dZ_prev = (dZ W^T) * relu'(Z_prev); relu' read off A_prev > 0.
+            let inputs = Gemm {
+                m: batch,
+                k: layer.fan_out,
+                n: layer.fan_in,
+                a: dz,
+                rsa: layer.fan_out,
+                csa: 1,
+                b: &self.params[layer.w..layer.b],
+                b_layout: BLayout::Transposed,
+                epilogue: Epilogue::Gate(a_prev),
+            };
+            let dz_prev = &mut lower[l - 1][..batch * layer.fan_in];
+            match pool.filter(|p| p.shares() > 1) {
+                None => {
+                    weights.run(gw);
+                    bias_grad(gb, dz, layer.fan_out);
+                    inputs.run(dz_prev);
                 }
-                .run(&mut lower[l - 1][..batch * layer.fan_in]);
+                Some(pool) => {
+                    // Each share takes its own output; the locks are never
+                    // contended.
+                    let params = Mutex::new((gw, gb));
+                    let below = Mutex::new(dz_prev);
+                    crate::denormal::run_shares(pool, &|share| match share {
+                        0 => {
+                            let mut guard = params.lock().unwrap_or_else(|e| e.into_inner());
+                            let (gw, gb) = &mut *guard;
+                            weights.run(gw);
+                            bias_grad(gb, dz, layer.fan_out);
+                        }
+                        1 => inputs.run(&mut below.lock().unwrap_or_else(|e| e.into_inner())),
+                        _ => {}
+                    });
+                }
             }
         }
     }
@@ -308,6 +357,14 @@ fn forward_rows_portable(a: &[f32], w: &[f32], k: usize, z: &mut [f32], epilogue
                 .for_each(|(v, &b)| *v = relu(*v + b)),
             Epilogue::None | Epilogue::Gate(_) => unreachable!("forward epilogues only"),
         }
+    }
+}
+
+/// `db = ` the column sums of `dz` (`fan_out` wide), row by row in order.
+fn bias_grad(db: &mut [f32], dz: &[f32], fan_out: usize) {
+    db.copy_from_slice(&dz[..fan_out]);
+    for row in dz.chunks_exact(fan_out).skip(1) {
+        add_assign(db, row);
     }
 }
 

@@ -1,6 +1,11 @@
 //! Adam (Kingma and Ba 2015, Algorithm 1, in PyTorch's arithmetic order) and
 //! the soft target update `theta' <- tau * theta + (1 - tau) * theta'`.
 
+use std::sync::atomic::{AtomicBool, Ordering::*};
+use std::sync::Mutex;
+
+use lunarlab_pool::SpinPool;
+
 /// Adam's state: first and second moment estimates and the step count.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Adam {
@@ -81,6 +86,20 @@ impl Adam {
         target: &mut [f32],
         tau: f32,
     ) {
+        self.step_and_soft_update_on(params, grads, target, tau, None);
+    }
+
+    /// [`Adam::step_and_soft_update`] with the parameters split into one
+    /// contiguous part per thread of `pool`; the same bits (every operation
+    /// is elementwise).
+    pub fn step_and_soft_update_on(
+        &mut self,
+        params: &mut [f32],
+        grads: &[f32],
+        target: &mut [f32],
+        tau: f32,
+        pool: Option<&SpinPool>,
+    ) {
         assert_eq!(
             params.len(),
             self.m.len(),
@@ -101,7 +120,46 @@ impl Adam {
             bias2_sqrt,
             tau,
         };
-        rule.apply(params, grads, &mut self.m, &mut self.v, target);
+        let Some(pool) = pool.filter(|p| p.shares() > 1) else {
+            rule.apply(params, grads, &mut self.m, &mut self.v, Some(target));
+            return;
+        };
+        // Two parts, cut at a multiple of 16 values. The second thread also
+        // owns the whole soft update: the target network is read only by its
+        // forward pass, so writing it there keeps its cache lines on that
+        // core (on this machine class, writing lines the other core holds
+        // cost about 5x writing one's own).
+        let n = params.len();
+        let cut = (n / 2).next_multiple_of(16).min(n);
+        let (p0, p1) = params.split_at_mut(cut);
+        let (g0, g1) = grads.split_at(cut);
+        let (m0, m1) = self.m.split_at_mut(cut);
+        let (v0, v1) = self.v.split_at_mut(cut);
+        let (q0, q1) = target.split_at_mut(cut);
+        let first = Mutex::new((p0, m0, v0));
+        let second = Mutex::new((p1, m1, v1, q0, q1));
+        let first_done = AtomicBool::new(false);
+        crate::denormal::run_shares(pool, &|share| match share {
+            0 => {
+                {
+                    let mut part = first.lock().unwrap_or_else(|e| e.into_inner());
+                    let (p, m, v) = &mut *part;
+                    rule.apply(p, g0, m, v, None);
+                }
+                first_done.store(true, Release);
+            }
+            1 => {
+                let mut part = second.lock().unwrap_or_else(|e| e.into_inner());
+                let (p1, m1, v1, q0, q1) = &mut *part;
+                rule.apply(p1, g1, m1, v1, Some(q1));
+                while !first_done.load(Acquire) {
+                    std::hint::spin_loop();
+                }
+                let first = first.lock().unwrap_or_else(|e| e.into_inner());
+                soft_update(q0, &first.0[..], tau);
+            }
+            _ => {}
+        });
     }
 }
 
@@ -120,7 +178,7 @@ impl AdamRule {
     /// The step and soft update on slices of equal length; 16 lanes wide on
     /// AVX-512 (the same bits: every operation is elementwise and rounded
     /// as written, with no FMA contraction).
-    fn apply(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], q: &mut [f32]) {
+    fn apply(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], q: Option<&mut [f32]>) {
         #[cfg(target_arch = "x86_64")]
         if crate::gemm::avx512() {
             // SAFETY: the CPU has AVX-512F.
@@ -132,7 +190,14 @@ impl AdamRule {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    fn apply_avx512(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], q: &mut [f32]) {
+    fn apply_avx512(
+        &self,
+        p: &mut [f32],
+        g: &[f32],
+        m: &mut [f32],
+        v: &mut [f32],
+        q: Option<&mut [f32]>,
+    ) {
         self.apply_portable(p, g, m, v, q);
     }
 
@@ -143,7 +208,7 @@ impl AdamRule {
         g: &[f32],
         m: &mut [f32],
         v: &mut [f32],
-        q: &mut [f32],
+        q: Option<&mut [f32]>,
     ) {
         let AdamRule {
             b1,
@@ -157,20 +222,29 @@ impl AdamRule {
         // After about 17,000 steps `sqrt(1 - b2^t)` rounds to exactly 1 in
         // f32, and dividing by 1 changes no bits: skip that division (one of
         // the two per element, and the divider is what bounds this loop).
-        if bias2_sqrt == 1.0 {
-            for ((((p, &g), m), v), q) in p.iter_mut().zip(g).zip(m).zip(v).zip(q) {
-                *m = b1 * *m + (1.0 - b1) * g;
-                *v = b2 * *v + (1.0 - b2) * g * g;
-                *p -= step_size * *m / (v.sqrt() + eps);
-                *q = tau * *p + keep * *q;
-            }
-            return;
-        }
-        for ((((p, &g), m), v), q) in p.iter_mut().zip(g).zip(m).zip(v).zip(q) {
+        let late = bias2_sqrt == 1.0;
+        let adam = |p: &mut f32, g: f32, m: &mut f32, v: &mut f32| {
             *m = b1 * *m + (1.0 - b1) * g;
             *v = b2 * *v + (1.0 - b2) * g * g;
-            *p -= step_size * *m / (v.sqrt() / bias2_sqrt + eps);
-            *q = tau * *p + keep * *q;
+            let denom = if late {
+                v.sqrt() + eps
+            } else {
+                v.sqrt() / bias2_sqrt + eps
+            };
+            *p -= step_size * *m / denom;
+        };
+        match q {
+            Some(q) => {
+                for ((((p, &g), m), v), q) in p.iter_mut().zip(g).zip(m).zip(v).zip(q) {
+                    adam(p, g, m, v);
+                    *q = tau * *p + keep * *q;
+                }
+            }
+            None => {
+                for (((p, &g), m), v) in p.iter_mut().zip(g).zip(m).zip(v) {
+                    adam(p, g, m, v);
+                }
+            }
         }
     }
 }
@@ -182,6 +256,23 @@ pub fn soft_update(target: &mut [f32], online: &[f32], tau: f32) {
         online.len(),
         "soft update between different networks"
     );
+    #[cfg(target_arch = "x86_64")]
+    if crate::gemm::avx512() {
+        // SAFETY: the CPU has AVX-512F.
+        unsafe { soft_update_avx512(target, online, tau) };
+        return;
+    }
+    soft_update_portable(target, online, tau);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn soft_update_avx512(target: &mut [f32], online: &[f32], tau: f32) {
+    soft_update_portable(target, online, tau);
+}
+
+#[inline(always)]
+fn soft_update_portable(target: &mut [f32], online: &[f32], tau: f32) {
     let keep = 1.0 - tau;
     for (t, &o) in target.iter_mut().zip(online) {
         *t = tau * o + keep * *t;

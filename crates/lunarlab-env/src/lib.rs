@@ -24,7 +24,6 @@ mod heuristic;
 mod lander;
 mod physics;
 pub mod scene;
-mod spin_pool;
 mod vector;
 
 pub use api::{Env, Policy, ACTIONS};

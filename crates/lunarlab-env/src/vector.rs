@@ -8,8 +8,8 @@
 
 use std::sync::Mutex;
 
-use crate::spin_pool::SpinPool;
 use crate::{Action, EnvError, LunarLander, LunarLanderConfig, Observation};
+use lunarlab_pool::SpinPool;
 
 /// When a finished sub-environment is reset, as in gymnasium's `AutoresetMode`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -224,7 +224,7 @@ impl VectorEnv {
             .collect();
         // The calling thread steps one share itself, so the pool needs one
         // thread fewer than `threads`.
-        let pool = (threads > 1).then(|| SpinPool::new(threads - 1));
+        let pool = (threads > 1).then(|| SpinPool::new("lunarlab-vec", threads - 1));
         Ok(VectorEnv {
             copies,
             mode,

@@ -11,8 +11,8 @@ use lunarlab_env::{BaselinePolicy, LunarLanderConfig};
 use lunarlab_eval::{evaluate, EvalConfig, Evaluation, EVAL_SEED_BASE};
 use lunarlab_plot::QSurface;
 use lunarlab_train::{
-    in_parallel, leading_comment, train_all, Existing, Origin, Progress, Protocol, Run, Task,
-    TrainOptions,
+    in_parallel, leading_comment, threads_per_seed, train_all, Existing, Origin, Progress,
+    Protocol, Run, Task, TrainOptions,
 };
 use serde::Serialize;
 
@@ -177,6 +177,7 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
         eval_episodes: plan.eval_episodes,
         interrupted: setup.interrupted,
         progress: setup.progress,
+        threads_per_seed: 1,
     };
     let mut outcomes = Vec::new();
     for stage in Stage::ALL {
@@ -199,6 +200,10 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
                 })
             })
             .collect();
+        let options = TrainOptions {
+            threads_per_seed: threads_per_seed(setup.jobs, tasks.len()),
+            ..options
+        };
         let trained = timed(times, (stage.name(), tasks.len()), setup.on_stage, || {
             train_all(&tasks, setup.jobs, &options)
         })?;

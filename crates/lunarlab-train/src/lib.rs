@@ -18,7 +18,7 @@
 //! let config = resolve(&Overrides { preset: Some("dqn-heuristic"), ..Overrides::default() })?;
 //! let run = Run::create("runs/dqn-h".as_ref(), &config, &[0, 1], &Origin::default(), Existing::Refuse)?;
 //! let tasks: Vec<Task> = run.seeds().iter().map(|&seed| Task { run: &run, seed, label: format!("seed {seed}") }).collect();
-//! let options = TrainOptions { checkpoint_every: 50, eval_episodes: 100, interrupted: &|| false, progress: &Quiet };
+//! let options = TrainOptions { checkpoint_every: 50, eval_episodes: 100, interrupted: &|| false, progress: &Quiet, threads_per_seed: 1 };
 //! for result in train_all(&tasks, 2, &options)?.expect("not interrupted") {
 //!     println!("seed {}: {:.1}", result.seed, result.evaluation.metrics.average_score.mean);
 //! }
@@ -38,8 +38,8 @@ pub use config::{
 };
 pub use error::TrainError;
 pub use run::{
-    best_check, check_seeds, default_out, in_parallel, parse_seeds, train_all, Budget, Ended,
-    Existing, Origin, Progress, Quiet, Run, RunEvaluation, RunSummary, SeedMetrics, SeedProgress,
-    Snapshot, Task, TrainOptions, VALIDATION_SEED_BASE,
+    best_check, check_seeds, default_out, in_parallel, parse_seeds, threads_per_seed, train_all,
+    Budget, Ended, Existing, Origin, Progress, Quiet, Run, RunEvaluation, RunSummary, SeedMetrics,
+    SeedProgress, Snapshot, Task, TrainOptions, VALIDATION_SEED_BASE,
 };
 pub use trainer::{checkpoint_path, Trainer};

@@ -86,6 +86,17 @@ pub struct TrainOptions<'a> {
     pub interrupted: &'a (dyn Fn() -> bool + Sync),
     /// Where progress goes.
     pub progress: &'a dyn Progress,
+    /// Threads each seed's learner may use ([`threads_per_seed`]); the
+    /// results do not depend on it.
+    pub threads_per_seed: usize,
+}
+
+/// Threads for each of `seeds` seeds trained `jobs` at a time: the cores
+/// left over, up to the two a DQN update can use (`--jobs 1` on two cores
+/// gives each update both).
+pub fn threads_per_seed(jobs: usize, seeds: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    (cores / jobs.clamp(1, seeds.max(1))).clamp(1, 2)
 }
 
 /// How a seed's training ended.
@@ -430,6 +441,7 @@ impl Run {
         } else {
             (self.config.agent.start(seed)?, Vec::new(), Vec::new())
         };
+        trainer.set_threads(options.threads_per_seed);
         let (stop, validation) = (self.config.stop, self.config.validation);
         let budget = self.config.agent.episodes();
         let mut mean_100 = TrailingMean::new(TO_200.0);

@@ -37,6 +37,9 @@ pub trait Trainer: Send {
     fn save_policy(&self, path: &Path) -> Result<(), TrainError>;
     /// Replaces the greedy policy by the one saved at `path`.
     fn load_policy(&mut self, path: &Path) -> Result<(), TrainError>;
+    /// Lets the learner use `threads` threads (DQN updates; tabular agents
+    /// ignore it). Results are the same bits on any number.
+    fn set_threads(&mut self, _threads: usize) {}
 }
 
 /// The checkpoint file of a seed.
@@ -106,6 +109,10 @@ impl<E: Env + Send> Trainer for lunarlab_tabular::Trainer<E> {
 impl<E: Env + Send> Trainer for lunarlab_dqn::Trainer<E> {
     fn train_episode(&mut self) -> Result<EpisodeLog, TrainError> {
         Ok(lunarlab_dqn::Trainer::train_episode(self)?)
+    }
+
+    fn set_threads(&mut self, threads: usize) {
+        self.agent_mut().set_threads(threads);
     }
 
     fn episodes_done(&self) -> u64 {

@@ -24,6 +24,7 @@ fn options(interrupted: &(dyn Fn() -> bool + Sync)) -> TrainOptions<'_> {
         eval_episodes: 2,
         interrupted,
         progress: &Quiet,
+        threads_per_seed: 1,
     }
 }
 

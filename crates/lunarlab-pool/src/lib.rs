@@ -1,12 +1,17 @@
-//! A minimal fork-join pool for [`crate::VectorEnv`], built for latency.
+//! A minimal fork-join pool built for latency: lunarlab's vector env steps
+//! its copies on it, and a DQN update on two threads splits its matrix
+//! products and Adam step across it.
 //!
-//! A vector step is a few hundred microseconds of work split across cores.
+//! A vector step is a few hundred microseconds of work split across cores,
+//! a share of a DQN update a few microseconds.
 //! Rayon's workers sleep on a futex between batches, and waking them took
 //! 50 µs or more per batch on this project's 2-core VMs, which ate most of
 //! the gain (16 copies on 2 threads ran 1.25x a single env). Here the workers
 //! spin for a short while after each batch, so the next batch starts at
 //! once, and park only when no batch comes for [`SPIN`]. The calling thread
 //! always takes the first share of the work itself.
+
+#![warn(missing_docs)]
 
 use std::cell::UnsafeCell;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -33,6 +38,8 @@ struct Shared {
     sleepers: AtomicUsize,
     /// A worker's share panicked in this batch.
     panicked: AtomicBool,
+    /// A `run` is in progress (a second caller runs its job alone).
+    busy: AtomicBool,
     shutdown: AtomicBool,
     lock: Mutex<()>,
     wake: Condvar,
@@ -45,20 +52,22 @@ struct Shared {
 unsafe impl Sync for Shared {}
 
 /// Worker threads that run one job per batch alongside the caller.
-pub(crate) struct SpinPool {
+pub struct SpinPool {
     shared: Arc<Shared>,
     workers: Vec<JoinHandle<()>>,
 }
 
 impl SpinPool {
-    /// A pool of `workers` threads (the caller makes one more).
-    pub fn new(workers: usize) -> SpinPool {
+    /// A pool of `workers` threads (the caller makes one more), named
+    /// `{name}-1`, `{name}-2`, ...
+    pub fn new(name: &str, workers: usize) -> SpinPool {
         let shared = Arc::new(Shared {
             epoch: AtomicU64::new(0),
             job: UnsafeCell::new(None),
             pending: AtomicUsize::new(0),
             sleepers: AtomicUsize::new(0),
             panicked: AtomicBool::new(false),
+            busy: AtomicBool::new(false),
             shutdown: AtomicBool::new(false),
             lock: Mutex::new(()),
             wake: Condvar::new(),
@@ -67,9 +76,9 @@ impl SpinPool {
             .map(|i| {
                 let shared = Arc::clone(&shared);
                 std::thread::Builder::new()
-                    .name(format!("lunarlab-vec-{i}"))
+                    .name(format!("{name}-{}", i + 1))
                     .spawn(move || worker(&shared, i + 1))
-                    .expect("spawn a vector env worker")
+                    .expect("spawn a pool worker")
             })
             .collect();
         SpinPool { shared, workers }
@@ -82,8 +91,21 @@ impl SpinPool {
 
     /// Runs `job(0)` on this thread and `job(1..=workers)` on the workers,
     /// and returns when all are done. A panic in any share is re-raised here.
+    /// If another thread is already running a job on this pool (a pool
+    /// shared through an `Arc`), this one runs every share itself, in order.
     pub fn run<'job>(&self, job: &'job (dyn Fn(usize) + Sync + 'job)) {
         let shared = &*self.shared;
+        if shared.busy.swap(true, Acquire) {
+            (0..self.shares()).for_each(job);
+            return;
+        }
+        struct Idle<'a>(&'a AtomicBool);
+        impl Drop for Idle<'_> {
+            fn drop(&mut self) {
+                self.0.store(false, Release);
+            }
+        }
+        let _idle = Idle(&shared.busy);
         // SAFETY: the reference is only used by workers during this call,
         // which does not return before `pending` drops to 0.
         let job_static: &'static Job = unsafe {
@@ -110,7 +132,7 @@ impl SpinPool {
             std::panic::resume_unwind(panic);
         }
         if shared.panicked.swap(false, SeqCst) {
-            panic!("a vector env worker panicked");
+            panic!("a pool worker panicked");
         }
     }
 }
@@ -151,6 +173,14 @@ fn worker(shared: &Shared, share: usize) {
     }
 }
 
+impl std::fmt::Debug for SpinPool {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SpinPool")
+            .field("shares", &self.shares())
+            .finish()
+    }
+}
+
 impl Drop for SpinPool {
     fn drop(&mut self) {
         self.shared.shutdown.store(true, SeqCst);
@@ -170,7 +200,7 @@ mod tests {
 
     #[test]
     fn every_share_runs_once_per_batch() {
-        let pool = SpinPool::new(3);
+        let pool = SpinPool::new("test", 3);
         let counts: Vec<AtomicUsize> = (0..pool.shares()).map(|_| AtomicUsize::new(0)).collect();
         for _ in 0..1000 {
             pool.run(&|share| {
@@ -185,8 +215,28 @@ mod tests {
     }
 
     #[test]
+    fn a_second_caller_runs_its_shares_itself() {
+        let pool = std::sync::Arc::new(SpinPool::new("test", 1));
+        let total = AtomicUsize::new(0);
+        std::thread::scope(|scope| {
+            for _ in 0..2 {
+                let pool = &pool;
+                let total = &total;
+                scope.spawn(move || {
+                    for _ in 0..500 {
+                        pool.run(&|share| {
+                            total.fetch_add(share + 1, SeqCst);
+                        });
+                    }
+                });
+            }
+        });
+        assert_eq!(total.load(SeqCst), 2 * 500 * 3);
+    }
+
+    #[test]
     fn a_panicking_share_is_reported_to_the_caller() {
-        let pool = SpinPool::new(1);
+        let pool = SpinPool::new("test", 1);
         let result = catch_unwind(AssertUnwindSafe(|| pool.run(&|share| assert_eq!(share, 0))));
         assert!(result.is_err());
         pool.run(&|_| {});
