@@ -638,6 +638,103 @@ fn transpose16(rows: [__m512; 16]) -> [__m512; 16] {
     w
 }
 
+/// `z = epilogue(a w)` for a few rows (acting: one), `a` being
+/// `rows x k` and `w` `k x n`, both row-major. Each element is the sum of
+/// `a[i][p] * w[p][j]` over `p` in order, a multiply and then an add (no
+/// FMA), as the plain loop this replaced computed it; on AVX-512 up to 256
+/// columns of a row are kept in registers for the whole sum.
+pub(crate) fn few_rows(a: &[f32], w: &[f32], k: usize, z: &mut [f32], epilogue: Epilogue) {
+    let n = w.len() / k;
+    assert!(
+        a.len() % k == 0 && z.len() == a.len() / k * n,
+        "few_rows shapes"
+    );
+    #[cfg(target_arch = "x86_64")]
+    if avx512() {
+        for (a_row, z_row) in a.chunks_exact(k).zip(z.chunks_exact_mut(n)) {
+            let mut j = 0;
+            // SAFETY: the CPU has AVX-512F; each call covers columns
+            // j..j + 16 NV (masked past n) of one row.
+            unsafe {
+                while j + 128 < n {
+                    few_rows_chunk::<16>(a_row, w, n, j, z_row, epilogue);
+                    j += 256;
+                }
+                while j + 64 < n {
+                    few_rows_chunk::<8>(a_row, w, n, j, z_row, epilogue);
+                    j += 128;
+                }
+                while j + 16 < n {
+                    few_rows_chunk::<4>(a_row, w, n, j, z_row, epilogue);
+                    j += 64;
+                }
+                if j < n {
+                    few_rows_chunk::<1>(a_row, w, n, j, z_row, epilogue);
+                }
+            }
+        }
+        return;
+    }
+    for (a_row, z_row) in a.chunks_exact(k).zip(z.chunks_exact_mut(n)) {
+        z_row.fill(0.0);
+        for (&x, w_row) in a_row.iter().zip(w.chunks_exact(n)) {
+            z_row.iter_mut().zip(w_row).for_each(|(z, &w)| *z += x * w);
+        }
+        for (j, v) in z_row.iter_mut().enumerate() {
+            *v = match epilogue {
+                Epilogue::Bias(b) => *v + b[j],
+                Epilogue::BiasRelu(b) => relu(*v + b[j]),
+                Epilogue::None | Epilogue::Gate(_) => unreachable!("forward epilogues only"),
+            };
+        }
+    }
+}
+
+/// Columns `j0..j0 + 16 NV` (masked at `n`) of one row of [`few_rows`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn few_rows_chunk<const NV: usize>(
+    a_row: &[f32],
+    w: &[f32],
+    n: usize,
+    j0: usize,
+    z_row: &mut [f32],
+    epilogue: Epilogue,
+) {
+    let lanes: [__mmask16; NV] =
+        std::array::from_fn(|v| mask((n - j0).saturating_sub(16 * v).min(16)));
+    let mut acc = [_mm512_setzero_ps(); NV];
+    for (p, &x) in a_row.iter().enumerate() {
+        let xv = _mm512_set1_ps(x);
+        let row = w[p * n + j0..].as_ptr();
+        for v in 0..NV {
+            // SAFETY: masked lanes are not read; the others are in row p.
+            let wv = unsafe { _mm512_maskz_loadu_ps(lanes[v], row.add(16 * v)) };
+            acc[v] = _mm512_add_ps(acc[v], _mm512_mul_ps(xv, wv));
+        }
+    }
+    let zero = _mm512_setzero_ps();
+    for v in 0..NV {
+        let j = j0 + 16 * v;
+        // SAFETY: masked lanes are neither read nor written.
+        unsafe {
+            let x = match epilogue {
+                Epilogue::Bias(b) => {
+                    _mm512_add_ps(acc[v], _mm512_maskz_loadu_ps(lanes[v], b.as_ptr().add(j)))
+                }
+                Epilogue::BiasRelu(b) => {
+                    let z =
+                        _mm512_add_ps(acc[v], _mm512_maskz_loadu_ps(lanes[v], b.as_ptr().add(j)));
+                    let negative = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(z, zero);
+                    _mm512_mask_mov_ps(z, negative, zero)
+                }
+                Epilogue::None | Epilogue::Gate(_) => unreachable!("forward epilogues only"),
+            };
+            _mm512_mask_storeu_ps(z_row.as_mut_ptr().add(j), lanes[v], x);
+        }
+    }
+}
+
 /// The first `lanes` bits set.
 #[cfg(target_arch = "x86_64")]
 fn mask(lanes: usize) -> __mmask16 {
@@ -693,6 +790,42 @@ mod tests {
                         }
                     }
                 };
+            }
+        }
+    }
+
+    #[test]
+    fn few_rows_same_bits_as_the_plain_loop() {
+        let mut rng = Generator::from_seed(8);
+        for (rows, k, n) in [
+            (1, 8, 256),
+            (1, 256, 128),
+            (1, 128, 64),
+            (1, 64, 4),
+            (3, 50, 300),
+            (2, 7, 33),
+        ] {
+            let a = random(&mut rng, rows * k);
+            let w = random(&mut rng, k * n);
+            let bias = random(&mut rng, n);
+            for epilogue in [Epilogue::Bias(&bias), Epilogue::BiasRelu(&bias)] {
+                let mut want = vec![0.0f32; rows * n];
+                for i in 0..rows {
+                    for j in 0..n {
+                        let mut z = 0.0f32;
+                        for p in 0..k {
+                            z += a[i * k + p] * w[p * n + j];
+                        }
+                        want[i * n + j] = match epilogue {
+                            Epilogue::Bias(b) => z + b[j],
+                            _ => relu(z + bias[j]),
+                        };
+                    }
+                }
+                let mut got = vec![f32::NAN; rows * n];
+                few_rows(&a, &w, k, &mut got, epilogue);
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&got), bits(&want), "rows={rows} k={k} n={n}");
             }
         }
     }

@@ -16,7 +16,7 @@ use std::sync::Mutex;
 use lunarlab_pool::SpinPool;
 use lunarlab_rng::Generator;
 
-use crate::gemm::{relu, BLayout, Epilogue, Gemm};
+use crate::gemm::{few_rows, BLayout, Epilogue, Gemm};
 use crate::DqnError;
 
 /// Where one layer's weights and bias sit in the flat parameter vector.
@@ -202,7 +202,7 @@ impl Mlp {
                 Epilogue::BiasRelu(b)
             };
             if batch <= SMALL_M {
-                forward_rows(a, w, layer.fan_in, z, epilogue);
+                few_rows(a, w, layer.fan_in, z, epilogue);
             } else {
                 Gemm {
                     m: batch,
@@ -321,44 +321,6 @@ impl Mlp {
 /// Up to this many rows, the forward pass skips [`Gemm`] (whose packing of
 /// `B` costs more than the product itself at batch 1).
 const SMALL_M: usize = 4;
-
-/// `z = epilogue(a w)` for a few rows, accumulating each row as a sum of
-/// `w`'s rows scaled by `a` (a multiply, then an add: no FMA), 16 lanes wide
-/// on AVX-512 and the same bits either way.
-fn forward_rows(a: &[f32], w: &[f32], k: usize, z: &mut [f32], epilogue: Epilogue) {
-    #[cfg(target_arch = "x86_64")]
-    if crate::gemm::avx512() {
-        // SAFETY: the CPU has AVX-512F.
-        unsafe { forward_rows_avx512(a, w, k, z, epilogue) };
-        return;
-    }
-    forward_rows_portable(a, w, k, z, epilogue);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn forward_rows_avx512(a: &[f32], w: &[f32], k: usize, z: &mut [f32], epilogue: Epilogue) {
-    forward_rows_portable(a, w, k, z, epilogue);
-}
-
-#[inline(always)]
-fn forward_rows_portable(a: &[f32], w: &[f32], k: usize, z: &mut [f32], epilogue: Epilogue) {
-    let n = w.len() / k;
-    for (a_row, z_row) in a.chunks_exact(k).zip(z.chunks_exact_mut(n)) {
-        z_row.fill(0.0);
-        for (&x, w_row) in a_row.iter().zip(w.chunks_exact(n)) {
-            z_row.iter_mut().zip(w_row).for_each(|(z, &w)| *z += x * w);
-        }
-        match epilogue {
-            Epilogue::Bias(b) => z_row.iter_mut().zip(b).for_each(|(v, &b)| *v += b),
-            Epilogue::BiasRelu(b) => z_row
-                .iter_mut()
-                .zip(b)
-                .for_each(|(v, &b)| *v = relu(*v + b)),
-            Epilogue::None | Epilogue::Gate(_) => unreachable!("forward epilogues only"),
-        }
-    }
-}
 
 /// `db = ` the column sums of `dz` (`fan_out` wide), row by row in order.
 fn bias_grad(db: &mut [f32], dz: &[f32], fan_out: usize) {
