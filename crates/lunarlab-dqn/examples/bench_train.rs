@@ -24,14 +24,20 @@ fn main() {
                     .unwrap_or_else(|_| panic!("{name} takes a whole number, not {s}"))
             })
     };
-    let (steps, threads, seed) = (flag("--steps", 50_000), flag("--threads", 1), flag("--seed", 0));
+    let (steps, threads, seed) = (
+        flag("--steps", 50_000),
+        flag("--threads", 1),
+        flag("--seed", 0),
+    );
     let config = DqnConfig::default();
     let env = LunarLander::new(config.env).expect("the default env config is valid");
     let mut trainer = Trainer::new(config, seed, env).expect("the default DQN config is valid");
     trainer.agent_mut().set_threads(threads as usize);
     let started = Instant::now();
     while trainer.env_steps() < steps {
-        trainer.train_episode().expect("training the default config");
+        trainer
+            .train_episode()
+            .expect("training the default config");
     }
     let seconds = started.elapsed().as_secs_f64();
     println!(

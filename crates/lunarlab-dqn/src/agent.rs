@@ -18,6 +18,14 @@ use crate::replay::Batch;
 use crate::target::{argmax, td_targets};
 use crate::{DqnConfig, DqnError, FlushDenormals, TargetRule};
 
+/// The smallest batch an update splits across two threads. Below it the
+/// second thread costs more than it saves: at batch 64 an update is about
+/// 200 µs either way on this project's 2-core machines, because both threads
+/// read every parameter and writing lines the other core holds costs about
+/// 5x writing one's own; from batch 128 on it pays (372 -> 272 µs at 128,
+/// 2,800 -> 1,705 µs at 1024; `examples/bench_update.rs --threads 2`).
+pub const PARALLEL_FROM_BATCH: usize = 128;
+
 /// What one update measured.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct UpdateStats {
@@ -39,6 +47,7 @@ pub struct DqnAgent {
     pub(crate) adam: Adam,
     ws_train: Workspace,
     ws_next: Workspace,
+    ws_next_online: Workspace,
     ws_act: Workspace,
     /// A second thread for updates (see [`DqnAgent::set_threads`]); shared
     /// by clones, which is safe: a pool busy with one caller's job runs
@@ -73,6 +82,7 @@ impl DqnAgent {
             adam: Adam::new(n, config.learning_rate as f32),
             ws_train: Workspace::new(&sizes, b),
             ws_next: Workspace::new(&sizes, b),
+            ws_next_online: Workspace::new(&sizes, b),
             ws_act: Workspace::new(&sizes, 1),
             pool: None,
             q_next_target: vec![0.0; b * ACTIONS],
@@ -84,9 +94,10 @@ impl DqnAgent {
         }
     }
 
-    /// Runs updates on `threads` threads (1 or 2; more are not used). The
-    /// results are the same bits on any number: the threads split the work
-    /// into parts that are each computed exactly as on one thread.
+    /// Runs updates on `threads` threads (1 or 2; more are not used), for
+    /// batches of at least [`PARALLEL_FROM_BATCH`]. The results are the same
+    /// bits on any number: the threads split the work into parts that are
+    /// each computed exactly as on one thread.
     pub fn set_threads(&mut self, threads: usize) {
         let threads = threads.clamp(1, 2);
         let current = self.pool.as_ref().map_or(1, |p| p.shares());
@@ -149,42 +160,57 @@ impl DqnAgent {
             "batch {b} larger than the agent's buffers"
         );
 
-        let pool = self.pool.as_deref();
+        let pool = self.pool.as_deref().filter(|_| b >= PARALLEL_FROM_BATCH);
 
         // 1. Q(x, .; theta); x' valued with the target network, and the
-        // online one if the rule needs it. On two threads the first two
-        // forward passes run side by side.
+        // online one if the rule needs it. On two threads each takes half of
+        // the rows of every pass, and keeps them for the backward pass.
+        let needs_online_next = self.rule.needs_online_next();
         match pool {
             None => {
                 self.online.forward(&batch.obs, b, &mut self.ws_train);
-                let q_next = self.target.forward(&batch.next_obs, b, &mut self.ws_next);
-                self.q_next_target[..b * ACTIONS].copy_from_slice(q_next);
+                self.target.forward(&batch.next_obs, b, &mut self.ws_next);
+                if needs_online_next {
+                    self.online
+                        .forward(&batch.next_obs, b, &mut self.ws_next_online);
+                }
             }
             Some(pool) => {
+                let shares = pool.shares();
                 let (online, target) = (&self.online, &self.target);
-                // Each share takes its own buffers; the locks are never
-                // contended.
-                let train = Mutex::new(&mut self.ws_train);
-                let next = Mutex::new((&mut self.ws_next, &mut self.q_next_target));
-                crate::denormal::run_shares(pool, &|share| match share {
-                    0 => {
-                        let mut ws = train.lock().unwrap_or_else(|e| e.into_inner());
-                        online.forward(&batch.obs, b, &mut ws);
+                let train = self.ws_train.rows_for(online, &batch.obs, b, shares);
+                let next = self.ws_next.rows_for(target, &batch.next_obs, b, shares);
+                let next_online = if needs_online_next {
+                    self.ws_next_online
+                        .rows_for(online, &batch.next_obs, b, shares)
+                        .into_iter()
+                        .map(Some)
+                        .collect()
+                } else {
+                    (0..train.len()).map(|_| None).collect::<Vec<_>>()
+                };
+                // Each share takes its own rows; the locks are never contended.
+                let work: Vec<Mutex<_>> = train
+                    .into_iter()
+                    .zip(next)
+                    .zip(next_online)
+                    .map(Mutex::new)
+                    .collect();
+                crate::denormal::run_shares(pool, &|share| {
+                    let Some(work) = work.get(share) else { return };
+                    let mut work = work.lock().unwrap_or_else(|e| e.into_inner());
+                    let ((train, next), next_online) = &mut *work;
+                    online.forward_part(train);
+                    target.forward_part(next);
+                    if let Some(next_online) = next_online {
+                        online.forward_part(next_online);
                     }
-                    1 => {
-                        let mut guard = next.lock().unwrap_or_else(|e| e.into_inner());
-                        let (ws, q) = &mut *guard;
-                        q[..b * ACTIONS].copy_from_slice(target.forward(&batch.next_obs, b, ws));
-                    }
-                    _ => {}
                 });
             }
         }
-        if self.rule.needs_online_next() {
-            let q_next = self
-                .online
-                .forward_on(&batch.next_obs, b, &mut self.ws_next, pool);
-            self.q_next_online[..b * ACTIONS].copy_from_slice(q_next);
+        self.q_next_target[..b * ACTIONS].copy_from_slice(self.ws_next.output());
+        if needs_online_next {
+            self.q_next_online[..b * ACTIONS].copy_from_slice(self.ws_next_online.output());
         }
 
         // 2. TD targets.
@@ -310,8 +336,8 @@ mod tests {
     #[test]
     fn two_threads_give_the_same_bits_as_one() {
         for (rule, batch) in [
-            (TargetRule::Dqn, 64),
-            (TargetRule::DoubleDqn, 37),
+            (TargetRule::Dqn, 128),
+            (TargetRule::DoubleDqn, 131),
             (TargetRule::ClippedDoubleQ, 300),
         ] {
             let one = train(rule, batch, 1, 40);

@@ -17,13 +17,11 @@
 //!   buffer that stays in L1 while every row tile reads it;
 //! * a 5 x 64 register tile (20 accumulators) keeps both FMA ports busy with
 //!   fewer loads per FMA than `matrixmultiply`'s 16 x 16 one;
-//! * the work splits into independent blocks of rows and column panels, so
-//!   [`Gemm::run_on`] hands them to two threads with no change in any result.
+//! * rows are independent, so a product split into row ranges (as a
+//!   two-thread update does) gives the same bits as the whole.
 
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::*;
-
-use lunarlab_pool::SpinPool;
 
 /// `matrixmultiply`'s block of `k` on AVX-512 (`S_KC`): each element's FMA
 /// chain restarts every `KC` values of `k`.
@@ -106,48 +104,11 @@ impl Gemm<'_> {
         unsafe { self.run_part(0..self.m, 0..self.panels(), c.as_mut_ptr()) }
     }
 
-    /// Computes all of `C`, split across the pool's threads if there is
-    /// one: by column panels if there are enough, else by rows. Every
-    /// element is computed exactly as by [`Gemm::run`], whoever computes it.
-    pub fn run_on(&self, c: &mut [f32], pool: Option<&SpinPool>) {
-        self.check(c);
-        let Some(pool) = pool.filter(|p| p.shares() > 1) else {
-            return self.run(c);
-        };
-        let (shares, panels) = (pool.shares(), self.panels());
-        let out = SharedOut(c.as_mut_ptr());
-        let by_panels = panels >= shares;
-        // Row cuts on whole register tiles where the rows allow.
-        let cut = |s: usize| {
-            if s == shares {
-                self.m
-            } else {
-                (s * self.m / shares).next_multiple_of(MR).min(self.m)
-            }
-        };
-        crate::denormal::run_shares(pool, &|share| {
-            let out = &out;
-            // SAFETY: `check` passed for all of C, and the shares write
-            // disjoint panels or disjoint rows.
-            unsafe {
-                if by_panels {
-                    let part = share * panels / shares..(share + 1) * panels / shares;
-                    self.run_part(0..self.m, part, out.0);
-                } else {
-                    self.run_part(cut(share)..cut(share + 1), 0..panels, out.0);
-                }
-            }
-        });
-    }
-
     /// Computes rows `rows` of the columns in panels `panels` of `C`.
-    /// Distinct (rows, panels) blocks write distinct elements, so several
-    /// threads may run disjoint ones into the same `C` at once.
     ///
     /// # Safety
-    /// [`Gemm::check`] must have passed for `c`'s full extent, `c` must be
-    /// valid for writes of `m * n` values, and no other thread may touch
-    /// this block meanwhile.
+    /// [`Gemm::check`] must have passed for `c`'s full extent and `c` must be
+    /// valid for writes of `m * n` values.
     unsafe fn run_part(
         &self,
         rows: std::ops::Range<usize>,
@@ -225,13 +186,16 @@ impl Gemm<'_> {
     }
 }
 
-/// `C`'s first element, shared by the threads of [`Gemm::run_on`], which
-/// write disjoint parts of it.
-struct SharedOut(*mut f32);
-
-// SAFETY: the pointer is only written through in disjoint blocks (see
-// `Gemm::run_part`) while the `&mut [f32]` it came from is borrowed.
-unsafe impl Sync for SharedOut {}
+/// Where share `s` of `shares` starts when `m` rows are split among them:
+/// on whole register tiles where the rows allow (`row_cut(m, shares,
+/// shares) == m`).
+pub(crate) fn row_cut(m: usize, s: usize, shares: usize) -> usize {
+    if s >= shares {
+        m
+    } else {
+        (s * m / shares).next_multiple_of(MR).min(m)
+    }
+}
 
 /// ReLU that keeps NaN (`f32::max` would drop it).
 #[inline]
@@ -646,7 +610,7 @@ fn transpose16(rows: [__m512; 16]) -> [__m512; 16] {
 pub(crate) fn few_rows(a: &[f32], w: &[f32], k: usize, z: &mut [f32], epilogue: Epilogue) {
     let n = w.len() / k;
     assert!(
-        a.len() % k == 0 && z.len() == a.len() / k * n,
+        a.len().is_multiple_of(k) && z.len() == a.len() / k * n,
         "few_rows shapes"
     );
     #[cfg(target_arch = "x86_64")]
@@ -882,14 +846,29 @@ mod tests {
                     .zip(&got)
                     .all(|(w, g)| w.to_bits() == g.to_bits());
                 assert!(same, "{kind} m={m} k={k} n={n} differs");
-                // Split across two threads, as a two-thread update does.
-                let pool = SpinPool::new("gemm-test", 1);
+                // Split into two row ranges, as a two-thread update does.
+                let cut = row_cut(m, 1, 2);
                 let mut split = vec![f32::NAN; m * n];
-                g.run_on(&mut split, Some(&pool));
+                let (top, bottom) = split.split_at_mut(cut * n);
+                for (rows, out) in [(0..cut, top), (cut..m, bottom)] {
+                    if rows.start < rows.end {
+                        let epilogue = match epilogue {
+                            Epilogue::Gate(gate) => Epilogue::Gate(&gate[rows.start * n..]),
+                            other => other,
+                        };
+                        Gemm {
+                            m: rows.end - rows.start,
+                            a: &a[rows.start * rsa..],
+                            epilogue,
+                            ..g
+                        }
+                        .run(out);
+                    }
+                }
                 assert_eq!(
                     split.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
                     got.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-                    "{kind} m={m} k={k} n={n} on two threads"
+                    "{kind} m={m} k={k} n={n} in two row ranges"
                 );
             }
         }

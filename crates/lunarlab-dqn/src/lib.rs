@@ -51,7 +51,7 @@ mod replay;
 mod target;
 mod train;
 
-pub use agent::{DqnAgent, GreedyPolicy, UpdateStats};
+pub use agent::{DqnAgent, GreedyPolicy, UpdateStats, PARALLEL_FROM_BATCH};
 pub use checkpoint::{load_weights, save_weights, CHECKPOINT_FORMAT, CHECKPOINT_VERSION};
 pub use config::DqnConfig;
 pub use denormal::FlushDenormals;

@@ -16,7 +16,7 @@ use std::sync::Mutex;
 use lunarlab_pool::SpinPool;
 use lunarlab_rng::Generator;
 
-use crate::gemm::{few_rows, BLayout, Epilogue, Gemm};
+use crate::gemm::{few_rows, row_cut, BLayout, Epilogue, Gemm};
 use crate::DqnError;
 
 /// Where one layer's weights and bias sit in the flat parameter vector.
@@ -66,6 +66,39 @@ impl Workspace {
     /// The largest batch these buffers hold.
     pub fn capacity(&self) -> usize {
         self.capacity
+    }
+
+    /// Sets up a forward pass of `net` on `batch` rows of `input` split into
+    /// `shares` parts (the input copied into each part's first layer).
+    pub(crate) fn rows_for(
+        &mut self,
+        net: &Mlp,
+        input: &[f32],
+        batch: usize,
+        shares: usize,
+    ) -> Vec<RowsPart<'_>> {
+        assert!(
+            batch <= self.capacity,
+            "batch {batch} exceeds workspace capacity {}",
+            self.capacity
+        );
+        assert_eq!(input.len(), batch * net.inputs(), "input length");
+        self.batch = batch;
+        self.acts[0][..input.len()].copy_from_slice(input);
+        // Tiny batches (acting) stay on one share: splitting costs more.
+        let shares = if batch <= SMALL_M { 1 } else { shares.max(1) };
+        let mut parts: Vec<RowsPart> = (0..shares)
+            .map(|s| RowsPart {
+                rows: row_cut(batch, s + 1, shares) - row_cut(batch, s, shares),
+                acts: Vec::with_capacity(self.acts.len()),
+            })
+            .collect();
+        for (buf, &width) in self.acts.iter_mut().zip(net.sizes()) {
+            for (part, (_, values)) in parts.iter_mut().zip(split_rows(buf, width, batch, shares)) {
+                part.acts.push(values);
+            }
+        }
+        parts
     }
 
     /// The network output of the last forward pass, `batch x outputs` row-major.
@@ -172,8 +205,9 @@ impl Mlp {
         self.forward_on(input, batch, ws, None)
     }
 
-    /// [`Mlp::forward`] with each layer's product split across `pool`'s
-    /// threads; the same bits.
+    /// [`Mlp::forward`] with the rows split across `pool`'s threads, each
+    /// thread taking the same rows at every layer (so its activations stay
+    /// in its own cache for the backward pass); the same bits.
     pub fn forward_on<'w>(
         &self,
         input: &[f32],
@@ -181,19 +215,32 @@ impl Mlp {
         ws: &'w mut Workspace,
         pool: Option<&SpinPool>,
     ) -> &'w [f32] {
-        assert!(
-            batch <= ws.capacity,
-            "batch {batch} exceeds workspace capacity {}",
-            ws.capacity
-        );
-        assert_eq!(input.len(), batch * self.inputs(), "input length");
-        ws.batch = batch;
-        ws.acts[0][..input.len()].copy_from_slice(input);
+        let mut parts = ws.rows_for(self, input, batch, pool.map_or(1, SpinPool::shares));
+        match pool {
+            Some(pool) if parts.len() > 1 => {
+                let parts: Vec<Mutex<RowsPart>> = parts.into_iter().map(Mutex::new).collect();
+                crate::denormal::run_shares(pool, &|share| {
+                    if let Some(part) = parts.get(share) {
+                        self.forward_part(&mut part.lock().unwrap_or_else(|e| e.into_inner()));
+                    }
+                });
+            }
+            _ => parts.iter_mut().for_each(|part| self.forward_part(part)),
+        }
+        ws.output()
+    }
+
+    /// The forward pass for one share of rows (see [`Workspace::rows_for`]).
+    pub(crate) fn forward_part(&self, part: &mut RowsPart) {
+        let rows = part.rows;
+        if rows == 0 {
+            return;
+        }
         let last = self.layers.len() - 1;
         for (l, layer) in self.layers.iter().enumerate() {
-            let (before, after) = ws.acts.split_at_mut(l + 1);
-            let a = &before[l][..batch * layer.fan_in];
-            let z = &mut after[0][..batch * layer.fan_out];
+            let (before, after) = part.acts.split_at_mut(l + 1);
+            let a = &before[l][..];
+            let z = &mut after[0][..];
             let w = &self.params[layer.w..layer.b];
             let b = &self.params[layer.b..layer.b + layer.fan_out];
             let epilogue = if l == last {
@@ -201,11 +248,11 @@ impl Mlp {
             } else {
                 Epilogue::BiasRelu(b)
             };
-            if batch <= SMALL_M {
+            if rows <= SMALL_M {
                 few_rows(a, w, layer.fan_in, z, epilogue);
             } else {
                 Gemm {
-                    m: batch,
+                    m: rows,
                     k: layer.fan_in,
                     n: layer.fan_out,
                     a,
@@ -215,10 +262,9 @@ impl Mlp {
                     b_layout: BLayout::Rows,
                     epilogue,
                 }
-                .run_on(z, pool);
+                .run(z);
             }
         }
-        ws.output()
     }
 
     /// Backward pass for the last [`Mlp::forward`] in `ws`: given dL/d(output)
@@ -261,13 +307,7 @@ impl Mlp {
                 b_layout: BLayout::Rows,
                 epilogue: Epilogue::None,
             };
-            if l == 0 {
-                weights.run_on(gw, pool);
-                bias_grad(gb, dz, layer.fan_out);
-                break;
-            }
-            // dZ_prev = (dZ W^T) * relu'(Z_prev); relu' read off A_prev > 0.
-            let inputs = Gemm {
+            let inputs = (l > 0).then(|| Gemm {
                 m: batch,
                 k: layer.fan_out,
                 n: layer.fan_in,
@@ -277,31 +317,66 @@ impl Mlp {
                 b: &self.params[layer.w..layer.b],
                 b_layout: BLayout::Transposed,
                 epilogue: Epilogue::Gate(a_prev),
+            });
+            let dz_prev = match l {
+                0 => None,
+                _ => Some(&mut lower[l - 1][..batch * layer.fan_in]),
             };
-            let dz_prev = &mut lower[l - 1][..batch * layer.fan_in];
-            match pool.filter(|p| p.shares() > 1) {
-                None => {
-                    weights.run(gw);
-                    bias_grad(gb, dz, layer.fan_out);
+            let Some(pool) = pool.filter(|p| p.shares() > 1) else {
+                weights.run(gw);
+                bias_grad(gb, dz, layer.fan_out);
+                if let (Some(inputs), Some(dz_prev)) = (inputs, dz_prev) {
                     inputs.run(dz_prev);
                 }
-                Some(pool) => {
-                    // Each share takes its own output; the locks are never
-                    // contended.
-                    let params = Mutex::new((gw, gb));
-                    let below = Mutex::new(dz_prev);
-                    crate::denormal::run_shares(pool, &|share| match share {
-                        0 => {
-                            let mut guard = params.lock().unwrap_or_else(|e| e.into_inner());
-                            let (gw, gb) = &mut *guard;
-                            weights.run(gw);
-                            bias_grad(gb, dz, layer.fan_out);
-                        }
-                        1 => inputs.run(&mut below.lock().unwrap_or_else(|e| e.into_inner())),
-                        _ => {}
-                    });
+                continue;
+            };
+            // Share s computes rows I_s of dW (all of the batch, in order)
+            // and rows R_s of dZ_prev (its own rows of the forward pass);
+            // share 0 also the bias gradient.
+            let shares = pool.shares();
+            let weight_rows = split_rows(gw, layer.fan_out, layer.fan_in, shares);
+            let input_rows = match dz_prev {
+                Some(dz_prev) => split_rows(dz_prev, layer.fan_in, batch, shares)
+                    .into_iter()
+                    .map(Some)
+                    .collect(),
+                None => (0..shares).map(|_| None).collect::<Vec<_>>(),
+            };
+            let mut gb = Some(gb);
+            let work: Vec<Mutex<_>> = weight_rows
+                .into_iter()
+                .zip(input_rows)
+                .enumerate()
+                .map(|(s, (w, i))| Mutex::new((w, i, if s == 0 { gb.take() } else { None })))
+                .collect();
+            crate::denormal::run_shares(pool, &|share| {
+                let Some(work) = work.get(share) else { return };
+                let mut work = work.lock().unwrap_or_else(|e| e.into_inner());
+                let ((w_rows, gw_part), input_part, gb) = &mut *work;
+                if w_rows.start < w_rows.end {
+                    Gemm {
+                        m: w_rows.len(),
+                        a: &a_prev[w_rows.start..],
+                        ..weights
+                    }
+                    .run(gw_part);
                 }
-            }
+                if let Some(gb) = gb {
+                    bias_grad(gb, dz, layer.fan_out);
+                }
+                if let (Some(inputs), Some((rows, dz_part))) = (inputs, input_part) {
+                    if rows.start < rows.end {
+                        let gate = &a_prev[rows.start * layer.fan_in..rows.end * layer.fan_in];
+                        Gemm {
+                            m: rows.len(),
+                            a: &dz[rows.start * layer.fan_out..rows.end * layer.fan_out],
+                            epilogue: Epilogue::Gate(gate),
+                            ..inputs
+                        }
+                        .run(dz_part);
+                    }
+                }
+            });
         }
     }
 
@@ -321,6 +396,32 @@ impl Mlp {
 /// Up to this many rows, the forward pass skips [`Gemm`] (whose packing of
 /// `B` costs more than the product itself at batch 1).
 const SMALL_M: usize = 4;
+
+/// `buf`'s first `rows` rows of `width` values, split into one part per
+/// share at [`row_cut`]: `(rows of the part, its values)`.
+fn split_rows(
+    buf: &mut [f32],
+    width: usize,
+    rows: usize,
+    shares: usize,
+) -> Vec<(std::ops::Range<usize>, &mut [f32])> {
+    let mut rest = &mut buf[..rows * width];
+    (0..shares)
+        .map(|s| {
+            let (r0, r1) = (row_cut(rows, s, shares), row_cut(rows, s + 1, shares));
+            let (part, tail) = std::mem::take(&mut rest).split_at_mut((r1 - r0) * width);
+            rest = tail;
+            (r0..r1, part)
+        })
+        .collect()
+}
+
+/// One share's rows of every layer of a [`Workspace`], for a forward pass:
+/// `acts[0]` holds the input rows, `acts[l]` layer `l`'s output rows.
+pub(crate) struct RowsPart<'w> {
+    rows: usize,
+    acts: Vec<&'w mut [f32]>,
+}
 
 /// `db = ` the column sums of `dz` (`fan_out` wide), row by row in order.
 fn bias_grad(db: &mut [f32], dz: &[f32], fan_out: usize) {
