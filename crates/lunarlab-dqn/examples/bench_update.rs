@@ -1,7 +1,7 @@
 //! Microseconds per DQN update (batch 64 and 1024) and per greedy action,
 //! on one thread, with the paper's network; prints one JSON object per line.
 //!
-//! `cargo run --release -p lunarlab-dqn --example bench_update -- [--ms 2000] [--no-ftz] [--rule dqn] [--batch 64] [--threads 2]`
+//! `cargo run --release -p lunarlab-dqn --example bench_update -- [--ms 2000] [--no-ftz] [--rule dqn] [--batch 64] [--threads 2] [--updates N]`
 //!
 //! `us` is thread CPU time per call (robust to other processes sharing the
 //! cores), `wall_us` wall-clock time; both medians over rounds.
@@ -60,6 +60,8 @@ fn main() {
     };
     let ms: u64 = flag("--ms").map_or(2000, |s| s.parse().expect("--ms takes milliseconds"));
     let ftz = !args.iter().any(|a| a == "--no-ftz");
+    let updates: Option<usize> =
+        flag("--updates").map(|s| s.parse().expect("--updates takes a count"));
     let threads: usize =
         flag("--threads").map_or(1, |s| s.parse().expect("--threads takes 1 or 2"));
     let rule = match flag("--rule").as_deref() {
@@ -119,6 +121,14 @@ fn main() {
             agent.update(&batch, 0.99);
         }
         buf.sample(&mut rng, &mut batch);
+        if let Some(count) = updates {
+            // A fixed amount of work, for timing the whole process from
+            // outside (A/B comparisons of two builds).
+            for _ in 0..count {
+                agent.update(&batch, 0.99);
+            }
+            continue;
+        }
         let inner = if batch_size == 64 { 200 } else { 20 };
         let (us, wall_us) = time_us(ms, inner, || {
             agent.update(&batch, 0.99);

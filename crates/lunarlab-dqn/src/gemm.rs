@@ -514,10 +514,27 @@ unsafe fn chain_cols<const R: usize, const NV: usize>(
     packed: &[PanelRow],
 ) {
     let mut ap = a;
-    for row in packed {
+    let mut pairs = packed.chunks_exact(2);
+    for pair in &mut pairs {
+        for row in pair {
+            let bp = row.0.as_ptr();
+            // SAFETY: rows are 64-byte aligned and PANEL >= 16 NV wide; ap + r
+            // is inside A by the caller's contract.
+            unsafe {
+                let bv: [__m512; NV] = std::array::from_fn(|v| _mm512_load_ps(bp.add(16 * v)));
+                for (r, acc_r) in acc.iter_mut().enumerate() {
+                    let av = _mm512_set1_ps(*ap.add(r));
+                    for v in 0..NV {
+                        acc_r[v] = _mm512_fmadd_ps(av, bv[v], acc_r[v]);
+                    }
+                }
+                ap = ap.add(csa);
+            }
+        }
+    }
+    for row in pairs.remainder() {
         let bp = row.0.as_ptr();
-        // SAFETY: rows are 64-byte aligned and PANEL >= 16 NV wide; ap + r
-        // is inside A by the caller's contract.
+        // SAFETY: as above.
         unsafe {
             let bv: [__m512; NV] = std::array::from_fn(|v| _mm512_load_ps(bp.add(16 * v)));
             for (r, acc_r) in acc.iter_mut().enumerate() {
@@ -526,7 +543,6 @@ unsafe fn chain_cols<const R: usize, const NV: usize>(
                     acc_r[v] = _mm512_fmadd_ps(av, bv[v], acc_r[v]);
                 }
             }
-            ap = ap.add(csa);
         }
     }
 }
@@ -544,18 +560,37 @@ unsafe fn chain_rows<const R: usize, const NV: usize>(
     packed: &[PanelRow],
 ) {
     // SAFETY: the caller's contract: rows r < R of A start here.
-    let mut rows: [*const f32; R] = std::array::from_fn(|r| unsafe { a.add(r * rsa) });
-    for row in packed {
+    let rows: [*const f32; R] = std::array::from_fn(|r| unsafe { a.add(r * rsa) });
+    // Two steps of k per iteration halve the loop's own instructions, which
+    // otherwise take issue slots from the FMAs.
+    let mut pairs = packed.chunks_exact(2);
+    let mut p = 0;
+    for pair in &mut pairs {
+        for (q, row) in pair.iter().enumerate() {
+            let bp = row.0.as_ptr();
+            // SAFETY: as in chain_cols.
+            unsafe {
+                let bv: [__m512; NV] = std::array::from_fn(|v| _mm512_load_ps(bp.add(16 * v)));
+                for (r, acc_r) in acc.iter_mut().enumerate() {
+                    let av = _mm512_set1_ps(*rows[r].add((p + q) * csa));
+                    for v in 0..NV {
+                        acc_r[v] = _mm512_fmadd_ps(av, bv[v], acc_r[v]);
+                    }
+                }
+            }
+        }
+        p += 2;
+    }
+    for row in pairs.remainder() {
         let bp = row.0.as_ptr();
         // SAFETY: as in chain_cols.
         unsafe {
             let bv: [__m512; NV] = std::array::from_fn(|v| _mm512_load_ps(bp.add(16 * v)));
             for (r, acc_r) in acc.iter_mut().enumerate() {
-                let av = _mm512_set1_ps(*rows[r]);
+                let av = _mm512_set1_ps(*rows[r].add(p * csa));
                 for v in 0..NV {
                     acc_r[v] = _mm512_fmadd_ps(av, bv[v], acc_r[v]);
                 }
-                rows[r] = rows[r].add(csa);
             }
         }
     }
