@@ -21,12 +21,12 @@ lunarlab's FlushDenormals), off with --no-ftz.
 
 import argparse
 import json
-import os
 import statistics
 import subprocess
-import sys
 import time
 from pathlib import Path
+
+from _venvs import reexec_in
 
 ROOT = Path(__file__).resolve().parent.parent
 VENV = ROOT / ".venv-torch"
@@ -34,15 +34,8 @@ REQUIREMENTS = Path(__file__).resolve().parent / "requirements-dqn-torch.txt"
 
 
 def ensure_venv():
-    """Re-runs this script inside .venv-torch, creating it if needed."""
-    python = VENV / "bin" / "python"
-    if Path(sys.prefix).resolve() == VENV.resolve():
-        return
-    if not python.exists():
-        print(f"creating {VENV} and installing torch from PyPI (large download)", file=sys.stderr)
-        subprocess.check_call([sys.executable, "-m", "venv", str(VENV)])
-        subprocess.check_call([str(python), "-m", "pip", "install", "-q", "-r", str(REQUIREMENTS)])
-    os.execv(str(python), [str(python), *sys.argv])
+    """Re-runs this script inside its virtualenv, creating it if needed."""
+    reexec_in(VENV, REQUIREMENTS, "torch")
 
 
 def time_us(fn, ms, inner):

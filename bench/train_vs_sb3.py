@@ -23,12 +23,12 @@ median is printed.
 
 import argparse
 import json
-import os
 import statistics
 import subprocess
-import sys
 import time
 from pathlib import Path
+
+from _venvs import reexec_in
 
 ROOT = Path(__file__).resolve().parent.parent
 VENV = ROOT / ".venv-sb3"
@@ -36,15 +36,8 @@ REQUIREMENTS = Path(__file__).resolve().parent / "requirements-sb3.txt"
 
 
 def ensure_venv():
-    """Re-runs this script inside .venv-sb3, creating it if needed."""
-    python = VENV / "bin" / "python"
-    if Path(sys.prefix).resolve() == VENV.resolve():
-        return
-    if not python.exists():
-        print(f"creating {VENV} and installing Stable-Baselines3 from PyPI (large download)", file=sys.stderr)
-        subprocess.check_call([sys.executable, "-m", "venv", str(VENV)])
-        subprocess.check_call([str(python), "-m", "pip", "install", "-q", "-r", str(REQUIREMENTS)])
-    os.execv(str(python), [str(python), *sys.argv])
+    """Re-runs this script inside its virtualenv, creating it if needed."""
+    reexec_in(VENV, REQUIREMENTS, "Stable-Baselines3")
 
 
 def sb3_steps_per_s(steps, threads, seed):

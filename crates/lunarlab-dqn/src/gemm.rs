@@ -501,6 +501,27 @@ impl Gemm<'_> {
     }
 }
 
+/// One step of `k` for an `R x 16 NV` tile: `acc[r] += a_at(r) * row`,
+/// one FMA per element.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn fma_step<const R: usize, const NV: usize>(
+    acc: &mut [[__m512; NV]; R],
+    row: &PanelRow,
+    a_at: impl Fn(usize) -> f32,
+) {
+    let bp = row.0.as_ptr();
+    // SAFETY: rows are 64-byte aligned and PANEL >= 16 NV values wide.
+    let bv: [__m512; NV] = std::array::from_fn(|v| unsafe { _mm512_load_ps(bp.add(16 * v)) });
+    for (r, acc_r) in acc.iter_mut().enumerate() {
+        let av = _mm512_set1_ps(a_at(r));
+        for v in 0..NV {
+            acc_r[v] = _mm512_fmadd_ps(av, bv[v], acc_r[v]);
+        }
+    }
+}
+
 /// Continues one FMA chain per element of an `R x 16 NV` tile over the
 /// packed rows, with `A`'s rows `R` consecutive values at each step
 /// (`op(A)[r][p] = a[r + p * csa]`).
@@ -513,37 +534,20 @@ unsafe fn chain_cols<const R: usize, const NV: usize>(
     csa: usize,
     packed: &[PanelRow],
 ) {
-    let mut ap = a;
+    // Two steps of k per iteration halve the loop's own instructions, which
+    // otherwise take issue slots from the FMAs.
     let mut pairs = packed.chunks_exact(2);
+    let mut ap = a;
+    // SAFETY (every read of A): ap + r is inside A by the caller's contract.
     for pair in &mut pairs {
-        for row in pair {
-            let bp = row.0.as_ptr();
-            // SAFETY: rows are 64-byte aligned and PANEL >= 16 NV wide; ap + r
-            // is inside A by the caller's contract.
-            unsafe {
-                let bv: [__m512; NV] = std::array::from_fn(|v| _mm512_load_ps(bp.add(16 * v)));
-                for (r, acc_r) in acc.iter_mut().enumerate() {
-                    let av = _mm512_set1_ps(*ap.add(r));
-                    for v in 0..NV {
-                        acc_r[v] = _mm512_fmadd_ps(av, bv[v], acc_r[v]);
-                    }
-                }
-                ap = ap.add(csa);
-            }
+        unsafe {
+            fma_step(acc, &pair[0], |r| *ap.add(r));
+            fma_step(acc, &pair[1], |r| *ap.add(csa + r));
+            ap = ap.add(2 * csa);
         }
     }
     for row in pairs.remainder() {
-        let bp = row.0.as_ptr();
-        // SAFETY: as above.
-        unsafe {
-            let bv: [__m512; NV] = std::array::from_fn(|v| _mm512_load_ps(bp.add(16 * v)));
-            for (r, acc_r) in acc.iter_mut().enumerate() {
-                let av = _mm512_set1_ps(*ap.add(r));
-                for v in 0..NV {
-                    acc_r[v] = _mm512_fmadd_ps(av, bv[v], acc_r[v]);
-                }
-            }
-        }
+        unsafe { fma_step(acc, row, |r| *ap.add(r)) };
     }
 }
 
@@ -559,40 +563,20 @@ unsafe fn chain_rows<const R: usize, const NV: usize>(
     csa: usize,
     packed: &[PanelRow],
 ) {
-    // SAFETY: the caller's contract: rows r < R of A start here.
+    // SAFETY (every read of A): rows r < R of A start here, and step p of
+    // the pass is inside them, by the caller's contract.
     let rows: [*const f32; R] = std::array::from_fn(|r| unsafe { a.add(r * rsa) });
-    // Two steps of k per iteration halve the loop's own instructions, which
-    // otherwise take issue slots from the FMAs.
     let mut pairs = packed.chunks_exact(2);
     let mut p = 0;
     for pair in &mut pairs {
-        for (q, row) in pair.iter().enumerate() {
-            let bp = row.0.as_ptr();
-            // SAFETY: as in chain_cols.
-            unsafe {
-                let bv: [__m512; NV] = std::array::from_fn(|v| _mm512_load_ps(bp.add(16 * v)));
-                for (r, acc_r) in acc.iter_mut().enumerate() {
-                    let av = _mm512_set1_ps(*rows[r].add((p + q) * csa));
-                    for v in 0..NV {
-                        acc_r[v] = _mm512_fmadd_ps(av, bv[v], acc_r[v]);
-                    }
-                }
-            }
+        unsafe {
+            fma_step(acc, &pair[0], |r| *rows[r].add(p * csa));
+            fma_step(acc, &pair[1], |r| *rows[r].add((p + 1) * csa));
         }
         p += 2;
     }
     for row in pairs.remainder() {
-        let bp = row.0.as_ptr();
-        // SAFETY: as in chain_cols.
-        unsafe {
-            let bv: [__m512; NV] = std::array::from_fn(|v| _mm512_load_ps(bp.add(16 * v)));
-            for (r, acc_r) in acc.iter_mut().enumerate() {
-                let av = _mm512_set1_ps(*rows[r].add(p * csa));
-                for v in 0..NV {
-                    acc_r[v] = _mm512_fmadd_ps(av, bv[v], acc_r[v]);
-                }
-            }
-        }
+        unsafe { fma_step(acc, row, |r| *rows[r].add(p * csa)) };
     }
 }
 
