@@ -99,14 +99,20 @@ impl DqnAgent {
     /// bits on any number: the threads split the work into parts that are
     /// each computed exactly as on one thread.
     pub fn set_threads(&mut self, threads: usize) {
-        let threads = threads.clamp(1, 2);
+        // Below that batch no second thread is started at all (its spinning
+        // between updates would only take a core from whatever else runs).
+        let threads = if self.targets.len() < PARALLEL_FROM_BATCH {
+            1
+        } else {
+            threads.clamp(1, 2)
+        };
         let current = self.pool.as_ref().map_or(1, |p| p.shares());
         if threads != current {
             self.pool = (threads > 1).then(|| Arc::new(SpinPool::new("lunarlab-dqn", threads - 1)));
         }
     }
 
-    /// Threads updates run on.
+    /// Threads updates run on (1 below batch [`PARALLEL_FROM_BATCH`]).
     pub fn threads(&self) -> usize {
         self.pool.as_ref().map_or(1, |p| p.shares())
     }
@@ -331,6 +337,15 @@ mod tests {
             agent.update(&batch, 0.99);
         }
         agent
+    }
+
+    #[test]
+    fn small_batches_stay_on_one_thread() {
+        let mut rng = Generator::from_seed(1);
+        let config = DqnConfig::default();
+        let mut agent = DqnAgent::new(&config, &mut rng).unwrap();
+        agent.set_threads(2);
+        assert_eq!((config.batch_size, agent.threads()), (64, 1));
     }
 
     #[test]
