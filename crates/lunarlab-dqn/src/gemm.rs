@@ -60,6 +60,25 @@ pub(crate) enum Epilogue<'a> {
     Gate(&'a [f32]),
 }
 
+impl Epilogue<'_> {
+    /// The epilogue of element `(i, j)` of an `n`-column `C`, one value at
+    /// a time (the kernels do the same 16 lanes at a time).
+    fn apply(self, v: f32, i: usize, j: usize, n: usize) -> f32 {
+        match self {
+            Epilogue::None => v,
+            Epilogue::Bias(b) => v + b[j],
+            Epilogue::BiasRelu(b) => relu(v + b[j]),
+            Epilogue::Gate(g) => {
+                if g[i * n + j] > 0.0 {
+                    v
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
+
 /// One product `C (m x n) = op(A) (m x k) * B (k x n)`, all row-major, with
 /// `op(A)[i][p] = a[i * rsa + p * csa]`.
 #[derive(Clone, Copy, Debug)]
@@ -169,18 +188,7 @@ impl Gemm<'_> {
             for j in j0..j1 {
                 // SAFETY: i < m, j < n.
                 let v = unsafe { &mut *c.add(i * self.n + j) };
-                *v = match self.epilogue {
-                    Epilogue::None => *v,
-                    Epilogue::Bias(b) => *v + b[j],
-                    Epilogue::BiasRelu(b) => relu(*v + b[j]),
-                    Epilogue::Gate(g) => {
-                        if g[i * self.n + j] > 0.0 {
-                            *v
-                        } else {
-                            0.0
-                        }
-                    }
-                };
+                *v = self.epilogue.apply(*v, i, j, self.n);
             }
         }
     }
@@ -664,11 +672,7 @@ pub(crate) fn few_rows(a: &[f32], w: &[f32], k: usize, z: &mut [f32], epilogue: 
             z_row.iter_mut().zip(w_row).for_each(|(z, &w)| *z += x * w);
         }
         for (j, v) in z_row.iter_mut().enumerate() {
-            *v = match epilogue {
-                Epilogue::Bias(b) => *v + b[j],
-                Epilogue::BiasRelu(b) => relu(*v + b[j]),
-                Epilogue::None | Epilogue::Gate(_) => unreachable!("forward epilogues only"),
-            };
+            *v = epilogue.apply(*v, 0, j, n);
         }
     }
 }
@@ -761,18 +765,7 @@ mod tests {
         for i in 0..g.m {
             for j in 0..g.n {
                 let v = &mut c[i * g.n + j];
-                *v = match g.epilogue {
-                    Epilogue::None => *v,
-                    Epilogue::Bias(b) => *v + b[j],
-                    Epilogue::BiasRelu(b) => relu(*v + b[j]),
-                    Epilogue::Gate(gate) => {
-                        if gate[i * g.n + j] > 0.0 {
-                            *v
-                        } else {
-                            0.0
-                        }
-                    }
-                };
+                *v = g.epilogue.apply(*v, i, j, g.n);
             }
         }
     }
