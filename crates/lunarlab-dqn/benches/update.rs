@@ -17,6 +17,7 @@ fn filled_buffer(rng: &mut Generator) -> ReplayBuffer {
             reward: rng.uniform(-2.0, 2.0) as f32,
             next_obs,
             terminated: rng.random() < 0.01,
+            steps: 1,
         });
     }
     buf

@@ -112,6 +112,7 @@ fn main() {
                 reward: rng.uniform(-2.0, 2.0) as f32,
                 next_obs: next,
                 terminated: rng.random() < 0.01,
+                steps: 1,
             });
         }
         let mut batch = Batch::with_size(batch_size);

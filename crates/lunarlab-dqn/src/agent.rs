@@ -2,8 +2,12 @@
 //!
 //! One update, for every target rule:
 //! 1. value `x'`: `Q(x', .; theta')` and, if the rule needs it, `Q(x', .; theta)`;
-//! 2. targets `y = r + gamma * (1 - terminated) * V(x')` ([`td_targets`]);
-//! 3. loss `mean_i (Q(x_i, a_i; theta) - y_i)^2` and its gradient;
+//! 2. targets `y = r + gamma^n * (1 - terminated) * V(x')` ([`td_targets`];
+//!    `n` is 1 but for n-step rows);
+//! 3. loss `mean_i w_i (Q(x_i, a_i; theta) - y_i)^2` (`w_i` = 1 but under
+//!    prioritized replay), plus, on demonstration rows, DQfD's large margin
+//!    `lambda * mean_i [max_a (Q(x_i, a) + m [a != a_i]) - Q(x_i, a_i)]`,
+//!    and its gradient;
 //! 4. backprop, one Adam step, soft update of `theta'`.
 
 use std::sync::{Arc, Mutex};
@@ -16,7 +20,7 @@ use crate::mlp::{Mlp, Workspace};
 use crate::optim::Adam;
 use crate::replay::Batch;
 use crate::target::{argmax, td_targets};
-use crate::{DqnConfig, DqnError, FlushDenormals, TargetRule};
+use crate::{DqnConfig, DqnError, FlushDenormals, Head, TargetRule};
 
 /// The smallest batch an update splits across two threads. Below it the
 /// second thread costs more than it saves: at batch 64 an update is about
@@ -35,11 +39,21 @@ pub struct UpdateStats {
     pub mean_q: f32,
 }
 
+/// DQfD's large-margin loss on a batch's demonstration rows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LargeMargin {
+    /// The margin `m` added to every action but the demonstrator's.
+    pub margin: f32,
+    /// The loss's weight `lambda`.
+    pub weight: f32,
+}
+
 /// The learner: online network `theta`, target network `theta'`, Adam, and
 /// preallocated buffers for one batch size, so an update allocates nothing.
 #[derive(Debug, Clone)]
 pub struct DqnAgent {
     rule: TargetRule,
+    head: Head,
     tau: f32,
     flush_denormals: bool,
     pub(crate) online: Mlp,
@@ -55,7 +69,11 @@ pub struct DqnAgent {
     pool: Option<Arc<SpinPool>>,
     q_next_target: Vec<f32>,
     q_next_online: Vec<f32>,
+    q_train: Vec<f32>,
+    discounts: Vec<f32>,
     targets: Vec<f32>,
+    td_errors: Vec<f32>,
+    d_q: Vec<f32>,
     d_out: Vec<f32>,
     grads: Vec<f32>,
 }
@@ -76,6 +94,7 @@ impl DqnAgent {
         let n = online.params().len();
         DqnAgent {
             rule: config.algorithm,
+            head: config.head(),
             tau: config.tau as f32,
             flush_denormals: config.flush_denormals,
             target: online.clone(),
@@ -87,8 +106,12 @@ impl DqnAgent {
             pool: None,
             q_next_target: vec![0.0; b * ACTIONS],
             q_next_online: vec![0.0; b * ACTIONS],
+            q_train: vec![0.0; b * ACTIONS],
+            discounts: vec![0.0; b],
             targets: vec![0.0; b],
-            d_out: vec![0.0; b * ACTIONS],
+            td_errors: vec![0.0; b],
+            d_q: vec![0.0; b * ACTIONS],
+            d_out: vec![0.0; b * config.head().outputs()],
             grads: vec![0.0; n],
             online,
         }
@@ -143,11 +166,23 @@ impl DqnAgent {
         self.rule
     }
 
+    /// The output head.
+    pub fn head(&self) -> Head {
+        self.head
+    }
+
+    /// `Q(x_i, a_i; theta) - y_i` of each row of the last update, before its step.
+    pub fn td_errors(&self) -> &[f32] {
+        &self.td_errors
+    }
+
     /// `Q(obs, .; theta)`.
     pub fn q_values(&mut self, obs: &Observation) -> [f32; ACTIONS] {
         let _ftz = FlushDenormals::new(self.flush_denormals);
         let out = self.online.forward(obs, 1, &mut self.ws_act);
-        out.try_into().expect("4 outputs")
+        let mut q = [0.0; ACTIONS];
+        self.head.q_values(out, 1, &mut q);
+        q
     }
 
     /// `argmax_a Q(obs, a; theta)` (first on ties).
@@ -159,6 +194,17 @@ impl DqnAgent {
     /// in the targets (already shaped, if a heuristic is on), discounting
     /// by `gamma` (the configuration's, or HuRL's shorter one).
     pub fn update(&mut self, batch: &Batch, gamma: f32) -> UpdateStats {
+        self.update_with(batch, gamma, None)
+    }
+
+    /// [`DqnAgent::update`], with the large-margin loss on the batch's
+    /// demonstration rows when `margin` is given.
+    pub fn update_with(
+        &mut self,
+        batch: &Batch,
+        gamma: f32,
+        margin: Option<LargeMargin>,
+    ) -> UpdateStats {
         let _ftz = FlushDenormals::new(self.flush_denormals);
         let b = batch.len();
         assert!(
@@ -214,15 +260,22 @@ impl DqnAgent {
                 });
             }
         }
-        self.q_next_target[..b * ACTIONS].copy_from_slice(self.ws_next.output());
+        let head = self.head;
+        head.q_values(self.ws_next.output(), b, &mut self.q_next_target);
         if needs_online_next {
-            self.q_next_online[..b * ACTIONS].copy_from_slice(self.ws_next_online.output());
+            head.q_values(self.ws_next_online.output(), b, &mut self.q_next_online);
         }
 
-        // 2. TD targets.
+        // 2. TD targets, each row bootstrapped with gamma^steps.
+        for (d, &steps) in self.discounts[..b].iter_mut().zip(&batch.steps) {
+            *d = gamma;
+            for _ in 1..steps {
+                *d *= gamma;
+            }
+        }
         td_targets(
             self.rule,
-            gamma,
+            &self.discounts[..b],
             &batch.rewards,
             &batch.terminated,
             &self.q_next_target[..b * ACTIONS],
@@ -230,18 +283,38 @@ impl DqnAgent {
             &mut self.targets[..b],
         );
 
-        // 3. Q(x, a; theta), the MSE loss and dLoss/dQ (nonzero only at a).
-        let q = self.ws_train.output();
-        let d_out = &mut self.d_out[..b * ACTIONS];
-        d_out.fill(0.0);
+        // 3. Q(x, a; theta), the weighted MSE loss and dLoss/dQ (nonzero
+        // only at a), then the large margin on demonstration rows.
+        head.q_values(self.ws_train.output(), b, &mut self.q_train);
+        let q = &self.q_train[..b * ACTIONS];
+        let d_q = &mut self.d_q[..b * ACTIONS];
+        d_q.fill(0.0);
         let (mut loss, mut sum_q) = (0.0f64, 0.0f64);
         for i in 0..b {
             let k = i * ACTIONS + batch.actions[i] as usize;
             let diff = q[k] - self.targets[i];
-            loss += f64::from(diff) * f64::from(diff);
+            let w = batch.weights[i];
+            self.td_errors[i] = diff;
+            loss += f64::from(w) * f64::from(diff) * f64::from(diff);
             sum_q += f64::from(q[k]);
-            d_out[k] = 2.0 * diff / b as f32;
+            d_q[k] = 2.0 * diff * w / b as f32;
         }
+        if let Some(LargeMargin { margin, weight }) = margin.filter(|m| m.weight > 0.0) {
+            for i in (0..b).filter(|&i| batch.demo[i]) {
+                let row = &q[i * ACTIONS..(i + 1) * ACTIONS];
+                let expert = batch.actions[i] as usize;
+                let margined: [f32; ACTIONS] =
+                    std::array::from_fn(|a| row[a] + if a == expert { 0.0 } else { margin });
+                let best = argmax(&margined);
+                loss += f64::from(weight) * f64::from(margined[best] - row[expert]);
+                if best != expert {
+                    d_q[i * ACTIONS + best] += weight / b as f32;
+                    d_q[i * ACTIONS + expert] -= weight / b as f32;
+                }
+            }
+        }
+        let d_out = &mut self.d_out[..b * head.outputs()];
+        head.output_grad(d_q, b, d_out);
 
         // 4. Backprop, Adam, soft update of the target network.
         self.online
@@ -262,7 +335,7 @@ impl DqnAgent {
 
     /// A greedy policy on a copy of the online network, for evaluation.
     pub fn greedy_policy(&self) -> GreedyPolicy {
-        GreedyPolicy::new(self.online.clone(), self.flush_denormals)
+        GreedyPolicy::new(self.online.clone(), self.head, self.flush_denormals)
     }
 }
 
@@ -270,16 +343,18 @@ impl DqnAgent {
 #[derive(Debug, Clone)]
 pub struct GreedyPolicy {
     net: Mlp,
+    head: Head,
     ws: Workspace,
     flush_denormals: bool,
 }
 
 impl GreedyPolicy {
-    /// A policy around `net` (8 inputs, 4 outputs).
-    pub fn new(net: Mlp, flush_denormals: bool) -> GreedyPolicy {
+    /// A policy around `net` (8 inputs, `head.outputs()` outputs).
+    pub fn new(net: Mlp, head: Head, flush_denormals: bool) -> GreedyPolicy {
         let ws = Workspace::new(net.sizes(), 1);
         GreedyPolicy {
             net,
+            head,
             ws,
             flush_denormals,
         }
@@ -294,8 +369,10 @@ impl GreedyPolicy {
 impl Policy for GreedyPolicy {
     fn act(&mut self, obs: &Observation) -> Action {
         let _ftz = FlushDenormals::new(self.flush_denormals);
-        let q = self.net.forward(obs, 1, &mut self.ws);
-        Action::Discrete(argmax(q) as u8)
+        let out = self.net.forward(obs, 1, &mut self.ws);
+        let mut q = [0.0; ACTIONS];
+        self.head.q_values(out, 1, &mut q);
+        Action::Discrete(argmax(&q) as u8)
     }
 }
 
@@ -306,10 +383,16 @@ mod tests {
 
     /// Runs `updates` updates on `threads` threads and returns everything
     /// an update writes: both networks and Adam's state.
-    fn train(rule: TargetRule, batch_size: usize, threads: usize, updates: usize) -> DqnAgent {
+    fn train(
+        (rule, dueling): (TargetRule, bool),
+        batch_size: usize,
+        threads: usize,
+        updates: usize,
+    ) -> DqnAgent {
         let config = DqnConfig {
             algorithm: rule,
             batch_size,
+            dueling,
             ..DqnConfig::default()
         };
         let mut rng = Generator::from_seed(11);
@@ -324,6 +407,7 @@ mod tests {
                 reward: rng.uniform(-2.0, 2.0) as f32,
                 next_obs: std::array::from_fn(|i| obs[i] + rng.uniform(-0.05, 0.05) as f32),
                 terminated: rng.random() < 0.05,
+                steps: 1 + (rng.integers(0, 3) as u8),
             });
         }
         let mut batch = Batch::with_size(batch_size);
@@ -334,7 +418,18 @@ mod tests {
                 agent.adam.t = 20_000;
             }
             buf.sample(&mut rng, &mut batch);
-            agent.update(&batch, 0.99);
+            if dueling {
+                // Importance weights and demonstration rows too.
+                for k in 0..batch.len() {
+                    batch.weights[k] = rng.uniform(0.1, 1.0) as f32;
+                    batch.demo[k] = k % 3 == 0;
+                }
+            }
+            let margin = LargeMargin {
+                margin: 0.8,
+                weight: 0.5,
+            };
+            agent.update_with(&batch, 0.99, dueling.then_some(margin));
         }
         agent
     }
@@ -351,9 +446,10 @@ mod tests {
     #[test]
     fn two_threads_give_the_same_bits_as_one() {
         for (rule, batch) in [
-            (TargetRule::Dqn, 128),
-            (TargetRule::DoubleDqn, 131),
-            (TargetRule::ClippedDoubleQ, 300),
+            ((TargetRule::Dqn, false), 128),
+            ((TargetRule::DoubleDqn, false), 131),
+            ((TargetRule::ClippedDoubleQ, false), 300),
+            ((TargetRule::DoubleDqnPaper, true), 130),
         ] {
             let one = train(rule, batch, 1, 40);
             let two = train(rule, batch, 2, 40);

@@ -12,8 +12,20 @@
 //! order). Training checkpoints only between episodes, where the
 //! environment holds no state that the next episode's seed does not reset.
 //!
+//! lunarlab's options add tensors only when they are on, so a paper run's
+//! checkpoint is what it was before they existed: `replay.steps` (U8, the
+//! rewards summed in each slot) with `n_step > 1`, `demos.*` (the
+//! controller's demonstrations, the replay's columns) with
+//! `guide.demo_episodes > 0`, and `priorities` (F64, each slot's
+//! priority) with `[prioritized]`.
+//!
 //! A **weights file** holds one network as `layers.{i}.weight`
-//! (`[fan_in, fan_out]`) and `layers.{i}.bias`.
+//! (`[fan_in, fan_out]`) and `layers.{i}.bias`, with metadata `head` =
+//! `plain`. With a dueling head (metadata `head` = `dueling`) the last
+//! layer is stored as `value.weight` (`[fan_in, 1]`), `value.bias` (`[1]`),
+//! `advantage.weight` (`[fan_in, 4]`) and `advantage.bias` (`[4]`), and
+//! `Q = V + A - mean(A)`, with `V = h @ value.weight + value.bias` and
+//! `A = h @ advantage.weight + advantage.bias` on the last hidden layer `h`.
 //!
 //! Files are written to `<path>.tmp`, synced, then renamed over `path`, so a
 //! crash leaves either the old file or the new one.
@@ -30,9 +42,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::agent::DqnAgent;
 use crate::mlp::Mlp;
+use crate::priority::SumTree;
 use crate::replay::{ReplayBuffer, ReplayParts};
 use crate::train::Trainer;
-use crate::{DqnConfig, DqnError};
+use crate::{DqnConfig, DqnError, Head};
 
 /// The `format` metadata value of a checkpoint.
 pub const CHECKPOINT_FORMAT: &str = "lunarlab-dqn-checkpoint";
@@ -54,6 +67,92 @@ struct State {
     episode_seeds: RngState,
     replay_len: usize,
     replay_next: usize,
+    /// The demonstrations' `(len, next)`, when `[guide]` has any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    demos: Option<(usize, usize)>,
+    /// The largest priority so far, under prioritized replay.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    max_priority: Option<f64>,
+    /// Passed stages of the jump-start curriculum.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    jumpstart_stage: u32,
+}
+
+fn is_zero(n: &u32) -> bool {
+    *n == 0
+}
+
+/// A buffer's columns as `(name, dtype, shape, bytes)`, under `prefix`
+/// (`replay`, `demos`); `replay.steps` only when `steps` is asked for.
+fn buffer_blobs(
+    prefix: &str,
+    buffer: &ReplayBuffer,
+    steps: bool,
+) -> Vec<(String, Dtype, Vec<usize>, Vec<u8>)> {
+    let cap = buffer.capacity();
+    let mut out = vec![
+        (
+            format!("{prefix}.obs"),
+            Dtype::F32,
+            vec![cap, 8],
+            le_bytes(&buffer.obs),
+        ),
+        (
+            format!("{prefix}.next_obs"),
+            Dtype::F32,
+            vec![cap, 8],
+            le_bytes(&buffer.next_obs),
+        ),
+        (
+            format!("{prefix}.rewards"),
+            Dtype::F32,
+            vec![cap],
+            le_bytes(&buffer.rewards),
+        ),
+        (
+            format!("{prefix}.actions"),
+            Dtype::U8,
+            vec![cap],
+            buffer.actions.clone(),
+        ),
+        (
+            format!("{prefix}.terminated"),
+            Dtype::U8,
+            vec![cap],
+            buffer.terminated.clone(),
+        ),
+    ];
+    if steps {
+        out.push((
+            format!("{prefix}.steps"),
+            Dtype::U8,
+            vec![cap],
+            buffer.steps.clone(),
+        ));
+    }
+    out
+}
+
+/// The columns [`buffer_blobs`] wrote, read back (`steps` all 1 when absent).
+fn buffer_parts(
+    path: &Path,
+    st: &SafeTensors,
+    prefix: &str,
+    cap: usize,
+    steps: bool,
+) -> Result<ReplayParts, DqnError> {
+    Ok(ReplayParts {
+        obs: f32s(path, st, &format!("{prefix}.obs"), cap * 8)?,
+        next_obs: f32s(path, st, &format!("{prefix}.next_obs"), cap * 8)?,
+        actions: u8s(path, st, &format!("{prefix}.actions"), cap)?,
+        rewards: f32s(path, st, &format!("{prefix}.rewards"), cap)?,
+        terminated: u8s(path, st, &format!("{prefix}.terminated"), cap)?,
+        steps: if steps {
+            u8s(path, st, &format!("{prefix}.steps"), cap)?
+        } else {
+            vec![1; cap]
+        },
+    })
 }
 
 /// A PCG64 state, its 128-bit words as hex strings (u128 does not fit JSON
@@ -232,34 +331,56 @@ impl<E: Env> Trainer<E> {
             episode_seeds: RngState::of(self.episode_seeds.state()),
             replay_len: self.replay.len(),
             replay_next: self.replay.write_index(),
+            demos: self.demos.as_ref().map(|d| (d.len(), d.write_index())),
+            max_priority: self.prioritized.as_ref().map(|p| p.max_priority),
+            jumpstart_stage: self.jumpstart_stage,
         };
         let n = self.agent.online.params().len();
-        let cap = self.replay.capacity();
-        let blobs = [
-            le_bytes(self.agent.online.params()),
-            le_bytes(self.agent.target.params()),
-            le_bytes(&self.agent.adam.m),
-            le_bytes(&self.agent.adam.v),
-            le_bytes(&self.replay.obs),
-            le_bytes(&self.replay.next_obs),
-            le_bytes(&self.replay.rewards),
+        let n_step = self.config.n_step > 1;
+        let mut blobs = vec![
+            (
+                "online".to_string(),
+                Dtype::F32,
+                vec![n],
+                le_bytes(self.agent.online.params()),
+            ),
+            (
+                "target".to_string(),
+                Dtype::F32,
+                vec![n],
+                le_bytes(self.agent.target.params()),
+            ),
+            (
+                "adam.m".to_string(),
+                Dtype::F32,
+                vec![n],
+                le_bytes(&self.agent.adam.m),
+            ),
+            (
+                "adam.v".to_string(),
+                Dtype::F32,
+                vec![n],
+                le_bytes(&self.agent.adam.v),
+            ),
         ];
-        let mut tensors: BTreeMap<&str, (Dtype, Vec<usize>, &[u8])> = BTreeMap::new();
-        tensors.insert("online", (Dtype::F32, vec![n], &blobs[0]));
-        tensors.insert("target", (Dtype::F32, vec![n], &blobs[1]));
-        tensors.insert("adam.m", (Dtype::F32, vec![n], &blobs[2]));
-        tensors.insert("adam.v", (Dtype::F32, vec![n], &blobs[3]));
-        tensors.insert("replay.obs", (Dtype::F32, vec![cap, 8], &blobs[4]));
-        tensors.insert("replay.next_obs", (Dtype::F32, vec![cap, 8], &blobs[5]));
-        tensors.insert("replay.rewards", (Dtype::F32, vec![cap], &blobs[6]));
-        tensors.insert(
-            "replay.actions",
-            (Dtype::U8, vec![cap], &self.replay.actions),
-        );
-        tensors.insert(
-            "replay.terminated",
-            (Dtype::U8, vec![cap], &self.replay.terminated),
-        );
+        blobs.extend(buffer_blobs("replay", &self.replay, n_step));
+        if let Some(demos) = &self.demos {
+            blobs.extend(buffer_blobs("demos", demos, n_step));
+        }
+        if let Some(p) = &self.prioritized {
+            let leaves = p.tree.priorities();
+            let bytes = leaves.iter().flat_map(|v| v.to_le_bytes()).collect();
+            blobs.push((
+                "priorities".to_string(),
+                Dtype::F64,
+                vec![leaves.len()],
+                bytes,
+            ));
+        }
+        let tensors: BTreeMap<&str, (Dtype, Vec<usize>, &[u8])> = blobs
+            .iter()
+            .map(|(name, dtype, shape, bytes)| (name.as_str(), (*dtype, shape.clone(), &bytes[..])))
+            .collect();
         let sum = checksum(tensors.values().map(|(_, _, d)| *d));
         let metadata = HashMap::from([
             ("format".to_string(), CHECKPOINT_FORMAT.to_string()),
@@ -369,19 +490,43 @@ impl<E: Env> Trainer<E> {
         let episode_seeds = EpisodeSeeds::from_state(state.episode_seeds.parse(path)?);
 
         let cap = state.config.replay_capacity;
-        let parts = ReplayParts {
-            obs: f32s(path, &st, "replay.obs", cap * 8)?,
-            next_obs: f32s(path, &st, "replay.next_obs", cap * 8)?,
-            actions: u8s(path, &st, "replay.actions", cap)?,
-            rewards: f32s(path, &st, "replay.rewards", cap)?,
-            terminated: u8s(path, &st, "replay.terminated", cap)?,
-        };
+        let n_step = state.config.n_step > 1;
+        let parts = buffer_parts(path, &st, "replay", cap, n_step)?;
         let replay = ReplayBuffer::from_parts(cap, state.replay_len, state.replay_next, parts)
             .ok_or_else(|| bad(path, "replay buffer counters are inconsistent"))?;
+        let (demo_counts, max_priority) = (state.demos, state.max_priority);
+        let jumpstart_stage = state.jumpstart_stage;
 
         let mut trainer =
             Trainer::assemble(state.config, state.seed, agent, (rng, episode_seeds), env)?;
         trainer.replay = replay;
+        if let Some(demos) = &mut trainer.demos {
+            let (len, next) = demo_counts.ok_or_else(|| bad(path, "state has no `demos`"))?;
+            let cap = demos.capacity();
+            let parts = buffer_parts(path, &st, "demos", cap, n_step)?;
+            *demos = ReplayBuffer::from_parts(cap, len, next, parts)
+                .ok_or_else(|| bad(path, "demonstration buffer counters are inconsistent"))?;
+        }
+        if let Some(p) = &mut trainer.prioritized {
+            let t = st
+                .tensor("priorities")
+                .map_err(|e| bad(path, format!("tensor priorities: {e}")))?;
+            if t.dtype() != Dtype::F64 || t.data().len() != cap * 8 {
+                return Err(bad(
+                    path,
+                    format!("tensor priorities is not F64 with {cap} values"),
+                ));
+            }
+            let leaves: Vec<f64> = t
+                .data()
+                .chunks_exact(8)
+                .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+                .collect();
+            p.tree = SumTree::from_priorities(&leaves);
+            p.max_priority =
+                max_priority.ok_or_else(|| bad(path, "state has no `max_priority`"))?;
+        }
+        trainer.jumpstart_stage = jumpstart_stage;
         trainer.episodes_done = state.episodes_done;
         trainer.env_steps = state.env_steps;
         trainer.updates = state.updates;
@@ -389,9 +534,42 @@ impl<E: Env> Trainer<E> {
     }
 }
 
-/// Saves one network as a safetensors weights file (atomically).
-pub fn save_weights(net: &Mlp, path: &Path) -> Result<(), DqnError> {
-    let tensors = net.tensors();
+/// The tensors of a weights file: the network's layers, with a dueling
+/// head's last layer split into its value and advantage parts.
+fn weight_tensors(net: &Mlp, head: Head) -> Vec<(String, Vec<usize>, Vec<f32>)> {
+    let mut tensors: Vec<(String, Vec<usize>, Vec<f32>)> = net
+        .tensors()
+        .into_iter()
+        .map(|(name, shape, values)| (name, shape, values.to_vec()))
+        .collect();
+    if head == Head::Dueling {
+        let (_, _, bias) = tensors.pop().expect("a bias");
+        let (_, shape, weight) = tensors.pop().expect("a weight");
+        let (fan_in, outputs) = (shape[0], shape[1]);
+        let column = |j: usize| (0..fan_in).map(move |i| i * outputs + j);
+        let value: Vec<f32> = column(0).map(|k| weight[k]).collect();
+        let advantage: Vec<f32> = (0..fan_in)
+            .flat_map(|i| weight[i * outputs + 1..(i + 1) * outputs].to_vec())
+            .collect();
+        tensors.push(("value.weight".into(), vec![fan_in, 1], value));
+        tensors.push(("value.bias".into(), vec![1], vec![bias[0]]));
+        tensors.push((
+            "advantage.weight".into(),
+            vec![fan_in, outputs - 1],
+            advantage,
+        ));
+        tensors.push((
+            "advantage.bias".into(),
+            vec![outputs - 1],
+            bias[1..].to_vec(),
+        ));
+    }
+    tensors
+}
+
+/// Saves one network with its head as a safetensors weights file (atomically).
+pub fn save_weights(net: &Mlp, head: Head, path: &Path) -> Result<(), DqnError> {
+    let tensors = weight_tensors(net, head);
     let blobs: Vec<Vec<u8>> = tensors.iter().map(|(_, _, v)| le_bytes(v)).collect();
     let map: BTreeMap<&str, (Dtype, Vec<usize>, &[u8])> = tensors
         .iter()
@@ -401,23 +579,29 @@ pub fn save_weights(net: &Mlp, path: &Path) -> Result<(), DqnError> {
         })
         .collect();
     let sizes = serde_json::to_string(net.sizes()).expect("sizes serialise");
-    let metadata = HashMap::from([
+    let mut metadata = HashMap::from([
         ("format".to_string(), "lunarlab-dqn-weights".to_string()),
         ("layer_sizes".to_string(), sizes),
     ]);
+    if head == Head::Dueling {
+        metadata.insert("head".to_string(), "dueling".to_string());
+    }
     write_atomic(path, &serialize(&map, metadata))
 }
 
-/// Loads a weights file into a network of `sizes`; refuses another shape.
-pub fn load_weights(path: &Path, sizes: &[usize]) -> Result<Mlp, DqnError> {
+/// Loads a weights file into a network of `sizes` with `head`; refuses
+/// another shape or head.
+pub fn load_weights(path: &Path, sizes: &[usize], head: Head) -> Result<Mlp, DqnError> {
     let bytes = read(path)?;
     let st = parse_safetensors(path, &bytes)?;
     let mut net = Mlp::zeros(sizes)?;
-    let wanted: Vec<(String, Vec<usize>)> =
-        net.tensors().into_iter().map(|(n, s, _)| (n, s)).collect();
+    let wanted: Vec<(String, Vec<usize>)> = weight_tensors(&net, head)
+        .into_iter()
+        .map(|(n, s, _)| (n, s))
+        .collect();
     if st.len() != wanted.len() {
         return Err(DqnError::Shape(format!(
-            "{} has {} tensors, a {sizes:?} network has {}",
+            "{} has {} tensors, a {sizes:?} network with a {head:?} head has {}",
             path.display(),
             st.len(),
             wanted.len()
@@ -436,12 +620,30 @@ pub fn load_weights(path: &Path, sizes: &[usize]) -> Result<Mlp, DqnError> {
                 t.shape()
             )));
         }
-        values.extend(
+        values.push(
             t.data()
                 .chunks_exact(4)
-                .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes"))),
+                .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")))
+                .collect::<Vec<f32>>(),
         );
     }
-    net.params_mut().copy_from_slice(&values);
+    if head == Head::Dueling {
+        // value.weight, value.bias, advantage.weight, advantage.bias back
+        // into the last layer's columns.
+        let advantage_bias = values.pop().expect("four head tensors");
+        let advantage = values.pop().expect("four head tensors");
+        let value_bias = values.pop().expect("four head tensors");
+        let value = values.pop().expect("four head tensors");
+        let fan_in = value.len();
+        let actions = advantage_bias.len();
+        let mut weight = Vec::with_capacity(fan_in * (actions + 1));
+        for i in 0..fan_in {
+            weight.push(value[i]);
+            weight.extend_from_slice(&advantage[i * actions..(i + 1) * actions]);
+        }
+        values.push(weight);
+        values.push([value_bias, advantage_bias].concat());
+    }
+    net.params_mut().copy_from_slice(&values.concat());
     Ok(net)
 }

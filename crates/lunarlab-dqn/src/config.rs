@@ -4,10 +4,10 @@ use std::path::Path;
 
 use lunarlab_env::LunarLanderConfig;
 use lunarlab_eval::check_shared_sections;
-use lunarlab_shaping::HeuristicConfig;
+use lunarlab_shaping::{HeuristicConfig, ShapingMode};
 use serde::{Deserialize, Serialize};
 
-use crate::{DqnError, TargetRule};
+use crate::{DqnError, Head, TargetRule};
 
 /// Every hyperparameter of a DQN run. `Default` is the paper's setup (its
 /// "Neural Network Setup" section and its base code); any subset can be
@@ -57,6 +57,176 @@ pub struct DqnConfig {
     pub heuristic: HeuristicConfig,
     /// The environment (gymnasium's defaults; discrete actions).
     pub env: LunarLanderConfig,
+    /// Rewards per replayed transition (lunarlab's; the paper's 1): targets
+    /// `sum_{k<n} gamma^k r_{t+k} + gamma^n V(x_{t+n})`, cut at a terminal
+    /// state, bootstrapped at a time-limit truncation.
+    #[serde(skip_serializing_if = "is_one")]
+    pub n_step: u8,
+    /// A dueling head (Wang et al. 2016; lunarlab's): the last layer gives
+    /// `V` and four advantages `A`, and `Q(s, a) = V + A_a - mean(A)`.
+    #[serde(skip_serializing_if = "is_false")]
+    pub dueling: bool,
+    /// Proportional prioritized replay (lunarlab's; off in the paper).
+    #[serde(skip_serializing_if = "PrioritizedConfig::is_off")]
+    pub prioritized: PrioritizedConfig,
+    /// Guidance from gymnasium's landing controller (lunarlab's; off in the
+    /// paper). Every step the controller flies counts as an env step.
+    #[serde(skip_serializing_if = "GuideConfig::is_off")]
+    pub guide: GuideConfig,
+}
+
+fn is_one(n: &u8) -> bool {
+    *n == 1
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+/// The `[prioritized]` table: proportional prioritized replay (Schaul et
+/// al. 2016), `P(i) ~ (|delta_i| + epsilon)^alpha`, importance weights
+/// `(N P(i))^-beta` with `beta` rising linearly from `beta0` to 1 over
+/// `beta_steps` env steps. Its defaults are the paper's proportional variant.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PrioritizedConfig {
+    /// Sample by priority (off: uniform replay, the paper's).
+    pub enabled: bool,
+    /// Priority exponent (0 is uniform).
+    pub alpha: f64,
+    /// Importance-weight exponent at the start.
+    pub beta0: f64,
+    /// Env steps over which beta reaches 1.
+    pub beta_steps: u64,
+    /// Added to `|delta|`, so no transition's priority is 0.
+    pub epsilon: f64,
+}
+
+impl Default for PrioritizedConfig {
+    fn default() -> Self {
+        PrioritizedConfig {
+            enabled: false,
+            alpha: 0.6,
+            beta0: 0.4,
+            beta_steps: 500_000,
+            epsilon: 1e-3,
+        }
+    }
+}
+
+impl PrioritizedConfig {
+    /// Whether it is the default, disabled table (then it is left out of
+    /// written configurations, which stay as they were before it existed).
+    pub fn is_off(&self) -> bool {
+        *self == PrioritizedConfig::default()
+    }
+
+    /// Beta after `env_steps` env steps.
+    pub fn beta_at(&self, env_steps: u64) -> f64 {
+        let progress = (env_steps as f64 / self.beta_steps as f64).min(1.0);
+        self.beta0 + (1.0 - self.beta0) * progress
+    }
+}
+
+/// The `[guide]` table: gymnasium's landing controller as a teacher, in
+/// three ways that can be combined, each vanishing by a schedule.
+///
+/// * Demonstrations (DQfD, RLPD): the first `demo_episodes` training
+///   episodes are flown by the controller; their transitions go to a buffer
+///   of their own that is never overwritten, and each batch takes a share
+///   `demo_ratio` of its rows from it, falling linearly to 0 at
+///   `demo_decay_steps` env steps, with DQfD's large-margin loss
+///   `max_a [Q(s, a) + margin [a != a_E]] - Q(s, a_E)` on those rows,
+///   weighted by `margin_weight` on the same schedule.
+/// * Guided exploration (pi-reuse): an exploration step takes the
+///   controller's action with probability `explore_prob`, falling linearly
+///   to 0 at `explore_decay_steps`, else a random action.
+/// * Jump-start (JSRL): the controller flies the first `h` steps of each
+///   training episode. `h` starts at `jumpstart_steps` and falls by
+///   `jumpstart_steps / jumpstart_stages` after each greedy validation
+///   check scoring at least `jumpstart_threshold`; it never exceeds a
+///   linear fall to 0 at `jumpstart_decay_steps`, so it vanishes anyway.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GuideConfig {
+    /// Controller episodes at the start (0: none).
+    pub demo_episodes: u32,
+    /// Share of each batch drawn from the demonstrations at the start.
+    pub demo_ratio: f64,
+    /// Env steps at which the share and the margin loss reach 0.
+    pub demo_decay_steps: u64,
+    /// The large-margin loss's margin (DQfD: 0.8).
+    pub margin: f64,
+    /// The large-margin loss's weight at the start (0: no margin loss).
+    pub margin_weight: f64,
+    /// Probability that an exploration step follows the controller, at the start.
+    pub explore_prob: f64,
+    /// Env steps at which that probability reaches 0.
+    pub explore_decay_steps: u64,
+    /// Steps the controller flies at the start of each episode, at first (0: off).
+    pub jumpstart_steps: u32,
+    /// Stages of the jump-start curriculum.
+    pub jumpstart_stages: u32,
+    /// Validation score that moves the curriculum one stage on.
+    pub jumpstart_threshold: f64,
+    /// Env steps by which the jump-start horizon has fallen to 0 whatever
+    /// the checks say.
+    pub jumpstart_decay_steps: u64,
+}
+
+impl Default for GuideConfig {
+    fn default() -> Self {
+        GuideConfig {
+            demo_episodes: 0,
+            demo_ratio: 0.5,
+            demo_decay_steps: 100_000,
+            margin: 0.8,
+            margin_weight: 1.0,
+            explore_prob: 0.0,
+            explore_decay_steps: 100_000,
+            jumpstart_steps: 0,
+            jumpstart_stages: 5,
+            jumpstart_threshold: 100.0,
+            jumpstart_decay_steps: 200_000,
+        }
+    }
+}
+
+/// `start`, falling linearly to 0 at `over` env steps.
+pub(crate) fn linear_to_zero(start: f64, env_steps: u64, over: u64) -> f64 {
+    start * (1.0 - env_steps as f64 / over as f64).max(0.0)
+}
+
+impl GuideConfig {
+    /// Whether the controller takes no part (the default).
+    pub fn is_off(&self) -> bool {
+        *self == GuideConfig::default()
+    }
+
+    /// The demonstrations' share of a batch after `env_steps` env steps.
+    pub fn demo_ratio_at(&self, env_steps: u64) -> f64 {
+        linear_to_zero(self.demo_ratio, env_steps, self.demo_decay_steps)
+    }
+
+    /// The large-margin loss's weight after `env_steps` env steps.
+    pub fn margin_weight_at(&self, env_steps: u64) -> f64 {
+        linear_to_zero(self.margin_weight, env_steps, self.demo_decay_steps)
+    }
+
+    /// The probability that exploration follows the controller.
+    pub fn explore_prob_at(&self, env_steps: u64) -> f64 {
+        linear_to_zero(self.explore_prob, env_steps, self.explore_decay_steps)
+    }
+
+    /// The jump-start horizon after `stage` passed checks and `env_steps`
+    /// env steps.
+    pub fn jumpstart_at(&self, stage: u32, env_steps: u64) -> u32 {
+        let h0 = f64::from(self.jumpstart_steps);
+        let left = f64::from(self.jumpstart_stages.saturating_sub(stage));
+        let by_stage = h0 * left / f64::from(self.jumpstart_stages);
+        let cap = linear_to_zero(h0, env_steps, self.jumpstart_decay_steps);
+        by_stage.min(cap).floor() as u32
+    }
 }
 
 impl Default for DqnConfig {
@@ -77,6 +247,10 @@ impl Default for DqnConfig {
             flush_denormals: true,
             heuristic: HeuristicConfig::default(),
             env: LunarLanderConfig::default(),
+            n_step: 1,
+            dueling: false,
+            prioritized: PrioritizedConfig::default(),
+            guide: GuideConfig::default(),
         }
     }
 }
@@ -122,12 +296,22 @@ impl DqnConfig {
         toml::to_string(self).expect("a DqnConfig always serialises")
     }
 
-    /// Layer sizes of the network: 8, the hidden widths, 4.
+    /// Layer sizes of the network: 8, the hidden widths, and 4 outputs (5
+    /// with a dueling head: `V`, then the four advantages).
     pub fn layer_sizes(&self) -> Vec<usize> {
         let mut sizes = vec![8];
         sizes.extend(&self.hidden);
-        sizes.push(4);
+        sizes.push(self.head().outputs());
         sizes
+    }
+
+    /// How the network's outputs become action values.
+    pub fn head(&self) -> Head {
+        if self.dueling {
+            Head::Dueling
+        } else {
+            Head::Plain
+        }
     }
 
     /// Epsilon of episode `episode` (0-based): `max(min, start * decay^episode)`.
@@ -210,7 +394,116 @@ impl DqnConfig {
             key: e.key,
             value: e.value,
             allowed: e.allowed,
-        })
+        })?;
+        self.validate_extensions()
+    }
+
+    /// Checks lunarlab's additions: `n_step`, `[prioritized]`, `[guide]`.
+    fn validate_extensions(&self) -> Result<(), DqnError> {
+        check(
+            (1..=10).contains(&self.n_step),
+            "n_step",
+            self.n_step,
+            "1 to 10 (the paper uses 1)",
+        )?;
+        check(
+            self.n_step == 1 || self.heuristic.mode == ShapingMode::Off,
+            "n_step",
+            self.n_step,
+            "1 when [heuristic] is on (the heuristic shapes one-step rewards)",
+        )?;
+        let p = &self.prioritized;
+        check(
+            (0.0..=1.0).contains(&p.alpha),
+            "prioritized.alpha",
+            p.alpha,
+            "in [0, 1]",
+        )?;
+        check(
+            (0.0..=1.0).contains(&p.beta0),
+            "prioritized.beta0",
+            p.beta0,
+            "in [0, 1]",
+        )?;
+        check(
+            (1..=100_000_000).contains(&p.beta_steps),
+            "prioritized.beta_steps",
+            p.beta_steps,
+            "1 to 100000000",
+        )?;
+        check(
+            p.epsilon > 0.0 && p.epsilon <= 1.0,
+            "prioritized.epsilon",
+            p.epsilon,
+            "in (0, 1]",
+        )?;
+        let g = &self.guide;
+        check(
+            g.demo_episodes <= 1000,
+            "guide.demo_episodes",
+            g.demo_episodes,
+            "0 to 1000",
+        )?;
+        check(
+            (0.0..=1.0).contains(&g.demo_ratio),
+            "guide.demo_ratio",
+            g.demo_ratio,
+            "in [0, 1]",
+        )?;
+        for (key, steps) in [
+            ("guide.demo_decay_steps", g.demo_decay_steps),
+            ("guide.explore_decay_steps", g.explore_decay_steps),
+            ("guide.jumpstart_decay_steps", g.jumpstart_decay_steps),
+        ] {
+            check(
+                (1..=100_000_000).contains(&steps),
+                key,
+                steps,
+                "1 to 100000000",
+            )?;
+        }
+        check(
+            (0.0..=10.0).contains(&g.margin),
+            "guide.margin",
+            g.margin,
+            "in [0, 10] (DQfD uses 0.8)",
+        )?;
+        check(
+            (0.0..=10.0).contains(&g.margin_weight),
+            "guide.margin_weight",
+            g.margin_weight,
+            "in [0, 10]",
+        )?;
+        check(
+            (0.0..=1.0).contains(&g.explore_prob),
+            "guide.explore_prob",
+            g.explore_prob,
+            "in [0, 1]",
+        )?;
+        check(
+            g.jumpstart_steps <= self.env.max_episode_steps,
+            "guide.jumpstart_steps",
+            g.jumpstart_steps,
+            "0 to env.max_episode_steps",
+        )?;
+        check(
+            (1..=100).contains(&g.jumpstart_stages),
+            "guide.jumpstart_stages",
+            g.jumpstart_stages,
+            "1 to 100",
+        )?;
+        check(
+            g.jumpstart_threshold.is_finite(),
+            "guide.jumpstart_threshold",
+            g.jumpstart_threshold,
+            "a finite score",
+        )?;
+        check(
+            g.is_off() || !self.env.continuous,
+            "guide",
+            "on",
+            "off with env.continuous = true (the agents act discretely)",
+        )
     }
 }
 

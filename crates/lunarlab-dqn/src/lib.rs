@@ -18,6 +18,10 @@
 //!   `lunarlab_eval::EpisodeLog` per episode, atomic versioned checkpoints
 //!   that resume bit for bit. Budgets, stop rules, run folders and seeds in
 //!   parallel are `lunarlab-train`'s.
+//! * lunarlab's options beyond the paper, each off by default so the
+//!   paper's rows keep their bits: n-step returns ([`NStep`]), a dueling
+//!   [`Head`], proportional prioritized replay ([`Prioritized`]), and
+//!   gymnasium's landing controller as a guide ([`GuideConfig`]).
 //! * The heuristic (`lunarlab-shaping`) is applied when targets are
 //!   computed, as the paper's equation does: the replay buffer keeps raw
 //!   rewards and each sampled batch is shaped with the weight of the
@@ -45,19 +49,25 @@ mod config;
 mod denormal;
 mod error;
 mod gemm;
+mod head;
 mod mlp;
+mod nstep;
 mod optim;
+mod priority;
 mod replay;
 mod target;
 mod train;
 
-pub use agent::{DqnAgent, GreedyPolicy, UpdateStats, PARALLEL_FROM_BATCH};
+pub use agent::{DqnAgent, GreedyPolicy, LargeMargin, UpdateStats, PARALLEL_FROM_BATCH};
 pub use checkpoint::{load_weights, save_weights, CHECKPOINT_FORMAT, CHECKPOINT_VERSION};
-pub use config::DqnConfig;
+pub use config::{DqnConfig, GuideConfig, PrioritizedConfig};
 pub use denormal::FlushDenormals;
 pub use error::DqnError;
+pub use head::Head;
 pub use mlp::{Mlp, Workspace};
+pub use nstep::NStep;
 pub use optim::{soft_update, Adam};
+pub use priority::{Prioritized, SumTree};
 pub use replay::{Batch, ReplayBuffer, Transition};
 pub use target::{argmax, td_targets, TargetRule};
 pub use train::Trainer;

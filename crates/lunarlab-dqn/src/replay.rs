@@ -1,4 +1,6 @@
-//! Experience replay: a fixed-capacity ring of raw transitions.
+//! Experience replay: a fixed-capacity ring of raw transitions, each
+//! holding one step's reward or an n-step return (`steps` rewards summed,
+//! the bootstrap discounted by `gamma^steps`).
 //!
 //! Rewards are stored as the environment gave them, unshaped: the heuristic
 //! is applied when a batch is sampled, with the weight of that moment, so
@@ -8,20 +10,25 @@
 use lunarlab_env::Observation;
 use lunarlab_rng::Generator;
 
-/// One transition `(x, a, r, x', terminated)`.
+/// One transition `(x, a, r, x', terminated)`, or an n-step one
+/// `(x_t, a_t, sum_k gamma^k r_{t+k}, x_{t+steps}, terminated)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transition {
     /// The state the action was taken in.
     pub obs: Observation,
     /// The discrete action taken (0..=3).
     pub action: u8,
-    /// The environment's reward, unshaped.
+    /// The environment's reward, unshaped (for `steps > 1`, the discounted
+    /// sum of `steps` rewards).
     pub reward: f32,
-    /// The state reached.
+    /// The state reached (`steps` steps after `obs`).
     pub next_obs: Observation,
     /// `next_obs` is terminal (crash, out of bounds, rest). A time-limit
     /// truncation is not terminal and is stored as `false`.
     pub terminated: bool,
+    /// Rewards summed in `reward` (1 for a one-step transition); the
+    /// target bootstraps from `next_obs` with `gamma^steps`.
+    pub steps: u8,
 }
 
 /// A ring buffer of transitions, stored column by column.
@@ -36,6 +43,7 @@ pub struct ReplayBuffer {
     pub(crate) actions: Vec<u8>,
     pub(crate) rewards: Vec<f32>,
     pub(crate) terminated: Vec<u8>,
+    pub(crate) steps: Vec<u8>,
 }
 
 /// A sampled batch, gathered into contiguous rows for the network.
@@ -51,6 +59,13 @@ pub struct Batch {
     pub rewards: Vec<f32>,
     /// 1.0 where the next state is terminal, else 0.0.
     pub terminated: Vec<f32>,
+    /// Rewards summed in each row's reward (the bootstrap's power of gamma).
+    pub steps: Vec<u8>,
+    /// Importance-sampling weight of each row's TD loss (1 unless replay
+    /// is prioritized).
+    pub weights: Vec<f32>,
+    /// Whether each row is a demonstration (the large-margin loss applies).
+    pub demo: Vec<bool>,
 }
 
 impl Batch {
@@ -62,6 +77,9 @@ impl Batch {
             actions: vec![0; size],
             rewards: vec![0.0; size],
             terminated: vec![0.0; size],
+            steps: vec![1; size],
+            weights: vec![1.0; size],
+            demo: vec![false; size],
         }
     }
 
@@ -103,6 +121,7 @@ impl ReplayBuffer {
             actions: vec![0; capacity],
             rewards: vec![0.0; capacity],
             terminated: vec![0; capacity],
+            steps: vec![1; capacity],
         }
     }
 
@@ -134,6 +153,7 @@ impl ReplayBuffer {
         self.actions[i] = t.action;
         self.rewards[i] = t.reward;
         self.terminated[i] = u8::from(t.terminated);
+        self.steps[i] = t.steps;
         self.next = (i + 1) % self.capacity;
         self.len = (self.len + 1).min(self.capacity);
     }
@@ -147,21 +167,42 @@ impl ReplayBuffer {
             reward: self.rewards[i],
             next_obs: row(&self.next_obs, i),
             terminated: self.terminated[i] != 0,
+            steps: self.steps[i],
         }
     }
 
     /// Fills `batch` with `batch.len()` transitions drawn uniformly, with
     /// replacement, from the filled slots (one `rng.integers` draw each).
     pub fn sample(&self, rng: &mut Generator, batch: &mut Batch) {
+        self.sample_rows(rng, batch, 0..batch.len(), false);
+    }
+
+    /// Fills rows `rows` of `batch` uniformly, as [`ReplayBuffer::sample`]
+    /// does, marking them as demonstrations or not; their weights are 1.
+    pub fn sample_rows(
+        &self,
+        rng: &mut Generator,
+        batch: &mut Batch,
+        rows: std::ops::Range<usize>,
+        demo: bool,
+    ) {
         assert!(!self.is_empty(), "sampling from an empty replay buffer");
-        for k in 0..batch.len() {
+        for k in rows {
             let i = rng.integers(0, self.len as i64) as usize;
-            batch.obs[k * 8..k * 8 + 8].copy_from_slice(&self.obs[i * 8..i * 8 + 8]);
-            batch.next_obs[k * 8..k * 8 + 8].copy_from_slice(&self.next_obs[i * 8..i * 8 + 8]);
-            batch.actions[k] = self.actions[i];
-            batch.rewards[k] = self.rewards[i];
-            batch.terminated[k] = f32::from(self.terminated[i]);
+            self.copy_row(i, batch, k);
+            batch.weights[k] = 1.0;
+            batch.demo[k] = demo;
         }
+    }
+
+    /// Copies slot `i` into row `k` of `batch`.
+    pub(crate) fn copy_row(&self, i: usize, batch: &mut Batch, k: usize) {
+        batch.obs[k * 8..k * 8 + 8].copy_from_slice(&self.obs[i * 8..i * 8 + 8]);
+        batch.next_obs[k * 8..k * 8 + 8].copy_from_slice(&self.next_obs[i * 8..i * 8 + 8]);
+        batch.actions[k] = self.actions[i];
+        batch.rewards[k] = self.rewards[i];
+        batch.terminated[k] = f32::from(self.terminated[i]);
+        batch.steps[k] = self.steps[i];
     }
 
     /// Rebuilds a buffer from its parts (used by checkpoints); `None` if the
@@ -180,7 +221,8 @@ impl ReplayBuffer {
             && parts.next_obs.len() == capacity * 8
             && parts.actions.len() == capacity
             && parts.rewards.len() == capacity
-            && parts.terminated.len() == capacity;
+            && parts.terminated.len() == capacity
+            && parts.steps.len() == capacity;
         ok.then_some(ReplayBuffer {
             capacity,
             len,
@@ -190,6 +232,7 @@ impl ReplayBuffer {
             actions: parts.actions,
             rewards: parts.rewards,
             terminated: parts.terminated,
+            steps: parts.steps,
         })
     }
 }
@@ -201,6 +244,7 @@ pub(crate) struct ReplayParts {
     pub actions: Vec<u8>,
     pub rewards: Vec<f32>,
     pub terminated: Vec<u8>,
+    pub steps: Vec<u8>,
 }
 
 #[cfg(test)]
@@ -215,6 +259,7 @@ mod tests {
             reward: -v,
             next_obs: [v + 0.5; 8],
             terminated: k.is_multiple_of(3),
+            steps: 1,
         }
     }
 

@@ -63,12 +63,13 @@ impl TargetRule {
 }
 
 /// TD targets for a batch:
-/// `out[i] = rewards[i] + gamma * (1 - terminated[i]) * V(x'_i)`.
-/// `q_next_target` and `q_next_online` are `batch x actions`
+/// `out[i] = rewards[i] + discounts[i] * (1 - terminated[i]) * V(x'_i)`,
+/// where `discounts[i]` is `gamma` for a one-step row and `gamma^n` for an
+/// n-step one. `q_next_target` and `q_next_online` are `batch x actions`
 /// row-major; `q_next_online` is ignored by [`TargetRule::Dqn`].
 pub fn td_targets(
     rule: TargetRule,
-    gamma: f32,
+    discounts: &[f32],
     rewards: &[f32],
     terminated: &[f32],
     q_next_target: &[f32],
@@ -76,7 +77,7 @@ pub fn td_targets(
     out: &mut [f32],
 ) {
     let n = rewards.len();
-    assert!(n > 0 && terminated.len() == n && out.len() == n);
+    assert!(n > 0 && terminated.len() == n && discounts.len() == n && out.len() == n);
     let actions = q_next_target.len() / n;
     assert_eq!(q_next_target.len(), n * actions);
     if rule.needs_online_next() {
@@ -89,7 +90,7 @@ pub fn td_targets(
         } else {
             qt
         };
-        out[i] = rewards[i] + gamma * (1.0 - terminated[i]) * rule.next_value(qt, qo);
+        out[i] = rewards[i] + discounts[i] * (1.0 - terminated[i]) * rule.next_value(qt, qo);
     }
 }
 
@@ -120,7 +121,7 @@ mod tests {
 
     fn targets(rule: TargetRule, term: [f32; 2]) -> [f32; 2] {
         let mut out = [0.0; 2];
-        td_targets(rule, 0.5, &R, &term, &QT, &QO, &mut out);
+        td_targets(rule, &[0.5, 0.5], &R, &term, &QT, &QO, &mut out);
         out
     }
 

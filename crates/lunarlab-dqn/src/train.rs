@@ -1,12 +1,17 @@
 //! [`Trainer`]: the training loop of the paper's Algorithms 1-3, one loop
-//! for every target rule, read top to bottom in [`Trainer::train_episode`].
+//! for every target rule, read top to bottom in [`Trainer::train_episode`],
+//! with lunarlab's options on it: n-step returns, prioritized replay, and
+//! the landing controller as a guide (`[guide]`: demonstrations, guided
+//! exploration, jump-start).
 
-use lunarlab_env::{Action, Env};
+use lunarlab_env::{heuristic_action, Action, Env, Observation};
 use lunarlab_eval::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker, MAX_RUN_SEED};
 use lunarlab_rng::Generator;
 use lunarlab_shaping::{HeuristicValue, Shaping, ShapingMode};
 
-use crate::agent::DqnAgent;
+use crate::agent::{DqnAgent, LargeMargin};
+use crate::nstep::NStep;
+use crate::priority::Prioritized;
 use crate::replay::{Batch, ReplayBuffer, Transition};
 use crate::{DqnConfig, DqnError};
 
@@ -21,6 +26,16 @@ pub struct Trainer<E> {
     shaping: Shaping,
     pub(crate) agent: DqnAgent,
     pub(crate) replay: ReplayBuffer,
+    /// The controller's demonstrations, never overwritten (`[guide]`).
+    pub(crate) demos: Option<ReplayBuffer>,
+    /// Priorities of `replay`'s slots (`[prioritized]`).
+    pub(crate) prioritized: Option<Prioritized>,
+    /// Passed stages of the jump-start curriculum.
+    pub(crate) jumpstart_stage: u32,
+    /// The replay slot of each batch row (prioritized replay).
+    slots: Vec<usize>,
+    nstep: NStep,
+    emitted: Vec<Transition>,
     pub(crate) rng: Generator,
     pub(crate) episode_seeds: EpisodeSeeds,
     batch: Batch,
@@ -57,9 +72,20 @@ impl<E: Env> Trainer<E> {
         if config.heuristic.mode == ShapingMode::Hurl {
             shaping = shaping.with_value(HeuristicValue::fit(config.env, config.gamma)?);
         }
+        let guide = &config.guide;
+        let demo_slots = guide.demo_episodes as usize * config.env.max_episode_steps as usize;
+        let p = &config.prioritized;
         Ok(Trainer {
             shaping,
             replay: ReplayBuffer::new(config.replay_capacity),
+            demos: (demo_slots > 0).then(|| ReplayBuffer::new(demo_slots)),
+            prioritized: p
+                .enabled
+                .then(|| Prioritized::new(config.replay_capacity, p.alpha, p.epsilon)),
+            jumpstart_stage: 0,
+            slots: vec![0; config.batch_size],
+            nstep: NStep::new(config.n_step, config.gamma),
+            emitted: Vec::with_capacity(usize::from(config.n_step)),
             batch: Batch::with_size(config.batch_size),
             env,
             agent,
@@ -108,6 +134,35 @@ impl<E: Env> Trainer<E> {
         self.env_steps
     }
 
+    /// The controller's demonstrations, if `[guide]` has any.
+    pub fn demos(&self) -> Option<&ReplayBuffer> {
+        self.demos.as_ref()
+    }
+
+    /// Steps the controller flies at the start of the next episode
+    /// (jump-start; every step of a demonstration episode).
+    pub fn guided_steps(&self) -> u32 {
+        let guide = &self.config.guide;
+        if self.episodes_done < u64::from(guide.demo_episodes) {
+            self.config.env.max_episode_steps
+        } else {
+            guide.jumpstart_at(self.jumpstart_stage, self.env_steps)
+        }
+    }
+
+    /// Tells the trainer a greedy validation check scored `score`: the
+    /// jump-start curriculum moves one stage on when it reaches the
+    /// threshold.
+    pub fn validated(&mut self, score: f64) {
+        let guide = &self.config.guide;
+        if guide.jumpstart_steps > 0
+            && score >= guide.jumpstart_threshold
+            && self.jumpstart_stage < guide.jumpstart_stages
+        {
+            self.jumpstart_stage += 1;
+        }
+    }
+
     /// Plays one training episode, learning every `learn_every` steps.
     pub fn train_episode(&mut self) -> Result<EpisodeLog, DqnError> {
         let episode = self.episodes_done;
@@ -122,12 +177,24 @@ impl<E: Env> Trainer<E> {
         let (mut loss_sum, mut q_sum, mut n_updates) = (0.0f64, 0.0f64, 0u64);
         let mut shaped_return = 0.0;
 
+        let demo_episode = episode < u64::from(self.config.guide.demo_episodes);
+        let guided_steps = self.guided_steps();
         let mut obs = self.env.reset(Some(start.seed));
         let mut tracker = EpisodeTracker::new();
-        loop {
-            // Epsilon-greedy: one uniform draw, and a second for a random action.
-            let action = if self.rng.random() < epsilon {
-                self.rng.integers(0, 4) as u8
+        for t in 0.. {
+            // The controller flies the guided steps; after them,
+            // epsilon-greedy: one uniform draw, and a second for a random
+            // action (or, under guided exploration, first a draw for
+            // whether the controller picks it).
+            let action = if t < guided_steps {
+                controller(&obs)
+            } else if self.rng.random() < epsilon {
+                let follow = self.config.guide.explore_prob_at(self.env_steps);
+                if follow > 0.0 && self.rng.random() < follow {
+                    controller(&obs)
+                } else {
+                    self.rng.integers(0, 4) as u8
+                }
             } else {
                 self.agent.greedy_action(&obs)
             };
@@ -136,17 +203,29 @@ impl<E: Env> Trainer<E> {
             shaped_return +=
                 self.shaping
                     .shape(step.reward, &obs, &step.obs, step.terminated, gamma, weight);
-            self.replay.push(&Transition {
-                obs,
-                action,
-                reward: step.reward as f32,
-                next_obs: step.obs,
-                terminated: step.terminated,
-            });
+            self.nstep.push(
+                (obs, action, step.reward),
+                &step.obs,
+                step.terminated,
+                step.done(),
+                &mut self.emitted,
+            );
+            for transition in self.emitted.drain(..) {
+                match (&mut self.demos, demo_episode) {
+                    (Some(demos), true) => demos.push(&transition),
+                    _ => {
+                        if let Some(p) = &mut self.prioritized {
+                            p.on_push(self.replay.write_index());
+                        }
+                        self.replay.push(&transition);
+                    }
+                }
+            }
             self.env_steps += 1;
 
+            let stored = self.replay.len() + self.demos.as_ref().map_or(0, ReplayBuffer::len);
             if self.env_steps.is_multiple_of(self.config.learn_every)
-                && self.replay.len() >= self.config.batch_size
+                && stored >= self.config.batch_size
             {
                 let stats = self.learn(weight)?;
                 loss_sum += f64::from(stats.loss);
@@ -174,7 +253,38 @@ impl<E: Env> Trainer<E> {
     /// weight (and, for HuRL, its discount), and takes one gradient step; a
     /// NaN or infinite loss is an error.
     fn learn(&mut self, weight: f64) -> Result<crate::UpdateStats, DqnError> {
-        self.replay.sample(&mut self.rng, &mut self.batch);
+        let b = self.batch.len();
+        let guide = self.config.guide;
+        // Rows [0, from_demos) are demonstrations, the rest the agent's own.
+        let from_demos = match &self.demos {
+            Some(demos) if !demos.is_empty() => {
+                if self.replay.is_empty() {
+                    b
+                } else {
+                    (guide.demo_ratio_at(self.env_steps) * b as f64).round() as usize
+                }
+            }
+            _ => 0,
+        };
+        if let Some(demos) = self.demos.as_ref().filter(|_| from_demos > 0) {
+            demos.sample_rows(&mut self.rng, &mut self.batch, 0..from_demos, true);
+        }
+        if from_demos < b {
+            match &self.prioritized {
+                Some(p) => p.sample_rows(
+                    &self.replay,
+                    &mut self.rng,
+                    &mut self.batch,
+                    from_demos..b,
+                    self.config.prioritized.beta_at(self.env_steps),
+                    &mut self.slots,
+                ),
+                None => {
+                    self.replay
+                        .sample_rows(&mut self.rng, &mut self.batch, from_demos..b, false)
+                }
+            }
+        }
         if self.shaping.is_on() {
             let gamma = self.config.gamma;
             for i in 0..self.batch.len() {
@@ -190,7 +300,16 @@ impl<E: Env> Trainer<E> {
             }
         }
         let discount = self.shaping.discount(self.config.gamma, weight);
-        let stats = self.agent.update(&self.batch, discount as f32);
+        let margin = (from_demos > 0).then(|| LargeMargin {
+            margin: guide.margin as f32,
+            weight: guide.margin_weight_at(self.env_steps) as f32,
+        });
+        let stats = self.agent.update_with(&self.batch, discount as f32, margin);
+        if let Some(p) = &mut self.prioritized {
+            for row in from_demos..b {
+                p.update(self.slots[row], self.agent.td_errors()[row]);
+            }
+        }
         if !stats.loss.is_finite() {
             return Err(DqnError::NonFiniteLoss {
                 loss: stats.loss,
@@ -201,5 +320,13 @@ impl<E: Env> Trainer<E> {
         }
         self.updates += 1;
         Ok(stats)
+    }
+}
+
+/// Gymnasium's landing controller's discrete action.
+fn controller(obs: &Observation) -> u8 {
+    match heuristic_action(obs, false) {
+        Action::Discrete(a) => a,
+        Action::Continuous(_) => unreachable!("asked for a discrete action"),
     }
 }

@@ -2,8 +2,8 @@
 //! checkpoints that refuse bad files, divergence handling.
 
 use lunarlab_dqn::{
-    load_weights, save_weights, Batch, DqnAgent, DqnConfig, DqnError, ReplayBuffer, TargetRule,
-    Trainer, Transition,
+    load_weights, save_weights, Batch, DqnAgent, DqnConfig, DqnError, Head, ReplayBuffer,
+    TargetRule, Trainer, Transition,
 };
 use lunarlab_env::LunarLander;
 use lunarlab_eval::EpisodeLog;
@@ -35,6 +35,7 @@ fn chain_buffer() -> ReplayBuffer {
             reward,
             next_obs: next,
             terminated,
+            steps: 1,
         });
         let reward = if a == 2 { 1.0 } else { 0.0 };
         buf.push(&Transition {
@@ -43,6 +44,7 @@ fn chain_buffer() -> ReplayBuffer {
             reward,
             next_obs: terminal,
             terminated: true,
+            steps: 1,
         });
     }
     buf
@@ -110,6 +112,7 @@ fn contextual_bandit_converges_to_expected_rewards() {
             reward,
             next_obs: onehot(c),
             terminated: true,
+            steps: 1,
         });
     }
     let mut batch = Batch::with_size(64);
@@ -312,12 +315,14 @@ fn corrupt_truncated_and_mismatched_checkpoints_are_refused() {
     assert!(err.contains("another configuration"), "{err}");
 
     let weights = dir.path().join("online.safetensors");
-    save_weights(t.agent().online(), &weights).unwrap();
+    save_weights(t.agent().online(), Head::Plain, &weights).unwrap();
     assert_eq!(
-        load_weights(&weights, &[8, 16, 4]).unwrap().params(),
+        load_weights(&weights, &[8, 16, 4], Head::Plain)
+            .unwrap()
+            .params(),
         t.agent().online().params()
     );
-    let err = load_weights(&weights, &[8, 32, 4])
+    let err = load_weights(&weights, &[8, 32, 4], Head::Plain)
         .err()
         .unwrap()
         .to_string();

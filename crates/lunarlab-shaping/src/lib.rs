@@ -49,11 +49,24 @@
 //!   2021) with a heuristic value from [`HeuristicValue`]; the weight is `1 -
 //!   lambda_t`, with `lambda` rising from `lambda0` to 1 on the same
 //!   schedule as the paper's `alpha_t`.
+//!
+//! # How much the heuristics add
+//!
+//! Gymnasium's reward is already potential-based shaping on distance,
+//! speed, tilt and leg contact. [`overlap`] measures, on transitions of the
+//! landing controller and of random actions, how much of the paper's term
+//! and of HuRL's term a linear function of that shaping already explains.
 
 #![warn(missing_docs)]
 
+pub mod overlap;
 mod value;
 
+pub use overlap::{
+    collect_transitions, gym_potential, gym_potential_terms, gym_shaping_difference, linear_fit,
+    measure_overlap, multiple_fit, Behaviour, LinearFit, MultipleFit, OverlapReport, SourceOverlap,
+    TermOverlap, Transition, OVERLAP_SEED_BASE,
+};
 pub use value::{HeuristicValue, FIT_EPISODES, FIT_SEED_BASE};
 
 use lunarlab_env::Observation;

@@ -497,6 +497,9 @@ impl Run {
             let check_due = validation.is_on() && done.is_multiple_of(validation.every);
             if check_due {
                 self.validate(trainer.as_ref(), &seed_dir, &mut checks)?;
+                if let Some(check) = checks.last() {
+                    trainer.validated(check.score);
+                }
             }
             bar.update(&Snapshot {
                 episode: done,

@@ -40,6 +40,9 @@ pub trait Trainer: Send {
     /// Lets the learner use `threads` threads (DQN updates; tabular agents
     /// ignore it). Results are the same bits on any number.
     fn set_threads(&mut self, _threads: usize) {}
+    /// Hears the score of a greedy validation check (a DQN agent's
+    /// jump-start curriculum moves on it; others ignore it).
+    fn validated(&mut self, _score: f64) {}
 }
 
 /// The checkpoint file of a seed.
@@ -115,6 +118,10 @@ impl<E: Env + Send> Trainer for lunarlab_dqn::Trainer<E> {
         self.agent_mut().set_threads(threads);
     }
 
+    fn validated(&mut self, score: f64) {
+        lunarlab_dqn::Trainer::validated(self, score);
+    }
+
     fn episodes_done(&self) -> u64 {
         lunarlab_dqn::Trainer::episodes_done(self)
     }
@@ -129,7 +136,8 @@ impl<E: Env + Send> Trainer for lunarlab_dqn::Trainer<E> {
 
     fn save_model(&self, dir: &Path) -> Result<(), TrainError> {
         let path = dir.join("model.safetensors");
-        Ok(lunarlab_dqn::save_weights(self.agent().online(), &path)?)
+        let agent = self.agent();
+        Ok(lunarlab_dqn::save_weights(agent.online(), agent.head(), &path)?)
     }
 
     /// DQN agents act greedily whatever `epsilon` says (the epsilon table
@@ -141,8 +149,10 @@ impl<E: Env + Send> Trainer for lunarlab_dqn::Trainer<E> {
     fn q_values(&self, obs: &Observation) -> [f64; ACTIONS] {
         let net = self.agent().online();
         let mut workspace = lunarlab_dqn::Workspace::new(net.sizes(), 1);
-        let q = net.forward(obs, 1, &mut workspace);
-        [0, 1, 2, 3].map(|a| f64::from(q[a]))
+        let out = net.forward(obs, 1, &mut workspace);
+        let mut q = [0.0f32; ACTIONS];
+        self.agent().head().q_values(out, 1, &mut q);
+        q.map(f64::from)
     }
 
     fn best_file(&self) -> &'static str {
@@ -150,12 +160,14 @@ impl<E: Env + Send> Trainer for lunarlab_dqn::Trainer<E> {
     }
 
     fn save_policy(&self, path: &Path) -> Result<(), TrainError> {
-        Ok(lunarlab_dqn::save_weights(self.agent().online(), path)?)
+        let agent = self.agent();
+        Ok(lunarlab_dqn::save_weights(agent.online(), agent.head(), path)?)
     }
 
     fn load_policy(&mut self, path: &Path) -> Result<(), TrainError> {
         let sizes = self.agent().online().sizes().to_vec();
-        *self.agent_mut().online_mut() = lunarlab_dqn::load_weights(path, &sizes)?;
+        let head = self.agent().head();
+        *self.agent_mut().online_mut() = lunarlab_dqn::load_weights(path, &sizes, head)?;
         Ok(())
     }
 }

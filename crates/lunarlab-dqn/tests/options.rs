@@ -1,0 +1,290 @@
+//! lunarlab's options beyond the paper (n-step returns, a dueling head,
+//! prioritized replay, the controller as a guide): they resume bit for bit,
+//! export readable weights, count the guide's steps, and refuse bad values.
+
+use lunarlab_dqn::{
+    load_weights, save_weights, DqnConfig, GuideConfig, Head, PrioritizedConfig, Trainer,
+};
+use lunarlab_env::{heuristic_action, Action, Env, LunarLander, Policy};
+use lunarlab_eval::EpisodeLog;
+
+/// Every option on, on a network small enough for a test.
+fn everything_on() -> DqnConfig {
+    DqnConfig {
+        hidden: vec![16],
+        batch_size: 16,
+        replay_capacity: 400,
+        episodes: 6,
+        n_step: 3,
+        dueling: true,
+        prioritized: PrioritizedConfig {
+            enabled: true,
+            beta_steps: 2_000,
+            ..PrioritizedConfig::default()
+        },
+        guide: GuideConfig {
+            demo_episodes: 2,
+            demo_decay_steps: 1_500,
+            explore_prob: 0.5,
+            explore_decay_steps: 1_500,
+            jumpstart_steps: 40,
+            jumpstart_stages: 2,
+            jumpstart_threshold: -1e9,
+            jumpstart_decay_steps: 3_000,
+            ..GuideConfig::default()
+        },
+        env: lunarlab_env::LunarLanderConfig {
+            max_episode_steps: 300,
+            ..Default::default()
+        },
+        ..DqnConfig::default()
+    }
+}
+
+fn trainer(config: &DqnConfig, seed: u64) -> Trainer<LunarLander> {
+    Trainer::new(config.clone(), seed, LunarLander::new(config.env).unwrap()).unwrap()
+}
+
+/// Trains to `episodes`, telling the trainer of a passed check after
+/// episode 3 (the jump-start curriculum's input).
+fn train_to(t: &mut Trainer<LunarLander>, episodes: u64) -> Vec<EpisodeLog> {
+    let mut rows = Vec::new();
+    while t.episodes_done() < episodes {
+        rows.push(t.train_episode().unwrap());
+        if t.episodes_done() == 3 {
+            t.validated(0.0);
+        }
+    }
+    rows
+}
+
+#[test]
+fn every_option_resumes_bit_identically() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.ckpt");
+    let config = everything_on();
+    let mut whole = trainer(&config, 4);
+    let whole_log = train_to(&mut whole, 6);
+
+    for cut in [2, 4] {
+        let mut first = trainer(&config, 4);
+        let mut log = train_to(&mut first, cut);
+        first.save_checkpoint(&path).unwrap();
+        drop(first);
+        let env = LunarLander::new(config.env).unwrap();
+        let mut resumed = Trainer::resume_expecting(&path, &config, env).unwrap();
+        log.extend(train_to(&mut resumed, 6));
+        assert_eq!(log, whole_log, "cut at {cut}");
+        assert_eq!(
+            resumed.agent().online().params(),
+            whole.agent().online().params()
+        );
+        assert_eq!(
+            resumed.agent().target().params(),
+            whole.agent().target().params()
+        );
+        assert_eq!(resumed.replay(), whole.replay());
+        assert_eq!(resumed.demos(), whole.demos());
+        assert_eq!(resumed.guided_steps(), whole.guided_steps());
+    }
+    assert!(whole_log.iter().all(|l| l.loss.is_some_and(f64::is_finite)));
+}
+
+#[test]
+fn demonstration_episodes_are_the_controllers_and_count_as_env_steps() {
+    let config = everything_on();
+    let mut t = trainer(&config, 7);
+    let rows = train_to(&mut t, 3);
+    let mut env = LunarLander::new(config.env).unwrap();
+    let mut controller = ControllerPolicy;
+    for row in &rows[..2] {
+        let (score, length) = fly(&mut env, &mut controller, row.seed);
+        assert_eq!(
+            (row.score, row.length),
+            (score, length),
+            "episode {}",
+            row.episode
+        );
+    }
+    let demos = t.demos().unwrap();
+    assert_eq!(demos.len() as u32, rows[0].length + rows[1].length);
+    assert_eq!(
+        rows[2].env_steps,
+        rows.iter().map(|r| u64::from(r.length)).sum::<u64>()
+    );
+    // The jump-start horizon: 40 at first, 20 after the check passed
+    // after episode 3 (the deadline's cap is above 20 until 1,500 steps;
+    // three episodes are at most 900), 0 after the second.
+    assert!(rows[2].env_steps <= 900);
+    assert_eq!(t.guided_steps(), 20);
+    t.validated(0.0);
+    assert_eq!(t.guided_steps(), 0, "the last stage is 0");
+    t.validated(0.0);
+    assert_eq!(t.guided_steps(), 0);
+}
+
+struct ControllerPolicy;
+
+impl Policy for ControllerPolicy {
+    fn act(&mut self, obs: &lunarlab_env::Observation) -> Action {
+        heuristic_action(obs, false)
+    }
+}
+
+fn fly(env: &mut LunarLander, policy: &mut dyn Policy, seed: u64) -> (f64, u32) {
+    let mut obs = Env::reset(env, Some(seed));
+    let (mut score, mut length) = (0.0, 0);
+    loop {
+        let step = Env::step(env, policy.act(&obs)).unwrap();
+        score += step.reward;
+        length += 1;
+        if step.done() {
+            return (score, length);
+        }
+        obs = step.obs;
+    }
+}
+
+#[test]
+fn the_jumpstart_horizon_falls_to_zero_on_its_deadline_without_checks() {
+    let g = GuideConfig {
+        jumpstart_steps: 100,
+        jumpstart_stages: 4,
+        jumpstart_decay_steps: 1_000,
+        ..GuideConfig::default()
+    };
+    assert_eq!(g.jumpstart_at(0, 0), 100);
+    assert_eq!(g.jumpstart_at(1, 0), 75);
+    assert_eq!(g.jumpstart_at(0, 500), 50);
+    assert_eq!(g.jumpstart_at(0, 1_000), 0);
+    assert_eq!(g.demo_ratio_at(50_000), 0.25);
+    assert_eq!(g.demo_ratio_at(200_000), 0.0);
+}
+
+/// The exported dueling weights, read back tensor by tensor and combined
+/// as the documentation says (`Q = V + A - mean(A)`), give the agent's own
+/// action values: what a plain numpy forward pass computes.
+#[test]
+fn dueling_weights_export_as_documented() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = DqnConfig {
+        episodes: 1,
+        ..everything_on()
+    };
+    let mut t = trainer(&config, 2);
+    train_to(&mut t, 1);
+    let path = dir.path().join("model.safetensors");
+    let agent = t.agent();
+    save_weights(agent.online(), Head::Dueling, &path).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let st = safetensors::SafeTensors::deserialize(&bytes).unwrap();
+    let tensor = |name: &str| -> Vec<f32> {
+        st.tensor(name)
+            .unwrap()
+            .data()
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+            .collect()
+    };
+    let mut names = st.names();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "advantage.bias",
+            "advantage.weight",
+            "layers.0.bias",
+            "layers.0.weight",
+            "value.bias",
+            "value.weight"
+        ]
+    );
+    let obs = [0.1f32, 1.2, -0.3, -0.4, 0.05, 0.0, 0.0, 0.0];
+    let (w0, b0) = (tensor("layers.0.weight"), tensor("layers.0.bias"));
+    let hidden: Vec<f64> = (0..16)
+        .map(|j| {
+            let z = f64::from(b0[j])
+                + (0..8)
+                    .map(|i| f64::from(obs[i]) * f64::from(w0[i * 16 + j]))
+                    .sum::<f64>();
+            z.max(0.0)
+        })
+        .collect();
+    let linear = |w: &[f32], b: &[f32], outs: usize, k: usize| {
+        f64::from(b[k])
+            + (0..16)
+                .map(|i| hidden[i] * f64::from(w[i * outs + k]))
+                .sum::<f64>()
+    };
+    let (vw, vb, aw, ab) = (
+        tensor("value.weight"),
+        tensor("value.bias"),
+        tensor("advantage.weight"),
+        tensor("advantage.bias"),
+    );
+    let v = linear(&vw, &vb, 1, 0);
+    let a: Vec<f64> = (0..4).map(|k| linear(&aw, &ab, 4, k)).collect();
+    let mean = a.iter().sum::<f64>() / 4.0;
+    let mut agent = agent.clone();
+    let q = agent.q_values(&obs);
+    for k in 0..4 {
+        assert!((v + a[k] - mean - f64::from(q[k])).abs() < 1e-4, "{q:?}");
+    }
+    let back = load_weights(&path, &config.layer_sizes(), Head::Dueling).unwrap();
+    assert_eq!(back.params(), agent.online().params());
+    let err = load_weights(&path, &config.layer_sizes(), Head::Plain)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("Plain"), "{err}");
+}
+
+#[test]
+fn bad_values_name_the_key_the_value_and_the_range() {
+    for (text, key, value) in [
+        ("n_step = 0", "n_step", "0"),
+        ("n_step = 11", "n_step", "11"),
+        (
+            "n_step = 3\n[heuristic]\nmode = \"vanishing\"",
+            "n_step",
+            "3",
+        ),
+        ("[prioritized]\nalpha = 1.5", "prioritized.alpha", "1.5"),
+        (
+            "[prioritized]\nbeta_steps = 0",
+            "prioritized.beta_steps",
+            "0",
+        ),
+        ("[guide]\ndemo_ratio = 2.0", "guide.demo_ratio", "2"),
+        ("[guide]\nexplore_prob = -0.1", "guide.explore_prob", "-0.1"),
+        (
+            "[guide]\njumpstart_steps = 5000",
+            "guide.jumpstart_steps",
+            "5000",
+        ),
+        (
+            "[guide]\njumpstart_stages = 0",
+            "guide.jumpstart_stages",
+            "0",
+        ),
+    ] {
+        let err = DqnConfig::from_toml_str(text).unwrap_err().to_string();
+        assert!(
+            err.contains(&format!("{key} = {value}")) && err.contains("allowed"),
+            "{text:?}: {err}"
+        );
+    }
+    let err = DqnConfig::from_toml_str("[guide]\ndemo_episode = 3")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("demo_episode"), "{err}");
+}
+
+#[test]
+fn options_off_leave_the_written_configuration_as_it_was() {
+    let toml = DqnConfig::default().to_toml();
+    for key in ["n_step =", "dueling =", "[prioritized]", "[guide]"] {
+        assert!(!toml.lines().any(|l| l.starts_with(key)), "{key} in\n{toml}");
+    }
+    let on = everything_on();
+    assert_eq!(DqnConfig::from_toml_str(&on.to_toml()).unwrap(), on);
+}
