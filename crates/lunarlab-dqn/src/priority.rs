@@ -276,8 +276,8 @@ mod tests {
                 .map(|&i| 1.0 / (4.0 * (i + 1) as f64 / 10.0))
                 .collect();
             let largest = raw.iter().cloned().fold(0.0, f64::max);
-            for k in 0..4 {
-                let want = (raw[k] / largest) as f32;
+            for (k, &w) in raw.iter().enumerate() {
+                let want = (w / largest) as f32;
                 assert!((batch.weights[k] - want).abs() < 1e-6, "{slots:?}");
             }
         }

@@ -283,7 +283,10 @@ fn bad_values_name_the_key_the_value_and_the_range() {
 fn options_off_leave_the_written_configuration_as_it_was() {
     let toml = DqnConfig::default().to_toml();
     for key in ["n_step =", "dueling =", "[prioritized]", "[guide]"] {
-        assert!(!toml.lines().any(|l| l.starts_with(key)), "{key} in\n{toml}");
+        assert!(
+            !toml.lines().any(|l| l.starts_with(key)),
+            "{key} in\n{toml}"
+        );
     }
     let on = everything_on();
     assert_eq!(DqnConfig::from_toml_str(&on.to_toml()).unwrap(), on);

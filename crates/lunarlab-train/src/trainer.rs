@@ -137,7 +137,11 @@ impl<E: Env + Send> Trainer for lunarlab_dqn::Trainer<E> {
     fn save_model(&self, dir: &Path) -> Result<(), TrainError> {
         let path = dir.join("model.safetensors");
         let agent = self.agent();
-        Ok(lunarlab_dqn::save_weights(agent.online(), agent.head(), &path)?)
+        Ok(lunarlab_dqn::save_weights(
+            agent.online(),
+            agent.head(),
+            &path,
+        )?)
     }
 
     /// DQN agents act greedily whatever `epsilon` says (the epsilon table
@@ -161,7 +165,11 @@ impl<E: Env + Send> Trainer for lunarlab_dqn::Trainer<E> {
 
     fn save_policy(&self, path: &Path) -> Result<(), TrainError> {
         let agent = self.agent();
-        Ok(lunarlab_dqn::save_weights(agent.online(), agent.head(), path)?)
+        Ok(lunarlab_dqn::save_weights(
+            agent.online(),
+            agent.head(),
+            path,
+        )?)
     }
 
     fn load_policy(&mut self, path: &Path) -> Result<(), TrainError> {

@@ -1,0 +1,283 @@
+#!/usr/bin/env python3
+"""Tables, verdicts and the figure of the guidance study (issue 20).
+
+    python3 scripts/guide-report.py sweep runs/strong-sweep   # validation only
+    python3 scripts/guide-report.py study runs/guide [--md OUT.md] [--png OUT.png] \
+        [--from-report results/full/data lunarlab-dqn=dqn ...]
+
+Reads the run folders `lunarlab train` wrote (seed-N/validation.csv and
+seed-N/result.json), and with --from-report rows of a `reproduce` report's
+data (validation-checks.csv, evaluation-episodes.csv: the same runs, kept as
+tables); writes nothing into them. Intervals are 95% percentile
+bootstraps across training seeds (10,000 resamples, fixed seed, so the same
+folders give the same page). `sweep` looks at validation episodes only, as
+choosing constants must; `study` adds the held-out test episodes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import random
+import statistics
+import sys
+from pathlib import Path
+
+BUDGET = 500_000
+GRID = 10_000
+RESAMPLES = 10_000
+
+
+def checks(seed_dir: Path) -> list[tuple[int, float]]:
+    """(env_steps, validation score) of every greedy check, in order."""
+    with open(seed_dir / "validation.csv", newline="") as f:
+        return [(int(r["env_steps"]), float(r["score"])) for r in csv.DictReader(f)]
+
+
+def steps_to(rows: list[tuple[int, float]], score: float) -> float:
+    """Env steps at the first check scoring `score` or more (inf: never)."""
+    return next((float(s) for s, v in rows if v >= score), math.inf)
+
+
+def curve(rows: list[tuple[int, float]], budget: int) -> list[float]:
+    """The validation score on a grid of env steps: the last check at or
+    before each grid point (the first check's score before it)."""
+    out = []
+    for g in range(GRID, budget + 1, GRID):
+        seen = [v for s, v in rows if s <= g]
+        out.append(seen[-1] if seen else rows[0][1])
+    return out
+
+
+def area(rows: list[tuple[int, float]], budget: int) -> float:
+    """Mean validation score over training (the area under the curve)."""
+    return statistics.fmean(curve(rows, budget))
+
+
+def bootstrap(values: list[float], stat=statistics.fmean) -> tuple[float, float, float]:
+    """(statistic, low, high): a 95% percentile bootstrap across seeds."""
+    rng = random.Random(0)
+    draws = sorted(stat([rng.choice(values) for _ in values]) for _ in range(RESAMPLES))
+    return stat(values), draws[int(0.025 * RESAMPLES)], draws[int(0.975 * RESAMPLES) - 1]
+
+
+def median_inf(values: list[float]) -> float:
+    return statistics.median(values)
+
+
+def fmt_steps(v: float) -> str:
+    return "never" if math.isinf(v) else f"{v / 1000:.0f}k"
+
+
+def fmt(t: tuple[float, float, float], steps: bool = False, digits: int = 1) -> str:
+    f = fmt_steps if steps else (lambda v: f"{v:.{digits}f}")
+    return f"{f(t[0])} [{f(t[1])}, {f(t[2])}]"
+
+
+def seed_dirs(run: Path) -> list[Path]:
+    return sorted(
+        (d for d in run.glob("seed-*") if (d / "validation.csv").exists()),
+        key=lambda d: int(d.name.split("-")[1]),
+    )
+
+
+def budget_of(run: Path) -> int:
+    for line in (run / "config.toml").read_text().splitlines():
+        if line.startswith("env_steps"):
+            return int(line.split("=")[1])
+    return BUDGET
+
+
+def sweep(root: Path) -> None:
+    print("| combination | seeds | best validation score | mean validation score (area) | env steps to 200 (median) |")
+    print("| --- | --- | --- | --- | --- |")
+    for run in sorted(p for p in root.iterdir() if (p / "run.toml").exists()):
+        budget = budget_of(run)
+        rows = [checks(d) for d in seed_dirs(run)]
+        best = statistics.fmean(max(v for _, v in r) for r in rows)
+        auc = statistics.fmean(area(r, budget) for r in rows)
+        to200 = median_inf([steps_to(r, 200.0) for r in rows])
+        print(f"| {run.name} | {len(rows)} | {best:.1f} | {auc:.1f} | {fmt_steps(to200)} |")
+
+
+def study_rows(root: Path) -> dict[str, dict]:
+    rows = {}
+    for run in sorted(p for p in root.iterdir() if (p / "run.toml").exists()):
+        dirs = [d for d in seed_dirs(run) if (d / "result.json").exists()]
+        if not dirs:
+            continue
+        budget = budget_of(run)
+        val = [checks(d) for d in dirs]
+        results = [json.loads((d / "result.json").read_text()) for d in dirs]
+        bad = []
+        for r in results:
+            eps = r["evaluation"]["episodes"]
+            bad.append(sum(e["termination"] in BAD or e["truncated"] for e in eps) / len(eps))
+        rows[run.name] = {
+            "seeds": len(dirs),
+            "budget": budget,
+            "curves": [curve(v, budget) for v in val],
+            "to200": [steps_to(v, 200.0) for v in val],
+            "area": [area(v, budget) for v in val],
+            "score": [r["evaluation"]["metrics"]["average_score"]["mean"] for r in results],
+            "success": [r["evaluation"]["metrics"]["probability_of_success"]["mean"] for r in results],
+            "bad": bad,
+        }
+    return rows
+
+
+BAD = ("crashed", "out-of-bounds", "outofbounds", "time-limit")
+
+
+def report_rows(data: Path, pairs: list[str]) -> dict[str, dict]:
+    """Rows from a reproduce report's tables: EXPERIMENT=ROW each."""
+    rows = {}
+    for pair in pairs:
+        experiment, name = pair.split("=", 1)
+        val: dict[int, list[tuple[int, float]]] = {}
+        with open(data / "validation-checks.csv", newline="") as f:
+            for r in csv.DictReader(f):
+                if r["experiment"] == experiment:
+                    val.setdefault(int(r["seed"]), []).append((int(r["env_steps"]), float(r["score"])))
+        test: dict[int, list[dict]] = {}
+        with open(data / "evaluation-episodes.csv", newline="") as f:
+            for r in csv.DictReader(f):
+                if r["agent"] == experiment and float(r["epsilon"]) == 0.0:
+                    test.setdefault(int(r["seed"]), []).append(r)
+        seeds = sorted(val)
+        if not seeds:
+            sys.exit(f"{data}: no experiment {experiment!r} in validation-checks.csv")
+        rows[name] = {
+            "seeds": len(seeds),
+            "budget": BUDGET,
+            "curves": [curve(val[s], BUDGET) for s in seeds],
+            "to200": [steps_to(val[s], 200.0) for s in seeds],
+            "area": [area(val[s], BUDGET) for s in seeds],
+            "score": [statistics.fmean(float(e["score"]) for e in test[s]) for s in seeds],
+            "success": [statistics.fmean(float(e["success"]) for e in test[s]) for s in seeds],
+            "bad": [statistics.fmean(e["outcome"] in BAD for e in test[s]) for s in seeds],
+        }
+    return rows
+
+
+BASELINE = {
+    "dqn-demos": "dqn",
+    "dqn-guided-explore": "dqn",
+    "dqn-jumpstart": "dqn",
+    "dqn-strong-demos": "dqn-strong",
+    "dqn-strong-guided-explore": "dqn-strong",
+    "dqn-strong-jumpstart": "dqn-strong",
+    "dqn-guided": "dqn-strong",
+}
+
+
+def faster(row: dict, base: dict) -> tuple[str, str]:
+    """Learns faster: median env steps to a validation score of 200, with
+    intervals. Held: the intervals separate in the guide's favour; weak:
+    only the medians point that way; not held: otherwise."""
+    r, b = bootstrap(row["to200"], median_inf), bootstrap(base["to200"], median_inf)
+    if r[2] < b[1]:
+        verdict = "held"
+    elif r[0] < b[0]:
+        verdict = "weak"
+    else:
+        verdict = "not held"
+    return verdict, f"{fmt(r, steps=True)} against {fmt(b, steps=True)}"
+
+
+def no_bias(row: dict, base: dict) -> tuple[str, str]:
+    """No lasting bias: the final test score is not below the baseline's
+    interval. Held: its mean is at or above the baseline's lower bound;
+    not held: its whole interval is below that bound; weak: otherwise."""
+    r, b = bootstrap(row["score"]), bootstrap(base["score"])
+    if r[0] >= b[1]:
+        verdict = "held"
+    elif r[2] < b[1]:
+        verdict = "not held"
+    else:
+        verdict = "weak"
+    return verdict, f"{fmt(r)} against {fmt(b)}"
+
+
+def study(root: Path, md: Path | None, png: Path | None, extra: dict[str, dict]) -> None:
+    rows = {**extra, **study_rows(root)}
+    lines = [
+        "| row | seeds | env steps to 200 (median) | mean validation score (area) | test score | success | crashes + hovers |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for name, r in rows.items():
+        lines.append(
+            f"| {name} | {r['seeds']} | {fmt(bootstrap(r['to200'], median_inf), steps=True)} "
+            f"| {fmt(bootstrap(r['area']))} | {fmt(bootstrap(r['score']))} "
+            f"| {fmt(bootstrap(r['success']), digits=2)} | {fmt(bootstrap(r['bad']), digits=3)} |"
+        )
+    lines += ["", "| claim | verdict | evidence |", "| --- | --- | --- |"]
+    for name, base in BASELINE.items():
+        if name not in rows or base not in rows:
+            continue
+        for claim, rule in (("learns faster than", faster), ("leaves no lasting bias against", no_bias)):
+            verdict, evidence = rule(rows[name], rows[base])
+            seeds = min(rows[name]["seeds"], rows[base]["seeds"])
+            note = "" if seeds >= 10 else f" (only {seeds} seeds: not a verdict)"
+            lines.append(f"| {name} {claim} {base} | {verdict}{note} | {evidence} |")
+    text = "\n".join(lines)
+    print(text)
+    if md:
+        md.write_text(text + "\n")
+    if png:
+        draw(rows, png)
+
+
+def draw(rows: dict[str, dict], png: Path) -> None:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib is not installed: no figure", file=sys.stderr)
+        return
+    fig, ax = plt.subplots(figsize=(9, 5.5))
+    for name, r in rows.items():
+        grid = [GRID * (i + 1) for i in range(len(r["curves"][0]))]
+        cols = list(zip(*r["curves"]))
+        mean = [statistics.fmean(c) for c in cols]
+        low = [sorted(c)[max(0, len(c) // 4)] for c in cols]
+        high = [sorted(c)[min(len(c) - 1, (3 * len(c)) // 4)] for c in cols]
+        (line,) = ax.plot(grid, mean, label=f"{name} ({r['seeds']} seeds)")
+        ax.fill_between(grid, low, high, color=line.get_color(), alpha=0.15)
+    ax.axhline(200, color="grey", lw=0.8, ls="--")
+    ax.set_xlabel("env steps (guide steps included)")
+    ax.set_ylabel("greedy validation score (20 episodes)")
+    ax.set_ylim(-300, 320)
+    ax.set_title("Guidance from the landing controller: mean across seeds, band = quartiles")
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    print(f"wrote {png}", file=sys.stderr)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="what", required=True)
+    s = sub.add_parser("sweep")
+    s.add_argument("root", type=Path)
+    t = sub.add_parser("study")
+    t.add_argument("root", type=Path)
+    t.add_argument("--md", type=Path)
+    t.add_argument("--png", type=Path)
+    t.add_argument("--from-report", nargs="+", metavar="DATA EXPERIMENT=ROW")
+    args = parser.parse_args()
+    if args.what == "sweep":
+        sweep(args.root)
+    else:
+        extra = {}
+        if args.from_report:
+            extra = report_rows(Path(args.from_report[0]), args.from_report[1:])
+        study(args.root, args.md, args.png, extra)
+
+
+if __name__ == "__main__":
+    main()
