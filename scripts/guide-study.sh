@@ -6,13 +6,20 @@
 # on training seeds 0..9. An interrupted study resumes where it stopped.
 #
 #   bash scripts/guide-study.sh [OUT] [ROW ...]   # all rows: about 2 h on 2 cores
-#   python3 scripts/guide-report.py [OUT]         # the tables, verdicts and figure
+#   python3 scripts/guide-report.py study [OUT]   # the tables, verdicts and figure
+#
+# SEEDS (default 0..10) and SETS (`--set` overrides, space-separated) change
+# the seeds and budget: the choice of `dqn-guided` ran
+#   SEEDS=100..102 SETS=stop.env_steps=200000 bash scripts/guide-study.sh runs/guide-sweep \
+#     dqn-demos dqn-guided-explore dqn-jumpstart dqn-strong-demos dqn-strong-guided-explore dqn-strong-jumpstart
 set -euo pipefail
 out=${1:-runs/guide}
 shift || true
 bin=${LUNARLAB:-target/release/lunarlab}
 seeds=${SEEDS:-0..10}
 rows=("$@")
+sets=()
+for kv in ${SETS:-}; do sets+=(--set "$kv"); done
 if [ ${#rows[@]} -eq 0 ]; then
   rows=(dqn dqn-strong dqn-demos dqn-guided-explore dqn-jumpstart
         dqn-strong-demos dqn-strong-guided-explore dqn-strong-jumpstart double-dqn-paper)
@@ -21,6 +28,7 @@ for row in "${rows[@]}"; do
   if [ -f "$out/$row/run.toml" ]; then
     "$bin" train --resume "$out/$row" --jobs 2
   else
-    "$bin" train --preset "$row" --protocol lunarlab --seeds "$seeds" --jobs 2 --out "$out/$row"
+    "$bin" train --preset "$row" --protocol lunarlab --seeds "$seeds" --jobs 2 "${sets[@]}" \
+      --out "$out/$row"
   fi
 done

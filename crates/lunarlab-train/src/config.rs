@@ -679,11 +679,15 @@ mod tests {
             .unwrap_or_else(|e| panic!("{name}: {e}"));
             let again = RunConfig::from_toml(&config.to_toml(), name).unwrap();
             assert_eq!(again, config, "{name}");
-            // A deep preset says in its name what it trains.
+            // A deep preset says in its name what it trains; the strong
+            // baseline's (`dqn-strong*`, `dqn-guided`) are on the paper's
+            // Algorithm 2, the best rule under lunarlab's protocol.
             if let AgentConfig::Dqn(c) = &config.agent {
+                let strong = name.starts_with("dqn-strong") || *name == "dqn-guided";
                 let algorithm = ["double-dqn-paper", "double-dqn", "clipped-dqn", "dqn"]
                     .into_iter()
                     .find(|a| name.starts_with(a) || name.starts_with(&format!("fig2-{a}")))
+                    .map(|a| if strong { "double-dqn-paper" } else { a })
                     .unwrap_or_else(|| panic!("{name} names no algorithm"));
                 assert_eq!(config.agent.algorithm(), algorithm, "{name}");
                 let vanishing = config.agent.heuristic_mode() == "vanishing";
@@ -693,6 +697,19 @@ mod tests {
                 assert_eq!(config.stop.rule, StopKind::Paper, "{name}");
             }
         }
+    }
+
+    #[test]
+    fn dqn_guided_is_the_guide_the_sweep_chose() {
+        let of = |name| {
+            resolve(&Overrides {
+                preset: Some(name),
+                ..Overrides::default()
+            })
+            .unwrap()
+            .agent
+        };
+        assert_eq!(of("dqn-guided"), of("dqn-strong-demos"));
     }
 
     #[test]
