@@ -17,10 +17,10 @@ TEST_SEED_BASE = 2**40  # where `lunarlab train` starts its held-out episodes
 EVAL_EPISODES = 3
 
 
-def train(binary: Path, out: Path, algo: str, episodes: int, seeds: str) -> Path:
+def train(binary: Path, out: Path, algo: str, episodes: int, seeds: str, *extra: str) -> Path:
     subprocess.run(
         [str(binary), "train", "--algo", algo, "--set", f"episodes={episodes}",
-         "--eval-episodes", str(EVAL_EPISODES), "--seeds", seeds, "--out", str(out)],
+         "--eval-episodes", str(EVAL_EPISODES), "--seeds", seeds, "--out", str(out), *extra],
         check=True, capture_output=True,
     )
     return out
@@ -32,6 +32,12 @@ def runs(lunarlab_bin: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[s
     return {
         "dqn": train(lunarlab_bin, root / "dqn", "dqn", 8, "0,1"),
         "q-learning": train(lunarlab_bin, root / "q", "q-learning", 30, "0"),
+        # The guided strong preset: dueling head, 3-step returns, prioritized
+        # replay, the controller's demonstrations.
+        "double-dqn-paper": train(
+            lunarlab_bin, root / "guided", "double-dqn-paper", 6, "0",
+            "--preset", "dqn-guided", "--set", "guide.demo_episodes=2",
+        ),
     }
 
 
@@ -51,7 +57,7 @@ def replay_evaluation(policy: lunarlab.Policy, seed_dir: Path) -> None:
         assert score == pytest.approx(episode["score"], rel=1e-12, abs=1e-9)
 
 
-@pytest.mark.parametrize("algo", ["dqn", "q-learning"])
+@pytest.mark.parametrize("algo", ["dqn", "q-learning", "double-dqn-paper"])
 def test_greedy_actions_replay_lunarlabs_own_evaluation(runs: dict[str, Path], algo: str) -> None:
     policy = lunarlab.load_policy(runs[algo] / "seed-0")
     assert (policy.algorithm, policy.seed, policy.heuristic) == (algo, 0, "off")
@@ -70,6 +76,40 @@ def test_batches_and_q_values(runs: dict[str, Path]) -> None:
     assert policy(batch[0]) == actions[0] and np.array_equal(policy.q_values(batch[0]), q[0])
     tabular = lunarlab.load_policy(runs["q-learning"])
     assert tabular.q_values(batch).shape == (6, 4)
+
+
+def read_safetensors(path: Path) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+    """A safetensors file with numpy alone: an 8-byte header length, a JSON
+    header, then the raw little-endian tensors."""
+    raw = path.read_bytes()
+    n = int.from_bytes(raw[:8], "little")
+    header = json.loads(raw[8:8 + n])
+    meta = header.pop("__metadata__", {})
+    data = raw[8 + n:]
+    tensors = {}
+    for name, t in header.items():
+        assert t["dtype"] == "F32"
+        begin, end = t["data_offsets"]
+        tensors[name] = np.frombuffer(data[begin:end], dtype="<f4").reshape(t["shape"])
+    return tensors, meta
+
+
+def test_a_dueling_model_reads_with_a_plain_numpy_forward_pass(runs: dict[str, Path]) -> None:
+    """The layout the README documents: the trunk's layers, then
+    Q = V + A - mean(A) from the value and advantage tensors."""
+    seed_dir = runs["double-dqn-paper"] / "seed-0"
+    t, meta = read_safetensors(seed_dir / "model.safetensors")
+    assert meta["head"] == "dueling"
+    assert t["value.weight"].shape == (64, 1) and t["advantage.weight"].shape == (64, 4)
+    batch = np.stack([gym.make("LunarLander-v3").reset(seed=s)[0] for s in range(5)])
+    h = batch.astype(np.float64)
+    for i in range(3):
+        h = np.maximum(h @ t[f"layers.{i}.weight"] + t[f"layers.{i}.bias"], 0.0)
+    v = h @ t["value.weight"] + t["value.bias"]
+    a = h @ t["advantage.weight"] + t["advantage.bias"]
+    q = v + a - a.mean(axis=1, keepdims=True)
+    policy = lunarlab.load_policy(seed_dir)
+    np.testing.assert_allclose(policy.q_values(batch), q, rtol=1e-4, atol=1e-4)
 
 
 def test_bad_paths_and_seeds(runs: dict[str, Path], tmp_path: Path) -> None:
