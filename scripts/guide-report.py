@@ -162,15 +162,17 @@ def report_rows(data: Path, pairs: list[str]) -> dict[str, dict]:
     return rows
 
 
-BASELINE = {
-    "dqn-demos": "dqn",
-    "dqn-guided-explore": "dqn",
-    "dqn-jumpstart": "dqn",
-    "dqn-strong-demos": "dqn-strong",
-    "dqn-strong-guided-explore": "dqn-strong",
-    "dqn-strong-jumpstart": "dqn-strong",
-    "dqn-guided": "dqn-strong",
-}
+# (row, its baseline) for every verdict.
+BASELINE = [
+    ("dqn-demos", "dqn"),
+    ("dqn-guided-explore", "dqn"),
+    ("dqn-jumpstart", "dqn"),
+    ("dqn-strong", "dqn"),
+    ("dqn-strong-demos", "dqn-strong"),
+    ("dqn-strong-guided-explore", "dqn-strong"),
+    ("dqn-strong-jumpstart", "dqn-strong"),
+    ("dqn-strong-demos", "dqn"),
+]
 
 
 def faster(row: dict, base: dict) -> tuple[str, str]:
@@ -214,7 +216,7 @@ def study(root: Path, md: Path | None, png: Path | None, extra: dict[str, dict])
             f"| {fmt(bootstrap(r['success']), digits=2)} | {fmt(bootstrap(r['bad']), digits=3)} |"
         )
     lines += ["", "| claim | verdict | evidence |", "| --- | --- | --- |"]
-    for name, base in BASELINE.items():
+    for name, base in BASELINE:
         if name not in rows or base not in rows:
             continue
         for claim, rule in (("learns faster than", faster), ("leaves no lasting bias against", no_bias)):
