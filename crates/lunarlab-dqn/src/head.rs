@@ -69,7 +69,7 @@ impl Head {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mlp::{Mlp, Workspace};
+    use crate::mlp::{worst_gradient_error, Mlp, Workspace};
     use lunarlab_rng::Generator;
 
     #[test]
@@ -119,17 +119,7 @@ mod tests {
         let mut grads = vec![0.0; net.params().len()];
         net.backward(&d_out, &mut ws, &mut grads);
 
-        let h = 1e-2f32;
-        let mut worst = 0.0f64;
-        for (i, &analytic) in grads.iter().enumerate() {
-            let mut plus = net.clone();
-            plus.params_mut()[i] += h;
-            let mut minus = net.clone();
-            minus.params_mut()[i] -= h;
-            let numeric = (loss(&plus, &mut ws) - loss(&minus, &mut ws)) / (2.0 * f64::from(h));
-            let err = (numeric - f64::from(analytic)).abs() / (1.0 + numeric.abs());
-            worst = worst.max(err);
-        }
+        let worst = worst_gradient_error(&net, &grads, |n| loss(n, &mut ws));
         assert!(worst < 2e-3, "worst relative gradient error {worst}");
     }
 }

@@ -448,6 +448,28 @@ fn add_assign_avx512(acc: &mut [f32], row: &[f32]) {
     acc.iter_mut().zip(row).for_each(|(g, &d)| *g += d);
 }
 
+/// The largest relative error `|numeric - analytic| / (1 + |numeric|)`
+/// between `grads` and central finite differences (step 1e-2) of `loss`
+/// around `net`'s parameters: the check every backward pass is tested by.
+#[cfg(test)]
+pub(crate) fn worst_gradient_error(
+    net: &Mlp,
+    grads: &[f32],
+    mut loss: impl FnMut(&Mlp) -> f64,
+) -> f64 {
+    let h = 1e-2f32;
+    let mut worst = 0.0f64;
+    for (i, &analytic) in grads.iter().enumerate() {
+        let mut plus = net.clone();
+        plus.params_mut()[i] += h;
+        let mut minus = net.clone();
+        minus.params_mut()[i] -= h;
+        let numeric = (loss(&plus) - loss(&minus)) / (2.0 * f64::from(h));
+        worst = worst.max((numeric - f64::from(analytic)).abs() / (1.0 + numeric.abs()));
+    }
+    worst
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -479,19 +501,7 @@ mod tests {
         let mut grads = vec![0.0; net.params().len()];
         net.backward(&d_out, &mut ws, &mut grads);
 
-        let h = 1e-2f32;
-        let mut worst = 0.0f64;
-        for (i, &analytic) in grads.iter().enumerate() {
-            let mut plus = net.clone();
-            plus.params_mut()[i] += h;
-            let mut minus = net.clone();
-            minus.params_mut()[i] -= h;
-            let numeric = (loss(&plus, &x, batch, &g, &mut ws)
-                - loss(&minus, &x, batch, &g, &mut ws))
-                / (2.0 * h as f64);
-            let err = (numeric - analytic as f64).abs() / (1.0 + numeric.abs());
-            worst = worst.max(err);
-        }
+        let worst = worst_gradient_error(&net, &grads, |n| loss(n, &x, batch, &g, &mut ws));
         assert!(worst < 2e-3, "worst relative gradient error {worst}");
     }
 

@@ -8,6 +8,9 @@ use lunarlab_dqn::{
 use lunarlab_env::{heuristic_action, Action, Env, LunarLander, Policy};
 use lunarlab_eval::EpisodeLog;
 
+mod common;
+use common::{assert_same_state, lander, trainer};
+
 /// Every option on, on a network small enough for a test.
 fn everything_on() -> DqnConfig {
     DqnConfig {
@@ -41,21 +44,14 @@ fn everything_on() -> DqnConfig {
     }
 }
 
-fn trainer(config: &DqnConfig, seed: u64) -> Trainer<LunarLander> {
-    Trainer::new(config.clone(), seed, LunarLander::new(config.env).unwrap()).unwrap()
-}
-
 /// Trains to `episodes`, telling the trainer of a passed check after
 /// episode 3 (the jump-start curriculum's input).
 fn train_to(t: &mut Trainer<LunarLander>, episodes: u64) -> Vec<EpisodeLog> {
-    let mut rows = Vec::new();
-    while t.episodes_done() < episodes {
-        rows.push(t.train_episode().unwrap());
+    common::train_to(t, episodes, |t| {
         if t.episodes_done() == 3 {
             t.validated(0.0);
         }
-    }
-    rows
+    })
 }
 
 #[test]
@@ -71,21 +67,10 @@ fn every_option_resumes_bit_identically() {
         let mut log = train_to(&mut first, cut);
         first.save_checkpoint(&path).unwrap();
         drop(first);
-        let env = LunarLander::new(config.env).unwrap();
-        let mut resumed = Trainer::resume_expecting(&path, &config, env).unwrap();
+        let mut resumed = Trainer::resume_expecting(&path, &config, lander(&config)).unwrap();
         log.extend(train_to(&mut resumed, 6));
         assert_eq!(log, whole_log, "cut at {cut}");
-        assert_eq!(
-            resumed.agent().online().params(),
-            whole.agent().online().params()
-        );
-        assert_eq!(
-            resumed.agent().target().params(),
-            whole.agent().target().params()
-        );
-        assert_eq!(resumed.replay(), whole.replay());
-        assert_eq!(resumed.demos(), whole.demos());
-        assert_eq!(resumed.guided_steps(), whole.guided_steps());
+        assert_same_state(&resumed, &whole);
     }
     assert!(whole_log.iter().all(|l| l.loss.is_some_and(f64::is_finite)));
 }

@@ -10,6 +10,9 @@ use lunarlab_eval::EpisodeLog;
 use lunarlab_rng::Generator;
 use lunarlab_shaping::{HeuristicConfig, ShapingMode};
 
+mod common;
+use common::{assert_same_state, lander, trainer};
+
 fn onehot(i: usize) -> [f32; 8] {
     let mut o = [0.0; 8];
     o[i] = 1.0;
@@ -150,21 +153,9 @@ fn small_config() -> DqnConfig {
     }
 }
 
-fn lander(config: &DqnConfig) -> LunarLander {
-    LunarLander::new(config.env).unwrap()
-}
-
-fn trainer(config: &DqnConfig, seed: u64) -> Trainer<LunarLander> {
-    Trainer::new(config.clone(), seed, lander(config)).unwrap()
-}
-
 /// Trains until `episodes` are done and returns the new rows.
 fn train_to(t: &mut Trainer<LunarLander>, episodes: u64) -> Vec<EpisodeLog> {
-    let mut rows = Vec::new();
-    while t.episodes_done() < episodes {
-        rows.push(t.train_episode().unwrap());
-    }
-    rows
+    common::train_to(t, episodes, |_| {})
 }
 
 #[test]
@@ -186,17 +177,7 @@ fn resume_continues_bit_identically() {
     log.extend(train_to(&mut resumed, 4));
 
     assert_eq!(log, whole_log);
-    assert_eq!(
-        resumed.agent().online().params(),
-        whole.agent().online().params()
-    );
-    assert_eq!(
-        resumed.agent().target().params(),
-        whole.agent().target().params()
-    );
-    assert_eq!(resumed.agent().adam(), whole.agent().adam());
-    assert_eq!(resumed.replay(), whole.replay());
-    assert_eq!(resumed.env_steps(), whole.env_steps());
+    assert_same_state(&resumed, &whole);
     assert!(whole_log.iter().all(|l| l.loss.is_some_and(f64::is_finite)));
     let steps: u64 = whole_log.iter().map(|l| u64::from(l.length)).sum();
     assert_eq!(whole_log.last().unwrap().env_steps, steps);

@@ -59,6 +59,7 @@
 
 #![warn(missing_docs)]
 
+mod linalg;
 pub mod overlap;
 mod value;
 

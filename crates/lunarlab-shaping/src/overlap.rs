@@ -35,6 +35,7 @@ use lunarlab_env::{
 };
 use serde::{Deserialize, Serialize};
 
+use crate::linalg::solve;
 use crate::{HeuristicConfig, HeuristicValue, Shaping, ShapingMode};
 
 /// Reset seed of the first episode measured. 2^37 lies below the heuristic
@@ -307,31 +308,6 @@ pub fn multiple_fit<const K: usize>(x: &[[f64; K]], y: &[f64]) -> MultipleFit {
         r2,
         coefficients: std::iter::once(intercept).chain(beta).collect(),
     }
-}
-
-/// Solves `a x = b` by Gaussian elimination with partial pivoting.
-fn solve<const K: usize>(mut a: [[f64; K]; K], mut b: [f64; K]) -> [f64; K] {
-    for col in 0..K {
-        let pivot = (col..K)
-            .max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))
-            .expect("a nonempty range");
-        a.swap(col, pivot);
-        b.swap(col, pivot);
-        let pivot_row = a[col];
-        for row in col + 1..K {
-            let factor = a[row][col] / pivot_row[col];
-            for (value, above) in a[row][col..].iter_mut().zip(&pivot_row[col..]) {
-                *value -= factor * above;
-            }
-            b[row] -= factor * b[col];
-        }
-    }
-    let mut x = [0.0; K];
-    for row in (0..K).rev() {
-        let tail: f64 = (row + 1..K).map(|k| a[row][k] * x[k]).sum();
-        x[row] = (b[row] - tail) / a[row][row];
-    }
-    x
 }
 
 /// One heuristic term regressed on the environment's shaping.

@@ -10,6 +10,7 @@
 //! training seeds (below 2^32), the validation seeds (2^39) and the test
 //! seeds (2^40).
 
+use crate::linalg::solve;
 use lunarlab_env::{BaselinePolicy, EnvError, LunarLander, LunarLanderConfig, Observation, Policy};
 
 /// Reset seed of the first episode the value is fitted on.
@@ -93,32 +94,6 @@ impl HeuristicValue {
             .map(|(f, w)| f * w)
             .sum()
     }
-}
-
-/// Solves `a x = b` by Gaussian elimination with partial pivoting (`a` is
-/// symmetric positive definite here, so it never meets a zero pivot).
-fn solve(mut a: [[f64; FEATURES]; FEATURES], mut b: [f64; FEATURES]) -> [f64; FEATURES] {
-    for col in 0..FEATURES {
-        let pivot = (col..FEATURES)
-            .max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))
-            .expect("a nonempty range");
-        a.swap(col, pivot);
-        b.swap(col, pivot);
-        let pivot_row = a[col];
-        for row in col + 1..FEATURES {
-            let factor = a[row][col] / pivot_row[col];
-            for (value, above) in a[row][col..].iter_mut().zip(&pivot_row[col..]) {
-                *value -= factor * above;
-            }
-            b[row] -= factor * b[col];
-        }
-    }
-    let mut x = [0.0; FEATURES];
-    for row in (0..FEATURES).rev() {
-        let tail: f64 = (row + 1..FEATURES).map(|k| a[row][k] * x[k]).sum();
-        x[row] = (b[row] - tail) / a[row][row];
-    }
-    x
 }
 
 #[cfg(test)]
