@@ -2,6 +2,7 @@
 """Tables, verdicts and the figure of the guidance study (issue 20).
 
     python3 scripts/guide-report.py sweep runs/strong-sweep   # validation only
+    python3 scripts/guide-report.py bias value-bias.csv [--png OUT.png]  # the value_bias example's CSV
     python3 scripts/guide-report.py study runs/guide [--md OUT.md] [--png OUT.png] \
         [--from-report results/full/data lunarlab-dqn=dqn ...]
 
@@ -261,6 +262,46 @@ def draw(rows: dict[str, dict], png: Path) -> None:
     print(f"wrote {png}", file=sys.stderr)
 
 
+def bias(path: Path, png: Path | None) -> None:
+    """Each rule's mean value-estimation bias (Q - return) across seeds, per
+    measurement (the value_bias example measures every 25,000 env steps)."""
+    with open(path, newline="") as f:
+        rows = [r for r in csv.DictReader(f) if not math.isnan(float(r["bias"]))]
+    every = 25_000
+    table: dict[str, dict[int, list[float]]] = {}
+    for r in rows:
+        at = round(int(r["env_steps"]) / every) * every
+        table.setdefault(r["rule"], {}).setdefault(at, []).append(float(r["bias"]))
+    points = sorted({at for per in table.values() for at in per})
+    print("| rule | " + " | ".join(f"{p // 1000}k" for p in points) + " |")
+    print("| --- |" + " --- |" * len(points))
+    for rule, per in table.items():
+        cells = [f"{statistics.fmean(per[p]):+.1f}" if p in per else "-" for p in points]
+        print(f"| {rule} | " + " | ".join(cells) + " |")
+    if not png:
+        return
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib is not installed: no figure", file=sys.stderr)
+        return
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for rule, per in table.items():
+        xs = sorted(per)
+        ax.plot(xs, [statistics.fmean(per[x]) for x in xs], marker="o", ms=3, label=rule)
+    ax.axhline(0, color="grey", lw=0.8)
+    ax.set_xlabel("env steps")
+    ax.set_ylabel("mean Q(s, a) - discounted return")
+    ax.set_title("Value-estimation bias of each target rule (greedy episodes, mean across seeds)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    print(f"wrote {png}", file=sys.stderr)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="what", required=True)
@@ -271,9 +312,14 @@ def main() -> None:
     t.add_argument("--md", type=Path)
     t.add_argument("--png", type=Path)
     t.add_argument("--from-report", nargs="+", metavar="DATA EXPERIMENT=ROW")
+    b = sub.add_parser("bias")
+    b.add_argument("csv", type=Path)
+    b.add_argument("--png", type=Path)
     args = parser.parse_args()
     if args.what == "sweep":
         sweep(args.root)
+    elif args.what == "bias":
+        bias(args.csv, args.png)
     else:
         extra = {}
         if args.from_report:

@@ -481,10 +481,10 @@ impl DqnConfig {
             "in [0, 1]",
         )?;
         check(
-            g.jumpstart_steps <= self.env.max_episode_steps,
+            g.jumpstart_steps <= 100_000,
             "guide.jumpstart_steps",
             g.jumpstart_steps,
-            "0 to env.max_episode_steps",
+            "0 to 100000 (an episode shorter than it is flown whole)",
         )?;
         check(
             (1..=100).contains(&g.jumpstart_stages),

@@ -242,9 +242,9 @@ fn bad_values_name_the_key_the_value_and_the_range() {
         ("[guide]\ndemo_ratio = 2.0", "guide.demo_ratio", "2"),
         ("[guide]\nexplore_prob = -0.1", "guide.explore_prob", "-0.1"),
         (
-            "[guide]\njumpstart_steps = 5000",
+            "[guide]\njumpstart_steps = 200000",
             "guide.jumpstart_steps",
-            "5000",
+            "200000",
         ),
         (
             "[guide]\njumpstart_stages = 0",

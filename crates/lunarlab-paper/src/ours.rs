@@ -9,6 +9,8 @@ use lunarlab_train::best_check;
 
 use super::*;
 
+mod guidance;
+
 /// The rows of the headline table: label, the paper's row, our run of it
 /// under the paper's protocol, and under lunarlab's.
 const HEADLINE: [(&str, &str, Option<&str>, &str); 14] = [
@@ -697,7 +699,7 @@ pub(super) fn sections(r: &Reproduction) -> Vec<Section> {
         speed.push(Block::Claims(verdicts));
     }
     speed.extend(sweep_table(r).map(Block::Table));
-    vec![
+    let mut sections = vec![
         section(
             "lunarlab-protocol",
             "lunarlab's protocol: agents that land",
@@ -708,11 +710,14 @@ pub(super) fn sections(r: &Reproduction) -> Vec<Section> {
             "The heuristic tested fairly: learning speed and the sweep",
             speed,
         ),
-    ]
+    ];
+    sections.extend(guidance::section_of(r));
+    sections
 }
 
-/// Draws the learning-speed figure.
+/// Draws the learning-speed figure and the guidance section's.
 pub(super) fn draw_charts(r: &Reproduction, out: &Path) -> Result<(), PaperError> {
+    guidance::draw(r, out)?;
     let ids: Vec<&str> = SPEED.iter().copied().filter(|id| has(r, id)).collect();
     if ids.is_empty() {
         return Ok(());

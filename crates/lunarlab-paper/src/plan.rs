@@ -283,7 +283,7 @@ macro_rules! sweep {
 
 /// Everything the reproduction trains. The epsilon table evaluates
 /// `table1-q-learning` again, so it needs no runs of its own.
-pub const EXPERIMENTS: [Experiment; 55] = [
+pub const EXPERIMENTS: [Experiment; 62] = [
     experiment(
         "table1-q-learning",
         "Q Learning",
@@ -664,6 +664,55 @@ pub const EXPERIMENTS: [Experiment; 55] = [
         "lunarlab-dqn-hurl",
         "DQN+HuRL",
         "dqn-hurl",
+        None,
+        Stage::LunarlabDeep,
+    )),
+    verdict(experiment(
+        "lunarlab-dqn-strong",
+        "Strong DQN (Algorithm 2, 3-step, dueling, prioritized)",
+        "dqn-strong",
+        None,
+        Stage::LunarlabDeep,
+    )),
+    verdict(experiment(
+        "lunarlab-dqn-demos",
+        "DQN+demonstrations",
+        "dqn-demos",
+        None,
+        Stage::LunarlabDeep,
+    )),
+    verdict(experiment(
+        "lunarlab-dqn-guided-explore",
+        "DQN+guided exploration",
+        "dqn-guided-explore",
+        None,
+        Stage::LunarlabDeep,
+    )),
+    verdict(experiment(
+        "lunarlab-dqn-jumpstart",
+        "DQN+jump-start",
+        "dqn-jumpstart",
+        None,
+        Stage::LunarlabDeep,
+    )),
+    verdict(experiment(
+        "lunarlab-dqn-guided",
+        "Strong DQN+demonstrations (dqn-guided)",
+        "dqn-guided",
+        None,
+        Stage::LunarlabDeep,
+    )),
+    verdict(experiment(
+        "lunarlab-dqn-strong-guided-explore",
+        "Strong DQN+guided exploration",
+        "dqn-strong-guided-explore",
+        None,
+        Stage::LunarlabDeep,
+    )),
+    verdict(experiment(
+        "lunarlab-dqn-strong-jumpstart",
+        "Strong DQN+jump-start",
+        "dqn-strong-jumpstart",
         None,
         Stage::LunarlabDeep,
     )),
