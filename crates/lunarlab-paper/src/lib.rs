@@ -882,6 +882,28 @@ mod tests {
     }
 
     #[test]
+    fn the_quick_preset_trains_only_the_lunarlab_rows_it_names() {
+        let (plan, _) = named_plan("quick", None).unwrap();
+        let only = plan.lunarlab.as_ref().unwrap().only.clone().unwrap();
+        for e in &EXPERIMENTS {
+            let trained = !plan.seeds_of(e).is_empty();
+            let expected = e.stage.part() == Protocol::Paper || only.iter().any(|id| id == e.id);
+            assert_eq!(trained, expected, "{}", e.id);
+        }
+        let text =
+            "seeds = 1\neval_episodes = 1\ntabular_sets = []\ndeep_sets = []\nfigure2_seeds = 1\n\
+                    figure2_sets = []\n[lunarlab]\nseeds = 1\nverdict_seeds = 1\nsweep_seeds = 1\n\
+                    tabular_sets = []\ndeep_sets = []\nsweep_sets = []\nonly = [\"lunarlab-nope\"]";
+        let err = Plan::from_toml(text, "z.toml", None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("z.toml") && err.contains("lunarlab-nope"),
+            "{err}"
+        );
+    }
+
+    #[test]
     fn a_plan_with_zero_seeds_is_an_error_naming_its_file() {
         let err = Plan::from_toml(
             "seeds = 0\neval_episodes = 1\ntabular_sets = []\ndeep_sets = []\nfigure2_seeds = 1\nfigure2_sets = []",

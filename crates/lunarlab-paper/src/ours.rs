@@ -316,6 +316,9 @@ fn headline(r: &Reproduction) -> Table {
 /// the stop rule with the weights it evaluates.
 fn ablation(r: &Reproduction) -> Option<Table> {
     let seeds = r.plan.lunarlab.as_ref()?.seeds as usize;
+    if !has(r, "lunarlab-dqn-replay-1e4") {
+        return None;
+    }
     let cells = [
         (
             "dqn",

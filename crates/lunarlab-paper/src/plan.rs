@@ -67,6 +67,19 @@ pub struct LunarlabPlan {
     pub deep_sets: Vec<String>,
     /// `--set` overrides for the sweep's runs.
     pub sweep_sets: Vec<String>,
+    /// If given, only these experiments of lunarlab's part are trained (the
+    /// quick preset's short form of it); every id must be one of them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub only: Option<Vec<String>>,
+}
+
+impl LunarlabPlan {
+    /// Whether the plan trains this experiment of lunarlab's part.
+    fn trains(&self, id: &str) -> bool {
+        self.only
+            .as_ref()
+            .is_none_or(|only| only.iter().any(|o| o == id))
+    }
 }
 
 /// The first training seed of the heuristic sweep.
@@ -94,6 +107,21 @@ impl Plan {
                 message: "seeds, figure2_seeds and eval_episodes must be at least 1".into(),
             });
         }
+        if let Some(only) = plan.lunarlab.as_ref().and_then(|l| l.only.as_ref()) {
+            let ours = |id: &str| {
+                EXPERIMENTS
+                    .iter()
+                    .any(|e| e.id == id && e.stage.part() == Protocol::Lunarlab)
+            };
+            if let Some(bad) = only.iter().find(|id| !ours(id)) {
+                return Err(PaperError::Plan {
+                    origin: origin.to_string(),
+                    message: format!(
+                        "[lunarlab] only: {bad:?} is not an experiment of lunarlab's protocol"
+                    ),
+                });
+            }
+        }
         if let Some(l) = &plan.lunarlab {
             if l.seeds == 0 || l.verdict_seeds < l.seeds || l.sweep_seeds == 0 {
                 return Err(PaperError::Plan {
@@ -120,9 +148,14 @@ impl Plan {
         }
     }
 
-    /// The training seeds of an experiment.
+    /// The training seeds of an experiment (none for one the plan leaves out).
     pub fn seeds_of(&self, experiment: &Experiment) -> Vec<u64> {
         let lunarlab = self.lunarlab.as_ref();
+        if experiment.stage.part() == Protocol::Lunarlab
+            && lunarlab.is_some_and(|l| !l.trains(experiment.id))
+        {
+            return Vec::new();
+        }
         match experiment.stage {
             Stage::Figure2 => (0..self.figure2_seeds).collect(),
             Stage::Tabular | Stage::Deep => (0..self.seeds).collect(),
