@@ -240,7 +240,8 @@ impl Reproduction {
     pub fn check(&self) -> Result<(), PaperError> {
         let trained = EXPERIMENTS
             .iter()
-            .filter(|e| self.protocols.contains(&e.stage.part()));
+            .filter(|e| self.protocols.contains(&e.stage.part()))
+            .filter(|e| !self.plan.seeds_of(e).is_empty());
         for e in trained {
             let o = self
                 .outcomes
@@ -517,7 +518,12 @@ pub fn flights(r: &Reproduction) -> Vec<Flight> {
         ids.extend(ids_of(&[&TABLE_1, &POTENTIAL]));
     }
     if r.has(Protocol::Lunarlab) {
-        ids.extend(ours::FLOWN);
+        // A preset may train only some of lunarlab's rows (`only`).
+        ids.extend(
+            ours::FLOWN
+                .into_iter()
+                .filter(|id| r.outcomes.iter().any(|o| o.experiment.id == *id)),
+        );
     }
     let mut flights: Vec<Flight> = ids
         .into_iter()

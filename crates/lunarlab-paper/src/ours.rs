@@ -100,10 +100,11 @@ const SPEED: [&str; 5] = [
 ];
 
 /// The agents of lunarlab's protocol whose episodes the report shows.
-pub(super) const FLOWN: [&str; 3] = [
+pub(super) const FLOWN: [&str; 4] = [
     "lunarlab-dqn",
     "lunarlab-dqn-heuristic-tuned",
     "lunarlab-dqn-hurl",
+    "lunarlab-dqn-guided",
 ];
 
 /// Where the learning-speed figure goes.

@@ -17,6 +17,9 @@ const PAIRS: [(&str, &str); 6] = [
     ("lunarlab-dqn-strong-jumpstart", "lunarlab-dqn-strong"),
 ];
 
+/// Seeds a verdict needs to be held (the full preset's verdict seeds).
+const VERDICT_SEEDS: usize = 10;
+
 /// The two unguided baselines.
 const BASELINES: [&str; 2] = ["lunarlab-dqn", "lunarlab-dqn-strong"];
 
@@ -107,14 +110,24 @@ fn claims(r: &Reproduction) -> Vec<Claim> {
             let score = metric_over(o, Metric::Score, n);
             let score_base = metric_over(b, Metric::Score, n);
             let (what, than) = (o.experiment.label, b.experiment.label);
+            // An effect is claimed on 10 seeds: fewer give weak at most.
+            let decided = |v: Verdict| match v {
+                Verdict::Held if n < VERDICT_SEEDS => Verdict::Weak,
+                v => v,
+            };
+            let few = if n < VERDICT_SEEDS {
+                format!(" Only {n} seeds: held needs {VERDICT_SEEDS}.")
+            } else {
+                String::new()
+            };
             [
                 claims::claim(
                     &format!("{what} reaches a validation score of 200 in fewer env steps than {than}."),
                     "ours (guidance that vanishes: faster early training)",
-                    verdict(&claims::negate(&steps), &claims::negate(&steps_base)),
+                    decided(verdict(&claims::negate(&steps), &claims::negate(&steps_base))),
                     format!(
                         "On {n} training seeds, the controller's steps counted: {} env steps against {}. Held needs \
-                         the 95% intervals to separate; weak, the means only.",
+                         the 95% intervals to separate; weak, the means only.{few}",
                         show(&steps, 0),
                         show(&steps_base, 0)
                     ),
@@ -122,10 +135,10 @@ fn claims(r: &Reproduction) -> Vec<Claim> {
                 claims::claim(
                     &format!("{what} leaves no lasting bias: its final test score is not below {than}'s."),
                     "ours (guidance that vanishes: no lasting bias)",
-                    no_lasting_bias(&score, &score_base),
+                    decided(no_lasting_bias(&score, &score_base)),
                     format!(
                         "On {n} training seeds: {} against {}. Held needs the mean at or above the baseline's lower \
-                         bound; not held, the whole interval below it; weak, otherwise.",
+                         bound; not held, the whole interval below it; weak, otherwise.{few}",
                         show(&score, 1),
                         show(&score_base, 1)
                     ),
