@@ -61,6 +61,12 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // A bad `LUNARLAB_KERNELS` is refused before any work starts, not
+    // silently replaced by the fastest path.
+    if let Err(err) = lunarlab_dqn::KernelPath::requested() {
+        eprintln!("error: {err}");
+        return ExitCode::FAILURE;
+    }
     let result = match cli.command {
         Command::Rollout(args) => rollout::run(&args),
         Command::Render(args) => render::run(&args),

@@ -568,3 +568,79 @@ fn a_run_folder_of_the_old_format_is_refused_with_the_command_that_retrains_it()
         );
     }
 }
+
+/// Every kernel path this CPU runs trains the same bits (forced with
+/// `LUNARLAB_KERNELS`; on an AVX-512 machine this runs the AVX2 and the
+/// portable paths too), on the paper's DQN and on lunarlab's options that
+/// have kernels of their own to cross (dueling, two update threads from batch
+/// 128). A path the CPU lacks is refused with a message saying so.
+#[test]
+fn every_kernel_path_trains_the_same_bits() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: [(&str, &[&str]); 2] = [
+        ("dqn", &["episodes=3"]),
+        (
+            "double-dqn",
+            &["episodes=4", "batch_size=128", "dueling=true", "n_step=3"],
+        ),
+    ];
+    for (algo, sets) in cases {
+        let mut trained: Vec<(String, Vec<u8>, Vec<u8>)> = Vec::new();
+        for kernels in ["avx512", "avx2", "portable"] {
+            let out = dir.path().join(format!("{algo}-{kernels}"));
+            let mut args = vec![
+                "train",
+                "--algo",
+                algo,
+                "--seeds",
+                "0..1",
+                "--eval-episodes",
+                "2",
+            ];
+            for set in sets {
+                args.extend(["--set", set]);
+            }
+            let out_text = out.display().to_string();
+            args.extend(["--out", &out_text]);
+            let run = lunarlab()
+                .args(&args)
+                .env("LUNARLAB_KERNELS", kernels)
+                .output()
+                .unwrap();
+            let stderr = String::from_utf8_lossy(&run.stderr);
+            if !run.status.success() {
+                assert!(
+                    stderr.contains("LUNARLAB_KERNELS = \"")
+                        && stderr.contains("this CPU cannot run it"),
+                    "{algo} on {kernels}: {stderr}"
+                );
+                continue;
+            }
+            let read = |file: &str| std::fs::read(out.join("seed-0").join(file)).unwrap();
+            trained.push((
+                kernels.into(),
+                read("checkpoint.bin"),
+                read("model.safetensors"),
+            ));
+        }
+        assert!(trained.iter().any(|(k, ..)| k == "portable"));
+        for (kernels, checkpoint, model) in &trained[1..] {
+            let (first, first_checkpoint, first_model) = &trained[0];
+            assert!(
+                checkpoint == first_checkpoint && model == first_model,
+                "{algo}: the {kernels} path trained other bits than {first}"
+            );
+        }
+    }
+    let bad = lunarlab()
+        .args(["presets"])
+        .env("LUNARLAB_KERNELS", "sse9")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("LUNARLAB_KERNELS = \"sse9\": unknown; allowed: avx512, avx2, portable"),
+        "{stderr}"
+    );
+}

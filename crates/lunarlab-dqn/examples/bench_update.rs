@@ -4,14 +4,18 @@
 //! `cargo run --release -p lunarlab-dqn --example bench_update -- [--ms 2000] [--no-ftz] [--rule dqn] [--batch 64] [--threads 2] [--updates N]`
 //!
 //! `us` is thread CPU time per call (robust to other processes sharing the
-//! cores), `wall_us` wall-clock time; both medians over rounds.
+//! cores), `wall_us` wall-clock time; both medians over rounds. Each line
+//! names the kernel path it ran (`LUNARLAB_KERNELS` forces one) and the
+//! CPU, and compares GFLOP/s with one core's FMA peak measured here by a
+//! plain FMA loop (the clock `/proc/cpuinfo` reports is the nominal one in
+//! VMs, and the vector width is the CPU's, not an assumption).
 //!
 //! The update is online forward on x, target forward on x', targets, MSE,
 //! backward, Adam and soft update: about `4 * batch * 43.3k * 2` FLOP.
 
 use std::time::Instant;
 
-use lunarlab_dqn::{Batch, DqnAgent, DqnConfig, ReplayBuffer, TargetRule, Transition};
+use lunarlab_dqn::{Batch, DqnAgent, DqnConfig, KernelPath, ReplayBuffer, TargetRule, Transition};
 use lunarlab_rng::Generator;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -50,7 +54,110 @@ fn time_us(ms: u64, inner: usize, mut f: impl FnMut()) -> (f64, f64) {
     (median(cpu), median(wall))
 }
 
+/// The CPU's model name, as `/proc/cpuinfo` gives it.
+fn cpu_name() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| Some(l.split(':').nth(1)?.trim().to_string()))
+        })
+        .unwrap_or_else(|| "unknown CPU".into())
+}
+
+/// One core's FMA peak in GFLOP/s, with the widest vectors the CPU has:
+/// 12 independent chains of vector FMAs (enough to hide the latency on
+/// both FMA units), best of 5 timings.
+fn measured_peak_gflops() -> (f64, &'static str) {
+    let (per_call, simd): (fn(u64) -> f32, _) = if KernelPath::Avx512.supported() {
+        (fma_loop_avx512, "avx512")
+    } else if KernelPath::Avx2.supported() {
+        (fma_loop_avx2, "avx2")
+    } else {
+        (fma_loop_scalar, "scalar")
+    };
+    let lanes = match simd {
+        "avx512" => 16.0,
+        "avx2" => 8.0,
+        _ => 1.0,
+    };
+    let iterations = 2_000_000u64;
+    let mut best = f64::MAX;
+    for _ in 0..5 {
+        let t = Instant::now();
+        std::hint::black_box(per_call(std::hint::black_box(iterations)));
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    let flop = iterations as f64 * 12.0 * lanes * 2.0;
+    (flop / best / 1e9, simd)
+}
+
+fn fma_loop_avx512(iterations: u64) -> f32 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx512f")]
+        fn run(iterations: u64) -> f32 {
+            use std::arch::x86_64::*;
+            let (x, y) = (_mm512_set1_ps(0.999_999), _mm512_set1_ps(1e-7));
+            let mut acc = [_mm512_set1_ps(1.0); 12];
+            for _ in 0..iterations {
+                for a in &mut acc {
+                    *a = _mm512_fmadd_ps(*a, x, y);
+                }
+            }
+            acc.iter().map(|a| _mm512_reduce_add_ps(*a)).sum()
+        }
+        // SAFETY: called only when the CPU has AVX-512F.
+        unsafe { run(iterations) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    fma_loop_scalar(iterations)
+}
+
+fn fma_loop_avx2(iterations: u64) -> f32 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        fn run(iterations: u64) -> f32 {
+            use std::arch::x86_64::*;
+            let (x, y) = (_mm256_set1_ps(0.999_999), _mm256_set1_ps(1e-7));
+            let mut acc = [_mm256_set1_ps(1.0); 12];
+            for _ in 0..iterations {
+                for a in &mut acc {
+                    *a = _mm256_fmadd_ps(*a, x, y);
+                }
+            }
+            let mut out = [0.0f32; 8];
+            let sum = acc
+                .iter()
+                .fold(_mm256_setzero_ps(), |s, a| _mm256_add_ps(s, *a));
+            // SAFETY: out holds 8 values.
+            unsafe { _mm256_storeu_ps(out.as_mut_ptr(), sum) };
+            out.iter().sum()
+        }
+        // SAFETY: called only when the CPU has AVX2 and FMA.
+        unsafe { run(iterations) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    fma_loop_scalar(iterations)
+}
+
+fn fma_loop_scalar(iterations: u64) -> f32 {
+    let mut acc = [1.0f32; 12];
+    for _ in 0..iterations {
+        for a in &mut acc {
+            *a = a.mul_add(0.999_999, 1e-7);
+        }
+    }
+    acc.iter().sum()
+}
+
 fn main() {
+    if let Err(e) = KernelPath::requested() {
+        eprintln!("error: {e}");
+        std::process::exit(2);
+    }
     let args: Vec<String> = std::env::args().collect();
     let flag = |name: &str| {
         args.iter()
@@ -73,17 +180,8 @@ fn main() {
             std::process::exit(2);
         }
     };
-    // AVX-512 FMA peak of one core: 2 FMA units x 16 lanes x 2 FLOP per cycle.
-    let ghz = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("cpu MHz"))
-                .and_then(|l| l.split(':').nth(1)?.trim().parse::<f64>().ok())
-        })
-        .map_or(2.6, |mhz| mhz / 1000.0);
-    let peak_gflops = 2.0 * 16.0 * 2.0 * ghz;
-
+    let path = KernelPath::selected();
+    let (peak_gflops, peak_simd) = measured_peak_gflops();
     let batches: Vec<usize> = match flag("--batch") {
         Some(b) => vec![b.parse().expect("--batch takes a batch size")],
         None => vec![64, 1024],
@@ -138,8 +236,9 @@ fn main() {
         let flop = 4.0 * batch_size as f64 * macs * 2.0;
         let gflops = flop / us / 1e3;
         println!(
-            "{{\"what\":\"update\",\"batch\":{batch_size},\"threads\":{threads},\"rule\":\"{}\",\"ftz\":{ftz},\"us\":{us:.1},\"wall_us\":{wall_us:.1},\"gflops\":{gflops:.1},\"peak_gflops\":{peak_gflops:.1},\"fraction_of_peak\":{:.3}}}",
+            "{{\"what\":\"update\",\"batch\":{batch_size},\"threads\":{threads},\"rule\":\"{}\",\"ftz\":{ftz},\"path\":\"{path}\",\"cpu\":{:?},\"us\":{us:.1},\"wall_us\":{wall_us:.1},\"gflops\":{gflops:.1},\"peak_gflops\":{peak_gflops:.1},\"peak_simd\":\"{peak_simd}\",\"fraction_of_peak\":{:.3}}}",
             rule.name(),
+            cpu_name(),
             gflops / peak_gflops
         );
         if batch_size == 64 {
@@ -147,7 +246,7 @@ fn main() {
             let (us, wall_us) = time_us(ms, 2000, || {
                 std::hint::black_box(agent.greedy_action(std::hint::black_box(&obs)));
             });
-            println!("{{\"what\":\"act\",\"batch\":1,\"ftz\":{ftz},\"us\":{us:.2},\"wall_us\":{wall_us:.2}}}");
+            println!("{{\"what\":\"act\",\"batch\":1,\"ftz\":{ftz},\"path\":\"{path}\",\"us\":{us:.2},\"wall_us\":{wall_us:.2}}}");
         }
     }
 }

@@ -65,6 +65,14 @@ pub enum DqnError {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// `LUNARLAB_KERNELS` names a kernel path this build or CPU cannot run.
+    #[error("LUNARLAB_KERNELS = {value:?}: {reason}")]
+    Kernels {
+        /// The value given.
+        value: String,
+        /// Why it is refused.
+        reason: String,
+    },
     /// The run seed is out of range.
     #[error("run seed {0} is out of range: run seeds must be below 2^32")]
     Seed(u64),

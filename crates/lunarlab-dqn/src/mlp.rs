@@ -17,7 +17,7 @@ use lunarlab_pool::SpinPool;
 use lunarlab_rng::Generator;
 
 use crate::gemm::{few_rows, row_cut, BLayout, Epilogue, Gemm};
-use crate::DqnError;
+use crate::{DqnError, KernelPath};
 
 /// Where one layer's weights and bias sit in the flat parameter vector.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -431,14 +431,22 @@ fn bias_grad(db: &mut [f32], dz: &[f32], fan_out: usize) {
     }
 }
 
-/// `acc += row`, element by element (16 lanes wide on AVX-512).
+/// `acc += row`, element by element (16 lanes wide on AVX-512, 8 on AVX2).
 fn add_assign(acc: &mut [f32], row: &[f32]) {
-    #[cfg(target_arch = "x86_64")]
-    if crate::gemm::avx512() {
-        // SAFETY: the CPU has AVX-512F.
-        unsafe { add_assign_avx512(acc, row) };
-        return;
+    match KernelPath::selected() {
+        // SAFETY: the selected path's features are the CPU's.
+        #[cfg(target_arch = "x86_64")]
+        KernelPath::Avx512 => unsafe { add_assign_avx512(acc, row) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        KernelPath::Avx2 => unsafe { add_assign_avx2(acc, row) },
+        _ => acc.iter_mut().zip(row).for_each(|(g, &d)| *g += d),
     }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn add_assign_avx2(acc: &mut [f32], row: &[f32]) {
     acc.iter_mut().zip(row).for_each(|(g, &d)| *g += d);
 }
 

@@ -6,6 +6,8 @@ use std::sync::Mutex;
 
 use lunarlab_pool::SpinPool;
 
+use crate::KernelPath;
+
 /// Adam's state: first and second moment estimates and the step count.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Adam {
@@ -176,21 +178,36 @@ struct AdamRule {
 
 impl AdamRule {
     /// The step and soft update on slices of equal length; 16 lanes wide on
-    /// AVX-512 (the same bits: every operation is elementwise and rounded
-    /// as written, with no FMA contraction).
+    /// AVX-512, 8 on AVX2 (the same bits: every operation is elementwise and
+    /// rounded as written, with no FMA contraction).
     fn apply(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], q: Option<&mut [f32]>) {
-        #[cfg(target_arch = "x86_64")]
-        if crate::gemm::avx512() {
-            // SAFETY: the CPU has AVX-512F.
-            unsafe { self.apply_avx512(p, g, m, v, q) };
-            return;
+        match KernelPath::selected() {
+            // SAFETY: the selected path's features are the CPU's.
+            #[cfg(target_arch = "x86_64")]
+            KernelPath::Avx512 => unsafe { self.apply_avx512(p, g, m, v, q) },
+            // SAFETY: as above.
+            #[cfg(target_arch = "x86_64")]
+            KernelPath::Avx2 => unsafe { self.apply_avx2(p, g, m, v, q) },
+            _ => self.apply_portable(p, g, m, v, q),
         }
-        self.apply_portable(p, g, m, v, q);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
     fn apply_avx512(
+        &self,
+        p: &mut [f32],
+        g: &[f32],
+        m: &mut [f32],
+        v: &mut [f32],
+        q: Option<&mut [f32]>,
+    ) {
+        self.apply_portable(p, g, m, v, q);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn apply_avx2(
         &self,
         p: &mut [f32],
         g: &[f32],
@@ -256,18 +273,26 @@ pub fn soft_update(target: &mut [f32], online: &[f32], tau: f32) {
         online.len(),
         "soft update between different networks"
     );
-    #[cfg(target_arch = "x86_64")]
-    if crate::gemm::avx512() {
-        // SAFETY: the CPU has AVX-512F.
-        unsafe { soft_update_avx512(target, online, tau) };
-        return;
+    match KernelPath::selected() {
+        // SAFETY: the selected path's features are the CPU's.
+        #[cfg(target_arch = "x86_64")]
+        KernelPath::Avx512 => unsafe { soft_update_avx512(target, online, tau) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        KernelPath::Avx2 => unsafe { soft_update_avx2(target, online, tau) },
+        _ => soft_update_portable(target, online, tau),
     }
-    soft_update_portable(target, online, tau);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn soft_update_avx512(target: &mut [f32], online: &[f32], tau: f32) {
+    soft_update_portable(target, online, tau);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn soft_update_avx2(target: &mut [f32], online: &[f32], tau: f32) {
     soft_update_portable(target, online, tau);
 }
 

@@ -106,7 +106,8 @@ pub fn machine() -> String {
                 .map(|l| l.trim_start_matches([' ', '\t', ':']).trim().to_string())
         })
         .unwrap_or_else(|| "unknown CPU".into());
-    format!("{cpu}, {cores} cores available")
+    let kernels = lunarlab_dqn::KernelPath::selected();
+    format!("{cpu}, {cores} cores available, DQN kernels {kernels}")
 }
 
 /// The plan's experiments for the setup's protocols, each with its run

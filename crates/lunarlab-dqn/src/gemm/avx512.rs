@@ -1,225 +1,28 @@
-//! The matrix products of [`crate::Mlp`], with their elementwise epilogues
-//! fused in, on AVX-512 when the CPU has it.
+//! The AVX-512 kernels of [`super::Gemm`] and [`super::few_rows`].
 //!
-//! Every product computes each element of `C = op(A) B` as
-//! `matrixmultiply::sgemm` does on AVX-512: a chain of fused multiply-adds
-//! over `k` in order, restarted from zero at every [`KC`] values of `k`, the
-//! chains added in order. So the results are the same bits as the
-//! `matrixmultiply` code this replaced (and its fallback on other CPUs), which
-//! keeps every recorded run reproducible; `tests::same_bits_as_matrixmultiply`
-//! checks it for every shape the network uses.
-//!
-//! What makes it faster on the network's small shapes:
+//! What makes them faster than `matrixmultiply` on the network's small
+//! shapes:
 //! * bias, ReLU and the ReLU mask of backprop are applied while the tile is
 //!   still in registers, instead of in a second pass over memory;
 //! * `A` is never packed (its values are broadcast from where they lie),
 //!   and `B` is packed 128 rows of one 64-column panel at a time, into a
 //!   buffer that stays in L1 while every row tile reads it;
 //! * a 5 x 64 register tile (20 accumulators) keeps both FMA ports busy with
-//!   fewer loads per FMA than `matrixmultiply`'s 16 x 16 one;
-//! * rows are independent, so a product split into row ranges (as a
-//!   two-thread update does) gives the same bits as the whole.
+//!   fewer loads per FMA than `matrixmultiply`'s 16 x 16 one.
 
-#[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::*;
 
-/// `matrixmultiply`'s block of `k` on AVX-512 (`S_KC`): each element's FMA
-/// chain restarts every `KC` values of `k`.
-pub(crate) const KC: usize = 256;
+use super::{BLayout, Epilogue, Gemm, KC};
 
 /// Columns of one packed panel of `B` (four 16-lane vectors).
-const PANEL: usize = 64;
+pub(super) const PANEL: usize = 64;
 
 /// Rows of one register tile: 5 rows x 4 vectors is 20 accumulators, and
 /// each step of `k` is 4 loads of `B` and 5 broadcasts of `A` for 20 FMAs.
 /// (Measured on the network's shapes: 5 x 64 beat 4 x 64, 6 x 64, 8 x 32,
 /// 12 x 32 and 14 x 32; with 6 rows the row pointers no longer fit in
 /// registers.)
-const MR: usize = 5;
-
-/// How `B` is stored.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum BLayout {
-    /// `B` is `k x n` row-major.
-    Rows,
-    /// `B` is the transpose of a stored `n x k` row-major matrix.
-    Transposed,
-}
-
-/// What happens to each finished element of `C`.
-#[derive(Clone, Copy, Debug)]
-pub(crate) enum Epilogue<'a> {
-    /// `C` as computed.
-    None,
-    /// `C + bias[j]`.
-    Bias(&'a [f32]),
-    /// `relu(C + bias[j])`, NaN kept (as PyTorch's ReLU).
-    BiasRelu(&'a [f32]),
-    /// `C` where `gate[i][j] > 0`, else 0 (the ReLU derivative read off the
-    /// layer's output; `gate` is `m x n` row-major).
-    Gate(&'a [f32]),
-}
-
-impl Epilogue<'_> {
-    /// The epilogue of element `(i, j)` of an `n`-column `C`, one value at
-    /// a time (the kernels do the same 16 lanes at a time).
-    fn apply(self, v: f32, i: usize, j: usize, n: usize) -> f32 {
-        match self {
-            Epilogue::None => v,
-            Epilogue::Bias(b) => v + b[j],
-            Epilogue::BiasRelu(b) => relu(v + b[j]),
-            Epilogue::Gate(g) => {
-                if g[i * n + j] > 0.0 {
-                    v
-                } else {
-                    0.0
-                }
-            }
-        }
-    }
-}
-
-/// One product `C (m x n) = op(A) (m x k) * B (k x n)`, all row-major, with
-/// `op(A)[i][p] = a[i * rsa + p * csa]`.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Gemm<'a> {
-    pub m: usize,
-    pub k: usize,
-    pub n: usize,
-    pub a: &'a [f32],
-    pub rsa: usize,
-    pub csa: usize,
-    pub b: &'a [f32],
-    pub b_layout: BLayout,
-    pub epilogue: Epilogue<'a>,
-}
-
-impl Gemm<'_> {
-    /// Number of column panels: the unit of work [`Gemm::run_panels`] splits.
-    pub fn panels(&self) -> usize {
-        self.n.div_ceil(PANEL)
-    }
-
-    fn check(&self, c: &[f32]) {
-        let (m, k, n) = (self.m, self.k, self.n);
-        assert!(m > 0 && k > 0 && n > 0, "empty product");
-        assert!(
-            (m - 1) * self.rsa + (k - 1) * self.csa < self.a.len(),
-            "A too short"
-        );
-        assert!(self.b.len() >= k * n, "B too short");
-        assert!(c.len() >= m * n, "C too short");
-        match self.epilogue {
-            Epilogue::None => {}
-            Epilogue::Bias(b) | Epilogue::BiasRelu(b) => assert!(b.len() >= n, "bias too short"),
-            Epilogue::Gate(g) => assert!(g.len() >= m * n, "gate too short"),
-        }
-    }
-
-    /// Computes all of `C`.
-    pub fn run(&self, c: &mut [f32]) {
-        self.check(c);
-        // SAFETY: `check` bounds every read and write.
-        unsafe { self.run_part(0..self.m, 0..self.panels(), c.as_mut_ptr()) }
-    }
-
-    /// Computes rows `rows` of the columns in panels `panels` of `C`.
-    ///
-    /// # Safety
-    /// [`Gemm::check`] must have passed for `c`'s full extent and `c` must be
-    /// valid for writes of `m * n` values.
-    unsafe fn run_part(
-        &self,
-        rows: std::ops::Range<usize>,
-        panels: std::ops::Range<usize>,
-        c: *mut f32,
-    ) {
-        if rows.is_empty() || panels.is_empty() {
-            return;
-        }
-        #[cfg(target_arch = "x86_64")]
-        if avx512() {
-            // SAFETY: the CPU has AVX-512F; bounds are the caller's contract.
-            unsafe { self.run_avx512(rows, panels, c) };
-            return;
-        }
-        // SAFETY: as above.
-        unsafe { self.run_portable(rows, panels, c) }
-    }
-
-    /// The fallback: `matrixmultiply` on the block, then the epilogue as a
-    /// separate pass (the same bits).
-    unsafe fn run_portable(
-        &self,
-        rows: std::ops::Range<usize>,
-        panels: std::ops::Range<usize>,
-        c: *mut f32,
-    ) {
-        let j0 = panels.start * PANEL;
-        let j1 = (panels.end * PANEL).min(self.n);
-        let (rsb, csb) = match self.b_layout {
-            BLayout::Rows => (self.n as isize, 1),
-            BLayout::Transposed => (1, self.k as isize),
-        };
-        let b_col = |j: usize| match self.b_layout {
-            BLayout::Rows => j,
-            BLayout::Transposed => j * self.k,
-        };
-        // SAFETY: the caller's bounds; the column offset stays inside B and C.
-        unsafe {
-            matrixmultiply::sgemm(
-                rows.len(),
-                self.k,
-                j1 - j0,
-                1.0,
-                self.a.as_ptr().add(rows.start * self.rsa),
-                self.rsa as isize,
-                self.csa as isize,
-                self.b.as_ptr().add(b_col(j0)),
-                rsb,
-                csb,
-                0.0,
-                c.add(rows.start * self.n + j0),
-                self.n as isize,
-                1,
-            );
-        }
-        for i in rows {
-            for j in j0..j1 {
-                // SAFETY: i < m, j < n.
-                let v = unsafe { &mut *c.add(i * self.n + j) };
-                *v = self.epilogue.apply(*v, i, j, self.n);
-            }
-        }
-    }
-}
-
-/// Where share `s` of `shares` starts when `m` rows are split among them:
-/// on whole register tiles where the rows allow (`row_cut(m, shares,
-/// shares) == m`).
-pub(crate) fn row_cut(m: usize, s: usize, shares: usize) -> usize {
-    if s >= shares {
-        m
-    } else {
-        (s * m / shares).next_multiple_of(MR).min(m)
-    }
-}
-
-/// ReLU that keeps NaN (`f32::max` would drop it).
-#[inline]
-pub(crate) fn relu(v: f32) -> f32 {
-    if v < 0.0 {
-        0.0
-    } else {
-        v
-    }
-}
-
-/// Whether this CPU runs the AVX-512 kernels (checked once, then cached).
-#[cfg(target_arch = "x86_64")]
-pub(crate) fn avx512() -> bool {
-    std::is_x86_feature_detected!("avx512f")
-}
+pub(super) const MR: usize = 5;
 
 /// A panel of `B` packed as `k` rows of [`PANEL`] values (zeros past `n`),
 /// 64-byte aligned so each row is aligned vector loads.
@@ -259,10 +62,9 @@ struct Pass {
     last: bool,
 }
 
-#[cfg(target_arch = "x86_64")]
 impl Gemm<'_> {
     #[target_feature(enable = "avx512f")]
-    unsafe fn run_avx512(
+    pub(super) unsafe fn run_avx512(
         &self,
         rows: std::ops::Range<usize>,
         panels: std::ops::Range<usize>,
@@ -511,7 +313,6 @@ impl Gemm<'_> {
 
 /// One step of `k` for an `R x 16 NV` tile: `acc[r] += a_at(r) * row`,
 /// one FMA per element.
-#[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
 unsafe fn fma_step<const R: usize, const NV: usize>(
@@ -533,7 +334,6 @@ unsafe fn fma_step<const R: usize, const NV: usize>(
 /// Continues one FMA chain per element of an `R x 16 NV` tile over the
 /// packed rows, with `A`'s rows `R` consecutive values at each step
 /// (`op(A)[r][p] = a[r + p * csa]`).
-#[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
 unsafe fn chain_cols<const R: usize, const NV: usize>(
@@ -561,7 +361,6 @@ unsafe fn chain_cols<const R: usize, const NV: usize>(
 
 /// As [`chain_cols`], with `A`'s rows `rsa` apart (`op(A)[r][p] = a[r * rsa
 /// + p * csa]`).
-#[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
 unsafe fn chain_rows<const R: usize, const NV: usize>(
@@ -589,7 +388,6 @@ unsafe fn chain_rows<const R: usize, const NV: usize>(
 }
 
 /// Transposes a 16 x 16 block held as 16 row vectors.
-#[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
 fn transpose16(rows: [__m512; 16]) -> [__m512; 16] {
@@ -629,56 +427,42 @@ fn transpose16(rows: [__m512; 16]) -> [__m512; 16] {
     w
 }
 
-/// `z = epilogue(a w)` for a few rows (acting: one), `a` being
-/// `rows x k` and `w` `k x n`, both row-major. Each element is the sum of
-/// `a[i][p] * w[p][j]` over `p` in order, a multiply and then an add (no
-/// FMA), as the plain loop this replaced computed it; on AVX-512 up to 256
-/// columns of a row are kept in registers for the whole sum.
-pub(crate) fn few_rows(a: &[f32], w: &[f32], k: usize, z: &mut [f32], epilogue: Epilogue) {
-    let n = w.len() / k;
-    assert!(
-        a.len().is_multiple_of(k) && z.len() == a.len() / k * n,
-        "few_rows shapes"
-    );
-    #[cfg(target_arch = "x86_64")]
-    if avx512() {
-        for (a_row, z_row) in a.chunks_exact(k).zip(z.chunks_exact_mut(n)) {
-            let mut j = 0;
-            // SAFETY: the CPU has AVX-512F; each call covers columns
-            // j..j + 16 NV (masked past n) of one row.
-            unsafe {
-                while j + 128 < n {
-                    few_rows_chunk::<16>(a_row, w, n, j, z_row, epilogue);
-                    j += 256;
-                }
-                while j + 64 < n {
-                    few_rows_chunk::<8>(a_row, w, n, j, z_row, epilogue);
-                    j += 128;
-                }
-                while j + 16 < n {
-                    few_rows_chunk::<4>(a_row, w, n, j, z_row, epilogue);
-                    j += 64;
-                }
-                if j < n {
-                    few_rows_chunk::<1>(a_row, w, n, j, z_row, epilogue);
-                }
-            }
-        }
-        return;
-    }
+/// [`super::few_rows`] on AVX-512: up to 256 columns of a row are kept in
+/// registers for the whole sum.
+#[target_feature(enable = "avx512f")]
+pub(super) fn few_rows(
+    a: &[f32],
+    w: &[f32],
+    k: usize,
+    n: usize,
+    z: &mut [f32],
+    epilogue: Epilogue,
+) {
     for (a_row, z_row) in a.chunks_exact(k).zip(z.chunks_exact_mut(n)) {
-        z_row.fill(0.0);
-        for (&x, w_row) in a_row.iter().zip(w.chunks_exact(n)) {
-            z_row.iter_mut().zip(w_row).for_each(|(z, &w)| *z += x * w);
-        }
-        for (j, v) in z_row.iter_mut().enumerate() {
-            *v = epilogue.apply(*v, 0, j, n);
+        let mut j = 0;
+        // SAFETY: each call covers columns j..j + 16 NV (masked past n) of
+        // one row.
+        unsafe {
+            while j + 128 < n {
+                few_rows_chunk::<16>(a_row, w, n, j, z_row, epilogue);
+                j += 256;
+            }
+            while j + 64 < n {
+                few_rows_chunk::<8>(a_row, w, n, j, z_row, epilogue);
+                j += 128;
+            }
+            while j + 16 < n {
+                few_rows_chunk::<4>(a_row, w, n, j, z_row, epilogue);
+                j += 64;
+            }
+            if j < n {
+                few_rows_chunk::<1>(a_row, w, n, j, z_row, epilogue);
+            }
         }
     }
 }
 
 /// Columns `j0..j0 + 16 NV` (masked at `n`) of one row of [`few_rows`].
-#[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn few_rows_chunk<const NV: usize>(
     a_row: &[f32],
@@ -723,166 +507,6 @@ unsafe fn few_rows_chunk<const NV: usize>(
 }
 
 /// The first `lanes` bits set.
-#[cfg(target_arch = "x86_64")]
 fn mask(lanes: usize) -> __mmask16 {
     ((1u32 << lanes) - 1) as __mmask16
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use lunarlab_rng::Generator;
-
-    fn random(rng: &mut Generator, n: usize) -> Vec<f32> {
-        (0..n).map(|_| rng.uniform(-1.0, 1.0) as f32).collect()
-    }
-
-    /// `matrixmultiply` on the whole product, then the epilogue: the code
-    /// this module replaced.
-    fn reference(g: &Gemm, c: &mut [f32]) {
-        let (rsb, csb) = match g.b_layout {
-            BLayout::Rows => (g.n as isize, 1),
-            BLayout::Transposed => (1, g.k as isize),
-        };
-        unsafe {
-            matrixmultiply::sgemm(
-                g.m,
-                g.k,
-                g.n,
-                1.0,
-                g.a.as_ptr(),
-                g.rsa as isize,
-                g.csa as isize,
-                g.b.as_ptr(),
-                rsb,
-                csb,
-                0.0,
-                c.as_mut_ptr(),
-                g.n as isize,
-                1,
-            );
-        }
-        for i in 0..g.m {
-            for j in 0..g.n {
-                let v = &mut c[i * g.n + j];
-                *v = g.epilogue.apply(*v, i, j, g.n);
-            }
-        }
-    }
-
-    #[test]
-    fn few_rows_same_bits_as_the_plain_loop() {
-        let mut rng = Generator::from_seed(8);
-        for (rows, k, n) in [
-            (1, 8, 256),
-            (1, 256, 128),
-            (1, 128, 64),
-            (1, 64, 4),
-            (3, 50, 300),
-            (2, 7, 33),
-        ] {
-            let a = random(&mut rng, rows * k);
-            let w = random(&mut rng, k * n);
-            let bias = random(&mut rng, n);
-            for epilogue in [Epilogue::Bias(&bias), Epilogue::BiasRelu(&bias)] {
-                let mut want = vec![0.0f32; rows * n];
-                for i in 0..rows {
-                    for j in 0..n {
-                        let mut z = 0.0f32;
-                        for p in 0..k {
-                            z += a[i * k + p] * w[p * n + j];
-                        }
-                        want[i * n + j] = match epilogue {
-                            Epilogue::Bias(b) => z + b[j],
-                            _ => relu(z + bias[j]),
-                        };
-                    }
-                }
-                let mut got = vec![f32::NAN; rows * n];
-                few_rows(&a, &w, k, &mut got, epilogue);
-                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(&got), bits(&want), "rows={rows} k={k} n={n}");
-            }
-        }
-    }
-
-    #[test]
-    fn same_bits_as_matrixmultiply() {
-        let mut rng = Generator::from_seed(5);
-        // (m, k, n) of every product of the 8-256-128-64-4 network at batch
-        // 64 and 1024 (forward, dW, dA), plus odd sizes for the edges.
-        let mut shapes = Vec::new();
-        let sizes = [8usize, 256, 128, 64, 4];
-        for batch in [64usize, 1024, 37] {
-            for w in sizes.windows(2) {
-                let (fan_in, fan_out) = (w[0], w[1]);
-                shapes.push(("forward", batch, fan_in, fan_out));
-                shapes.push(("weights", fan_in, batch, fan_out));
-                shapes.push(("inputs", batch, fan_out, fan_in));
-            }
-        }
-        shapes.push(("forward", 13, 700, 45));
-        for (kind, m, k, n) in shapes {
-            let a = random(&mut rng, m * k);
-            let b = random(&mut rng, k * n);
-            let bias = random(&mut rng, n);
-            let gate = random(&mut rng, m * n);
-            let (rsa, csa, b_layout, epilogues) = match kind {
-                "forward" => (
-                    k,
-                    1,
-                    BLayout::Rows,
-                    vec![Epilogue::Bias(&bias), Epilogue::BiasRelu(&bias)],
-                ),
-                "weights" => (1, m, BLayout::Rows, vec![Epilogue::None]),
-                _ => (k, 1, BLayout::Transposed, vec![Epilogue::Gate(&gate)]),
-            };
-            for epilogue in epilogues {
-                let g = Gemm {
-                    m,
-                    k,
-                    n,
-                    a: &a,
-                    rsa,
-                    csa,
-                    b: &b,
-                    b_layout,
-                    epilogue,
-                };
-                let mut want = vec![0.0; m * n];
-                reference(&g, &mut want);
-                let mut got = vec![f32::NAN; m * n];
-                g.run(&mut got);
-                let same = want
-                    .iter()
-                    .zip(&got)
-                    .all(|(w, g)| w.to_bits() == g.to_bits());
-                assert!(same, "{kind} m={m} k={k} n={n} differs");
-                // Split into two row ranges, as a two-thread update does.
-                let cut = row_cut(m, 1, 2);
-                let mut split = vec![f32::NAN; m * n];
-                let (top, bottom) = split.split_at_mut(cut * n);
-                for (rows, out) in [(0..cut, top), (cut..m, bottom)] {
-                    if rows.start < rows.end {
-                        let epilogue = match epilogue {
-                            Epilogue::Gate(gate) => Epilogue::Gate(&gate[rows.start * n..]),
-                            other => other,
-                        };
-                        Gemm {
-                            m: rows.end - rows.start,
-                            a: &a[rows.start * rsa..],
-                            epilogue,
-                            ..g
-                        }
-                        .run(out);
-                    }
-                }
-                assert_eq!(
-                    split.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-                    got.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-                    "{kind} m={m} k={k} n={n} in two row ranges"
-                );
-            }
-        }
-    }
 }
