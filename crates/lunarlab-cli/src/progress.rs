@@ -41,7 +41,30 @@ impl Progress {
     }
 }
 
+/// No bars, but notes (a seed waiting for another process) on stderr: a
+/// Slurm task's log.
+pub struct NotesOnly;
+
+impl lunarlab_train::Progress for NotesOnly {
+    fn seed(&self, label: &str, budget: Budget) -> Box<dyn SeedProgress> {
+        lunarlab_train::Quiet.seed(label, budget)
+    }
+
+    fn note(&self, label: &str, message: &str) {
+        eprintln!("lunarlab: {label}: {message}");
+    }
+}
+
 impl lunarlab_train::Progress for Progress {
+    /// Above the bars on a terminal, a plain line otherwise.
+    fn note(&self, label: &str, message: &str) {
+        let line = format!("{label}: {message}");
+        match &self.bars {
+            Some(bars) if bars.println(&line).is_ok() => {}
+            _ => eprintln!("{line}"),
+        }
+    }
+
     fn seed(&self, label: &str, budget: Budget) -> Box<dyn SeedProgress> {
         let (length, unit) = match budget {
             Budget::Episodes(n) => (n, "ep"),

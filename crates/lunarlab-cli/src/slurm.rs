@@ -8,9 +8,10 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use lunarlab_slurm::{Plan, SlurmOptions, Status, TaskEntry, TaskState, INTERRUPTED};
-use lunarlab_train::{train_all, Quiet, Run, Task, TrainOptions};
+use lunarlab_train::{train_all, Run, Task, TrainOptions};
 
 use crate::interrupt;
+use crate::progress::NotesOnly;
 
 /// Where the training runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -54,9 +55,12 @@ pub struct SlurmArgs {
         help_heading = "Slurm"
     )]
     pub sbatch_args: Vec<String>,
-    /// Follow the jobs until they leave the queue; exit non-zero if a task
-    /// or the finishing job failed.
-    #[arg(long, help_heading = "Slurm")]
+    /// Wait. With --backend slurm: follow the jobs until they leave the
+    /// queue, and exit non-zero if a task or the finishing job failed. Here
+    /// (`train`): wait for a seed that another process is training, instead
+    /// of refusing, and go on from where it left it (`reproduce` and Slurm
+    /// tasks always wait).
+    #[arg(long)]
     pub wait: bool,
 }
 
@@ -256,7 +260,8 @@ pub fn task(args: &TaskArgs) -> Result<()> {
         checkpoint_every: plan.checkpoint_every,
         eval_episodes: plan.eval_episodes,
         interrupted: &interrupt::requested,
-        progress: &Quiet,
+        // Its log tells if it waits for another process training the seed.
+        progress: &NotesOnly,
         // The CPUs Slurm gave this task (`--cpus-per-task`).
         threads_per_seed: lunarlab_train::threads_per_seed(1, 1),
     };

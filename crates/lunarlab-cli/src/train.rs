@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use lunarlab_train::{
-    default_out, parse_seeds, resolve, train_all, Existing, Origin, Overrides, Protocol, Run,
+    default_out, parse_seeds, resolve, train_all, Busy, Existing, Origin, Overrides, Protocol, Run,
     RunSummary, Task, TrainOptions,
 };
 
@@ -23,9 +23,12 @@ pub const EXAMPLES: &str = "Examples:
   lunarlab train --algo dqn --heuristic potential --set batch_size=128 --out runs/dqn-pot
   lunarlab train --preset dqn --set env.enable_wind=true --set env.wind_power=15
   lunarlab train --resume runs/dqn-h
+  lunarlab train --resume runs/dqn-h --wait
 
 Ctrl-C finishes the current episode, writes a checkpoint and prints how to
-resume; a resumed run continues bit for bit as if it had not stopped.";
+resume; a resumed run continues bit for bit as if it had not stopped. One
+process at a time trains a seed: another that tries is refused, naming the
+first (or, with --wait, waits for it).";
 
 /// Flags of `lunarlab train`.
 #[derive(Debug, Args)]
@@ -117,6 +120,13 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     if args.slurm.backend == Backend::Slurm {
         return submit_to_slurm(&run, args);
     }
+    // A seed another process trains is refused unless asked to wait: two
+    // `train --resume` of one folder are more often a mistake than a plan.
+    let run = run.when_busy(if args.slurm.wait {
+        Busy::Wait
+    } else {
+        Busy::Refuse
+    });
     if args.finished_only {
         let unfinished: Vec<u64> = run
             .seeds()

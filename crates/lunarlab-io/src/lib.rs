@@ -7,8 +7,15 @@
 //! moment leaves either the old file or the new one, never half of one; an
 //! abandoned temporary file is deleted when its writer is dropped. The
 //! temporary file itself comes from the `tempfile` crate.
+//!
+//! Also here: [`FileLock`], the advisory lock that keeps two processes from
+//! writing the same files at once (one trainer per seed).
 
 #![warn(missing_docs)]
+
+mod lock;
+
+pub use lock::{FileLock, Holder};
 
 use std::fs::File;
 use std::io::{self, Write};

@@ -12,7 +12,10 @@
 //!     best.safetensors  the best-validated network (DQN; tabular: best.bin)
 //!     checkpoint.bin    the agent's checkpoint (format owned by the agent crate)
 //!     model.safetensors the trained network (DQN)
-//!     result.json       the held-out evaluation and episodes to 200
+//!     result.json       the held-out evaluation, episodes to 200, and the
+//!                       size and sha256 of each file above the agent is
+//!                       loaded from (checked before it is loaded)
+//!     train.lock        locked by the process training the seed, naming it
 //!   summary.json        the four metrics across seeds, per seed results
 //!   eval.json           the latest `lunarlab eval`
 //! ```
@@ -21,13 +24,15 @@
 //! Ctrl-C leaves the previous version or the new one, never a torn file. The
 //! logs are rewritten whole at each checkpoint, so they always agree with the
 //! checkpoint a resumed run starts from. An existing run is never replaced
-//! unless asked.
+//! unless asked. One process at a time trains a seed: it holds the seed's
+//! `train.lock` ([`RunDir::try_lock_seed`]) as long as it does.
 
 #![warn(missing_docs)]
 
 mod result;
 
-pub use result::{SeedResult, ValidationRow};
+pub use lunarlab_io::{FileLock, Holder};
+pub use result::{FileDigest, SeedResult, ValidationRow};
 
 use std::path::{Path, PathBuf};
 
@@ -39,6 +44,10 @@ use thiserror::Error;
 pub const MANIFEST: &str = "run.toml";
 /// The resolved configuration of a run.
 pub const CONFIG: &str = "config.toml";
+/// A finished seed's result, in its seed folder.
+pub const RESULT: &str = "result.json";
+/// The lock file of a seed folder, held by the process training the seed.
+pub const SEED_LOCK: &str = "train.lock";
 
 /// What went wrong with a run folder, always naming the path.
 #[derive(Debug, Error)]
@@ -64,6 +73,16 @@ pub enum RunError {
         path: PathBuf,
         /// The underlying error.
         source: std::io::Error,
+    },
+    /// A file a finished seed recorded is no longer the one it wrote.
+    #[error("{path} is damaged: its seed's {RESULT} records {} bytes with sha256 {}, but the file has {} bytes with sha256 {}; restore it, or train the seed again", recorded.bytes, recorded.sha256, found.bytes, found.sha256)]
+    Damaged {
+        /// The file.
+        path: PathBuf,
+        /// What `result.json` recorded.
+        recorded: FileDigest,
+        /// What the file is now.
+        found: FileDigest,
     },
     /// A file exists but does not parse.
     #[error("{path} is not a valid {what}: {message}")]
@@ -211,6 +230,48 @@ impl RunDir {
             what: "JSON file",
             message: e.to_string(),
         })
+    }
+
+    /// A seed's `result.json`: `None` if the seed has not finished, an
+    /// error if the file is there but does not parse (a damaged result is
+    /// never taken for an unfinished seed by those who load its agent).
+    pub fn read_result(&self, seed: u64) -> Result<Option<SeedResult>, RunError> {
+        let name = Path::new(&format!("seed-{seed}")).join(RESULT);
+        if !self.path.join(&name).exists() {
+            return Ok(None);
+        }
+        self.read_json(name).map(Some)
+    }
+
+    /// Checks every file `result` recorded in seed `seed`'s folder against
+    /// its size and checksum.
+    pub fn verify_exports(&self, seed: u64, result: &SeedResult) -> Result<(), RunError> {
+        let dir = self.path.join(format!("seed-{seed}"));
+        result
+            .exports
+            .iter()
+            .try_for_each(|(name, digest)| digest.verify(&dir.join(name)))
+    }
+
+    /// The size and checksum of each of `names` in seed `seed`'s folder,
+    /// for its `result.json`.
+    pub fn digests(
+        &self,
+        seed: u64,
+        names: &[&str],
+    ) -> Result<std::collections::BTreeMap<String, FileDigest>, RunError> {
+        let dir = self.path.join(format!("seed-{seed}"));
+        names
+            .iter()
+            .map(|&name| Ok((name.to_string(), FileDigest::of(&dir.join(name))?)))
+            .collect()
+    }
+
+    /// Takes seed `seed`'s lock (creating its folder) if no process holds
+    /// it; `Ok(Err(holder))` names the one that does.
+    pub fn try_lock_seed(&self, seed: u64) -> Result<Result<FileLock, Holder>, RunError> {
+        let path = self.seed_dir(seed)?.join(SEED_LOCK);
+        FileLock::try_acquire(&path).map_err(io(&path))
     }
 
     /// Rewrites a seed's training log whole, as `episodes.csv` and

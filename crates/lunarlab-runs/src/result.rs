@@ -1,7 +1,15 @@
-//! What a finished seed of a run amounts to: the seed's `result.json`.
+//! What a finished seed of a run amounts to: the seed's `result.json`, and
+//! the checksums it keeps of the files the seed exported.
+
+use std::collections::BTreeMap;
+use std::io::Read;
+use std::path::Path;
 
 use lunarlab_eval::Evaluation;
 use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::RunError;
 
 /// What one seed ended with.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -18,8 +26,68 @@ pub struct SeedResult {
     /// selects its best-validated weights.
     #[serde(default)]
     pub selected: Option<ValidationRow>,
+    /// The files a trained agent is loaded from (its checkpoint, exported
+    /// model and best-validated policy), by name in the seed folder, with
+    /// their size and checksum when the seed finished: loading refuses one
+    /// that has changed since, rather than act with damaged weights. Empty
+    /// in results written before lunarlab recorded them, which load
+    /// unchecked.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub exports: BTreeMap<String, FileDigest>,
     /// The held-out evaluation.
     pub evaluation: Evaluation,
+}
+
+/// A file's size and SHA-256, as a finished seed records its exports.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FileDigest {
+    /// Its length in bytes (a truncated file shows here first).
+    pub bytes: u64,
+    /// Its SHA-256, in lowercase hex.
+    pub sha256: String,
+}
+
+impl FileDigest {
+    /// The size and SHA-256 of the file at `path`, read in pieces so that a
+    /// large checkpoint is never held in memory twice.
+    pub fn of(path: &Path) -> Result<FileDigest, RunError> {
+        let io = |source| RunError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let mut file = std::fs::File::open(path).map_err(io)?;
+        let mut hasher = Sha256::new();
+        let mut buffer = vec![0u8; 1 << 16];
+        let mut bytes = 0u64;
+        loop {
+            let n = file.read(&mut buffer).map_err(io)?;
+            if n == 0 {
+                break;
+            }
+            hasher.update(&buffer[..n]);
+            bytes += n as u64;
+        }
+        let sha256 = hasher
+            .finalize()
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
+        Ok(FileDigest { bytes, sha256 })
+    }
+
+    /// Checks that the file at `path` is still the one this digest was
+    /// taken of.
+    pub fn verify(&self, path: &Path) -> Result<(), RunError> {
+        let found = FileDigest::of(path)?;
+        if found != *self {
+            return Err(RunError::Damaged {
+                path: path.to_path_buf(),
+                recorded: self.clone(),
+                found,
+            });
+        }
+        Ok(())
+    }
 }
 
 /// One greedy validation check during training (a row of
@@ -34,4 +102,44 @@ pub struct ValidationRow {
     pub score: f64,
     /// Fraction of them scoring at least 200.
     pub success: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_digest_is_the_files_sha256_and_size() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("model.safetensors");
+        std::fs::write(&path, b"abc").unwrap();
+        let digest = FileDigest::of(&path).unwrap();
+        assert_eq!(
+            digest,
+            FileDigest {
+                bytes: 3,
+                sha256: "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad".into(),
+            }
+        );
+        digest.verify(&path).unwrap();
+    }
+
+    #[test]
+    fn a_truncated_file_is_refused_with_both_checksums() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("model.safetensors");
+        std::fs::write(&path, b"abcdef").unwrap();
+        let digest = FileDigest::of(&path).unwrap();
+        std::fs::write(&path, b"abc").unwrap();
+        let err = digest.verify(&path).unwrap_err().to_string();
+        for part in [
+            path.display().to_string(),
+            digest.sha256.clone(),
+            FileDigest::of(&path).unwrap().sha256,
+            "6 bytes".into(),
+            "3 bytes".into(),
+        ] {
+            assert!(err.contains(&part), "{part} missing from: {err}");
+        }
+    }
 }

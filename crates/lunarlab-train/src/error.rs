@@ -102,6 +102,31 @@ pub enum TrainError {
     /// A run folder holds another configuration than the one asked for.
     #[error("{0} holds a run of another configuration (made with another preset?); give another --out, or --force to retrain it")]
     OtherConfig(PathBuf),
+    /// Another process is training the seed (and this one does not wait).
+    #[error("seed {seed} of {run} is being trained by {holder} (lock {lock}); wait for it, or pass --wait")]
+    SeedBusy {
+        /// The seed.
+        seed: u64,
+        /// The run folder.
+        run: PathBuf,
+        /// Who holds the seed's lock.
+        holder: lunarlab_runs::Holder,
+        /// The lock file.
+        lock: PathBuf,
+    },
+    /// A run folder cannot be replaced while a process trains one of its
+    /// seeds.
+    #[error("cannot replace {run}: seed {seed} is being trained by {holder} (lock {lock}); stop it first, or give another --out")]
+    ReplaceBusy {
+        /// The run folder.
+        run: PathBuf,
+        /// The seed.
+        seed: u64,
+        /// Who holds the seed's lock.
+        holder: lunarlab_runs::Holder,
+        /// The lock file.
+        lock: PathBuf,
+    },
     /// A checkpoint was trained with another configuration.
     #[error("{0} was written with another configuration than the run's config.toml")]
     CheckpointConfig(PathBuf),

@@ -39,7 +39,7 @@ pub use config::{
 pub use error::TrainError;
 pub use run::{
     best_check, check_seeds, default_out, in_parallel, parse_seeds, threads_per_seed, train_all,
-    Budget, Ended, Existing, Origin, Progress, Quiet, Run, RunEvaluation, RunSummary, SeedMetrics,
-    SeedProgress, Snapshot, Task, TrainOptions, VALIDATION_SEED_BASE,
+    Budget, Busy, Ended, Existing, Origin, Progress, Quiet, Run, RunEvaluation, RunSummary,
+    SeedMetrics, SeedProgress, Snapshot, Task, TrainOptions, VALIDATION_SEED_BASE,
 };
-pub use trainer::{checkpoint_path, Trainer};
+pub use trainer::{checkpoint_path, Trainer, CHECKPOINT_FILE};

@@ -9,10 +9,13 @@ use lunarlab_eval::{
     evaluate, first_reached, EpisodeLog, EvalConfig, Evaluation, MetricsAcross, PaperMetrics,
     TrailingMean, EVAL_SEED_BASE, MAX_RUN_SEED,
 };
-use lunarlab_runs::{Manifest, RunDir, SeedResult, ValidationRow, CONFIG, MANIFEST, RUN_FORMAT};
+use lunarlab_runs::{
+    FileLock, Manifest, RunDir, SeedResult, ValidationRow, CONFIG, MANIFEST, RESULT, RUN_FORMAT,
+    SEED_LOCK,
+};
 use serde::Serialize;
 
-use crate::trainer::checkpoint_path;
+use crate::trainer::{checkpoint_path, CHECKPOINT_FILE};
 use crate::{RunConfig, Select, StopKind, TrainError, Trainer};
 
 /// Reset seed of the first validation episode: apart from the training
@@ -52,6 +55,9 @@ pub enum Budget {
 pub trait Progress: Sync {
     /// A display for one seed, labelled `label`, running to `budget`.
     fn seed(&self, label: &str, budget: Budget) -> Box<dyn SeedProgress>;
+    /// Tells, once, something about seed `label` that is not progress
+    /// (that it waits for another process); ignored unless shown.
+    fn note(&self, _label: &str, _message: &str) {}
 }
 
 /// One seed's progress display.
@@ -123,6 +129,24 @@ pub enum Existing {
     },
 }
 
+/// What [`Run::train_seed`] does with a seed that another process is
+/// training (holds its `train.lock`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Busy {
+    /// Wait until it is free, telling the progress display once, then go on
+    /// from where the other left it (a seed it finished is reused). What a
+    /// run does unless told otherwise, so that a reproduction beside Slurm
+    /// tasks of the same folders trains nothing twice.
+    Wait,
+    /// Fail with [`TrainError::SeedBusy`], naming the holder (`lunarlab
+    /// train` without `--wait`).
+    Refuse,
+}
+
+/// How often a waiting trainer tries the lock again (and asks whether it
+/// was interrupted).
+const BUSY_POLL: std::time::Duration = std::time::Duration::from_millis(500);
+
 /// Who asked for a run, for its manifest.
 #[derive(Debug, Clone, Default)]
 pub struct Origin {
@@ -184,6 +208,7 @@ pub struct Run {
     dir: RunDir,
     manifest: Manifest,
     config: RunConfig,
+    busy: Busy,
 }
 
 impl Run {
@@ -223,6 +248,9 @@ impl Run {
             Existing::Refuse => false,
             Existing::Replace | Existing::KeepSame { .. } => true,
         };
+        if replace {
+            refuse_busy_seeds(path)?;
+        }
         let dir = RunDir::create(path, replace)?;
         let manifest = Manifest {
             format: RUN_FORMAT,
@@ -246,6 +274,7 @@ impl Run {
             dir,
             manifest,
             config: config.clone(),
+            busy: Busy::Wait,
         })
     }
 
@@ -273,7 +302,14 @@ impl Run {
             dir,
             manifest,
             config,
+            busy: Busy::Wait,
         })
+    }
+
+    /// The run, doing `busy` with a seed another process trains
+    /// ([`Busy::Wait`] unless told).
+    pub fn when_busy(self, busy: Busy) -> Run {
+        Run { busy, ..self }
     }
 
     /// The folder.
@@ -306,14 +342,18 @@ impl Run {
         Ok(self.dir.read_log(seed)?)
     }
 
-    /// A seed's `result.json`, if it finished.
+    /// A seed's `result.json`, if it finished (one that does not parse is
+    /// taken for unfinished, and trained again).
     pub fn result(&self, seed: u64) -> Option<SeedResult> {
-        self.dir.read_json(format!("seed-{seed}/result.json")).ok()
+        self.dir.read_result(seed).ok().flatten()
     }
 
     /// The saved agent of one seed, as evaluation uses it: the latest state
     /// (the final one once it finished), acting with its best-validated
-    /// policy if the run selects that one and has checked it.
+    /// policy if the run selects that one and has checked it. A finished
+    /// seed's files are checked first against the sizes and checksums its
+    /// `result.json` recorded, and refused if they changed; a `result.json`
+    /// that does not parse is refused too, since it may have recorded them.
     pub fn load_seed(&self, seed: u64) -> Result<Box<dyn Trainer>, TrainError> {
         if !self.manifest.seeds.contains(&seed) {
             return Err(TrainError::NoSeed {
@@ -321,6 +361,9 @@ impl Run {
                 seed,
                 seeds: self.manifest.seeds.clone(),
             });
+        }
+        if let Some(result) = self.dir.read_result(seed)? {
+            self.dir.verify_exports(seed, &result)?;
         }
         let seed_dir = self.path().join(format!("seed-{seed}"));
         let mut trainer = self.config.agent.resume(&checkpoint_path(&seed_dir))?;
@@ -404,20 +447,34 @@ impl Run {
 
     /// Trains seed `seed` to the end of its budget or stop rule (resuming
     /// from its checkpoint if there is one), evaluates it on held-out
-    /// episodes and writes `seed-N/result.json`. A seed whose `result.json`
+    /// episodes and writes `seed-N/result.json`, with the size and checksum
+    /// of each file the agent is loaded from. A seed whose `result.json`
     /// exists with `eval_episodes` evaluation episodes is returned as it is,
     /// so finished work is never redone; one evaluated on another number is
     /// evaluated again.
+    ///
+    /// The seed's `train.lock` is held from before its checkpoint is read
+    /// until its result is written, so two processes never train one seed
+    /// at once; if another holds it, this one waits or refuses as the run's
+    /// [`Busy`] says. Interrupted while waiting, it returns
+    /// [`Ended::Interrupted`] having written nothing.
     pub fn train_seed(
         &self,
         seed: u64,
         label: &str,
         options: &TrainOptions,
     ) -> Result<Ended, TrainError> {
-        if let Some(done) = self.result(seed) {
-            if done.evaluation.episodes.len() == options.eval_episodes {
-                return Ok(Ended::Done(Box::new(done)));
-            }
+        let finished = |done: &SeedResult| done.evaluation.episodes.len() == options.eval_episodes;
+        // A finished seed is read without the lock: nothing is written.
+        if let Some(done) = self.result(seed).filter(finished) {
+            return Ok(Ended::Done(Box::new(done)));
+        }
+        let Some(_lock) = self.lock_seed(seed, label, options)? else {
+            return Ok(Ended::Interrupted);
+        };
+        // The process waited for may have finished it meanwhile.
+        if let Some(done) = self.result(seed).filter(finished) {
+            return Ok(Ended::Done(Box::new(done)));
         }
         let seed_dir = self.dir.seed_dir(seed)?;
         let checkpoint = checkpoint_path(&seed_dir);
@@ -526,6 +583,12 @@ impl Run {
         };
         // The model file holds the weights that are evaluated.
         trainer.save_model(&seed_dir)?;
+        let best = trainer.best_file();
+        let exports: Vec<&str> = std::iter::once(CHECKPOINT_FILE)
+            .chain(trainer.model_file())
+            .chain(seed_dir.join(best).exists().then_some(best))
+            .collect();
+        let exports = self.dir.digests(seed, &exports)?;
         let evaluation = evaluate_agent(
             trainer.as_ref(),
             &self.config,
@@ -539,10 +602,11 @@ impl Run {
             env_steps: trainer.env_steps(),
             solved_at: first_reached(&log, TO_200.0, TO_200.1),
             selected,
+            exports,
             evaluation,
         };
         self.dir
-            .write_json(format!("seed-{seed}/result.json"), &result)?;
+            .write_json(format!("seed-{seed}/{RESULT}"), &result)?;
         let m = &result.evaluation.metrics;
         let chosen = match &result.selected {
             Some(c) => format!(
@@ -556,6 +620,48 @@ impl Run {
             result.episodes, m.average_score.mean, m.probability_of_success.mean
         ));
         Ok(Ended::Done(Box::new(result)))
+    }
+
+    /// Takes seed `seed`'s lock, waiting for it (telling `options.progress`
+    /// once) or refusing as [`Run::when_busy`] said; `None` if interrupted
+    /// while waiting.
+    fn lock_seed(
+        &self,
+        seed: u64,
+        label: &str,
+        options: &TrainOptions,
+    ) -> Result<Option<FileLock>, TrainError> {
+        let mut told = false;
+        loop {
+            let holder = match self.dir.try_lock_seed(seed)? {
+                Ok(lock) => return Ok(Some(lock)),
+                Err(holder) => holder,
+            };
+            let lock = self.path().join(format!("seed-{seed}")).join(SEED_LOCK);
+            if self.busy == Busy::Refuse {
+                return Err(TrainError::SeedBusy {
+                    seed,
+                    run: self.path().to_path_buf(),
+                    holder,
+                    lock,
+                });
+            }
+            if !told {
+                options.progress.note(
+                    label,
+                    &format!(
+                        "seed {seed} of {} is being trained by {holder} (lock {}); waiting for it",
+                        self.path().display(),
+                        lock.display()
+                    ),
+                );
+                told = true;
+            }
+            if (options.interrupted)() {
+                return Ok(None);
+            }
+            std::thread::sleep(BUSY_POLL);
+        }
     }
 
     /// One greedy check on the validation episodes; a new best score saves
@@ -675,6 +781,44 @@ fn evaluate_agent(
     };
     let mut policy = agent.policy(epsilon);
     Ok(evaluate(policy.as_mut(), &eval)?)
+}
+
+/// Refuses to replace the run folder at `path` while a process trains one
+/// of its seeds (it would go on writing into a folder that is no longer
+/// its run). A seed whose training starts between this check and the
+/// removal is not caught: replacing is a deliberate act on a folder its
+/// owner is not using.
+fn refuse_busy_seeds(path: &Path) -> Result<(), TrainError> {
+    let Ok(entries) = std::fs::read_dir(path) else {
+        return Ok(());
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(seed) = name
+            .to_str()
+            .and_then(|n| n.strip_prefix("seed-"))
+            .and_then(|n| n.parse::<u64>().ok())
+        else {
+            continue;
+        };
+        let lock = entry.path().join(SEED_LOCK);
+        if !lock.is_file() {
+            continue;
+        }
+        let taken = FileLock::try_acquire(&lock).map_err(|source| TrainError::Write {
+            path: lock.clone(),
+            source,
+        })?;
+        if let Err(holder) = taken {
+            return Err(TrainError::ReplaceBusy {
+                run: path.to_path_buf(),
+                seed,
+                holder,
+                lock,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// How to make an old run folder again in this build's format: the

@@ -23,8 +23,12 @@ pub trait Trainer: Send {
     /// Writes everything needed to continue bit for bit (atomically).
     fn save_checkpoint(&self, path: &Path) -> Result<(), TrainError>;
     /// Writes the trained model for use outside lunarlab, if the family has
-    /// a separate model file (DQN: `model.safetensors`), into `dir`.
+    /// a separate model file ([`Trainer::model_file`]), into `dir`.
     fn save_model(&self, dir: &Path) -> Result<(), TrainError>;
+    /// The file, in a seed folder, that [`Trainer::save_model`] writes
+    /// (DQN: `model.safetensors`); `None` for a family whose checkpoint is
+    /// its model (tabular: the table is nearly all of it).
+    fn model_file(&self) -> Option<&'static str>;
     /// The agent acting epsilon-greedily (greedily at 0) with exploration
     /// drawn from its own stream.
     fn policy(&self, epsilon: f64) -> Box<dyn Policy + '_>;
@@ -45,9 +49,15 @@ pub trait Trainer: Send {
     fn validated(&mut self, _score: f64) {}
 }
 
+/// The checkpoint file of a seed folder.
+pub const CHECKPOINT_FILE: &str = "checkpoint.bin";
+
+/// A DQN seed's exported network, for use outside lunarlab.
+const MODEL_FILE: &str = "model.safetensors";
+
 /// The checkpoint file of a seed.
 pub fn checkpoint_path(seed_dir: &Path) -> std::path::PathBuf {
-    seed_dir.join("checkpoint.bin")
+    seed_dir.join(CHECKPOINT_FILE)
 }
 
 /// Seed of a tabular agent's exploration stream when it acts with epsilon >
@@ -75,6 +85,10 @@ impl<E: Env + Send> Trainer for lunarlab_tabular::Trainer<E> {
 
     fn save_model(&self, _dir: &Path) -> Result<(), TrainError> {
         Ok(())
+    }
+
+    fn model_file(&self) -> Option<&'static str> {
+        None
     }
 
     fn policy(&self, epsilon: f64) -> Box<dyn Policy + '_> {
@@ -135,13 +149,17 @@ impl<E: Env + Send> Trainer for lunarlab_dqn::Trainer<E> {
     }
 
     fn save_model(&self, dir: &Path) -> Result<(), TrainError> {
-        let path = dir.join("model.safetensors");
+        let path = dir.join(MODEL_FILE);
         let agent = self.agent();
         Ok(lunarlab_dqn::save_weights(
             agent.online(),
             agent.head(),
             &path,
         )?)
+    }
+
+    fn model_file(&self) -> Option<&'static str> {
+        Some(MODEL_FILE)
     }
 
     /// DQN agents act greedily whatever `epsilon` says (the epsilon table
