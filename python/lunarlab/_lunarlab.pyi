@@ -82,4 +82,8 @@ class Policy:
     def env_kwargs(self) -> dict[str, Any]: ...
 
 def heuristic_action(obs: Any, continuous: bool = False) -> Any: ...
-def load_policy(path: str | PathLike[str], seed: int | None = None) -> Policy: ...
+def load_policy(path: str | PathLike[str], seed: int | None = None) -> Policy:
+    """The agent of a run folder (or its seed-N folder) as ``lunarlab eval``
+    loads it. A finished seed's files are checked against the sizes and
+    sha256 its result.json recorded: a damaged one raises ``ValueError``
+    naming the file and both checksums."""

@@ -3,7 +3,10 @@ actions replay the episodes `lunarlab` itself evaluated, step for step."""
 
 from __future__ import annotations
 
+import hashlib
 import json
+import re
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -123,3 +126,41 @@ def test_bad_paths_and_seeds(runs: dict[str, Path], tmp_path: Path) -> None:
         lunarlab.load_policy(runs["dqn"] / "seed-0", seed=1)
     with pytest.raises(ValueError, match=r"shape \(8,\) or \(N, 8\)"):
         lunarlab.load_policy(runs["q-learning"])(np.zeros((2, 3)))
+
+
+def test_a_truncated_model_is_refused_with_both_checksums(runs: dict[str, Path], tmp_path: Path) -> None:
+    """`load_policy` checks a finished seed's files against the sizes and
+    sha256 its result.json recorded, as `lunarlab eval` does, with the same
+    message."""
+    run = shutil.copytree(runs["dqn"], tmp_path / "dqn")
+    seed_dir = run / "seed-0"
+    exports = json.loads((seed_dir / "result.json").read_text())["exports"]
+    model = seed_dir / "model.safetensors"
+    raw = model.read_bytes()
+    assert exports["model.safetensors"] == {
+        "bytes": len(raw), "sha256": hashlib.sha256(raw).hexdigest(),
+    }
+    lunarlab.load_policy(seed_dir)
+    half = raw[: len(raw) // 2]
+    model.write_bytes(half)
+    expected = (
+        f"{model} is damaged: its seed's result.json records {len(raw)} bytes with sha256 "
+        f"{hashlib.sha256(raw).hexdigest()}, but the file has {len(half)} bytes with sha256 "
+        f"{hashlib.sha256(half).hexdigest()}; restore it, or train the seed again"
+    )
+    with pytest.raises(ValueError, match=f"^{re.escape(expected)}$"):
+        lunarlab.load_policy(seed_dir)
+    model.write_bytes(raw)
+    assert lunarlab.load_policy(seed_dir).seed == 0
+
+
+def test_a_result_without_checksums_still_loads(runs: dict[str, Path], tmp_path: Path) -> None:
+    run = shutil.copytree(runs["q-learning"], tmp_path / "q")
+    result_path = run / "seed-0" / "result.json"
+    result = json.loads(result_path.read_text())
+    assert set(result.pop("exports")) == {"checkpoint.bin"}
+    result_path.write_text(json.dumps(result))
+    assert lunarlab.load_policy(run).algorithm == "q-learning"
+    result_path.write_text('{"seed": 0, "episodes": ')
+    with pytest.raises(ValueError, match="result.json is not a valid JSON file"):
+        lunarlab.load_policy(run)

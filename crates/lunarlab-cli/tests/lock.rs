@@ -73,7 +73,13 @@ fn a_seed_a_live_process_trains_is_refused_with_its_pid_and_a_killed_ones_lock_b
     let out = dir.path().join("run");
     // A budget it never reaches here: it trains until it is killed.
     let mut first = lunarlab()
-        .args(["train", "--algo", "q-learning", "--set", "episodes=100000000"])
+        .args([
+            "train",
+            "--algo",
+            "q-learning",
+            "--set",
+            "episodes=100000000",
+        ])
         .args(["--eval-episodes", "2", "--out", text(&out)])
         .stdout(Stdio::null())
         .stderr(Stdio::null())
@@ -99,7 +105,10 @@ fn a_seed_a_live_process_trains_is_refused_with_its_pid_and_a_killed_ones_lock_b
     );
     assert!(err.starts_with(&expected), "{err}");
     assert!(
-        err.contains(&format!("(lock {}); wait for it, or pass --wait", lock.display())),
+        err.contains(&format!(
+            "(lock {}); wait for it, or pass --wait",
+            lock.display()
+        )),
         "{err}"
     );
     let err = fails(&[

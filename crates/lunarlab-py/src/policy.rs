@@ -118,7 +118,10 @@ fn poisoned() -> PyErr {
 
 /// Loads a trained agent from a run folder (the one `lunarlab train --out`
 /// wrote) or one of its `seed-N` folders. A run of several seeds needs
-/// `seed=`; a seed folder names its own.
+/// `seed=`; a seed folder names its own. A finished seed's files are
+/// checked against the sizes and sha256 its `result.json` recorded (by
+/// `Run::load_seed`, as for `lunarlab eval`): a damaged one is a
+/// `ValueError` naming the file and both checksums.
 #[pyfunction]
 #[pyo3(signature = (path, seed = None))]
 pub fn load_policy(path: PathBuf, seed: Option<u64>) -> PyResult<Policy> {
