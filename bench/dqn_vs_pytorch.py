@@ -17,7 +17,15 @@ shared machine hits both sides alike.
 
 Flush-to-zero: on by default on both sides (torch.set_flush_denormal(True),
 lunarlab's FlushDenormals), off with --no-ftz.
+
+lunarlab runs its fastest kernel path for this CPU (avx512, avx2 or
+portable); `--kernels avx2,portable` times each named path in the same run
+(every path gives the same bits, so only speed differs). The output names
+the CPU and the path of every row, and "of peak" is against one core's FMA
+rate measured on this CPU by a plain FMA loop.
 """
+
+import os
 
 import argparse
 import json
@@ -113,11 +121,14 @@ def build_rust():
     return ROOT / "target" / "release" / "examples" / "bench_update"
 
 
-def rust_bench(binary, ms, ftz, threads):
+def rust_bench(binary, ms, ftz, threads, kernels):
     cmd = [str(binary), "--ms", str(ms), "--threads", str(threads)]
     if not ftz:
         cmd.append("--no-ftz")
-    out = subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, text=True).stdout
+    env = dict(os.environ)
+    if kernels:
+        env["LUNARLAB_KERNELS"] = kernels
+    out = subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, text=True, env=env).stdout
     results, extra = {}, {}
     for line in out.splitlines():
         row = json.loads(line)
@@ -132,48 +143,56 @@ def main():
     parser.add_argument("--no-ftz", action="store_true", help="leave subnormal floats on, both sides")
     parser.add_argument("--threads", default="1,2", help="thread counts to compare, e.g. 1 or 1,2")
     parser.add_argument("--repeats", type=int, default=3, help="interleaved repeats of the whole comparison")
+    parser.add_argument("--kernels", default="",
+                        help="lunarlab kernel paths to time, e.g. avx2,portable [default: the fastest]")
     parser.add_argument("--json", type=Path, help="also write the figures here")
     args = parser.parse_args()
     ensure_venv()
     ftz = not args.no_ftz
     thread_counts = [int(t) for t in args.threads.split(",")]
+    paths = args.kernels.split(",") if args.kernels else [""]
     binary = build_rust()
-    runs = {t: ([], []) for t in thread_counts}
+    runs = {(p, t): [] for p in paths for t in thread_counts}
+    torch_runs = {t: [] for t in thread_counts}
     extra = {}
     version = None
     for _ in range(args.repeats):
         for threads in thread_counts:
-            rust, extra[threads] = rust_bench(binary, args.ms, ftz, threads)
+            for path in paths:
+                rust, extra[(path, threads)] = rust_bench(binary, args.ms, ftz, threads, path)
+                runs[(path, threads)].append(rust)
             torch_results, version = torch_bench(args.ms, ftz, threads)
-            runs[threads][0].append(rust)
-            runs[threads][1].append(torch_results)
+            torch_runs[threads].append(torch_results)
     keys = [("update", 64), ("update", 1024), ("act", 1)]
+    first = extra[(paths[0], thread_counts[0])][("update", 64)]
     table = []
-    print(f"flush-to-zero {'on' if ftz else 'off'}, PyTorch {version}, median of {args.repeats} interleaved repeats,"
-          " wall-clock µs per call")
-    print(f"{'what':<18}{'threads':>8}{'lunarlab µs':>14}{'PyTorch µs':>14}{'speed-up':>10}"
+    print(f"{first['cpu']}; flush-to-zero {'on' if ftz else 'off'}, PyTorch {version}, median of {args.repeats}"
+          " interleaved repeats, wall-clock µs per call")
+    print(f"{'what':<18}{'threads':>8}{'path':>10}{'lunarlab µs':>14}{'PyTorch µs':>14}{'speed-up':>10}"
           f"{'lunarlab/PyTorch':>18}{'GFLOP/s':>10}{'of peak':>9}")
     for threads in thread_counts:
         for key in keys:
             if key[0] == "act" and threads != 1:
                 continue
-            r = statistics.median(run[key] for run in runs[threads][0])
-            t = statistics.median(run[key] for run in runs[threads][1])
-            gflops = frac = ""
-            if key[0] == "update":
-                flop = 4 * key[1] * 43_264 * 2
-                gflops = f"{flop / r / 1e3:.1f}"
-                peak = extra[threads][key]["peak_gflops"] * threads
-                frac = f"{flop / r / 1e3 / peak * 100:.0f}%"
-            print(f"{key[0] + ' batch ' + str(key[1]):<18}{threads:>8}{r:>14.1f}{t:>14.1f}{t / r:>9.2f}x"
-                  f"{r / t:>18.2f}{gflops:>10}{frac:>9}")
-            table.append({"what": key[0], "batch": key[1], "threads": threads, "lunarlab_us": round(r, 1),
-                          "pytorch_us": round(t, 1), "speedup": round(t / r, 2)})
-    peak = extra[thread_counts[0]][("update", 64)]["peak_gflops"]
-    print(f"peak: one core's AVX-512 FMA rate at the reported clock, 2 units x 16 lanes x 2 FLOP = {peak:.0f}"
-          " GFLOP/s per thread; an update is 4 x batch x 43.3k x 2 FLOP")
+            t = statistics.median(run[key] for run in torch_runs[threads])
+            for path in paths:
+                r = statistics.median(run[key] for run in runs[(path, threads)])
+                row = extra[(path, threads)][key]
+                gflops = frac = ""
+                if key[0] == "update":
+                    flop = 4 * key[1] * 43_264 * 2
+                    gflops = f"{flop / r / 1e3:.1f}"
+                    peak = row["peak_gflops"] * threads
+                    frac = f"{flop / r / 1e3 / peak * 100:.0f}%"
+                print(f"{key[0] + ' batch ' + str(key[1]):<18}{threads:>8}{row['path']:>10}{r:>14.1f}{t:>14.1f}"
+                      f"{t / r:>9.2f}x{r / t:>18.2f}{gflops:>10}{frac:>9}")
+                table.append({"what": key[0], "batch": key[1], "threads": threads, "path": row["path"],
+                              "lunarlab_us": round(r, 1), "pytorch_us": round(t, 1), "speedup": round(t / r, 2)})
+    print(f"peak: one core's FMA rate measured by a plain FMA loop ({first['peak_simd']} vectors, 12 chains) ="
+          f" {first['peak_gflops']:.0f} GFLOP/s per thread; an update is 4 x batch x 43.3k x 2 FLOP")
     if args.json:
-        args.json.write_text(json.dumps({"pytorch": version, "ftz": ftz, "rows": table}, indent=2) + "\n")
+        args.json.write_text(json.dumps({"cpu": first["cpu"], "pytorch": version, "ftz": ftz,
+                                         "peak_gflops": first["peak_gflops"], "rows": table}, indent=2) + "\n")
 
 
 if __name__ == "__main__":

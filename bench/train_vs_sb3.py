@@ -78,9 +78,18 @@ def build_rust():
 
 
 def lunarlab_steps_per_s(binary, steps, threads, seed):
+    """(env steps per second, the kernel path that ran)."""
     out = subprocess.run([str(binary), "--steps", str(steps), "--threads", str(threads), "--seed", str(seed)],
                          cwd=ROOT, check=True, capture_output=True, text=True).stdout
-    return json.loads(out.strip().splitlines()[-1])["steps_per_s"]
+    row = json.loads(out.strip().splitlines()[-1])
+    return row["steps_per_s"], row["path"]
+
+
+def cpu_name():
+    for line in Path("/proc/cpuinfo").read_text().splitlines():
+        if line.startswith("model name"):
+            return line.split(":", 1)[1].strip()
+    return "unknown CPU"
 
 
 def main():
@@ -100,8 +109,10 @@ def main():
     runs = {t: ([], []) for t in thread_counts}
     for _ in range(args.repeats):
         for threads in thread_counts:
-            runs[threads][0].append(lunarlab_steps_per_s(binary, args.steps, threads, args.seed))
+            ours, path = lunarlab_steps_per_s(binary, args.steps, threads, args.seed)
+            runs[threads][0].append(ours)
             runs[threads][1].append(sb3_steps_per_s(args.steps, threads, args.seed))
+    print(f"{cpu_name()}, lunarlab kernel path {path} (LUNARLAB_KERNELS forces one)")
     print(f"DQN, the paper's hyperparameters, {args.steps} env steps from scratch; Stable-Baselines3"
           f" {stable_baselines3.__version__}, torch {torch.__version__}; median of {args.repeats} interleaved repeats")
     print(f"{'threads':>8}{'lunarlab steps/s':>18}{'SB3 steps/s':>14}{'ratio':>9}")
@@ -113,7 +124,7 @@ def main():
         rows.append({"threads": threads, "lunarlab_steps_per_s": round(ours), "sb3_steps_per_s": round(theirs),
                      "ratio": round(ours / theirs, 1)})
     if args.json:
-        args.json.write_text(json.dumps({"steps": args.steps, "sb3": stable_baselines3.__version__,
+        args.json.write_text(json.dumps({"cpu": cpu_name(), "path": path, "steps": args.steps, "sb3": stable_baselines3.__version__,
                                          "torch": torch.__version__, "rows": rows}, indent=2) + "\n")
 
 

@@ -6,14 +6,19 @@
 //!
 //! Whole episodes are played until at least `--steps` env steps; the time
 //! covers everything training does: env steps, epsilon-greedy actions,
-//! replay, updates (one per 4 steps), and the per-episode logs.
+//! replay, updates (one per 4 steps), and the per-episode logs. The line
+//! names the kernel path that ran (`LUNARLAB_KERNELS` forces one).
 
 use std::time::Instant;
 
-use lunarlab_dqn::{DqnConfig, Trainer};
+use lunarlab_dqn::{DqnConfig, KernelPath, Trainer};
 use lunarlab_env::LunarLander;
 
 fn main() {
+    if let Err(e) = KernelPath::requested() {
+        eprintln!("error: {e}");
+        std::process::exit(2);
+    }
     let args: Vec<String> = std::env::args().collect();
     let flag = |name: &str, default: u64| {
         args.iter()
@@ -41,7 +46,8 @@ fn main() {
     }
     let seconds = started.elapsed().as_secs_f64();
     println!(
-        "{{\"what\":\"train\",\"threads\":{threads},\"seed\":{seed},\"env_steps\":{},\"episodes\":{},\"seconds\":{seconds:.3},\"steps_per_s\":{:.1}}}",
+        "{{\"what\":\"train\",\"path\":\"{}\",\"threads\":{threads},\"seed\":{seed},\"env_steps\":{},\"episodes\":{},\"seconds\":{seconds:.3},\"steps_per_s\":{:.1}}}",
+        KernelPath::selected(),
         trainer.env_steps(),
         trainer.episodes_done(),
         trainer.env_steps() as f64 / seconds
