@@ -101,7 +101,7 @@ impl Lanes {
 }
 
 impl Gemm<'_> {
-    /// All of `C`: panel by panel, and in each panel block by block of `k`.
+    /// All of `C`: block by block of `k`, and in each block panel by panel.
     ///
     /// # Safety
     /// The CPU must have AVX2 and FMA; [`Gemm::check`] must have passed
@@ -113,15 +113,19 @@ impl Gemm<'_> {
             if packed.len() < KC {
                 packed.resize(KC, PanelRow([0.0; PANEL]));
             }
-            for j0 in (0..self.n).step_by(PANEL) {
-                let width = PANEL.min(self.n - j0);
-                for p0 in (0..self.k).step_by(KC) {
-                    let p1 = (p0 + KC).min(self.k);
-                    let block = Block {
-                        p0,
-                        first: p0 == 0,
-                        last: p1 == self.k,
-                    };
+            // Blocks of k outermost: a block of A (for the weight gradient
+            // at batch 1024, 256 of its 1024 rows) stays in L2 while every
+            // panel reads it. C holds the earlier blocks' sum in between,
+            // so each element still adds its blocks in order.
+            for p0 in (0..self.k).step_by(KC) {
+                let p1 = (p0 + KC).min(self.k);
+                let block = Block {
+                    p0,
+                    first: p0 == 0,
+                    last: p1 == self.k,
+                };
+                for j0 in (0..self.n).step_by(PANEL) {
+                    let width = PANEL.min(self.n - j0);
                     let rows = &mut packed[..p1 - p0];
                     // SAFETY: rows p0..p1 and the panel's columns are
                     // inside B; the caller's contract covers C.
