@@ -385,16 +385,16 @@ unsafe fn chain_rows<const R: usize, const NV: usize>(
     csa: usize,
     packed: &[PanelRow],
 ) {
-    // One pointer walks along k, the rows at fixed offsets from it: the
-    // addresses are then base + index * scale, with no chain of additions
-    // inside a step.
-    let mut ap = a;
-    for row in packed {
+    // Each row's address is its own base plus one shared offset along k.
+    // Left to itself the compiler derives row r + 1's address from row r's
+    // by an addition, a chain of five per step that then bounds the loop
+    // (measured: 77 against 88 GFLOP/s at batch 1024); hiding how the bases
+    // relate keeps every address one base + index away.
+    let rows: [*const f32; R] =
+        std::hint::black_box(std::array::from_fn(|r| a.wrapping_add(r * rsa)));
+    for (p, row) in packed.iter().enumerate() {
         // SAFETY: the caller's contract.
-        unsafe {
-            fma_step(acc, row, |r| *ap.add(r * rsa));
-            ap = ap.wrapping_add(csa);
-        }
+        unsafe { fma_step(acc, row, |r| *rows[r].add(p * csa)) };
     }
 }
 
