@@ -161,7 +161,8 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         eval_episodes: args.eval_episodes,
         interrupted: &interrupt::requested,
         progress: &progress,
-        threads_per_seed: lunarlab_train::threads_per_seed(jobs, seeds.len()),
+        // As many as a seed alone can use: train_all shares them out.
+        threads_per_seed: lunarlab_train::threads_per_seed(1, 1),
     };
     let tasks: Vec<Task> = seeds
         .iter()

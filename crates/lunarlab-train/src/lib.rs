@@ -10,7 +10,8 @@
 //! * [`Run`]: a run folder with its configuration, and [`Run::train_seed`],
 //!   the one loop that trains a seed to its end, checkpoints, resumes bit
 //!   for bit and evaluates on held-out episodes; [`train_all`] runs many
-//!   (run, seed) pairs in parallel.
+//!   (run, seed) pairs in parallel, in the caller's order (longest first by
+//!   [`expected_cost`]), sharing the cores among the seeds still running.
 //!
 //! ```no_run
 //! use lunarlab_train::{resolve, train_all, Existing, Origin, Overrides, Quiet, Run, Task, TrainOptions};
@@ -30,6 +31,7 @@
 mod config;
 mod error;
 mod run;
+mod schedule;
 mod trainer;
 
 pub use config::{
@@ -38,8 +40,9 @@ pub use config::{
 };
 pub use error::TrainError;
 pub use run::{
-    best_check, check_seeds, default_out, in_parallel, parse_seeds, threads_per_seed, train_all,
-    Budget, Busy, Ended, Existing, Origin, Progress, Quiet, Run, RunEvaluation, RunSummary,
-    SeedMetrics, SeedProgress, Snapshot, Task, TrainOptions, VALIDATION_SEED_BASE,
+    best_check, check_seeds, default_out, in_parallel, parse_seeds, threads_per_seed, Budget, Busy,
+    Ended, Existing, Origin, Progress, Quiet, Run, RunEvaluation, RunSummary, SeedMetrics,
+    SeedProgress, Snapshot, Task, TrainOptions, VALIDATION_SEED_BASE,
 };
+pub use schedule::{expected_cost, train_all};
 pub use trainer::{checkpoint_path, Trainer, CHECKPOINT_FILE};

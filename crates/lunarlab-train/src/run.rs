@@ -92,7 +92,8 @@ pub struct TrainOptions<'a> {
     pub interrupted: &'a (dyn Fn() -> bool + Sync),
     /// Where progress goes.
     pub progress: &'a dyn Progress,
-    /// Threads each seed's learner may use ([`threads_per_seed`]); the
+    /// The most threads each seed's learner may use ([`threads_per_seed`]);
+    /// [`train_all`] gives a seed fewer while others share the cores. The
     /// results do not depend on it.
     pub threads_per_seed: usize,
 }
@@ -464,6 +465,19 @@ impl Run {
         label: &str,
         options: &TrainOptions,
     ) -> Result<Ended, TrainError> {
+        self.train_seed_sharing(seed, label, options, &|| options.threads_per_seed)
+    }
+
+    /// [`Run::train_seed`] with the learner's threads asked of `threads`
+    /// before every episode, so that a seed the others leave alone takes the
+    /// cores they freed ([`train_all`]).
+    pub(crate) fn train_seed_sharing(
+        &self,
+        seed: u64,
+        label: &str,
+        options: &TrainOptions,
+        threads: &dyn Fn() -> usize,
+    ) -> Result<Ended, TrainError> {
         let finished = |done: &SeedResult| done.evaluation.episodes.len() == options.eval_episodes;
         // A finished seed is read without the lock: nothing is written.
         if let Some(done) = self.result(seed).filter(finished) {
@@ -498,7 +512,6 @@ impl Run {
         } else {
             (self.config.agent.start(seed)?, Vec::new(), Vec::new())
         };
-        trainer.set_threads(options.threads_per_seed);
         let (stop, validation) = (self.config.stop, self.config.validation);
         let budget = self.config.agent.episodes();
         let mut mean_100 = TrailingMean::new(TO_200.0);
@@ -536,6 +549,7 @@ impl Run {
                 ));
                 return Ok(Ended::Interrupted);
             }
+            trainer.set_threads(threads());
             let row = trainer
                 .train_episode()
                 .map_err(|source| TrainError::Episode {
@@ -873,28 +887,6 @@ pub struct Task<'a> {
     pub seed: u64,
     /// Its progress label.
     pub label: String,
-}
-
-/// Trains every task, `jobs` at a time, and returns their results in task
-/// order; `None` if an interrupt stopped them (every unfinished seed has
-/// written a checkpoint).
-pub fn train_all(
-    tasks: &[Task],
-    jobs: usize,
-    options: &TrainOptions,
-) -> Result<Option<Vec<SeedResult>>, TrainError> {
-    let ended = in_parallel(jobs, tasks, |task| {
-        task.run.train_seed(task.seed, &task.label, options)
-    });
-    let mut results = Vec::with_capacity(tasks.len());
-    let mut interrupted = false;
-    for outcome in ended {
-        match outcome? {
-            Ended::Done(result) => results.push(*result),
-            Ended::Interrupted => interrupted = true,
-        }
-    }
-    Ok((!interrupted).then_some(results))
 }
 
 /// The default run folder of a configuration: `runs/<preset or algorithm>`.

@@ -321,3 +321,93 @@ fn a_kept_folder_reuses_finished_seeds_and_refuses_another_configuration() {
     assert!(replaced.result(0).is_none());
     assert_eq!(Run::open(replaced.path()).unwrap().config(), &other);
 }
+
+#[test]
+fn seeds_start_in_task_order_and_a_seed_left_alone_keeps_its_bits() {
+    // Batch 128 is the smallest that splits an update across two threads.
+    let dqn = |episodes: &str| {
+        config(
+            "dqn",
+            &[
+                episodes,
+                "env.max_episode_steps=60",
+                "batch_size=128",
+                "learn_every=1",
+            ],
+        )
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let one_seed = |name: &str, config: &RunConfig| {
+        Run::create(
+            &dir.path().join(name),
+            config,
+            &[0],
+            &Origin::default(),
+            Existing::Refuse,
+        )
+        .unwrap()
+    };
+    // On two cores the long seed trains beside the short one on one thread,
+    // then on two once the short one is done; alone with one thread, the same
+    // bits.
+    let long = one_seed("long", &dqn("episodes=8"));
+    let short = one_seed("short", &dqn("episodes=2"));
+    let task = |run| Task {
+        run,
+        seed: 0,
+        label: String::new(),
+    };
+    let sharing = TrainOptions {
+        threads_per_seed: 2,
+        ..options(&|| false)
+    };
+    let results = train_all(&[task(&long), task(&short)], 2, &sharing)
+        .unwrap()
+        .unwrap();
+    assert_eq!(
+        results.iter().map(|r| r.episodes).collect::<Vec<_>>(),
+        vec![8, 2]
+    );
+    let alone = one_seed("alone", &dqn("episodes=8"));
+    train_all(&[task(&alone)], 1, &options(&|| false)).unwrap();
+    same_files(
+        &long,
+        &alone,
+        0,
+        &["checkpoint.bin", "episodes.csv", "result.json"],
+    );
+
+    // One job: the tasks start one after the other, in their order.
+    struct Started(std::sync::Mutex<Vec<String>>);
+    impl lunarlab_train::Progress for Started {
+        fn seed(
+            &self,
+            label: &str,
+            _: lunarlab_train::Budget,
+        ) -> Box<dyn lunarlab_train::SeedProgress> {
+            self.0.lock().unwrap().push(label.to_string());
+            Box::new(Quiet)
+        }
+    }
+    let started = Started(Default::default());
+    let tabular = config("q-learning", &["episodes=2", "env.max_episode_steps=20"]);
+    let runs: Vec<Run> = ["c", "a", "b"]
+        .iter()
+        .map(|name| one_seed(name, &tabular))
+        .collect();
+    let tasks: Vec<Task> = runs
+        .iter()
+        .zip(["c", "a", "b"])
+        .map(|(run, label)| Task {
+            run,
+            seed: 0,
+            label: label.into(),
+        })
+        .collect();
+    let in_order = TrainOptions {
+        progress: &started,
+        ..options(&|| false)
+    };
+    train_all(&tasks, 1, &in_order).unwrap().unwrap();
+    assert_eq!(*started.0.lock().unwrap(), ["c", "a", "b"]);
+}
