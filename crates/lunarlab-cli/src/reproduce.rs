@@ -214,7 +214,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     );
     interrupt::install();
     let started = Instant::now();
-    let progress = Progress::new();
+    let progress = Progress::with_overall();
     let (version, commit) = crate::version();
     let setup = Setup {
         preset: &args.preset,
@@ -238,12 +238,15 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         interrupted: &interrupt::requested,
         progress: &progress,
         on_stage: &print_stage,
+        on_line: &|line| progress.overall(line),
     };
     if args.slurm.backend == Backend::Slurm {
         return submit_to_slurm(&setup, args);
     }
     let mut times = Vec::new();
-    let reproduction = match train(&setup, &mut times)? {
+    let trained = train(&setup, &mut times);
+    progress.finish_overall();
+    let reproduction = match trained? {
         Trained::Done(reproduction) => reproduction,
         Trained::Interrupted => {
             eprintln!(

@@ -293,9 +293,16 @@ fn ctrl_c_stops_a_reproduction_with_checkpoints_and_the_command_to_resume() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let checkpoint = out.join("runs/table1-q-learning/seed-0/checkpoint.bin");
+    // The longest seeds start first, whichever they are: wait for any
+    // checkpoint.
+    let checkpoint = || {
+        fs::read_dir(out.join("runs")).ok()?.flatten().find_map(|run| {
+            let checkpoint = run.path().join("seed-0/checkpoint.bin");
+            checkpoint.exists().then_some(checkpoint)
+        })
+    };
     let started = std::time::Instant::now();
-    while !checkpoint.exists() {
+    while checkpoint().is_none() {
         assert!(
             started.elapsed() < std::time::Duration::from_secs(120),
             "no checkpoint"
@@ -313,8 +320,6 @@ fn ctrl_c_stops_a_reproduction_with_checkpoints_and_the_command_to_resume() {
     assert!(stderr.contains("run the same command again"), "{stderr}");
     assert!(stderr.contains("reproduce --preset quick"), "{stderr}");
     assert!(!out.join("index.html").exists());
-    assert!(!out
-        .join("runs/table1-q-learning/seed-0/result.json")
-        .exists());
-    assert!(checkpoint.exists());
+    let checkpoint = checkpoint().expect("the checkpoint is kept");
+    assert!(!checkpoint.with_file_name("result.json").exists());
 }

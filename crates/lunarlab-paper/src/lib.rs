@@ -19,6 +19,7 @@ mod ours;
 pub mod plan;
 pub mod published;
 pub mod reproduce;
+pub mod schedule;
 mod tables;
 
 pub use plan::{

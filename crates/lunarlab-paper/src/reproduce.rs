@@ -5,7 +5,7 @@
 //! epsilon table, gymnasium's controller and the Q-surface.
 
 use std::path::Path;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use lunarlab_env::{BaselinePolicy, LunarLanderConfig};
 use lunarlab_eval::{evaluate, EvalConfig, Evaluation, EVAL_SEED_BASE};
@@ -16,10 +16,14 @@ use lunarlab_train::{
 };
 use serde::Serialize;
 
+use crate::schedule::{longest_first, Job, Tracker};
 use crate::{Outcome, PaperError, Plan, Reproduction, Stage, EPSILONS, EPSILON_OF, EXPERIMENTS};
 
 /// Episodes between checkpoints of every reproduction run.
 pub const CHECKPOINT_EVERY: u64 = 50;
+
+/// How often the overall progress line is told.
+pub const PROGRESS_EVERY: Duration = Duration::from_secs(1);
 
 /// How long a stage took, for the closing lines and `timings.json`.
 #[derive(Debug, Clone, Serialize)]
@@ -28,7 +32,9 @@ pub struct StageTime {
     pub stage: String,
     /// Seeds trained or evaluated in it (0 for drawing stages).
     pub runs: usize,
-    /// Wall time, in seconds.
+    /// Wall time, in seconds. The training stages train together, longest
+    /// seeds first, so theirs is from the start of training until their
+    /// last seed finished.
     pub seconds: f64,
 }
 
@@ -63,8 +69,12 @@ pub struct Setup<'a> {
     pub interrupted: &'a (dyn Fn() -> bool + Sync),
     /// Where training progress goes.
     pub progress: &'a dyn Progress,
-    /// Told when each stage ends.
-    pub on_stage: &'a dyn Fn(&StageTime),
+    /// Told when each stage ends (training stages overlap: see
+    /// [`crate::schedule`]).
+    pub on_stage: &'a (dyn Fn(&StageTime) + Sync),
+    /// Told the overall progress line every [`PROGRESS_EVERY`] while seeds
+    /// train.
+    pub on_line: &'a (dyn Fn(&str) + Sync),
 }
 
 /// How a reproduction's training ended.
@@ -173,65 +183,93 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
             )));
         }
     }
+    let jobs: Vec<Job> = planned
+        .iter()
+        .zip(&runs)
+        .flat_map(|(e, run)| {
+            let cost = lunarlab_train::expected_cost(run.config(), plan.eval_episodes);
+            run.seeds().iter().map(move |&seed| Job {
+                label: format!("{} s{seed}", e.id),
+                stage: e.stage,
+                cost,
+                done: run
+                    .result(seed)
+                    .is_some_and(|r| r.evaluation.episodes.len() == plan.eval_episodes),
+            })
+        })
+        .collect();
+    let seeds: Vec<(usize, u64)> = runs
+        .iter()
+        .enumerate()
+        .flat_map(|(i, run)| run.seeds().iter().map(move |&seed| (i, seed)))
+        .collect();
+    let order = longest_first(&jobs);
+    let tasks: Vec<Task> = order
+        .iter()
+        .map(|&k| Task {
+            run: &runs[seeds[k].0],
+            seed: seeds[k].1,
+            label: jobs[k].label.clone(),
+        })
+        .collect();
+    let tracker = Tracker::new(order.iter().map(|&k| jobs[k].clone()).collect(), setup.progress);
     let options = TrainOptions {
         checkpoint_every: CHECKPOINT_EVERY,
         eval_episodes: plan.eval_episodes,
         interrupted: setup.interrupted,
-        progress: setup.progress,
-        threads_per_seed: 1,
+        progress: &tracker,
+        threads_per_seed: threads_per_seed(1, 1),
     };
-    let mut outcomes = Vec::new();
+    let stage_done = |stage: Stage, seconds: f64| {
+        let runs = jobs.iter().filter(|j| j.stage == stage).count();
+        (setup.on_stage)(&StageTime {
+            stage: stage.name().to_string(),
+            runs,
+            seconds,
+        });
+    };
+    let trained = tracker.run(setup.jobs, PROGRESS_EVERY, setup.on_line, &stage_done, || {
+        train_all(&tasks, setup.jobs, &options)
+    })?;
+    let Some(trained) = trained else {
+        return Ok(Trained::Interrupted);
+    };
     for stage in Stage::ALL {
-        let in_stage: Vec<(usize, &Run)> = runs
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| planned[*i].stage == stage)
-            .collect();
-        if in_stage.is_empty() {
-            continue;
-        }
-        let tasks: Vec<Task> = in_stage
-            .iter()
-            .flat_map(|&(i, run)| {
-                let id = planned[i].id;
-                run.seeds().iter().map(move |&seed| Task {
-                    run,
-                    seed,
-                    label: format!("{id} s{seed}"),
-                })
-            })
-            .collect();
-        let options = TrainOptions {
-            threads_per_seed: threads_per_seed(setup.jobs, tasks.len()),
-            ..options
-        };
-        let trained = timed(times, (stage.name(), tasks.len()), setup.on_stage, || {
-            train_all(&tasks, setup.jobs, &options)
-        })?;
-        let Some(mut results) = trained else {
-            return Ok(Trained::Interrupted);
-        };
-        for &(i, run) in in_stage.iter().rev() {
-            let seeds = run.seeds().len();
-            let results = results.split_off(results.len() - seeds);
-            let logs = run
-                .seeds()
-                .iter()
-                .map(|&s| run.log(s))
-                .collect::<Result<_, _>>()?;
-            let validation = run
-                .seeds()
-                .iter()
-                .map(|&s| run.validation(s))
-                .collect::<Result<_, _>>()?;
-            outcomes.push(Outcome {
-                experiment: *planned[i],
-                validation,
-                run: run.clone(),
-                results,
-                logs,
+        let runs = jobs.iter().filter(|j| j.stage == stage).count();
+        if let (true, Some(seconds)) = (runs > 0, tracker.stage_seconds(stage)) {
+            times.push(StageTime {
+                stage: stage.name().to_string(),
+                runs,
+                seconds,
             });
         }
+    }
+    // Back from queue order to the plan's.
+    let mut results: Vec<Option<lunarlab_runs::SeedResult>> = vec![None; jobs.len()];
+    for (&k, result) in order.iter().zip(trained) {
+        results[k] = Some(result);
+    }
+    let mut results = results.into_iter().map(|r| r.expect("every seed trained"));
+    let mut outcomes = Vec::new();
+    for (e, run) in planned.iter().zip(&runs) {
+        let results = results.by_ref().take(run.seeds().len()).collect();
+        let logs = run
+            .seeds()
+            .iter()
+            .map(|&s| run.log(s))
+            .collect::<Result<_, _>>()?;
+        let validation = run
+            .seeds()
+            .iter()
+            .map(|&s| run.validation(s))
+            .collect::<Result<_, _>>()?;
+        outcomes.push(Outcome {
+            experiment: **e,
+            validation,
+            run: run.clone(),
+            results,
+            logs,
+        });
     }
     outcomes.sort_by_key(|o| EXPERIMENTS.iter().position(|e| e.id == o.experiment.id));
     let gym = timed(times, ("gymnasium heuristic", 1), setup.on_stage, || {
