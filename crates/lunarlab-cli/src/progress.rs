@@ -81,7 +81,10 @@ impl Progress {
             Some(Overall::Printed(last)) => {
                 let mut last = last.lock().unwrap_or_else(|e| e.into_inner());
                 if last.is_none_or(|t| t.elapsed() >= OVERALL_LINE_EVERY) {
-                    eprintln!("[{:.0?}] {line}", Duration::from_secs(self.elapsed().as_secs()));
+                    eprintln!(
+                        "[{:.0?}] {line}",
+                        Duration::from_secs(self.elapsed().as_secs())
+                    );
                     *last = Some(Instant::now());
                 }
             }

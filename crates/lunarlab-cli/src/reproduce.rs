@@ -33,16 +33,19 @@ pub const EXAMPLES: &str = "Examples:
   lunarlab reproduce --preset full --out results/full
   lunarlab reproduce --preset full --protocol lunarlab --out results/full
   lunarlab reproduce --preset quick --seeds 3 --jobs 2
+  lunarlab reproduce --preset sweep --out results/sweep
+  lunarlab reproduce --preset full --sweep --out results/full   # everything
 
 Presets: quick (under 10 minutes on 2 cores, the paper's protocol), full
-(the paper's budgets, 5 seeds, both protocols), tiny (a smoke test of
-both). Run the same command again to resume after
+(the paper's budgets, 5 seeds, both protocols; its swept rows use the
+sweep's recorded choice), sweep (lunarlab's heuristic sweep alone; it
+writes its choice to sweep-chosen.toml), tiny (a smoke test of all). Run the same command again to resume after
 Ctrl-C or to rebuild the report: finished seeds are reused.";
 
 /// Flags of `lunarlab reproduce`.
 #[derive(Debug, Args)]
 pub struct ReproduceArgs {
-    /// Budget preset: quick, full or tiny (configs/reproduce/).
+    /// Budget preset: quick, full, sweep or tiny (configs/reproduce/).
     #[arg(long, default_value = "quick")]
     preset: String,
     /// Training seeds per experiment, 0..N [default: the preset's].
@@ -62,6 +65,11 @@ pub struct ReproduceArgs {
     /// protocol the preset plans].
     #[arg(long, value_parser = ["paper", "lunarlab"])]
     protocol: Option<String>,
+    /// Train the heuristic sweep too (the sweep preset's runs), instead of
+    /// using its recorded choice: everything in one command with `--preset
+    /// full`.
+    #[arg(long)]
+    sweep: bool,
     /// Where the `--backend slurm` sweep of `--out` stands (as `lunarlab
     /// status`), instead of reproducing.
     #[arg(long)]
@@ -159,6 +167,9 @@ fn submit_to_slurm(setup: &Setup, args: &ReproduceArgs) -> Result<()> {
     if let Some(protocol) = &args.protocol {
         finish.extend(["--protocol".to_string(), protocol.clone()]);
     }
+    if args.sweep {
+        finish.push("--sweep".to_string());
+    }
     finish.push("--finished-only".to_string());
     let sweep = Sweep {
         out,
@@ -186,7 +197,18 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             wait: args.slurm.wait,
         });
     }
-    let (plan, plan_text) = named_plan(&args.preset, args.seeds)?;
+    let (mut plan, plan_text) = named_plan(&args.preset, args.seeds)?;
+    if args.sweep {
+        let (sweep, _) = named_plan("sweep", None)?;
+        let (Some(ours), Some(swept)) = (plan.lunarlab.as_mut(), sweep.lunarlab) else {
+            anyhow::bail!(
+                "--sweep: preset {} plans no lunarlab protocol (its [lunarlab] table is missing)",
+                args.preset
+            );
+        };
+        ours.sweep_seeds = swept.sweep_seeds;
+        ours.sweep_sets = swept.sweep_sets;
+    }
     let protocols = match &args.protocol {
         None => plan.protocols(),
         Some(name) => {

@@ -296,10 +296,13 @@ fn ctrl_c_stops_a_reproduction_with_checkpoints_and_the_command_to_resume() {
     // The longest seeds start first, whichever they are: wait for any
     // checkpoint.
     let checkpoint = || {
-        fs::read_dir(out.join("runs")).ok()?.flatten().find_map(|run| {
-            let checkpoint = run.path().join("seed-0/checkpoint.bin");
-            checkpoint.exists().then_some(checkpoint)
-        })
+        fs::read_dir(out.join("runs"))
+            .ok()?
+            .flatten()
+            .find_map(|run| {
+                let checkpoint = run.path().join("seed-0/checkpoint.bin");
+                checkpoint.exists().then_some(checkpoint)
+            })
     };
     let started = std::time::Instant::now();
     while checkpoint().is_none() {

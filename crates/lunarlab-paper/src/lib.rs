@@ -20,6 +20,7 @@ pub mod plan;
 pub mod published;
 pub mod reproduce;
 pub mod schedule;
+pub mod sweep;
 mod tables;
 
 pub use plan::{
@@ -810,6 +811,13 @@ pub fn write(r: &Reproduction, out: &Path) -> Result<Vec<PathBuf>, PaperError> {
             serde_json::to_string_pretty(&report)?.as_bytes(),
         )?,
     ];
+    if let Some(choice) = ours::sweep_choice(r) {
+        written.push(write_file(
+            out,
+            sweep::CHOSEN_FILE,
+            choice.to_toml().as_bytes(),
+        )?);
+    }
     written.push(markdown::write_markdown(&report, out, "README.md")?);
     written.push(html::write_html(&report, out)?);
     Ok(written)
@@ -906,6 +914,37 @@ mod tests {
             .to_string();
         assert!(
             err.contains("z.toml") && err.contains("lunarlab-nope"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn the_sweep_is_a_preset_of_its_own_and_full_trains_none_of_it() {
+        let (sweep, _) = named_plan("sweep", None).unwrap();
+        assert_eq!(sweep.protocols(), vec![Protocol::Lunarlab]);
+        for e in &EXPERIMENTS {
+            let seeds = sweep.seeds_of(e);
+            if e.stage == Stage::Sweep {
+                assert_eq!(seeds, vec![100, 101, 102], "{}", e.id);
+            } else {
+                assert!(seeds.is_empty(), "{}", e.id);
+            }
+        }
+        // --seeds replaces the seeds of what it trains: the sweep's.
+        let (fewer, _) = named_plan("sweep", Some(1)).unwrap();
+        let e = crate::plan::experiment_by_id("sweep-off");
+        assert_eq!(fewer.seeds_of(e), vec![100]);
+        let (full, _) = named_plan("full", None).unwrap();
+        let swept = crate::plan::experiment_by_id("lunarlab-dqn-heuristic-tuned");
+        assert_eq!(full.seeds_of(swept).len(), 10);
+        for e in EXPERIMENTS.iter().filter(|e| e.stage == Stage::Sweep) {
+            assert!(full.seeds_of(e).is_empty(), "{}", e.id);
+        }
+        let err = Plan::from_toml("paper = false\neval_episodes = 1", "s.toml", None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("s.toml") && err.contains("[lunarlab]"),
             "{err}"
         );
     }

@@ -7,6 +7,8 @@ use lunarlab_env::Termination;
 use lunarlab_eval::EpisodeSummary;
 use lunarlab_train::best_check;
 
+use crate::sweep::{Chosen, SweepChoice};
+
 use super::*;
 
 mod guidance;
@@ -408,6 +410,88 @@ fn winner(r: &Reproduction, group: &[&'static Experiment]) -> Option<&'static Ex
         .map(|(e, _)| e)
 }
 
+/// The sweep's choice in this reproduction, if it trained the sweep: each
+/// group's winner with its mean validation score, and where it ran.
+pub(crate) fn sweep_choice(r: &Reproduction) -> Option<SweepChoice> {
+    let chosen: Vec<Chosen> = [
+        ("vanishing-bias", sweep_vanishing()),
+        ("HuRL", sweep_hurl()),
+    ]
+    .into_iter()
+    .filter_map(|(group, members)| {
+        let w = winner(r, &members)?;
+        let a = sweep_areas(r, w.id);
+        Some(Chosen {
+            group: group.to_string(),
+            experiment: w.id.to_string(),
+            mean_validation_score: a.iter().sum::<f64>() / a.len() as f64,
+        })
+    })
+    .collect();
+    let first = r.outcome(&chosen.first()?.experiment);
+    Some(SweepChoice {
+        preset: r.preset.clone(),
+        seeds: first.results.iter().map(|s| s.seed).collect(),
+        env_steps: step_budget(first),
+        built_by: r.built_by.clone(),
+        chosen,
+    })
+}
+
+/// Where the swept rows' constants came from when this reproduction did not
+/// train the sweep: the recorded choice, with its provenance.
+fn provenance(r: &Reproduction) -> Option<String> {
+    let rows: Vec<&str> = EXPERIMENTS
+        .iter()
+        .filter(|e| {
+            e.stage == Stage::LunarlabDeep
+                && crate::sweep::GROUPS.iter().any(|(_, p)| *p == e.preset)
+                && has(r, e.id)
+        })
+        .map(|e| e.id)
+        .collect();
+    if rows.is_empty()
+        || EXPERIMENTS
+            .iter()
+            .any(|e| e.stage == Stage::Sweep && has(r, e.id))
+    {
+        return None;
+    }
+    let choice = SweepChoice::recorded().ok()?;
+    let seeds = match (choice.seeds.first(), choice.seeds.last()) {
+        (Some(a), Some(b)) => format!("seeds {a} to {b}"),
+        _ => "no seeds".into(),
+    };
+    let chosen: Vec<String> = choice
+        .chosen
+        .iter()
+        .map(|c| {
+            let e = crate::plan::experiment_by_id(&c.experiment);
+            format!(
+                "{}: \"{}\" ({}), mean validation score {:.1}",
+                c.group,
+                e.label,
+                crate::sweep::constants(&c.experiment).unwrap_or_default(),
+                c.mean_validation_score
+            )
+        })
+        .collect();
+    Some(format!(
+        "The swept rows ({}) use the constants the heuristic sweep chose, which this reproduction did not train: \
+         lunarlab reproduce --preset {} (configs/reproduce/{}.toml), {seeds}, {} env steps a run, judged on validation \
+         episodes only, recorded in {} by {}. {}. Checked before training: each row's [heuristic] equals its \
+         group's winner's. To train the sweep too: lunarlab reproduce --preset {} --sweep.",
+        rows.join(", "),
+        choice.preset,
+        choice.preset,
+        choice.env_steps,
+        crate::sweep::RECORDED_PATH,
+        choice.built_by,
+        chosen.join("; "),
+        r.preset,
+    ))
+}
+
 /// Whether a row trains with the constants of a sweep configuration.
 fn uses_constants_of(r: &Reproduction, row: &str, sweep: &Experiment) -> bool {
     let (row, sweep) = (r.outcome(row), r.outcome(sweep.id));
@@ -464,6 +548,28 @@ fn sweep_table(r: &Reproduction) -> Option<Table> {
                 }
             ));
         }
+    }
+    if let (Some(ran), Ok(recorded)) = (sweep_choice(r), SweepChoice::recorded()) {
+        let winners = |c: &SweepChoice| {
+            c.chosen
+                .iter()
+                .map(|w| w.experiment.clone())
+                .collect::<Vec<_>>()
+        };
+        notes.push(if winners(&ran) == winners(&recorded) {
+            format!(
+                "The same choice as the one recorded in {} (which the full preset's swept rows use); this run's is in {} beside this page.",
+                crate::sweep::RECORDED_PATH,
+                crate::sweep::CHOSEN_FILE
+            )
+        } else {
+            format!(
+                "NOT the choice recorded in {} ({}), which the full preset's swept rows use: this run's is in {} beside this page.",
+                crate::sweep::RECORDED_PATH,
+                winners(&recorded).join(", "),
+                crate::sweep::CHOSEN_FILE
+            )
+        });
     }
     notes.push(
         "Normalised alpha0: the penalty per step at spawn (alpha_t = alpha0 / h(spawn) * p^(t/10)); the paper's \
@@ -683,7 +789,9 @@ fn deviations(r: &Reproduction) -> String {
 
 /// The report's sections of lunarlab's protocol.
 pub(super) fn sections(r: &Reproduction) -> Vec<Section> {
-    let mut blocks = vec![paragraph(deviations(r)), Block::Table(headline(r))];
+    let headline = headline(r);
+    let rows = !headline.rows.is_empty();
+    let mut blocks = vec![paragraph(deviations(r)), Block::Table(headline)];
     blocks.extend(ablation(r).map(Block::Table));
     blocks.extend(tabular_table(r).map(Block::Table));
     let mut speed = Vec::new();
@@ -702,19 +810,24 @@ pub(super) fn sections(r: &Reproduction) -> Vec<Section> {
     if !verdicts.is_empty() {
         speed.push(Block::Claims(verdicts));
     }
-    speed.extend(sweep_table(r).map(Block::Table));
-    let mut sections = vec![
-        section(
+    match sweep_table(r) {
+        Some(table) => speed.push(Block::Table(table)),
+        None => speed.extend(provenance(r).map(paragraph)),
+    }
+    // A reproduction of the sweep alone has no rows to table.
+    let mut sections = Vec::new();
+    if rows {
+        sections.push(section(
             "lunarlab-protocol",
             "lunarlab's protocol: agents that land",
             blocks,
-        ),
-        section(
-            "heuristic-tested",
-            "The heuristic tested fairly: learning speed and the sweep",
-            speed,
-        ),
-    ];
+        ));
+    }
+    sections.push(section(
+        "heuristic-tested",
+        "The heuristic tested fairly: learning speed and the sweep",
+        speed,
+    ));
     sections.extend(guidance::section_of(r));
     sections
 }

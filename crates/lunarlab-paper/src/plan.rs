@@ -32,17 +32,27 @@ pub fn named_plan(name: &str, seeds: Option<u64>) -> Result<(Plan, &'static str)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Plan {
+    /// Whether it trains the paper's protocol (`false`: only its
+    /// `[lunarlab]` table, as the sweep preset; the keys below but
+    /// `eval_episodes` are then left out).
+    #[serde(default = "yes", skip_serializing_if = "is_yes")]
+    pub paper: bool,
     /// Training seeds per experiment (0..seeds).
+    #[serde(default)]
     pub seeds: u64,
     /// Held-out evaluation episodes per seed.
     pub eval_episodes: usize,
     /// `--set` overrides for every tile-coded agent.
+    #[serde(default)]
     pub tabular_sets: Vec<String>,
     /// `--set` overrides for every deep agent at batch 64.
+    #[serde(default)]
     pub deep_sets: Vec<String>,
     /// Training seeds of Figure 2's runs (0..figure2_seeds).
+    #[serde(default)]
     pub figure2_seeds: u64,
     /// `--set` overrides for Figure 2's runs.
+    #[serde(default)]
     pub figure2_sets: Vec<String>,
     /// The experiments of lunarlab's protocol, if the preset plans them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -54,18 +64,25 @@ pub struct Plan {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LunarlabPlan {
-    /// Training seeds of each row (0..seeds).
+    /// Training seeds of each row (0..seeds; 0 trains no row, as the sweep
+    /// preset).
     pub seeds: u64,
     /// Training seeds of the rows the heuristic verdicts compare (0..verdict_seeds).
     pub verdict_seeds: u64,
     /// Training seeds of each heuristic-sweep configuration, from
-    /// [`SWEEP_SEED_BASE`], apart from the rows' seeds.
+    /// [`SWEEP_SEED_BASE`], apart from the rows' seeds; 0 trains no sweep,
+    /// and the swept rows' constants are the recorded choice of the sweep
+    /// preset ([`crate::sweep::RECORDED`]).
+    #[serde(default)]
     pub sweep_seeds: u64,
     /// `--set` overrides for the tile-coded rows.
+    #[serde(default)]
     pub tabular_sets: Vec<String>,
     /// `--set` overrides for the deep rows.
+    #[serde(default)]
     pub deep_sets: Vec<String>,
     /// `--set` overrides for the sweep's runs.
+    #[serde(default)]
     pub sweep_sets: Vec<String>,
     /// If given, only these experiments of lunarlab's part are trained (the
     /// quick preset's short form of it); every id must be one of them.
@@ -82,6 +99,14 @@ impl LunarlabPlan {
     }
 }
 
+fn yes() -> bool {
+    true
+}
+
+fn is_yes(value: &bool) -> bool {
+    *value
+}
+
 /// The first training seed of the heuristic sweep.
 pub const SWEEP_SEED_BASE: u64 = 100;
 
@@ -93,18 +118,30 @@ impl Plan {
             origin: origin.to_string(),
             message: e.to_string(),
         })?;
-        if let Some(n) = seeds {
+        if let (Some(n), true) = (seeds, plan.paper) {
             plan.seeds = n;
             plan.figure2_seeds = n;
         }
         if let (Some(n), Some(l)) = (seeds, plan.lunarlab.as_mut()) {
-            l.seeds = n;
-            l.verdict_seeds = l.verdict_seeds.max(n);
+            // A preset of the sweep alone has its seeds replaced instead.
+            if l.seeds == 0 {
+                l.sweep_seeds = n;
+            } else {
+                l.seeds = n;
+                l.verdict_seeds = l.verdict_seeds.max(n);
+            }
         }
-        if plan.seeds == 0 || plan.figure2_seeds == 0 || plan.eval_episodes == 0 {
+        if plan.eval_episodes == 0 || (plan.paper && (plan.seeds == 0 || plan.figure2_seeds == 0)) {
             return Err(PaperError::Plan {
                 origin: origin.to_string(),
                 message: "seeds, figure2_seeds and eval_episodes must be at least 1".into(),
+            });
+        }
+        if !plan.paper && plan.lunarlab.is_none() {
+            return Err(PaperError::Plan {
+                origin: origin.to_string(),
+                message: "paper = false needs a [lunarlab] table: the preset would train nothing"
+                    .into(),
             });
         }
         if let Some(only) = plan.lunarlab.as_ref().and_then(|l| l.only.as_ref()) {
@@ -123,10 +160,14 @@ impl Plan {
             }
         }
         if let Some(l) = &plan.lunarlab {
-            if l.seeds == 0 || l.verdict_seeds < l.seeds || l.sweep_seeds == 0 {
+            if (l.seeds == 0 && l.sweep_seeds == 0) || l.verdict_seeds < l.seeds {
                 return Err(PaperError::Plan {
                     origin: origin.to_string(),
-                    message: "[lunarlab]: seeds and sweep_seeds must be at least 1, verdict_seeds at least seeds".into(),
+                    message: format!(
+                        "[lunarlab]: seeds = {} and sweep_seeds = {}: one of them must be at least 1, \
+                         and verdict_seeds ({}) at least seeds",
+                        l.seeds, l.sweep_seeds, l.verdict_seeds
+                    ),
                 });
             }
         }
@@ -157,6 +198,7 @@ impl Plan {
             return Vec::new();
         }
         match experiment.stage {
+            Stage::Figure2 | Stage::Tabular | Stage::Deep if !self.paper => Vec::new(),
             Stage::Figure2 => (0..self.figure2_seeds).collect(),
             Stage::Tabular | Stage::Deep => (0..self.seeds).collect(),
             Stage::Sweep => {
@@ -178,7 +220,10 @@ impl Plan {
 
     /// The protocols the preset plans.
     pub fn protocols(&self) -> Vec<Protocol> {
-        let mut protocols = vec![Protocol::Paper];
+        let mut protocols = Vec::new();
+        if self.paper {
+            protocols.push(Protocol::Paper);
+        }
         if self.lunarlab.is_some() {
             protocols.push(Protocol::Lunarlab);
         }

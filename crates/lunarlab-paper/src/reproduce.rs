@@ -130,6 +130,10 @@ pub fn prepare(setup: &Setup) -> Result<Vec<(&'static crate::Experiment, Run)>, 
         source,
     })?;
     let plan = &setup.plan;
+    if plan.lunarlab.is_some() {
+        let recorded = crate::sweep::SweepChoice::recorded()?;
+        crate::sweep::check_rows(plan, &recorded, crate::sweep::RECORDED_PATH)?;
+    }
     EXPERIMENTS
         .iter()
         .filter(|e| setup.protocols.contains(&e.stage.part()))
@@ -212,7 +216,10 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
             label: jobs[k].label.clone(),
         })
         .collect();
-    let tracker = Tracker::new(order.iter().map(|&k| jobs[k].clone()).collect(), setup.progress);
+    let tracker = Tracker::new(
+        order.iter().map(|&k| jobs[k].clone()).collect(),
+        setup.progress,
+    );
     let options = TrainOptions {
         checkpoint_every: CHECKPOINT_EVERY,
         eval_episodes: plan.eval_episodes,
@@ -228,9 +235,13 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
             seconds,
         });
     };
-    let trained = tracker.run(setup.jobs, PROGRESS_EVERY, setup.on_line, &stage_done, || {
-        train_all(&tasks, setup.jobs, &options)
-    })?;
+    let trained = tracker.run(
+        setup.jobs,
+        PROGRESS_EVERY,
+        setup.on_line,
+        &stage_done,
+        || train_all(&tasks, setup.jobs, &options),
+    )?;
     let Some(trained) = trained else {
         return Ok(Trained::Interrupted);
     };

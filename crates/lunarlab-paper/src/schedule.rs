@@ -95,7 +95,11 @@ impl State {
         let (mut took, mut cost) = (0.0, 0.0);
         for (job, s) in self.jobs.iter().zip(&self.standing) {
             if let Some(start) = s.started {
-                took += s.finished.unwrap_or(now).duration_since(start).as_secs_f64();
+                took += s
+                    .finished
+                    .unwrap_or(now)
+                    .duration_since(start)
+                    .as_secs_f64();
                 cost += job.cost * s.fraction;
             }
         }
