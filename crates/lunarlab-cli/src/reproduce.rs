@@ -14,8 +14,9 @@ use clap::Args;
 use lunarlab_env::LunarLanderConfig;
 use lunarlab_eval::EVAL_SEED_BASE;
 use lunarlab_paper::reproduce::{
-    prepare, timed, train, Setup, StageTime, Trained, CHECKPOINT_EVERY,
+    prepare, seeds_to_train, timed, train, Setup, StageTime, Trained, CHECKPOINT_EVERY,
 };
+use lunarlab_paper::schedule::longest_first;
 use lunarlab_paper::{named_plan, Reproduction};
 use lunarlab_train::{in_parallel, Origin, Protocol};
 
@@ -145,17 +146,21 @@ fn draw_figures(r: &Reproduction, out: &Path, jobs: usize) -> Result<()> {
 /// report as a job that builds it from the finished runs.
 fn submit_to_slurm(setup: &Setup, args: &ReproduceArgs) -> Result<()> {
     let out = std::path::absolute(&args.out)?;
-    let mut tasks = Vec::new();
-    for (experiment, run) in prepare(setup)? {
-        let path = std::path::absolute(run.path())?;
-        for &seed in run.seeds() {
-            tasks.push(lunarlab_slurm::TaskEntry {
-                run: path.clone(),
-                seed,
-                label: format!("{} s{seed}", experiment.id),
-            });
-        }
-    }
+    let (planned, runs): (Vec<_>, Vec<_>) = prepare(setup)?.into_iter().unzip();
+    let seeds = seeds_to_train(&planned, &runs, setup.plan.eval_episodes);
+    let jobs: Vec<_> = seeds.iter().map(|(job, _, _)| job.clone()).collect();
+    // Array tasks start in index order: the longest first, as locally.
+    let tasks = longest_first(&jobs)
+        .into_iter()
+        .map(|k| {
+            let (job, run, seed) = &seeds[k];
+            Ok(lunarlab_slurm::TaskEntry {
+                run: std::path::absolute(runs[*run].path())?,
+                seed: *seed,
+                label: job.label.clone(),
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
     let mut finish: Vec<String> = ["reproduce", "--preset", &args.preset, "--out"]
         .map(String::from)
         .to_vec();

@@ -161,6 +161,36 @@ pub fn prepare(setup: &Setup) -> Result<Vec<(&'static crate::Experiment, Run)>, 
         .collect()
 }
 
+/// Every seed of the prepared experiments (`planned[i]` trains in
+/// `runs[i]`) in the plan's order: its job for the schedule (label, stage,
+/// expected cost, whether it is finished), its run's index and the seed.
+/// Both backends queue them [`longest_first`].
+pub fn seeds_to_train(
+    planned: &[&crate::Experiment],
+    runs: &[Run],
+    eval_episodes: usize,
+) -> Vec<(Job, usize, u64)> {
+    planned
+        .iter()
+        .zip(runs)
+        .enumerate()
+        .flat_map(|(i, (e, run))| {
+            let cost = lunarlab_train::expected_cost(run.config(), eval_episodes);
+            run.seeds().iter().map(move |&seed| {
+                let job = Job {
+                    label: format!("{} s{seed}", e.id),
+                    stage: e.stage,
+                    cost,
+                    done: run
+                        .result(seed)
+                        .is_some_and(|r| r.evaluation.episodes.len() == eval_episodes),
+                };
+                (job, i, seed)
+            })
+        })
+        .collect()
+}
+
 /// Trains and evaluates every experiment of the plan and gathers what the
 /// report is made of; the stages' times are appended to `times`. Every run
 /// folder is checked (or made) before any training starts.
@@ -187,32 +217,14 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
             )));
         }
     }
-    let jobs: Vec<Job> = planned
-        .iter()
-        .zip(&runs)
-        .flat_map(|(e, run)| {
-            let cost = lunarlab_train::expected_cost(run.config(), plan.eval_episodes);
-            run.seeds().iter().map(move |&seed| Job {
-                label: format!("{} s{seed}", e.id),
-                stage: e.stage,
-                cost,
-                done: run
-                    .result(seed)
-                    .is_some_and(|r| r.evaluation.episodes.len() == plan.eval_episodes),
-            })
-        })
-        .collect();
-    let seeds: Vec<(usize, u64)> = runs
-        .iter()
-        .enumerate()
-        .flat_map(|(i, run)| run.seeds().iter().map(move |&seed| (i, seed)))
-        .collect();
+    let seeds = seeds_to_train(&planned, &runs, plan.eval_episodes);
+    let jobs: Vec<Job> = seeds.iter().map(|(job, _, _)| job.clone()).collect();
     let order = longest_first(&jobs);
     let tasks: Vec<Task> = order
         .iter()
         .map(|&k| Task {
-            run: &runs[seeds[k].0],
-            seed: seeds[k].1,
+            run: &runs[seeds[k].1],
+            seed: seeds[k].2,
             label: jobs[k].label.clone(),
         })
         .collect();
