@@ -457,7 +457,12 @@ fn provenance(r: &Reproduction) -> Option<String> {
     {
         return None;
     }
-    let choice = SweepChoice::recorded().ok()?;
+    provenance_of(&SweepChoice::recorded().ok()?, &rows, &r.preset)
+}
+
+/// The provenance paragraph of `choice` for the swept `rows` of a
+/// reproduction of `preset`.
+fn provenance_of(choice: &SweepChoice, rows: &[&str], preset: &str) -> Option<String> {
     let seeds = match (choice.seeds.first(), choice.seeds.last()) {
         (Some(a), Some(b)) => format!("seeds {a} to {b}"),
         _ => "no seeds".into(),
@@ -488,7 +493,7 @@ fn provenance(r: &Reproduction) -> Option<String> {
         crate::sweep::RECORDED_PATH,
         choice.built_by,
         chosen.join("; "),
-        r.preset,
+        preset,
     ))
 }
 
@@ -853,4 +858,30 @@ pub(super) fn draw_charts(r: &Reproduction, out: &Path) -> Result<(), PaperError
         Smoothing::EnvSteps(GRID_STEPS),
     )?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_swept_rows_state_where_their_constants_came_from() {
+        let choice = SweepChoice::recorded().unwrap();
+        let text = provenance_of(&choice, &["lunarlab-dqn-heuristic-tuned"], "full").unwrap();
+        for part in [
+            "lunarlab-dqn-heuristic-tuned",
+            "lunarlab reproduce --preset sweep (configs/reproduce/sweep.toml)",
+            "seeds 100 to 102, 300000 env steps",
+            "recorded in configs/reproduce/chosen/sweep.toml by lunarlab 0.1.0, commit e346886a4d7b",
+            "vanishing-bias: \"literal k, alpha0 0.3, p 0.97\"",
+            "alpha0 = 0.3",
+            "decay = 0.97",
+            "mean validation score 8.0",
+            "HuRL: \"HuRL, lambda0 0.98\"",
+            "mean validation score -30.8",
+            "lunarlab reproduce --preset full --sweep",
+        ] {
+            assert!(text.contains(part), "{part:?} not in {text}");
+        }
+    }
 }

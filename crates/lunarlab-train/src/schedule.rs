@@ -29,7 +29,7 @@ pub fn train_all(
     // The seeds that are or will be training at once: every worker while
     // there are tasks for all of them, then only those left.
     let sharing = || workers.min(tasks.len() - finished.load(Ordering::Relaxed));
-    let threads = || threads_per_seed(sharing(), sharing()).min(options.threads_per_seed.max(1));
+    let threads = || share(sharing(), options.threads_per_seed);
     let ended: Mutex<Vec<Option<Result<Ended, TrainError>>>> =
         Mutex::new((0..tasks.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
@@ -54,6 +54,13 @@ pub fn train_all(
         }
     }
     Ok((!interrupted).then_some(results))
+}
+
+/// Threads for each of `sharing` seeds training at once, at most `cap`:
+/// the cores divided among them, so a seed alone gets what a DQN update
+/// can use (two).
+fn share(sharing: usize, cap: usize) -> usize {
+    threads_per_seed(sharing, sharing).min(cap.max(1))
 }
 
 /// Env steps a tile-coded or deep episode is expected to last, for budgets
@@ -124,6 +131,16 @@ mod tests {
         })
         .unwrap();
         expected_cost(&config, 100)
+    }
+
+    #[test]
+    fn a_seed_alone_gets_the_threads_of_all_and_never_more_than_its_cap() {
+        let cores = std::thread::available_parallelism().map_or(1, usize::from);
+        assert_eq!(share(1, 2), cores.min(2));
+        assert_eq!(share(2, 2), (cores / 2).clamp(1, 2));
+        assert_eq!(share(0, 2), cores.min(2));
+        assert_eq!(share(1, 1), 1);
+        assert_eq!(share(1, 0), 1);
     }
 
     #[test]
