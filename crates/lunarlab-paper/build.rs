@@ -5,7 +5,11 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 fn main() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/reproduce");
+    // Read when the script runs, not when it was compiled (`env!`): a target
+    // folder copied from another checkout reuses the compiled script, which
+    // would otherwise embed that checkout's presets.
+    let manifest = std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR");
+    let dir = Path::new(&manifest).join("../../configs/reproduce");
     println!("cargo:rerun-if-changed={}", dir.display());
     let mut plans = Vec::new();
     if let Ok(entries) = std::fs::read_dir(&dir) {

@@ -6,7 +6,11 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 fn main() {
-    let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    // Read when the script runs, not when it was compiled (`env!`): a target
+    // folder copied from another checkout reuses the compiled script, which
+    // would otherwise embed that checkout's presets.
+    let manifest = std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR");
+    let configs = Path::new(&manifest).join("../../configs");
     let mut presets = Vec::new();
     for family in ["tabular", "dqn"] {
         let dir = configs.join(family);
