@@ -40,6 +40,11 @@ pub fn longest_first(jobs: &[Job]) -> Vec<usize> {
     order
 }
 
+/// How much the cost model's own scale weighs in the ETA's rate, in
+/// seconds of expected cost: measured work outweighs it after a minute or
+/// two.
+const PRIOR_SECONDS: f64 = 60.0;
+
 /// Where one seed stands.
 #[derive(Debug, Clone, Copy, Default)]
 struct Standing {
@@ -90,7 +95,10 @@ pub fn finish_times(remaining: &[f64], jobs: usize) -> Vec<f64> {
 
 impl State {
     /// Seconds of measured time per second of expected cost: the time the
-    /// seeds took so far over the cost of the work they did (1 before any).
+    /// seeds took so far over the cost of the work they did, starting from
+    /// the cost model's 1 with the weight of [`PRIOR_SECONDS`] (a seed's
+    /// first episodes are short and make no updates, so the first seconds
+    /// alone would promise far too early an end).
     fn rate(&self, now: Instant) -> f64 {
         let (mut took, mut cost) = (0.0, 0.0);
         for (job, s) in self.jobs.iter().zip(&self.standing) {
@@ -103,11 +111,7 @@ impl State {
                 cost += job.cost * s.fraction;
             }
         }
-        if cost > 0.0 && took > 0.0 {
-            took / cost
-        } else {
-            1.0
-        }
+        (took + PRIOR_SECONDS) / (cost + PRIOR_SECONDS)
     }
 
     /// Every stage with seeds to train, with its ETA, and the ETA of all.
