@@ -14,8 +14,9 @@ use clap::Args;
 use lunarlab_env::LunarLanderConfig;
 use lunarlab_eval::EVAL_SEED_BASE;
 use lunarlab_paper::reproduce::{
-    prepare, timed, train, Setup, StageTime, Trained, CHECKPOINT_EVERY,
+    prepare, seeds_to_train, timed, train, Setup, StageTime, Trained, CHECKPOINT_EVERY,
 };
+use lunarlab_paper::schedule::longest_first;
 use lunarlab_paper::{named_plan, Reproduction};
 use lunarlab_train::{in_parallel, Origin, Protocol};
 
@@ -33,16 +34,19 @@ pub const EXAMPLES: &str = "Examples:
   lunarlab reproduce --preset full --out results/full
   lunarlab reproduce --preset full --protocol lunarlab --out results/full
   lunarlab reproduce --preset quick --seeds 3 --jobs 2
+  lunarlab reproduce --preset sweep --out results/sweep
+  lunarlab reproduce --preset full --sweep --out results/full   # everything
 
 Presets: quick (under 10 minutes on 2 cores, the paper's protocol), full
-(the paper's budgets, 5 seeds, both protocols), tiny (a smoke test of
-both). Run the same command again to resume after
+(the paper's budgets, 5 seeds, both protocols; its swept rows use the
+sweep's recorded choice), sweep (lunarlab's heuristic sweep alone; it
+writes its choice to sweep-chosen.toml), tiny (a smoke test of all). Run the same command again to resume after
 Ctrl-C or to rebuild the report: finished seeds are reused.";
 
 /// Flags of `lunarlab reproduce`.
 #[derive(Debug, Args)]
 pub struct ReproduceArgs {
-    /// Budget preset: quick, full or tiny (configs/reproduce/).
+    /// Budget preset: quick, full, sweep or tiny (configs/reproduce/).
     #[arg(long, default_value = "quick")]
     preset: String,
     /// Training seeds per experiment, 0..N [default: the preset's].
@@ -62,6 +66,11 @@ pub struct ReproduceArgs {
     /// protocol the preset plans].
     #[arg(long, value_parser = ["paper", "lunarlab"])]
     protocol: Option<String>,
+    /// Train the heuristic sweep too (the sweep preset's runs), instead of
+    /// using its recorded choice: everything in one command with `--preset
+    /// full`.
+    #[arg(long)]
+    sweep: bool,
     /// Where the `--backend slurm` sweep of `--out` stands (as `lunarlab
     /// status`), instead of reproducing.
     #[arg(long)]
@@ -137,17 +146,21 @@ fn draw_figures(r: &Reproduction, out: &Path, jobs: usize) -> Result<()> {
 /// report as a job that builds it from the finished runs.
 fn submit_to_slurm(setup: &Setup, args: &ReproduceArgs) -> Result<()> {
     let out = std::path::absolute(&args.out)?;
-    let mut tasks = Vec::new();
-    for (experiment, run) in prepare(setup)? {
-        let path = std::path::absolute(run.path())?;
-        for &seed in run.seeds() {
-            tasks.push(lunarlab_slurm::TaskEntry {
-                run: path.clone(),
-                seed,
-                label: format!("{} s{seed}", experiment.id),
-            });
-        }
-    }
+    let (planned, runs): (Vec<_>, Vec<_>) = prepare(setup)?.into_iter().unzip();
+    let seeds = seeds_to_train(&planned, &runs, setup.plan.eval_episodes);
+    let jobs: Vec<_> = seeds.iter().map(|(job, _, _)| job.clone()).collect();
+    // Array tasks start in index order: the longest first, as locally.
+    let tasks = longest_first(&jobs)
+        .into_iter()
+        .map(|k| {
+            let (job, run, seed) = &seeds[k];
+            Ok(lunarlab_slurm::TaskEntry {
+                run: std::path::absolute(runs[*run].path())?,
+                seed: *seed,
+                label: job.label.clone(),
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
     let mut finish: Vec<String> = ["reproduce", "--preset", &args.preset, "--out"]
         .map(String::from)
         .to_vec();
@@ -158,6 +171,9 @@ fn submit_to_slurm(setup: &Setup, args: &ReproduceArgs) -> Result<()> {
     }
     if let Some(protocol) = &args.protocol {
         finish.extend(["--protocol".to_string(), protocol.clone()]);
+    }
+    if args.sweep {
+        finish.push("--sweep".to_string());
     }
     finish.push("--finished-only".to_string());
     let sweep = Sweep {
@@ -186,7 +202,18 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             wait: args.slurm.wait,
         });
     }
-    let (plan, plan_text) = named_plan(&args.preset, args.seeds)?;
+    let (mut plan, plan_text) = named_plan(&args.preset, args.seeds)?;
+    if args.sweep {
+        let (sweep, _) = named_plan("sweep", None)?;
+        let (Some(ours), Some(swept)) = (plan.lunarlab.as_mut(), sweep.lunarlab) else {
+            anyhow::bail!(
+                "--sweep: preset {} plans no lunarlab protocol (its [lunarlab] table is missing)",
+                args.preset
+            );
+        };
+        ours.sweep_seeds = swept.sweep_seeds;
+        ours.sweep_sets = swept.sweep_sets;
+    }
     let protocols = match &args.protocol {
         None => plan.protocols(),
         Some(name) => {
@@ -214,7 +241,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     );
     interrupt::install();
     let started = Instant::now();
-    let progress = Progress::new();
+    let progress = Progress::with_overall();
     let (version, commit) = crate::version();
     let setup = Setup {
         preset: &args.preset,
@@ -238,12 +265,15 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         interrupted: &interrupt::requested,
         progress: &progress,
         on_stage: &print_stage,
+        on_line: &|line| progress.overall(line),
     };
     if args.slurm.backend == Backend::Slurm {
         return submit_to_slurm(&setup, args);
     }
     let mut times = Vec::new();
-    let reproduction = match train(&setup, &mut times)? {
+    let trained = train(&setup, &mut times);
+    progress.finish_overall();
+    let reproduction = match trained? {
         Trained::Done(reproduction) => reproduction,
         Trained::Interrupted => {
             eprintln!(
