@@ -37,7 +37,7 @@ pub const EXAMPLES: &str = "Examples:
   lunarlab reproduce --preset sweep --out results/sweep
   lunarlab reproduce --preset full --sweep --out results/full   # everything
 
-Presets: quick (under 10 minutes on 2 cores, the paper's protocol), full
+Presets: quick (about 6 minutes on 2 cores, both protocols in short form), full
 (the paper's budgets, 5 seeds, both protocols; its swept rows use the
 sweep's recorded choice), sweep (lunarlab's heuristic sweep alone; it
 writes its choice to sweep-chosen.toml), tiny (a smoke test of all). Run the same command again to resume after
