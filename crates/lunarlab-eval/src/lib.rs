@@ -216,10 +216,27 @@ pub fn run_episode(
 
 /// Plays `config.episodes` held-out episodes with `policy`.
 pub fn evaluate(policy: &mut dyn Policy, config: &EvalConfig) -> Result<Evaluation, EnvError> {
+    evaluate_while(policy, config, |_| true)
+}
+
+/// Plays held-out episodes in seed order, as [`evaluate`] does, but asks
+/// `go_on` after each one (with every episode played so far) whether to
+/// play the next: a racing validation check stops early this way once it
+/// can no longer win. The episodes it does play are the same, bit for bit,
+/// as the first ones of a full evaluation, and the metrics are theirs.
+pub fn evaluate_while(
+    policy: &mut dyn Policy,
+    config: &EvalConfig,
+    mut go_on: impl FnMut(&[EpisodeSummary]) -> bool,
+) -> Result<Evaluation, EnvError> {
     let mut env = LunarLander::new(config.env)?;
-    let episodes = (0..config.episodes as u64)
-        .map(|i| run_episode(&mut env, config.seed_base + i, policy))
-        .collect::<Result<Vec<_>, _>>()?;
+    let mut episodes = Vec::with_capacity(config.episodes);
+    for i in 0..config.episodes as u64 {
+        episodes.push(run_episode(&mut env, config.seed_base + i, policy)?);
+        if episodes.len() < config.episodes && !go_on(&episodes) {
+            break;
+        }
+    }
     let metrics = PaperMetrics::from_episodes(&episodes);
     Ok(Evaluation { episodes, metrics })
 }
@@ -486,5 +503,35 @@ mod tests {
             (152, 100.0, Some(Termination::Rested))
         );
         assert!(first.fuel > 0 && first.fuel == first.main_engine_steps + first.side_engine_steps);
+    }
+
+    #[test]
+    fn an_evaluation_stopped_early_plays_the_first_episodes_of_the_full_one() {
+        let config = EvalConfig {
+            episodes: 6,
+            seed_base: 0,
+            ..EvalConfig::default()
+        };
+        let full = evaluate(&mut BaselinePolicy::heuristic(false), &config).unwrap();
+        let mut asked = Vec::new();
+        let cut = evaluate_while(&mut BaselinePolicy::heuristic(false), &config, |played| {
+            asked.push(played.len());
+            played.len() < 4
+        })
+        .unwrap();
+        assert_eq!(cut.episodes, full.episodes[..4]);
+        assert_eq!(
+            cut.metrics,
+            PaperMetrics::from_episodes(&full.episodes[..4])
+        );
+        assert_eq!(asked, vec![1, 2, 3, 4]);
+        // Never asked after the last episode: a full evaluation is the same.
+        let mut asked = 0;
+        let all = evaluate_while(&mut BaselinePolicy::heuristic(false), &config, |_| {
+            asked += 1;
+            true
+        })
+        .unwrap();
+        assert_eq!((all, asked), (full, 5));
     }
 }

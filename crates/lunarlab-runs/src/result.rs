@@ -98,10 +98,32 @@ pub struct ValidationRow {
     pub episode: u64,
     /// Training environment steps done when it ran.
     pub env_steps: u64,
-    /// Mean score over the validation episodes.
+    /// Mean score over the validation episodes it played.
     pub score: f64,
     /// Fraction of them scoring at least 200.
     pub success: f64,
+    /// Validation episodes played when racing (`[validation.race]`)
+    /// stopped the check before its last one, because it could no longer
+    /// plausibly beat the best full check; then `score` and `success` are
+    /// over these first episodes only, and the check can never be the
+    /// best. Empty (`None`) for a check that played every episode, as
+    /// every check did before racing existed, so older files load as full
+    /// checks.
+    #[serde(default)]
+    pub played: Option<u32>,
+    /// Environment steps the check's episodes took: what it cost, in a
+    /// measure that does not depend on the machine (`None` in files
+    /// written before it was recorded).
+    #[serde(default)]
+    pub steps: Option<u64>,
+}
+
+impl ValidationRow {
+    /// Whether the check played every validation episode (only such a
+    /// check can be the best, and so be selected).
+    pub fn is_full(&self) -> bool {
+        self.played.is_none()
+    }
 }
 
 #[cfg(test)]

@@ -210,6 +210,92 @@ pub struct Validation {
     /// Which weights evaluation uses.
     #[serde(default = "default_select")]
     pub select: Select,
+    /// Racing checks: stop a check early once it can no longer plausibly
+    /// beat the best full check. Absent, every check plays every episode
+    /// (as before racing existed; such a configuration writes no
+    /// `[validation.race]` table, so its `config.toml` is unchanged).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub race: Option<Race>,
+}
+
+/// The `[validation.race]` table: how a check races the best one.
+///
+/// A check plays its episodes in their fixed order. After its first
+/// `first` episodes, and after every later one, it stops if even an
+/// optimistic guess of its full mean stays below the best full check so
+/// far: with `n` of `N` episodes played, mean `m` and sample standard
+/// deviation `s`, it stops when `m + z * s / sqrt(n) * sqrt(1 - n / N)`
+/// is below the best score. The last factor (sampling without replacement
+/// from the fixed `N` episodes) is why the bound closes on the full mean
+/// as `n` nears `N`. Only full checks can become the best, so selection
+/// still compares full-length scores; racing saves the episodes of the
+/// checks that would lose anyway, most of all the mid-training ones whose
+/// greedy policy hovers to the time limit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Race {
+    /// Episodes every check plays before it may stop: the sample the
+    /// first standard deviation is estimated from.
+    #[serde(default = "default_race_first")]
+    pub first: usize,
+    /// Standard errors above its partial mean that a check may still
+    /// reach: larger stops fewer checks (and fewer that could have won).
+    #[serde(default = "default_race_z")]
+    pub z: f64,
+}
+
+fn default_race_first() -> usize {
+    5
+}
+
+fn default_race_z() -> f64 {
+    2.0
+}
+
+impl Default for Race {
+    fn default() -> Self {
+        Race {
+            first: default_race_first(),
+            z: default_race_z(),
+        }
+    }
+}
+
+impl Race {
+    /// Whether a check that has played the episodes scoring `scores` (in
+    /// order), of `of` in all, stops: it has played at least `first` but
+    /// not all, and the optimistic bound on its full mean is below
+    /// `target` (the best full score, or a lower threshold that a check
+    /// reaching it must be seen to reach).
+    pub fn stops(&self, scores: &[f64], of: usize, target: f64) -> bool {
+        let n = scores.len();
+        if n < self.first.max(2) || n >= of {
+            return false;
+        }
+        let count = n as f64;
+        let mean = scores.iter().sum::<f64>() / count;
+        let var = scores.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (count - 1.0);
+        let left = 1.0 - count / of as f64;
+        mean + self.z * (var / count * left).sqrt() < target
+    }
+
+    fn validate(&self, episodes: usize) -> Result<(), TrainError> {
+        if !(2..episodes).contains(&self.first) {
+            return Err(TrainError::Range {
+                key: "validation.race.first",
+                value: self.first.to_string(),
+                allowed: "2 to validation.episodes - 1 (a check needs two episodes for a spread, and one left to save)",
+            });
+        }
+        if !(self.z.is_finite() && self.z >= 0.0 && self.z <= 10.0) {
+            return Err(TrainError::Range {
+                key: "validation.race.z",
+                value: self.z.to_string(),
+                allowed: "0 to 10",
+            });
+        }
+        Ok(())
+    }
 }
 
 fn default_validation_episodes() -> usize {
@@ -226,6 +312,7 @@ impl Default for Validation {
             every: 0,
             episodes: default_validation_episodes(),
             select: default_select(),
+            race: None,
         }
     }
 }
@@ -250,6 +337,16 @@ impl Validation {
                 value: "\"best-validated\"".into(),
                 allowed: "\"best-validated\" only with validation.every >= 1",
             });
+        }
+        if let Some(race) = &self.race {
+            if !self.is_on() {
+                return Err(TrainError::Range {
+                    key: "validation.race",
+                    value: "a table".into(),
+                    allowed: "only with validation.every >= 1",
+                });
+            }
+            race.validate(self.episodes)?;
         }
         Ok(())
     }
@@ -384,6 +481,27 @@ pub struct RunConfig {
 }
 
 impl RunConfig {
+    /// The score a racing check must still plausibly reach to play on,
+    /// when the best full check so far scored `best`: the best itself, or
+    /// a lower score that changes the run when a check reaches it (the
+    /// validated stop rule's threshold, a jump-start guide's stage
+    /// threshold), so that racing never hides a check that would stop
+    /// training or move the curriculum on. The report's "env steps to 200"
+    /// needs no such floor: until a check reaches 200, the best is below
+    /// 200, and afterwards later checks no longer change it.
+    pub fn race_target(&self, best: f64) -> f64 {
+        let mut target = best;
+        if self.stop.rule == StopKind::Validated {
+            target = target.min(self.stop.threshold);
+        }
+        if let AgentConfig::Dqn(c) = &self.agent {
+            if c.guide.jumpstart_steps > 0 {
+                target = target.min(c.guide.jumpstart_threshold);
+            }
+        }
+        target
+    }
+
     /// Parses and validates a configuration; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<RunConfig, TrainError> {
         RunConfig::from_table(parse_table(text, origin)?, origin)
@@ -737,6 +855,160 @@ mod tests {
         })
         .unwrap();
         assert_eq!(dqn.stop, StopRule::default_for(Family::Dqn));
+    }
+
+    fn race(first: usize, z: f64) -> Race {
+        Race { first, z }
+    }
+
+    #[test]
+    fn racing_stops_a_check_that_cannot_win() {
+        // Five crashes against a best of 200: no 15 episodes left can lift
+        // a mean of -104 to 200, and the bound says so at the fifth.
+        let crashes = [-100.0, -120.0, -90.0, -110.0, -100.0];
+        let r = race(5, 2.0);
+        assert!(!r.stops(&crashes[..4], 20, 200.0), "not before `first`");
+        assert!(r.stops(&crashes, 20, 200.0));
+        // The same five against a best they could still reach do not stop.
+        assert!(!r.stops(&crashes, 20, -100.0));
+        // Hovering policies: a tight spread far below the best stops too.
+        let hovers = [40.0, 55.0, 30.0, 62.0, 48.0, 51.0];
+        assert!(r.stops(&hovers, 20, 230.0));
+        // A wide spread keeps it going: it might still land the rest.
+        let mixed = [-100.0, 280.0, -80.0, 260.0, 240.0];
+        assert!(!r.stops(&mixed, 20, 200.0));
+    }
+
+    #[test]
+    fn racing_never_stops_a_check_that_can_win() {
+        // Full checks that beat the best of 220: a late-training one (mean
+        // 236, a crash and a hover among landings, the crash first), and
+        // an unsteady one (mean 225, landings and near-misses in turn). No
+        // prefix of either stops.
+        let landings = [
+            -40.0, 250.0, 262.0, 241.0, 255.0, 270.0, 238.0, 30.0, 266.0, 249.0, 259.0, 244.0,
+            268.0, 252.0, 236.0, 261.0, 247.0, 258.0, 243.0, 265.0,
+        ];
+        let unsteady: Vec<f64> = (0..20)
+            .map(|i| if i % 2 == 0 { 150.0 } else { 300.0 })
+            .collect();
+        for scores in [landings.to_vec(), unsteady] {
+            let full = scores.iter().sum::<f64>() / 20.0;
+            assert!(full > 220.0);
+            for n in 0..=20 {
+                assert!(
+                    !race(5, 2.0).stops(&scores[..n], 20, 220.0),
+                    "{n} of {full}"
+                );
+            }
+        }
+        // A partial mean at or above the target never stops, whatever z.
+        let good = [210.0, 230.0, 190.0, 250.0, 220.0];
+        assert!(!race(2, 0.0).stops(&good, 20, 220.0));
+        // A finished check is never stopped (it is a full check).
+        assert!(!race(2, 2.0).stops(&[-100.0; 20], 20, 200.0));
+    }
+
+    /// The bound is statistical, not a guarantee: a check whose first
+    /// episodes are all its worst can lose a race it would have won, and
+    /// a larger z is what makes that rarer. (The constants were chosen on
+    /// traces where no such check was lost: results/validation.)
+    #[test]
+    fn racing_can_stop_a_winner_whose_worst_episodes_come_first() {
+        let sorted: Vec<f64> = (0..20).map(|i| 180.0 + 6.5 * f64::from(i)).collect();
+        assert!(sorted.iter().sum::<f64>() / 20.0 > 220.0);
+        assert!(race(5, 2.0).stops(&sorted[..5], 20, 220.0));
+        assert!((0..=20).all(|n| !race(5, 8.0).stops(&sorted[..n], 20, 220.0)));
+    }
+
+    #[test]
+    fn racing_closes_on_the_full_mean_near_the_end() {
+        // A wide spread (140 or 240) around a mean below the best (200):
+        // five episodes cannot tell, nineteen of twenty can, since the one
+        // left moves the full mean by a twentieth of its distance only.
+        let scores: Vec<f64> = (0..19)
+            .map(|i| if i % 2 == 0 { 140.0 } else { 240.0 })
+            .collect();
+        assert!(!race(5, 2.0).stops(&scores[..5], 20, 200.0));
+        assert!(race(5, 2.0).stops(&scores, 20, 200.0));
+    }
+
+    #[test]
+    fn racing_is_written_only_when_on_and_round_trips() {
+        let with = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            resolve(&Overrides {
+                algo: Some("dqn"),
+                sets: &sets,
+                ..Overrides::default()
+            })
+            .unwrap()
+        };
+        let off = with(&["validation.every=5"]);
+        assert_eq!(off.validation.race, None);
+        assert!(!off.to_toml().contains("race"), "{}", off.to_toml());
+        let on = with(&["validation.every=5", "validation.race.first=3"]);
+        assert_eq!(on.validation.race, Some(race(3, 2.0)));
+        assert_eq!(RunConfig::from_toml(&on.to_toml(), "again").unwrap(), on);
+        // A configuration written before racing existed reads as off.
+        let old = off.to_toml();
+        assert_eq!(RunConfig::from_toml(&old, "old").unwrap(), off);
+    }
+
+    #[test]
+    fn bad_racing_values_are_refused_with_key_value_and_range() {
+        let err = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            chain(
+                &resolve(&Overrides {
+                    algo: Some("dqn"),
+                    sets: &sets,
+                    ..Overrides::default()
+                })
+                .unwrap_err(),
+            )
+        };
+        let on = "validation.every=5";
+        for (sets, key, value, allowed) in [
+            (
+                vec![on, "validation.race.first=1"],
+                "validation.race.first",
+                "= 1",
+                "2 to",
+            ),
+            (
+                vec![on, "validation.episodes=8", "validation.race.first=8"],
+                "validation.race.first",
+                "= 8",
+                "validation.episodes - 1",
+            ),
+            (
+                vec![on, "validation.race.z=-1.0"],
+                "validation.race.z",
+                "= -1",
+                "0 to 10",
+            ),
+            (
+                vec![on, "validation.race.z=nan"],
+                "validation.race.z",
+                "= NaN",
+                "0 to 10",
+            ),
+            (
+                vec!["validation.race.first=3"],
+                "validation.race",
+                "a table",
+                "every >= 1",
+            ),
+        ] {
+            let e = err(&sets);
+            assert!(
+                e.contains(key) && e.contains(value) && e.contains(allowed),
+                "{sets:?}: {e}"
+            );
+        }
+        let e = err(&[on, "validation.race.n0=3"]);
+        assert!(e.contains("n0") && e.contains("[validation]"), "{e}");
     }
 
     /// The error and its causes, joined as the command line prints them.

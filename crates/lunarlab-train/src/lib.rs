@@ -33,7 +33,7 @@ mod run;
 mod trainer;
 
 pub use config::{
-    family_of, leading_comment, preset, resolve, AgentConfig, Family, Overrides, Protocol,
+    family_of, leading_comment, preset, resolve, AgentConfig, Family, Overrides, Protocol, Race,
     RunConfig, Select, StopKind, StopRule, Validation, ALGORITHMS, PRESETS,
 };
 pub use error::TrainError;

@@ -6,8 +6,8 @@
 use std::path::{Path, PathBuf};
 
 use lunarlab_eval::{
-    evaluate, first_reached, EpisodeLog, EvalConfig, Evaluation, MetricsAcross, PaperMetrics,
-    TrailingMean, EVAL_SEED_BASE, MAX_RUN_SEED,
+    evaluate, evaluate_while, first_reached, EpisodeLog, EvalConfig, Evaluation, MetricsAcross,
+    PaperMetrics, TrailingMean, EVAL_SEED_BASE, MAX_RUN_SEED,
 };
 use lunarlab_runs::{
     FileLock, Manifest, RunDir, SeedResult, ValidationRow, CONFIG, MANIFEST, RESULT, RUN_FORMAT,
@@ -665,27 +665,45 @@ impl Run {
     }
 
     /// One greedy check on the validation episodes; a new best score saves
-    /// the policy as the seed's best.
+    /// the policy as the seed's best. With `[validation.race]` the check
+    /// races the best full check so far and may stop early (see
+    /// [`crate::Race`]); the first check has nothing to race and plays
+    /// every episode. The best is recomputed from the checks, so a resumed
+    /// run races exactly as an uninterrupted one.
     fn validate(
         &self,
         trainer: &dyn Trainer,
         seed_dir: &Path,
         checks: &mut Vec<ValidationRow>,
     ) -> Result<(), TrainError> {
-        let played = evaluate_agent(
-            trainer,
-            &self.config,
-            self.config.validation.episodes,
-            VALIDATION_SEED_BASE,
-            0.0,
-        )?;
+        let validation = self.config.validation;
+        let eval = EvalConfig {
+            episodes: validation.episodes,
+            seed_base: VALIDATION_SEED_BASE,
+            env: self.config.agent.env(),
+        };
+        let race = validation
+            .race
+            .zip(best_check(checks))
+            .map(|(race, best)| (race, self.config.race_target(best.score)));
+        let mut scores = Vec::with_capacity(validation.episodes);
+        let played = evaluate_while(trainer.policy(0.0).as_mut(), &eval, |episodes| {
+            let Some((race, target)) = race else {
+                return true;
+            };
+            scores.extend(episodes[scores.len()..].iter().map(|e| e.score));
+            !race.stops(&scores, validation.episodes, target)
+        })?;
+        let count = played.episodes.len();
         let row = ValidationRow {
             episode: trainer.episodes_done(),
             env_steps: trainer.env_steps(),
             score: played.metrics.average_score.mean,
             success: played.metrics.probability_of_success.mean,
+            played: (count < validation.episodes).then_some(count as u32),
+            steps: Some(played.episodes.iter().map(|e| u64::from(e.length)).sum()),
         };
-        if best_check(checks).is_none_or(|best| row.score > best.score) {
+        if row.is_full() && best_check(checks).is_none_or(|best| row.score > best.score) {
             trainer.save_policy(&seed_dir.join(trainer.best_file()))?;
         }
         checks.push(row);
@@ -710,11 +728,14 @@ impl Run {
     }
 }
 
-/// The check with the best score (the first of equals): the one whose
-/// policy a run that selects its best-validated weights is evaluated with.
+/// The full check with the best score (the first of equals): the one
+/// whose policy a run that selects its best-validated weights is evaluated
+/// with. A check that racing stopped early is never the best: its score is
+/// over its first episodes only.
 pub fn best_check(checks: &[ValidationRow]) -> Option<&ValidationRow> {
     checks
         .iter()
+        .filter(|c| c.is_full())
         .fold(None, |best: Option<&ValidationRow>, c| match best {
             Some(b) if b.score >= c.score => Some(b),
             _ => Some(c),

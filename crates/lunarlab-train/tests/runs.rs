@@ -171,6 +171,116 @@ fn validation_checks_and_the_best_policy_survive_an_interrupt() {
     }
 }
 
+/// Racing checks: some stop early and say how many episodes they played,
+/// only full checks are ever the best (and selected), and a run stopped
+/// between checks resumes to the same checks, best policy and evaluation.
+#[test]
+fn racing_checks_stop_early_select_a_full_check_and_resume_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    for algo in ["q-learning", "dqn"] {
+        // With z = 0 a check stops as soon as its mean after two episodes
+        // is below the best: short random-ish episodes make that common.
+        let c = config(
+            algo,
+            &[
+                "episodes=16",
+                "env.max_episode_steps=60",
+                "stop.rule=budget",
+                "validation.every=1",
+                "validation.episodes=6",
+                "validation.select=best-validated",
+                "validation.race.first=2",
+                "validation.race.z=0.0",
+            ],
+        );
+        let whole = create(dir.path(), &format!("{algo}-race"), &c, Existing::Refuse);
+        assert_eq!(train(&whole, &|| false), Some(vec![16, 16]));
+        for seed in [0, 1] {
+            let checks = whole.validation(seed).unwrap();
+            assert_eq!(checks.len(), 16, "{algo}");
+            assert!(checks[0].is_full(), "the first check has nothing to race");
+            assert!(
+                checks.iter().any(|c| !c.is_full()),
+                "{algo} seed {seed}: no check raced: {checks:?}"
+            );
+            for c in checks.iter().filter(|c| !c.is_full()) {
+                assert!((2..6).contains(&c.played.unwrap()), "{c:?}");
+            }
+            let result = whole.result(seed).unwrap();
+            let selected = result.selected.unwrap();
+            assert!(selected.is_full());
+            assert_eq!(Some(&selected), lunarlab_train::best_check(&checks));
+            assert!(checks
+                .iter()
+                .filter(|c| c.is_full())
+                .all(|c| c.score <= selected.score));
+        }
+        let cut = create(
+            dir.path(),
+            &format!("{algo}-race-cut"),
+            &c,
+            Existing::Refuse,
+        );
+        let asked = AtomicUsize::new(0);
+        let interrupt = || asked.fetch_add(1, Ordering::SeqCst) >= 11;
+        assert_eq!(train(&cut, &interrupt), None);
+        let reopened = Run::open(cut.path()).unwrap();
+        assert_eq!(train(&reopened, &|| false), Some(vec![16, 16]));
+        let best_file = if algo == "dqn" {
+            "best.safetensors"
+        } else {
+            "best.bin"
+        };
+        for seed in [0, 1] {
+            let files = [
+                best_file,
+                "validation.csv",
+                "validation.jsonl",
+                "result.json",
+                "checkpoint.bin",
+            ];
+            same_files(&whole, &cut, seed, &files);
+        }
+    }
+}
+
+/// Racing only saves episodes: a configuration that races, but whose race
+/// never stops a check (z so large no bound falls below the best), trains
+/// and selects exactly as full checks do.
+#[test]
+fn a_race_that_never_stops_is_the_full_schedule() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = [
+        "episodes=8",
+        "env.max_episode_steps=50",
+        "stop.rule=budget",
+        "validation.every=2",
+        "validation.episodes=4",
+        "validation.select=best-validated",
+    ];
+    let mut racing = base.to_vec();
+    racing.extend(["validation.race.first=3", "validation.race.z=10.0"]);
+    let full = create(dir.path(), "full", &config("dqn", &base), Existing::Refuse);
+    let raced = create(
+        dir.path(),
+        "raced",
+        &config("dqn", &racing),
+        Existing::Refuse,
+    );
+    train(&full, &|| false).unwrap();
+    train(&raced, &|| false).unwrap();
+    for seed in [0, 1] {
+        assert!(raced.validation(seed).unwrap().iter().all(|c| c.is_full()));
+        let files = [
+            "best.safetensors",
+            "validation.jsonl",
+            "result.json",
+            "checkpoint.bin",
+        ];
+        same_files(&full, &raced, seed, &files);
+    }
+}
+
 #[test]
 fn the_env_step_and_validated_stops_end_where_they_say() {
     let dir = tempfile::tempdir().unwrap();
