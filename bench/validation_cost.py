@@ -3,12 +3,13 @@
 same training without its validation checks, side by side in one run.
 
 For each family it times `lunarlab train --protocol lunarlab` on one seed
-(the protocol's budgets by default) with its `[validation]` and with
-`validation.every=0`, three times each, and prints the medians and the
-ratio. Training is the same either way (validation plays its own episodes
+(the protocol's budgets by default) with its `[validation]`, with every
+check played in full (`validation.race=false`, the schedule before racing)
+and with `validation.every=0`, three times each, and prints the medians and
+the ratios. Training is the same either way (validation plays its own episodes
 and touches no training state), so the difference is the checks alone.
 
-    python3 bench/validation_cost.py            # both families, about 12 minutes
+    python3 bench/validation_cost.py            # both families, about 18 minutes
     python3 bench/validation_cost.py --runs 1 --dqn-steps 150000
 
 Run it while nothing else heavy runs: the machine has 2 cores.
@@ -39,6 +40,9 @@ def cases(dqn_steps: int, tabular_episodes: int) -> list[tuple[str, str, list[st
         ),
     ]
 WITHOUT = ["validation.every=0", "validation.select=final"]
+# Every check played in full (the schedule before racing), whatever the
+# protocol file says about racing.
+FULL = ["validation.race=false"]
 
 
 def timed_train(preset: str, sets: list[str]) -> float:
@@ -64,15 +68,22 @@ def main() -> int:
     args = parser.parse_args()
     subprocess.run(["cargo", "build", "--release", "-q", "-p", "lunarlab-cli"], cwd=ROOT, check=True)
     print(f"load average at start: {os.getloadavg()[0]:.2f}")
-    print("| training | with validation (s) | without (s) | validation / training |")
-    print("| --- | ---: | ---: | ---: |")
+    print(
+        "| training | protocol's validation (s) | full checks (s) | without (s) "
+        "| protocol's validation / training | full checks / training |"
+    )
+    print("| --- | ---: | ---: | ---: | ---: | ---: |")
     for label, preset, budget in cases(args.dqn_steps, args.tabular_episodes):
-        with_checks, without = [], []
+        protocol, full, without = [], [], []
         for _ in range(args.runs):
-            with_checks.append(timed_train(preset, budget))
+            protocol.append(timed_train(preset, budget))
+            full.append(timed_train(preset, budget + FULL))
             without.append(timed_train(preset, budget + WITHOUT))
-        on, off = statistics.median(with_checks), statistics.median(without)
-        print(f"| {label} | {on:.2f} | {off:.2f} | {100 * (on - off) / off:.1f}% |")
+        on, all_, off = (statistics.median(t) for t in (protocol, full, without))
+        print(
+            f"| {label} | {on:.2f} | {all_:.2f} | {off:.2f} | {100 * (on - off) / off:.1f}% "
+            f"| {100 * (all_ - off) / off:.1f}% |"
+        )
     return 0
 
 

@@ -9,7 +9,7 @@ can be replayed on them: which checks it stops and after how many episodes,
 the validation env steps it saves, and which check it selects (the best
 full one) against the one full checks select.
 
-    python3 scripts/validation-race-sim.py trace-100.csv trace-101.csv
+    python3 scripts/validation-race-sim.py results/validation/data/trace-dqn-10[01].csv
 
 Prints, per rule, the validation env steps played as a share of the full
 schedule's and of training's, the checks raced out, the checks raced out
@@ -19,6 +19,7 @@ check's full 20-episode score under racing and under full checks.
 
 from __future__ import annotations
 
+import argparse
 import csv
 import math
 import sys
@@ -103,21 +104,36 @@ def replay(checks, stops, floor=-math.inf):
     return played, full_steps, raced, lost, best, rows
 
 
-PAIRED = False
-
-
 def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("traces", nargs="+")
+    parser.add_argument("--first", type=int, nargs="+", default=[4, 5, 6])
+    parser.add_argument("--z", type=float, nargs="+", default=[1.5, 2.0, 2.5, 3.0])
+    parser.add_argument(
+        "--floor",
+        type=float,
+        nargs="+",
+        default=[-math.inf],
+        help="also race against at least this score (a variant, not implemented)",
+    )
+    parser.add_argument("--paired", action="store_true", help="also the paired variant")
+    args = parser.parse_args()
     traces = {}
-    for path in sys.argv[1:]:
+    for path in args.traces:
         traces.update(load(path))
-    rules = [("full", None, -math.inf)]
-    for floor in (-math.inf, 0.0, 50.0, 100.0, 150.0):
-        for first in (4, 5, 6):
-            for z in (1.5, 2.0, 2.5, 3.0):
-                rules.append((f"n0={first} z={z} floor={floor}", unpaired(first, z), floor))
-                if PAIRED:
-                    rules.append((f"paired n0={first} z={z} floor={floor}", paired(first, z), floor))
-    print("| rule | val steps / full | val steps / training | checks raced | lost | selected full score per seed (full schedule's) | steps to 200 per seed |")
+    rules = [("full checks", None, -math.inf)]
+    for floor in args.floor:
+        for first in args.first:
+            for z in args.z:
+                tail = "" if floor == -math.inf else f" floor={floor:g}"
+                rules.append((f"first={first} z={z}{tail}", unpaired(first, z), floor))
+                if args.paired:
+                    rules.append((f"paired first={first} z={z}{tail}", paired(first, z), floor))
+    print(
+        "| rule | validation steps / full checks' | validation steps / training | checks raced "
+        "| raced that would have been the best | selected check per seed: full score @ episode "
+        "| env steps to a check of 200 per seed |"
+    )
     print("| --- | ---: | ---: | ---: | ---: | --- | --- |")
     for name, rule, floor in rules:
         tot_played = tot_full = tot_train = tot_raced = tot_lost = tot_checks = 0
@@ -130,11 +146,11 @@ def main() -> int:
             tot_raced += raced
             tot_lost += lost
             tot_checks += len(checks)
-            chosen.append(f"{checks[best][4]:.1f}@{checks[best][0]}")
-            to200.append(next((s for s, v in rows if v >= 200), None))
+            chosen.append(f"{checks[best][4]:.1f} @ {checks[best][0]}")
+            to200.append(str(next((s for s, v in rows if v >= 200), "never")))
         print(
             f"| {name} | {tot_played / tot_full:.3f} | {tot_played / tot_train:.3f} | "
-            f"{tot_raced}/{tot_checks} | {tot_lost} | {' '.join(chosen)} | {to200} |"
+            f"{tot_raced}/{tot_checks} | {tot_lost} | {', '.join(chosen)} | {', '.join(to200)} |"
         )
     return 0
 

@@ -164,4 +164,16 @@ mod tests {
             assert!(err.contains(&part), "{part} missing from: {err}");
         }
     }
+
+    #[test]
+    fn a_check_written_before_racing_loads_as_a_full_check() {
+        let old = r#"{"episode":30,"env_steps":2746,"score":-304.0,"success":0.0}"#;
+        let row: ValidationRow = serde_json::from_str(old).unwrap();
+        assert!(row.is_full());
+        assert_eq!((row.played, row.steps), (None, None));
+        let raced = r#"{"episode":60,"env_steps":6008,"score":-573.2,"success":0.0,"played":5,"steps":812}"#;
+        let row: ValidationRow = serde_json::from_str(raced).unwrap();
+        assert!(!row.is_full());
+        assert_eq!((row.played, row.steps), (Some(5), Some(812)));
+    }
 }

@@ -218,6 +218,24 @@ pub struct Validation {
     pub race: Option<Race>,
 }
 
+/// `validation.race = true` races with the default constants and `false`
+/// plays every check in full, so `--set validation.race=false` turns off
+/// the racing a protocol file sets; a table is left as it is.
+fn race_switch(mut validation: Value) -> Value {
+    if let Some(table) = validation.as_table_mut() {
+        match table.get("race") {
+            Some(Value::Boolean(true)) => {
+                table.insert("race".into(), Value::Table(Table::new()));
+            }
+            Some(Value::Boolean(false)) => {
+                table.remove("race");
+            }
+            _ => {}
+        }
+    }
+    validation
+}
+
 /// The `[validation.race]` table: how a check races the best one.
 ///
 /// A check plays its episodes in their fixed order. After its first
@@ -545,7 +563,7 @@ impl RunConfig {
             source: Box::new(source),
         };
         let validation: Validation = match table.remove("validation") {
-            Some(value) => value
+            Some(value) => race_switch(value)
                 .try_into()
                 .map_err(|e: toml::de::Error| TrainError::Toml {
                     origin: format!("{origin}, [validation]"),
@@ -949,6 +967,15 @@ mod tests {
         assert!(!off.to_toml().contains("race"), "{}", off.to_toml());
         let on = with(&["validation.every=5", "validation.race.first=3"]);
         assert_eq!(on.validation.race, Some(race(3, 2.0)));
+        // true races with the defaults, false turns a set race off again.
+        let yes = with(&["validation.every=5", "validation.race=true"]);
+        assert_eq!(yes.validation.race, Some(Race::default()));
+        let no = with(&[
+            "validation.every=5",
+            "validation.race.z=3",
+            "validation.race=false",
+        ]);
+        assert_eq!(no, off);
         assert_eq!(RunConfig::from_toml(&on.to_toml(), "again").unwrap(), on);
         // A configuration written before racing existed reads as off.
         let old = off.to_toml();

@@ -244,6 +244,62 @@ fn racing_checks_stop_early_select_a_full_check_and_resume_bit_for_bit() {
     }
 }
 
+/// A run folder written before checks recorded the episodes they played
+/// and their env steps (its validation rows lack both) resumes, and its old
+/// checks count as the full checks they were.
+#[test]
+fn a_run_whose_checks_predate_racing_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = config(
+        "q-learning",
+        &[
+            "episodes=8",
+            "env.max_episode_steps=50",
+            "stop.rule=budget",
+            "validation.every=2",
+            "validation.episodes=3",
+            "validation.select=best-validated",
+        ],
+    );
+    let whole = create(dir.path(), "whole", &c, Existing::Refuse);
+    train(&whole, &|| false).unwrap();
+    let cut = create(dir.path(), "cut", &c, Existing::Refuse);
+    let asked = AtomicUsize::new(0);
+    assert_eq!(
+        train(&cut, &|| asked.fetch_add(1, Ordering::SeqCst) >= 5),
+        None
+    );
+    for seed in [0, 1] {
+        let path = cut.path().join(format!("seed-{seed}/validation.jsonl"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let old: String = text
+            .lines()
+            .map(|line| {
+                let cut_at = line.find(",\"played\"").unwrap();
+                format!("{}}}\n", &line[..cut_at])
+            })
+            .collect();
+        assert!(!old.contains("played") && !old.is_empty());
+        std::fs::write(&path, old).unwrap();
+    }
+    let reopened = Run::open(cut.path()).unwrap();
+    assert_eq!(train(&reopened, &|| false), Some(vec![8, 8]));
+    for seed in [0, 1] {
+        let scores = |run: &Run| -> Vec<(u64, f64)> {
+            let checks = run.validation(seed).unwrap();
+            assert!(checks.iter().all(|c| c.is_full()));
+            checks.iter().map(|c| (c.episode, c.score)).collect()
+        };
+        assert_eq!(scores(&whole), scores(&reopened));
+        // The same weights selected and evaluated; the old selected row
+        // just does not know its steps.
+        same_files(&whole, &reopened, seed, &["best.bin", "checkpoint.bin"]);
+        let (a, b) = (whole.result(seed).unwrap(), reopened.result(seed).unwrap());
+        assert_eq!(a.evaluation, b.evaluation);
+        assert_eq!(a.selected.map(|c| c.episode), b.selected.map(|c| c.episode));
+    }
+}
+
 /// Racing only saves episodes: a configuration that races, but whose race
 /// never stops a check (z so large no bound falls below the best), trains
 /// and selects exactly as full checks do.
