@@ -100,7 +100,8 @@ def run(folder: Path) -> dict[int, dict]:
 
 
 def trace_cost(paths: list[str]) -> tuple[int, int, int]:
-    """(validation steps, training steps, seeds) of full-check traces."""
+    """(validation steps, training steps, seeds) of full-check traces: the
+    report's data does not record what a check played."""
     val, train = 0, defaultdict(int)
     for path in paths:
         with open(path, newline="") as f:
@@ -115,11 +116,14 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--today", type=Path, default=Path("results/full/data"))
     parser.add_argument("--experiment", default="lunarlab-dqn")
+    parser.add_argument(
+        "--today-label", default="today: full checks of 20, every 30", help="the first row's name"
+    )
     parser.add_argument("--run", action="append", default=[], help="LABEL=FOLDER of a candidate")
     parser.add_argument("--trace", action="append", default=[], help="a full-check trace, for today's cost")
     parser.add_argument("--csv", type=Path, help="write per-seed rows here")
     args = parser.parse_args()
-    rows = [("today: full checks of 20, every 30", today(args.today, args.experiment))]
+    rows = [(args.today_label, today(args.today, args.experiment))]
     for item in args.run:
         label, folder = item.split("=", 1)
         rows.append((label, run(Path(folder))))
@@ -141,7 +145,7 @@ def main() -> int:
             cost_text = f"{cost:.3f}"
         elif args.trace:
             val, train, n = trace_cost(args.trace)
-            cost_text = f"{val / train:.3f} (full traces of {n} other seeds)"
+            cost_text = f"{val / train:.3f} (full-check traces of {n} seeds)"
         else:
             cost_text = "not recorded"
         print(

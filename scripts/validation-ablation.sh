@@ -1,50 +1,60 @@
 #!/usr/bin/env bash
 # The validation ablation (issue 21, item 2): racing validation checks
-# against today's schedule (greedy checks of 20 episodes every 30 training
-# episodes, all played), on plain DQN under `--protocol lunarlab`, training
-# seeds 0..9. Today's schedule is the committed results/full (experiment
-# `lunarlab-dqn`): plain DQN trains the same bits under either schedule,
-# since a check touches no training state, so only the candidates train.
-# An interrupted run resumes where it stopped.
+# against today's schedule (every check plays all its episodes), under
+# `--protocol lunarlab`: plain DQN on training seeds 0..9, Table 1
+# Q-learning on 0..4. Today's schedule is the committed results/full
+# (experiments `lunarlab-dqn`, `lunarlab-q-learning`): these agents train
+# the same bits under either schedule, since a check touches no training
+# state, so only the candidates train. An interrupted run resumes.
 #
-#   bash scripts/validation-ablation.sh [OUT]     # about 1 h on 2 shared cores
+#   bash scripts/validation-ablation.sh [OUT]     # about 1.5 h on 2 shared cores
 #
 # Steps:
-#   1. full-check traces of training seeds 100 and 101 (never a test
-#      episode), on which the racing constants were chosen:
-#        python3 scripts/validation-race-sim.py OUT/trace-dqn-10[01].csv
-#   2. the candidates on seeds 0..9 (SEEDS overrides):
-#        race       validation.race.first=5, validation.race.z=2, every 30
-#        race-60    the same, every 60 training episodes
-#   3. the table: scripts/validation-ablation.py (results/validation/README.md).
+#   1. full-check traces (every episode of every check) of training seeds
+#      100 and 101, never a test episode, on which the racing constants
+#      were chosen (scripts/validation-race-sim.py replays racing rules on
+#      them exactly); and of seeds 0..3, today's cost on the ablation's
+#      own seeds and a check that the code keeps results/full's bits.
+#   2. the candidates: racing (first 5, z 2) every 30 training episodes,
+#      the same every 60, and the tabular protocol's with racing.
+#   3. the tables (results/validation/README.md).
 set -euo pipefail
 out=${1:-runs/validation}
 bin=${LUNARLAB:-target/release/lunarlab}
 trace=${TRACE:-target/release/examples/validation_trace}
-seeds=${SEEDS:-0..10}
 mkdir -p "$out"
 cargo build --release -q -p lunarlab-cli
 cargo build --release -q -p lunarlab-train --example validation_trace
-for preset in dqn table1-q-learning; do
-  for seed in 100 101; do
-    csv="$out/trace-$preset-$seed.csv"
-    [ -f "$csv" ] || nice -n 10 "$trace" "$preset" "$seed" "$csv"
-  done
+for job in dqn:100 dqn:101 table1-q-learning:100 table1-q-learning:101 dqn:0 dqn:1 dqn:2 dqn:3; do
+  preset=${job%:*} seed=${job#*:}
+  csv="$out/trace-$preset-$seed.csv"
+  [ -f "$csv" ] || nice -n 10 "$trace" "$preset" "$seed" "$csv" | tee "$out/trace-$preset-$seed.txt"
 done
 train() {
-  local name=$1
-  shift
+  local name=$1 preset=$2 seeds=$3
+  shift 3
   if [ -f "$out/$name/run.toml" ]; then
     nice -n 10 "$bin" train --resume "$out/$name" --jobs 2
   else
-    nice -n 10 "$bin" train --preset dqn --protocol lunarlab --seeds "$seeds" --jobs 2 \
+    nice -n 10 "$bin" train --preset "$preset" --protocol lunarlab --seeds "$seeds" --jobs 2 \
       --set validation.race.first=5 --set validation.race.z=2.0 "$@" --out "$out/$name"
   fi
 }
-train race --set validation.every=30
-train race-60 --set validation.every=60
+train race dqn 0..10 --set validation.every=30
+train race-60 dqn 0..10 --set validation.every=60
+train tabular-race table1-q-learning 0..5
+python3 scripts/validation-race-sim.py "$out"/trace-dqn-10[01].csv --paired
+python3 scripts/validation-race-sim.py "$out"/trace-dqn-10[01].csv --first 5 --z 2.0 --floor 100
+python3 scripts/validation-race-sim.py "$out"/trace-table1-q-learning-10[01].csv --first 5 --z 2.0
 python3 scripts/validation-ablation.py --today results/full/data \
   --run "racing (first 5, z 2), every 30=$out/race" \
   --run "racing (first 5, z 2), every 60=$out/race-60" \
-  --trace "$out/trace-dqn-100.csv" --trace "$out/trace-dqn-101.csv" \
-  --csv "$out/ablation-seeds.csv"
+  --trace "$out"/trace-dqn-0.csv --trace "$out"/trace-dqn-1.csv \
+  --trace "$out"/trace-dqn-2.csv --trace "$out"/trace-dqn-3.csv \
+  --csv "$out/ablation-dqn.csv"
+python3 scripts/validation-ablation.py --today results/full/data --experiment lunarlab-q-learning \
+  --today-label "today: full checks of 10, every 200" \
+  --run "racing (first 5, z 2), every 200=$out/tabular-race" \
+  --trace "$out/trace-table1-q-learning-100.csv" --trace "$out/trace-table1-q-learning-101.csv" \
+  --csv "$out/ablation-tabular.csv"
+python3 scripts/validation-curves.py results/full/data lunarlab-dqn "$out/race"

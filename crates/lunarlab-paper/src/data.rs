@@ -122,16 +122,25 @@ pub(super) fn summary_csv(report: &Report) -> String {
     out
 }
 
-/// Every greedy validation check of every seed, as CSV.
+/// Every greedy validation check of every seed, as CSV. `played` is the
+/// validation episodes the check played: all of them, or fewer when racing
+/// stopped it early (its score and success are then over those only).
 pub(super) fn validation_csv(r: &Reproduction) -> String {
-    let mut out = String::from("experiment,seed,episode,env_steps,score,success\n");
+    let mut out = String::from("experiment,seed,episode,env_steps,score,success,played\n");
     for o in &r.outcomes {
+        let all = o.config().validation.episodes;
         for (result, checks) in o.results.iter().zip(&o.validation) {
             for c in checks {
                 writeln!(
                     out,
-                    "{},{},{},{},{},{}",
-                    o.experiment.id, result.seed, c.episode, c.env_steps, c.score, c.success
+                    "{},{},{},{},{},{},{}",
+                    o.experiment.id,
+                    result.seed,
+                    c.episode,
+                    c.env_steps,
+                    c.score,
+                    c.success,
+                    c.played.map_or(all, |p| p as usize)
                 )
                 .expect("writing to a String cannot fail");
             }

@@ -738,7 +738,8 @@ pub fn build(r: &Reproduction) -> Report {
                 paragraph(
                     "Every number on this page was computed by this run of lunarlab reproduce from the runs under runs/. \
                      The raw data is beside it: data/training-episodes.csv.gz (every training episode of every seed, \
-                     gzip-compressed), data/validation-checks.csv (every greedy validation check during training), \
+                     gzip-compressed), data/validation-checks.csv (every greedy validation check during training, with the validation \
+                     episodes it played: fewer than all when racing stopped it early), \
                      data/evaluation-episodes.csv (every held-out episode), data/summary.csv (every measured table \
                      cell, with its interval and the paper's value) and results.json (this report as data). \
                      The plan, with any --seeds applied:",

@@ -297,12 +297,15 @@ impl Race {
         mean + self.z * (var / count * left).sqrt() < target
     }
 
-    fn validate(&self, episodes: usize) -> Result<(), TrainError> {
-        if !(2..episodes).contains(&self.first) {
+    /// A `first` of `validation.episodes` or more is allowed and stops no
+    /// check, so that a protocol file's racing composes with a smaller
+    /// `validation.episodes` set over it (a test's tiny runs).
+    fn validate(&self) -> Result<(), TrainError> {
+        if !(2..=10_000).contains(&self.first) {
             return Err(TrainError::Range {
                 key: "validation.race.first",
                 value: self.first.to_string(),
-                allowed: "2 to validation.episodes - 1 (a check needs two episodes for a spread, and one left to save)",
+                allowed: "2 to 10000 (a check needs two episodes for a spread)",
             });
         }
         if !(self.z.is_finite() && self.z >= 0.0 && self.z <= 10.0) {
@@ -356,15 +359,11 @@ impl Validation {
                 allowed: "\"best-validated\" only with validation.every >= 1",
             });
         }
+        // A race without checks (every = 0) is allowed and does nothing, as
+        // `episodes` is: `--set validation.every=0` over a protocol file
+        // that races turns validation off without a second key.
         if let Some(race) = &self.race {
-            if !self.is_on() {
-                return Err(TrainError::Range {
-                    key: "validation.race",
-                    value: "a table".into(),
-                    allowed: "only with validation.every >= 1",
-                });
-            }
-            race.validate(self.episodes)?;
+            race.validate()?;
         }
         Ok(())
     }
@@ -923,8 +922,10 @@ mod tests {
         // A partial mean at or above the target never stops, whatever z.
         let good = [210.0, 230.0, 190.0, 250.0, 220.0];
         assert!(!race(2, 0.0).stops(&good, 20, 220.0));
-        // A finished check is never stopped (it is a full check).
+        // A finished check is never stopped (it is a full check), nor one
+        // of fewer episodes than `first`.
         assert!(!race(2, 2.0).stops(&[-100.0; 20], 20, 200.0));
+        assert!((0..10).all(|n| !race(10, 0.0).stops(&[-100.0; 10][..n], 10, 200.0)));
     }
 
     /// The bound is statistical, not a guarantee: a check whose first
@@ -1004,10 +1005,10 @@ mod tests {
                 "2 to",
             ),
             (
-                vec![on, "validation.episodes=8", "validation.race.first=8"],
+                vec![on, "validation.race.first=20000"],
                 "validation.race.first",
-                "= 8",
-                "validation.episodes - 1",
+                "= 20000",
+                "2 to 10000",
             ),
             (
                 vec![on, "validation.race.z=-1.0"],
@@ -1021,12 +1022,6 @@ mod tests {
                 "= NaN",
                 "0 to 10",
             ),
-            (
-                vec!["validation.race.first=3"],
-                "validation.race",
-                "a table",
-                "every >= 1",
-            ),
         ] {
             let e = err(&sets);
             assert!(
@@ -1036,6 +1031,18 @@ mod tests {
         }
         let e = err(&[on, "validation.race.n0=3"]);
         assert!(e.contains("n0") && e.contains("[validation]"), "{e}");
+        // Validation off over a protocol that races is not an error.
+        let sets = [
+            "validation.race=true".to_string(),
+            "validation.every=0".to_string(),
+        ];
+        let off = resolve(&Overrides {
+            algo: Some("dqn"),
+            sets: &sets,
+            ..Overrides::default()
+        })
+        .unwrap();
+        assert!(!off.validation.is_on());
     }
 
     /// The error and its causes, joined as the command line prints them.
