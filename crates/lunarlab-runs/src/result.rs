@@ -98,10 +98,32 @@ pub struct ValidationRow {
     pub episode: u64,
     /// Training environment steps done when it ran.
     pub env_steps: u64,
-    /// Mean score over the validation episodes.
+    /// Mean score over the validation episodes it played.
     pub score: f64,
     /// Fraction of them scoring at least 200.
     pub success: f64,
+    /// Validation episodes played when racing (`[validation.race]`)
+    /// stopped the check before its last one, because it could no longer
+    /// plausibly beat the best full check; then `score` and `success` are
+    /// over these first episodes only, and the check can never be the
+    /// best. Empty (`None`) for a check that played every episode, as
+    /// every check did before racing existed, so older files load as full
+    /// checks.
+    #[serde(default)]
+    pub played: Option<u32>,
+    /// Environment steps the check's episodes took: what it cost, in a
+    /// measure that does not depend on the machine (`None` in files
+    /// written before it was recorded).
+    #[serde(default)]
+    pub steps: Option<u64>,
+}
+
+impl ValidationRow {
+    /// Whether the check played every validation episode (only such a
+    /// check can be the best, and so be selected).
+    pub fn is_full(&self) -> bool {
+        self.played.is_none()
+    }
 }
 
 #[cfg(test)]
@@ -141,5 +163,17 @@ mod tests {
         ] {
             assert!(err.contains(&part), "{part} missing from: {err}");
         }
+    }
+
+    #[test]
+    fn a_check_written_before_racing_loads_as_a_full_check() {
+        let old = r#"{"episode":30,"env_steps":2746,"score":-304.0,"success":0.0}"#;
+        let row: ValidationRow = serde_json::from_str(old).unwrap();
+        assert!(row.is_full());
+        assert_eq!((row.played, row.steps), (None, None));
+        let raced = r#"{"episode":60,"env_steps":6008,"score":-573.2,"success":0.0,"played":5,"steps":812}"#;
+        let row: ValidationRow = serde_json::from_str(raced).unwrap();
+        assert!(!row.is_full());
+        assert_eq!((row.played, row.steps), (Some(5), Some(812)));
     }
 }

@@ -35,7 +35,7 @@ mod schedule;
 mod trainer;
 
 pub use config::{
-    family_of, leading_comment, preset, resolve, AgentConfig, Family, Overrides, Protocol,
+    family_of, leading_comment, preset, resolve, AgentConfig, Family, Overrides, Protocol, Race,
     RunConfig, Select, StopKind, StopRule, Validation, ALGORITHMS, PRESETS,
 };
 pub use error::TrainError;
