@@ -2,10 +2,11 @@
 //! the paper's vanishing-bias heuristic, on a small hand-written CPU MLP.
 //!
 //! * [`Mlp`]: fully connected ReLU network (8 -> 256 -> 128 -> 64 -> 4 by
-//!   default) with manual backprop on our own AVX-512 matrix products (bias,
-//!   ReLU and the ReLU mask fused in; the same bits as `matrixmultiply`'s
-//!   sgemm, which remains the fallback on other CPUs), all buffers
-//!   preallocated; [`Adam`] and [`soft_update`].
+//!   default) with manual backprop on our own AVX-512 and AVX2 matrix
+//!   products (bias, ReLU and the ReLU mask fused in; the same bits as
+//!   `matrixmultiply`'s sgemm, which remains the portable path), all
+//!   buffers preallocated; [`Adam`] and [`soft_update`]. [`KernelPath`]
+//!   says which path runs, chosen once per process.
 //! * [`TargetRule`]: the only difference between the agents, applied by
 //!   [`td_targets`]. Every rule bootstraps through `(1 - terminated)`: a
 //!   time-limit truncation is not terminal. (The paper's base code used
