@@ -154,6 +154,19 @@ fn on_grid(checks: &[ValidationRow], budget: u64) -> Vec<f64> {
         .collect()
 }
 
+/// How a row's checks race, for a caption: a raced check enters the curve
+/// with its partial mean, which is biased low.
+fn race_note(o: &Outcome) -> String {
+    match o.config().validation.race {
+        Some(race) => format!(
+            " Checks race (first {}, z {}): a check that can no longer beat the best full check stops and \
+             enters the curve with its partial mean, which is biased low; steps to 200 are unchanged by it.",
+            race.first, race.z
+        ),
+        None => String::new(),
+    }
+}
+
 /// The env-step budget of an outcome's runs.
 fn step_budget(o: &Outcome) -> u64 {
     o.config().stop.env_steps
@@ -636,12 +649,13 @@ fn speed_table(r: &Reproduction) -> Option<Table> {
         caption: "Learning speed: greedy validation score against env steps".into(),
         basis: format!(
             "lunarlab protocol, {} env steps per run. Mean validation score: the area under the greedy validation \
-             curve ({} validation episodes from reset seed 2^39) divided by the budget. Steps to 200: env steps \
-             until a check scores 200, counted at the budget for seeds that never did (censored). Means across \
-             seeds with 95% bootstrap intervals. The swept constants were chosen on these same validation \
+             curve ({} validation episodes from reset seed 2^39) divided by the budget.{} Steps to 200: env \
+             steps until a check scores 200, counted at the budget for seeds that never did (censored). Means \
+             across seeds with 95% bootstrap intervals. The swept constants were chosen on these same validation \
              episodes (with other training seeds), so the comparison leans their way, if anything.",
             step_budget(o),
             o.config().validation.episodes,
+            race_note(o),
         ),
         columns: columns(
             "Agent",
