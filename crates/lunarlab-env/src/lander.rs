@@ -459,3 +459,85 @@ fn vec2(x: f64, y: f64) -> b2::Vec2 {
         y: y as f32,
     }
 }
+
+/// One Box2D body's kinematic state, as Box2D's float32s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyState {
+    /// Centre of the body (`body.position`).
+    pub position: (f32, f32),
+    /// Rotation in radians (`body.angle`).
+    pub angle: f32,
+    /// `body.linearVelocity`.
+    pub linear_velocity: (f32, f32),
+    /// `body.angularVelocity`.
+    pub angular_velocity: f32,
+}
+
+/// The state gymnasium's `LunarLander` keeps in public attributes, with the
+/// same values (see [`LunarLander::public_state`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PublicState {
+    /// `wind_idx` and `torque_idx`: `None` when wind is disabled (gymnasium
+    /// never sets them then).
+    pub wind_idx: Option<i64>,
+    /// See `wind_idx`.
+    pub torque_idx: Option<i64>,
+    /// `game_over`: the hull touched the ground (sticky until reset).
+    pub game_over: bool,
+    /// `prev_shaping`: the shaping of the last step (`reset` steps once, so
+    /// it is set from the first observation on).
+    pub prev_shaping: Option<f64>,
+    /// `helipad_x1`: `chunk_x[CHUNKS / 2 - 1]`.
+    pub helipad_x1: f64,
+    /// `helipad_x2`: `chunk_x[CHUNKS / 2 + 1]`.
+    pub helipad_x2: f64,
+    /// `helipad_y`: `H / 4` (the ground under the pad is at 0.99 of it).
+    pub helipad_y: f64,
+    /// Gymnasium's local `chunk_x`: x of the 11 terrain points.
+    pub terrain_x: [f64; CHUNKS],
+    /// Gymnasium's local `smooth_y`: heights of the 11 terrain points (the
+    /// ends of the moon's edge fixtures and of `sky_polys`).
+    pub terrain_y: [f64; CHUNKS],
+    /// `lander`: the hull.
+    pub lander: BodyState,
+    /// `legs[0]` (left) and `legs[1]` (right).
+    pub legs: [BodyState; 2],
+    /// `legs[i].ground_contact`.
+    pub ground_contact: [bool; 2],
+}
+
+impl LunarLander {
+    /// Gymnasium's public per-episode state, or `None` before the first
+    /// `reset`. Floats are the values gymnasium's attributes hold: Box2D's
+    /// float32s for bodies, float64 for the rest.
+    pub fn public_state(&self) -> Option<PublicState> {
+        let episode = self.episode.as_ref()?;
+        let physics = &episode.physics;
+        let body = |handle| {
+            let body = physics.world.body(handle);
+            let (p, v) = (body.position(), body.linear_velocity());
+            BodyState {
+                position: (p.x, p.y),
+                angle: body.angle(),
+                linear_velocity: (v.x, v.y),
+                angular_velocity: body.angular_velocity(),
+            }
+        };
+        let wind = self.config.enable_wind;
+        let terrain = &episode.terrain;
+        Some(PublicState {
+            wind_idx: wind.then_some(episode.wind_idx),
+            torque_idx: wind.then_some(episode.torque_idx),
+            game_over: physics.game_over(),
+            prev_shaping: episode.prev_shaping,
+            helipad_x1: terrain.chunk_x[CHUNKS / 2 - 1],
+            helipad_x2: terrain.chunk_x[CHUNKS / 2 + 1],
+            helipad_y: HELIPAD_Y,
+            terrain_x: terrain.chunk_x,
+            terrain_y: terrain.smooth_y,
+            lander: body(physics.hull),
+            legs: physics.legs.map(body),
+            ground_contact: physics.leg_contact(),
+        })
+    }
+}

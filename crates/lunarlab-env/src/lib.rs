@@ -31,7 +31,7 @@ pub use baseline::{BaselinePolicy, RANDOM_POLICY_SEED_OFFSET};
 pub use config::LunarLanderConfig;
 pub use error::EnvError;
 pub use heuristic::heuristic_action;
-pub use lander::{Action, LunarLander, Observation, Step, Termination};
+pub use lander::{Action, BodyState, LunarLander, Observation, PublicState, Step, Termination};
 /// Time spent inside Box2D, for measuring the environment's own overhead.
 #[cfg(feature = "profile")]
 pub use physics::profile;

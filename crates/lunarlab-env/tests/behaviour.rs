@@ -256,3 +256,52 @@ fn configs_out_of_gymnasiums_ranges_are_refused_with_the_field_named() {
         assert!(LunarLander::new(LunarLanderConfig { gravity, ..base }).is_ok());
     }
 }
+
+#[test]
+fn public_state_matches_the_observation_and_gymnasiums_definitions() {
+    use lunarlab_env::consts::{CHUNKS, FPS, H, W};
+    let mut env = LunarLander::new(LunarLanderConfig::default()).unwrap();
+    assert!(env.public_state().is_none());
+    let mut obs = env.reset(Some(3));
+    let mut state = env.public_state().unwrap();
+    assert_eq!((state.wind_idx, state.torque_idx), (None, None));
+    assert_eq!(state.helipad_y, H / 4.0);
+    assert_eq!(state.helipad_x1, state.terrain_x[CHUNKS / 2 - 1]);
+    assert_eq!(state.helipad_x2, state.terrain_x[CHUNKS / 2 + 1]);
+    assert_eq!(state.terrain_y[CHUNKS / 2], 0.99 * H / 4.0);
+    for _ in 0..2000 {
+        let lander = state.lander;
+        let x = (f64::from(lander.position.0) - W / 2.0) / (W / 2.0);
+        assert_eq!(obs[0], x as f32);
+        assert_eq!(
+            obs[2],
+            (f64::from(lander.linear_velocity.0) * (W / 2.0) / FPS) as f32
+        );
+        assert_eq!(obs[4], lander.angle);
+        assert_eq!(obs[6] == 1.0, state.ground_contact[0]);
+        assert_eq!(obs[7] == 1.0, state.ground_contact[1]);
+        assert!(state.prev_shaping.is_some());
+        let step = env.step(Action::Discrete(0)).unwrap();
+        obs = step.obs;
+        state = env.public_state().unwrap();
+        if step.termination == Some(lunarlab_env::Termination::Crashed) {
+            assert!(state.game_over);
+        }
+        if step.done() {
+            break;
+        }
+    }
+    let mut windy = LunarLander::new(LunarLanderConfig {
+        enable_wind: true,
+        ..LunarLanderConfig::default()
+    })
+    .unwrap();
+    windy.reset(Some(0));
+    let (w, t) = {
+        let s = windy.public_state().unwrap();
+        (s.wind_idx.unwrap(), s.torque_idx.unwrap())
+    };
+    windy.step(Action::Discrete(0)).unwrap();
+    let s = windy.public_state().unwrap();
+    assert_eq!((s.wind_idx, s.torque_idx), (Some(w + 1), Some(t + 1)));
+}
