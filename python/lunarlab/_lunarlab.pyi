@@ -39,6 +39,12 @@ class Lander:
     def _config_warnings(self) -> list[str]: ...
     def _rng_state(self) -> tuple[int, int, bool, int] | None: ...
     def _set_rng_state(self, state: int, inc: int, has_uint32: bool, uinteger: int) -> None: ...
+    def _public_state(self) -> dict[str, Any] | None:
+        """Gymnasium's public episode state, ``None`` before the first reset:
+        ``wind_idx``/``torque_idx`` (with wind only), ``game_over``,
+        ``prev_shaping``, ``helipad_x1/x2/y``, ``terrain_x``/``terrain_y``
+        (11 floats each), ``bodies`` (hull, left leg, right leg as
+        ``((x, y), angle, (vx, vy), omega)``) and ``ground_contact``."""
 
 class VectorLander:
     def __new__(

@@ -237,6 +237,44 @@ impl Lander {
         Ok(())
     }
 
+    /// Gymnasium's public episode state as a dict, or `None` before the
+    /// first reset (what `LunarLanderEnv`'s properties read). Keys:
+    /// `wind_idx`, `torque_idx` (only with wind), `game_over`,
+    /// `prev_shaping`, `helipad_x1`, `helipad_x2`, `helipad_y`, `terrain_x`,
+    /// `terrain_y`, `bodies` (hull, left leg, right leg: `((x, y), angle,
+    /// (vx, vy), omega)`) and `ground_contact`.
+    #[pyo3(name = "_public_state")]
+    fn public_state<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(s) = self.state()?.env.public_state() else {
+            return Ok(None);
+        };
+        let dict = PyDict::new(py);
+        if let (Some(wind), Some(torque)) = (s.wind_idx, s.torque_idx) {
+            dict.set_item("wind_idx", wind)?;
+            dict.set_item("torque_idx", torque)?;
+        }
+        dict.set_item("game_over", s.game_over)?;
+        dict.set_item("prev_shaping", s.prev_shaping)?;
+        dict.set_item("helipad_x1", s.helipad_x1)?;
+        dict.set_item("helipad_x2", s.helipad_x2)?;
+        dict.set_item("helipad_y", s.helipad_y)?;
+        dict.set_item("terrain_x", PyTuple::new(py, s.terrain_x)?)?;
+        dict.set_item("terrain_y", PyTuple::new(py, s.terrain_y)?)?;
+        let body = |b: lunarlab_env::BodyState| {
+            let f = f64::from;
+            (
+                (f(b.position.0), f(b.position.1)),
+                f(b.angle),
+                (f(b.linear_velocity.0), f(b.linear_velocity.1)),
+                f(b.angular_velocity),
+            )
+        };
+        let bodies = [body(s.lander), body(s.legs[0]), body(s.legs[1])];
+        dict.set_item("bodies", bodies)?;
+        dict.set_item("ground_contact", s.ground_contact)?;
+        Ok(Some(dict))
+    }
+
     /// Gymnasium's `_np_random_seed`.
     #[getter(_np_random_seed)]
     fn np_random_seed<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
