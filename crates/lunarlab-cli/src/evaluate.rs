@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use lunarlab_eval::EVAL_SEED_BASE;
-use lunarlab_train::Run;
+use lunarlab_train::{Run, EVALUATION};
 
 /// Examples shown by `lunarlab eval --help`.
 pub const EXAMPLES: &str = "Examples:
@@ -38,7 +38,7 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         );
     }
     let run = Run::open(&args.run)?;
-    let report = run.evaluate(
+    let report = run.evaluate_and_record(
         args.episodes as usize,
         EVAL_SEED_BASE + args.seed_offset,
         args.epsilon,
@@ -76,7 +76,6 @@ pub fn run(args: &EvalArgs) -> Result<()> {
             a.mean, a.mean_ci.0, a.mean_ci.1, a.iqm
         );
     }
-    run.dir().write_json("eval.json", &report)?;
-    eprintln!("wrote {}", run.path().join("eval.json").display());
+    eprintln!("wrote {}", run.path().join(EVALUATION).display());
     Ok(())
 }

@@ -109,8 +109,5 @@ fn describe(text: &str) -> String {
 
 /// The lunarlab version and the git commit this binary was built from.
 fn version() -> (String, String) {
-    (
-        env!("CARGO_PKG_VERSION").to_string(),
-        env!("LUNARLAB_GIT_COMMIT").to_string(),
-    )
+    lunarlab_version::version()
 }

@@ -7,8 +7,8 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use lunarlab_train::{
-    default_out, parse_seeds, resolve, train_all, Busy, Existing, Origin, Overrides, Protocol, Run,
-    RunSummary, Task, TrainOptions,
+    default_out, jobs_for, parse_seeds, resolve, Busy, Existing, Origin, Overrides, Protocol, Run,
+    RunSummary, TrainOptions,
 };
 
 use crate::interrupt;
@@ -144,10 +144,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     }
     let manifest = run.manifest();
     let seeds = run.seeds();
-    let jobs = args
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .clamp(1, seeds.len());
+    let jobs = jobs_for(args.jobs, seeds.len());
     eprintln!(
         "training {} (heuristic {}) on seeds {seeds:?} into {} ({jobs} at a time)",
         manifest.algo,
@@ -164,15 +161,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         // As many as a seed alone can use: train_all shares them out.
         threads_per_seed: lunarlab_train::threads_per_seed(1, 1),
     };
-    let tasks: Vec<Task> = seeds
-        .iter()
-        .map(|&seed| Task {
-            run: &run,
-            seed,
-            label: format!("seed {seed}"),
-        })
-        .collect();
-    let Some(results) = train_all(&tasks, jobs, &options)? else {
+    let Some(summary) = run.train(jobs, &options)? else {
         eprintln!(
             "interrupted after {:.0?}: checkpoints are in {}; resume with\n  lunarlab train --resume {}",
             progress.elapsed(),
@@ -181,7 +170,6 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         );
         std::process::exit(130);
     };
-    let summary = run.summarise(results)?;
     print_summary(&summary, progress.elapsed());
     Ok(())
 }

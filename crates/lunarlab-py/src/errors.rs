@@ -36,11 +36,30 @@ pub(crate) fn invalid_action(py: Python<'_>, message: String) -> PyErr {
     raise(py, "lunarlab.errors", "InvalidAction", message)
 }
 
+/// A bad configuration, seed or value: `lunarlab.errors.InvalidConfig` (a
+/// `ValueError`).
+pub(crate) fn invalid_config(py: Python<'_>, message: String) -> PyErr {
+    raise(py, "lunarlab.errors", "InvalidConfig", message)
+}
+
+/// An error's message followed by its causes', joined by `: `, as the
+/// command line prints it.
+pub(crate) fn chain(err: &dyn std::error::Error) -> String {
+    let mut message = err.to_string();
+    let mut source = err.source();
+    while let Some(cause) = source {
+        message.push_str(": ");
+        message.push_str(&cause.to_string());
+        source = cause.source();
+    }
+    message
+}
+
 /// The environment's own error, as the matching Python exception.
 pub(crate) fn env_error(py: Python<'_>, err: EnvError) -> PyErr {
     let message = err.to_string();
     match err {
-        EnvError::Config { .. } => raise(py, "lunarlab.errors", "InvalidConfig", message),
+        EnvError::Config { .. } => invalid_config(py, message),
         EnvError::DiscreteActionOutOfRange(_)
         | EnvError::NonFiniteAction(..)
         | EnvError::WrongActionKind { .. } => invalid_action(py, message),

@@ -12,6 +12,7 @@ mod env;
 mod errors;
 mod frames;
 mod policy;
+mod training;
 mod vector;
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
@@ -114,6 +115,11 @@ fn _lunarlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<policy::Policy>()?;
     m.add_function(wrap_pyfunction!(heuristic_action, m)?)?;
     m.add_function(wrap_pyfunction!(policy::load_policy, m)?)?;
+    m.add_function(wrap_pyfunction!(training::create_run, m)?)?;
+    m.add_function(wrap_pyfunction!(training::train_run, m)?)?;
+    m.add_function(wrap_pyfunction!(training::evaluate_run, m)?)?;
+    m.add_function(wrap_pyfunction!(training::run_info, m)?)?;
+    m.add_function(wrap_pyfunction!(training::run_table, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

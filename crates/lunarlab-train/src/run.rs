@@ -24,6 +24,17 @@ use crate::{RunConfig, Select, StopKind, TrainError, Trainer};
 /// validation never looks at a test episode.
 pub const VALIDATION_SEED_BASE: u64 = 1 << 39;
 
+/// The file of a run's latest evaluation ([`Run::evaluate_and_record`]).
+pub const EVALUATION: &str = "eval.json";
+
+/// Seeds trained at once: `requested`, or one per core, and never more
+/// than there are seeds.
+pub fn jobs_for(requested: Option<usize>, seeds: usize) -> usize {
+    requested
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .clamp(1, seeds.max(1))
+}
+
 /// The table of validation checks in a seed folder.
 const VALIDATION_ROWS: &str = "validation";
 
@@ -444,6 +455,44 @@ impl Run {
             metrics: MetricsAcross::of(per_seed.iter().map(|s| &s.metrics)),
             per_seed,
         })
+    }
+
+    /// Evaluates every seed as [`Run::evaluate`] does and records the
+    /// result in the run's `eval.json` (what `lunarlab eval` and Python's
+    /// `lunarlab.evaluate` do).
+    pub fn evaluate_and_record(
+        &self,
+        episodes: usize,
+        seed_base: u64,
+        epsilon: f64,
+    ) -> Result<RunEvaluation, TrainError> {
+        let report = self.evaluate(episodes, seed_base, epsilon)?;
+        self.dir.write_json(EVALUATION, &report)?;
+        Ok(report)
+    }
+
+    /// Trains every seed of the run, `jobs` at a time (see [`train_all`]),
+    /// and writes its summary: what `lunarlab train` and Python's
+    /// `lunarlab.train` do. `None` if an interrupt stopped it (every
+    /// unfinished seed has written a checkpoint).
+    pub fn train(
+        &self,
+        jobs: usize,
+        options: &TrainOptions,
+    ) -> Result<Option<RunSummary>, TrainError> {
+        let tasks: Vec<Task> = self
+            .seeds()
+            .iter()
+            .map(|&seed| Task {
+                run: self,
+                seed,
+                label: format!("seed {seed}"),
+            })
+            .collect();
+        match crate::train_all(&tasks, jobs, options)? {
+            Some(results) => self.summarise(results).map(Some),
+            None => Ok(None),
+        }
     }
 
     /// Trains seed `seed` to the end of its budget or stop rule (resuming

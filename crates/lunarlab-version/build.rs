@@ -1,4 +1,4 @@
-//! Records the git commit the binary was built from, for run manifests and
+//! Records the git commit lunarlab was built from, for run manifests and
 //! the report.
 
 use std::path::Path;
