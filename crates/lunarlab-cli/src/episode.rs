@@ -1,13 +1,13 @@
 //! The flags that choose an environment and a scripted policy, shared by
-//! `rollout` and `render`, and the loop that plays one episode with them.
+//! `rollout` and `render`, and the episode they describe.
 
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
 use lunarlab_env::{
-    Action, BaselinePolicy, EnvError, LunarLander, LunarLanderConfig, Observation, Policy, Step,
-    RANDOM_POLICY_SEED_OFFSET,
+    Action, BaselinePolicy, EnvError, Episode, LunarLander, LunarLanderConfig, Observation, Pilot,
+    PlayError, Policy, Step, RANDOM_POLICY_SEED_OFFSET,
 };
 use lunarlab_eval::EVAL_SEED_BASE;
 
@@ -83,69 +83,63 @@ fn flag_error(err: EnvError) -> anyhow::Error {
     }
 }
 
-/// Where the actions of an episode come from.
-enum Pilot<'a> {
-    Policy(BaselinePolicy),
-    Replay(std::vec::IntoIter<Action>),
-    Agent(&'a mut dyn Policy),
-}
-
 /// A trained agent to fly instead of the scripted policy, and the
 /// environment it was trained in.
 pub type Agent<'a> = (&'a mut dyn Policy, LunarLanderConfig);
 
-/// Plays one episode, calling `on_reset` with the first observation and
-/// `on_step` after every step. Stops when the episode ends or a replayed
-/// action file runs out.
-pub fn play(
-    args: &EpisodeArgs,
-    agent: Option<Agent>,
-    mut on_reset: impl FnMut(&LunarLander, &Observation) -> Result<()>,
-    mut on_step: impl FnMut(&LunarLander, &Action, &Step) -> Result<()>,
-) -> Result<()> {
+/// The episode the flags (or `agent`, if given) describe: its environment,
+/// reset seed and pilot, with the flags checked and an actions file read.
+pub fn episode<'a>(args: &EpisodeArgs, agent: Option<Agent<'a>>) -> Result<Episode<'a>> {
     let config = agent
         .as_ref()
         .map_or_else(|| args.config(), |(_, config)| *config);
     if args.policy_seed.is_some() && (args.policy != "random" || args.actions.is_some()) {
         anyhow::bail!("--policy-seed only applies to --policy random");
     }
-    let mut env = LunarLander::new(config).map_err(flag_error)?;
+    // Checked here too (play builds the environment), so a bad flag is
+    // named before the actions file is read.
+    config.validate().map_err(flag_error)?;
     let seed = args
         .seed
         .unwrap_or(if agent.is_some() { EVAL_SEED_BASE } else { 0 });
-    let mut pilot = match (&args.actions, agent) {
-        (_, Some((policy, _))) => Pilot::Agent(policy),
-        (Some(path), None) => {
-            Pilot::Replay(actions_file::read(path, config.continuous)?.into_iter())
-        }
+    let pilot = match (&args.actions, agent) {
+        (_, Some((policy, _))) => Pilot::Policy(Box::new(policy)),
+        (Some(path), None) => Pilot::Replay(actions_file::read(path, config.continuous)?),
         (None, None) => {
             let seed = args
                 .policy_seed
                 .unwrap_or(seed.wrapping_add(RANDOM_POLICY_SEED_OFFSET));
-            Pilot::Policy(
+            Pilot::Policy(Box::new(
                 BaselinePolicy::by_name(&args.policy, seed, config.continuous)
                     .with_context(|| format!("unknown policy {:?}", args.policy))?,
-            )
+            ))
         }
     };
-    let mut obs = env.reset(Some(seed));
-    on_reset(&env, &obs)?;
-    loop {
-        let action = match &mut pilot {
-            Pilot::Policy(policy) => policy.act(&obs),
-            Pilot::Agent(policy) => policy.act(&obs),
-            Pilot::Replay(actions) => match actions.next() {
-                Some(action) => action,
-                None => return Ok(()),
-            },
-        };
-        let step = env
-            .step(action)
-            .with_context(|| format!("step {}", env.elapsed_steps() + 1))?;
-        on_step(&env, &action, &step)?;
-        if step.done() {
-            return Ok(());
-        }
-        obs = step.obs;
+    Ok(Episode {
+        config,
+        seed,
+        pilot,
+    })
+}
+
+/// An episode's error in the flags' words: a configuration error names its
+/// flag.
+pub fn play_error<E: Into<anyhow::Error>>(err: PlayError<E>) -> anyhow::Error {
+    match err {
+        PlayError::Config(err) => flag_error(err),
+        PlayError::Step(err) => err.into(),
+        PlayError::Callback(err) => err.into(),
     }
+}
+
+/// Plays the episode the flags (or `agent`) describe, calling `on_reset`
+/// with the first observation and `on_step` after every step (see
+/// [`lunarlab_env::play`]).
+pub fn play(
+    args: &EpisodeArgs,
+    agent: Option<Agent>,
+    on_reset: impl FnMut(&LunarLander, &Observation) -> Result<()>,
+    on_step: impl FnMut(&LunarLander, &Action, &Step) -> Result<()>,
+) -> Result<()> {
+    lunarlab_env::play(episode(args, agent)?, on_reset, on_step).map_err(play_error)
 }

@@ -1,15 +1,14 @@
 //! `lunarlab render`: one scripted episode as a GIF and/or a PNG strip.
 
-use std::cell::RefCell;
 use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use clap::Args;
-use lunarlab_env::{LunarLander, Policy};
-use lunarlab_render::{Recorded, Recording, Targets};
+use lunarlab_env::Policy;
+use lunarlab_render::Targets;
 use lunarlab_train::Run;
 
-use crate::episode::{self, Agent, EpisodeArgs};
+use crate::episode::{self, EpisodeArgs};
 
 /// Examples shown by `lunarlab render --help`.
 pub const EXAMPLES: &str = "Examples:
@@ -45,47 +44,6 @@ pub struct RenderArgs {
     columns: u16,
 }
 
-/// What one rendered episode amounted to.
-#[derive(Debug, Clone, Copy)]
-pub struct Rendered {
-    /// Steps played.
-    pub steps: u32,
-    /// The episode's return.
-    pub total_reward: f64,
-    /// What was written.
-    pub recorded: Recorded,
-}
-
-/// Plays one episode as `episode` (and `agent`, if given) say, and writes it
-/// to `targets`.
-pub fn record(episode: &EpisodeArgs, agent: Option<Agent>, targets: Targets) -> Result<Rendered> {
-    if targets.gif.is_none() && targets.strip.is_none() {
-        bail!("nothing to write: give --gif FILE and/or --strip FILE");
-    }
-    let recording = RefCell::new(Recording::new(targets)?);
-    let draw = |env: &LunarLander| -> Result<()> {
-        let scene = env.scene().context("no episode to draw")?;
-        Ok(recording.borrow_mut().frame(&scene)?)
-    };
-    let mut total_reward = 0.0;
-    let mut steps = 0;
-    episode::play(
-        episode,
-        agent,
-        |env, _| draw(env),
-        |env, _, step| {
-            total_reward += step.reward;
-            steps += 1;
-            draw(env)
-        },
-    )?;
-    Ok(Rendered {
-        steps,
-        total_reward,
-        recorded: recording.into_inner().finish()?,
-    })
-}
-
 /// Runs `lunarlab render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
     let run = args.run.as_deref().map(Run::open).transpose()?;
@@ -97,16 +55,20 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let agent = policy
         .as_mut()
         .map(|(p, config)| (p.as_mut() as &mut dyn Policy, *config));
-    let rendered = record(
-        &args.episode,
-        agent,
+    if args.gif.is_none() && args.strip.is_none() {
+        bail!("nothing to write: give --gif FILE and/or --strip FILE");
+    }
+    let episode = episode::episode(&args.episode, agent)?;
+    let rendered = lunarlab_render::record(
+        episode,
         Targets {
             gif: args.gif.as_deref(),
             strip: args.strip.as_deref(),
             every: args.every,
             columns: usize::from(args.columns),
         },
-    )?;
+    )
+    .map_err(episode::play_error)?;
     if let (Some(path), Some(frames)) = (&args.gif, rendered.recorded.gif_frames) {
         eprintln!("wrote {} ({frames} frames)", path.display());
     }

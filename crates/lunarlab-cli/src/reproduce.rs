@@ -1,31 +1,26 @@
 //! `lunarlab reproduce`: every table and figure of the paper from one
-//! command. It trains each experiment on several seeds into run folders
-//! under `<out>/runs/` with the same machinery as `lunarlab train` (so an
-//! interrupted reproduction resumes, and finished seeds are reused when the
-//! report is rebuilt), evaluates them on held-out episodes, draws the
-//! figures, and hands the results to `lunarlab_paper`, which holds the
-//! paper's tables, claims and report.
+//! command. [`lunarlab_paper::reproduce::reproduce`] does the work (trains
+//! each experiment on several seeds into run folders under `<out>/runs/`
+//! with the same machinery as `lunarlab train`, so an interrupted
+//! reproduction resumes and finished seeds are reused, then draws the
+//! figures and writes the report); this module turns the flags into its
+//! request, shows progress, handles Ctrl-C and the Slurm backend, and
+//! prints what was done.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
-use lunarlab_env::LunarLanderConfig;
-use lunarlab_eval::EVAL_SEED_BASE;
 use lunarlab_paper::reproduce::{
-    prepare, seeds_to_train, timed, train, Setup, StageTime, Trained, CHECKPOINT_EVERY,
+    prepare, reproduce, seeds_to_train, Hooks, Reproduced, Request, Setup, StageTime,
+    CHECKPOINT_EVERY,
 };
 use lunarlab_paper::schedule::longest_first;
-use lunarlab_paper::{named_plan, Reproduction};
-use lunarlab_train::{in_parallel, Origin, Protocol};
+use lunarlab_train::Origin;
 
-use lunarlab_render::Targets;
-
-use crate::episode::EpisodeArgs;
 use crate::interrupt;
 use crate::progress::Progress;
-use crate::render::record;
 use crate::slurm::{Backend, SlurmArgs, StatusArgs, Sweep};
 
 /// Examples shown by `lunarlab reproduce --help`.
@@ -99,49 +94,6 @@ fn command_line() -> String {
         .join(" ")
 }
 
-/// The figures: the paper's charts, and a strip and GIF of one held-out
-/// episode of every agent.
-fn draw_figures(r: &Reproduction, out: &Path, jobs: usize) -> Result<()> {
-    lunarlab_paper::draw_charts(r, out)?;
-    let flights = lunarlab_paper::flights(r);
-    let rendered = in_parallel(jobs, &flights, |flight| -> Result<()> {
-        let episode = EpisodeArgs {
-            seed: Some(EVAL_SEED_BASE),
-            policy: "heuristic".into(),
-            policy_seed: None,
-            actions: None,
-            continuous: false,
-            gravity: LunarLanderConfig::default().gravity,
-            wind: None,
-            turbulence: None,
-            max_steps: LunarLanderConfig::default().max_episode_steps,
-        };
-        let targets = Targets {
-            gif: Some(&out.join(&flight.gif)),
-            strip: Some(&out.join(&flight.strip)),
-            every: lunarlab_paper::STRIP_EVERY,
-            columns: lunarlab_paper::STRIP_COLUMNS,
-        };
-        match &flight.run {
-            Some(run) => {
-                let agent = run.load_seed(0)?;
-                let mut policy = agent.policy(0.0);
-                record(
-                    &episode,
-                    Some((policy.as_mut(), run.config().agent.env())),
-                    targets,
-                )?;
-            }
-            None => {
-                record(&episode, None, targets)?;
-            }
-        }
-        Ok(())
-    });
-    rendered.into_iter().collect::<Result<Vec<()>>>()?;
-    Ok(())
-}
-
 /// `--backend slurm`: every (experiment, seed) as one array task, then the
 /// report as a job that builds it from the finished runs.
 fn submit_to_slurm(setup: &Setup, args: &ReproduceArgs) -> Result<()> {
@@ -202,80 +154,55 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             wait: args.slurm.wait,
         });
     }
-    let (mut plan, plan_text) = named_plan(&args.preset, args.seeds)?;
-    if args.sweep {
-        let (sweep, _) = named_plan("sweep", None)?;
-        let (Some(ours), Some(swept)) = (plan.lunarlab.as_mut(), sweep.lunarlab) else {
-            anyhow::bail!(
-                "--sweep: preset {} plans no lunarlab protocol (its [lunarlab] table is missing)",
-                args.preset
-            );
-        };
-        ours.sweep_seeds = swept.sweep_seeds;
-        ours.sweep_sets = swept.sweep_sets;
-    }
-    let protocols = match &args.protocol {
-        None => plan.protocols(),
-        Some(name) => {
-            let protocol = Protocol::from_name(name)?;
-            if !plan.protocols().contains(&protocol) {
-                anyhow::bail!(
-                    "--protocol {name}: preset {} plans no {name} experiments (its [lunarlab] table is missing)",
-                    args.preset
-                );
-            }
-            vec![protocol]
-        }
+    let request = Request {
+        preset: &args.preset,
+        seeds: args.seeds,
+        protocol: args.protocol.as_deref(),
+        sweep: args.sweep,
+        out: &args.out,
+        jobs: args.jobs.map(|j| j as usize),
+        force: args.force,
+        train: !args.finished_only,
     };
-    let jobs = args.jobs.map_or_else(
-        || std::thread::available_parallelism().map_or(1, |n| n.get()),
-        |j| j as usize,
-    );
-    let out = &args.out;
+    let planned = request.plan()?;
     eprintln!(
-        "reproducing the paper with preset {} ({} seeds, {} held-out episodes each) into {} ({jobs} at a time)",
+        "reproducing the paper with preset {} ({} seeds, {} held-out episodes each) into {} ({} at a time)",
         args.preset,
-        plan.seeds,
-        plan.eval_episodes,
-        out.display()
+        planned.plan.seeds,
+        planned.plan.eval_episodes,
+        args.out.display(),
+        planned.jobs
     );
     interrupt::install();
     let started = Instant::now();
     let progress = Progress::with_overall();
-    let (version, commit) = crate::version();
-    let setup = Setup {
-        preset: &args.preset,
-        plan,
-        plan_text,
-        seeds_override: args.seeds,
-        protocols,
-        out,
-        jobs,
-        force: args.force,
+    let hooks = Hooks {
         origin: Origin {
             preset: None,
             command: std::env::args_os()
                 .map(|a| a.to_string_lossy().into_owned())
                 .collect(),
-            version: (version.clone(), commit.clone()),
+            version: crate::version(),
         },
-        machine: lunarlab_paper::reproduce::machine(),
-        built_by: format!("lunarlab {version}, commit {commit}"),
-        train: !args.finished_only,
         interrupted: &interrupt::requested,
         progress: &progress,
         on_stage: &print_stage,
         on_line: &|line| progress.overall(line),
+        on_trained: &|| progress.finish_overall(),
     };
+    let setup = request.setup(planned, hooks);
     if args.slurm.backend == Backend::Slurm {
         return submit_to_slurm(&setup, args);
     }
-    let mut times = Vec::new();
-    let trained = train(&setup, &mut times);
-    progress.finish_overall();
-    let reproduction = match trained? {
-        Trained::Done(reproduction) => reproduction,
-        Trained::Interrupted => {
+    match reproduce(&setup)? {
+        Reproduced::Done { written, times } => {
+            print_times(&times);
+            for path in written {
+                println!("wrote {}", path.display());
+            }
+            Ok(())
+        }
+        Reproduced::Interrupted => {
             eprintln!(
                 "interrupted after {:.0?}: checkpoints are written; run the same command again to resume:\n  {}",
                 started.elapsed(),
@@ -283,40 +210,16 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             );
             std::process::exit(130);
         }
-    };
-    let stage = ("figures, strips and GIFs", 0);
-    timed(&mut times, stage, &print_stage, || -> Result<()> {
-        for dir in ["figures", "strips", "gifs", "data"] {
-            std::fs::create_dir_all(out.join(dir))
-                .with_context(|| format!("cannot create {}", out.join(dir).display()))?;
-        }
-        draw_figures(&reproduction, out, jobs)
-    })?;
-    let written = timed(&mut times, ("report", 0), &print_stage, || {
-        lunarlab_paper::write(&reproduction, out)
-    })?;
-    let total = started.elapsed();
-    times.push(StageTime {
-        stage: "total".into(),
-        runs: times.iter().map(|t| t.runs).sum(),
-        seconds: total.as_secs_f64(),
-    });
-    lunarlab_io::write_atomic(
-        out.join("timings.json"),
-        serde_json::to_string_pretty(&times)?.as_bytes(),
-    )
-    .with_context(|| format!("cannot write {}", out.join("timings.json").display()))?;
-    print_times(&times, total);
-    for path in written {
-        println!("wrote {}", path.display());
     }
-    Ok(())
 }
 
-fn print_times(times: &[StageTime], total: Duration) {
+/// The stages' times, and the total (the last) as the closing line.
+fn print_times(times: &[StageTime]) {
     eprintln!("stage times:");
     for t in times {
         eprintln!("  {:<28} {:>4} runs {:>9.1} s", t.stage, t.runs, t.seconds);
     }
-    eprintln!("done in {total:.0?}");
+    if let Some(total) = times.last() {
+        eprintln!("done in {:.0?}", Duration::from_secs_f64(total.seconds));
+    }
 }

@@ -9,6 +9,8 @@
 //!   every trainer and evaluator is written against.
 //! * [`heuristic_action`]: gymnasium's hand-written landing controller, also
 //!   a [`Policy`] as [`BaselinePolicy::heuristic`].
+//! * [`play`]: one [`Episode`] from a reset seed, flown by a policy or by
+//!   replayed actions, with a callback after every step.
 //! * [`Scene`]: what a renderer needs; this crate draws nothing itself.
 //!
 //! The crate knows nothing of agents: it is the world they act in.
@@ -19,6 +21,7 @@ mod api;
 mod baseline;
 mod config;
 pub mod consts;
+mod episode;
 mod error;
 mod heuristic;
 mod lander;
@@ -29,6 +32,7 @@ mod vector;
 pub use api::{Env, Policy, ACTIONS};
 pub use baseline::{BaselinePolicy, RANDOM_POLICY_SEED_OFFSET};
 pub use config::LunarLanderConfig;
+pub use episode::{play, Episode, Pilot, PlayError, StepError};
 pub use error::EnvError;
 pub use heuristic::heuristic_action;
 pub use lander::{Action, BodyState, LunarLander, Observation, PublicState, Step, Termination};

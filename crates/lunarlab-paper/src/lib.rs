@@ -5,8 +5,9 @@
 //! [`lunarlab_report::Report`] (every table of the paper with its published
 //! numbers, [`published`], beside ours, the figures, and each of the paper's
 //! claims checked) written as `index.html` and `README.md`, with the raw
-//! data as CSV. The command line (`lunarlab reproduce`) parses flags, draws
-//! the figures and calls this crate; it holds none of the paper's logic.
+//! data as CSV. [`reproduce::reproduce`] does it all, figures included, for
+//! `lunarlab reproduce` (which parses flags, shows progress and calls it)
+//! and for Python's `lunarlab.reproduce`; neither holds the paper's logic.
 //!
 //! The tables are built in `tables`, the claims checked in `claims`, the raw
 //! data laid out in `data`.
@@ -33,8 +34,12 @@ use tables::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use lunarlab_eval::{across_seeds, Aggregate, EpisodeLog, Evaluation, PaperMetrics};
+use lunarlab_env::{BaselinePolicy, Episode, LunarLanderConfig, Pilot, Policy};
+use lunarlab_eval::{
+    across_seeds, Aggregate, EpisodeLog, Evaluation, PaperMetrics, EVAL_SEED_BASE,
+};
 use lunarlab_plot::{learning_curves, q_surface_heatmaps, QSurface, Series, Smoothing};
+use lunarlab_render::Targets;
 use lunarlab_report::{
     html, markdown, Block, Cell, Claim, Figure, Measured, Report, Section, Table, Verdict,
 };
@@ -74,6 +79,18 @@ pub enum PaperError {
     /// A chart could not be drawn.
     #[error(transparent)]
     Plot(#[from] lunarlab_plot::PlotError),
+    /// A folder could not be made.
+    #[error("cannot create {path}")]
+    Create {
+        /// The folder.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// An agent's GIF or strip could not be recorded.
+    #[error(transparent)]
+    Render(#[from] lunarlab_env::PlayError<lunarlab_render::RenderError>),
     /// A file could not be written.
     #[error("cannot write {path}")]
     Write {
@@ -441,7 +458,7 @@ pub fn curve_figures(r: &Reproduction) -> Vec<CurveFigure> {
 
 /// Draws the report's charts into `out`: every learning-curve figure and
 /// the Q-surface (with its values as CSV). The strips and GIFs of
-/// [`flights`] are the caller's, who flies the agents.
+/// [`flights`] are [`draw_figures`]'s.
 pub fn draw_charts(r: &Reproduction, out: &Path) -> Result<(), PaperError> {
     for dir in ["figures", "data"] {
         let path = out.join(dir);
@@ -548,6 +565,49 @@ pub fn flights(r: &Reproduction) -> Vec<Flight> {
         strip: "strips/gym-heuristic.png".into(),
     });
     flights
+}
+
+/// Every figure of the report into `out`: the charts ([`draw_charts`]) and
+/// a strip and GIF of one held-out episode (the first, [`EVAL_SEED_BASE`])
+/// of every [`flights`] agent, `jobs` flown at once.
+pub fn draw_figures(r: &Reproduction, out: &Path, jobs: usize) -> Result<(), PaperError> {
+    for dir in ["figures", "strips", "gifs", "data"] {
+        let path = out.join(dir);
+        std::fs::create_dir_all(&path).map_err(|source| PaperError::Create { path, source })?;
+    }
+    draw_charts(r, out)?;
+    let flown = lunarlab_train::in_parallel(jobs, &flights(r), |flight| fly(flight, out));
+    flown.into_iter().collect()
+}
+
+/// Records one flight's episode: its run's seed 0 acting greedily in the
+/// environment it was trained in, or gymnasium's heuristic in the default
+/// one.
+fn fly(flight: &Flight, out: &Path) -> Result<(), PaperError> {
+    let targets = Targets {
+        gif: Some(&out.join(&flight.gif)),
+        strip: Some(&out.join(&flight.strip)),
+        every: STRIP_EVERY,
+        columns: STRIP_COLUMNS,
+    };
+    let trained = match &flight.run {
+        Some(run) => Some((run.load_seed(0)?, run.config().agent.env())),
+        None => None,
+    };
+    let (policy, config): (Box<dyn Policy + '_>, _) = match &trained {
+        Some((agent, config)) => (agent.policy(0.0), *config),
+        None => (
+            Box::new(BaselinePolicy::heuristic(false)),
+            LunarLanderConfig::default(),
+        ),
+    };
+    let episode = Episode {
+        config,
+        seed: EVAL_SEED_BASE,
+        pilot: Pilot::Policy(policy),
+    };
+    lunarlab_render::record(episode, targets)?;
+    Ok(())
 }
 
 fn figure(path: &str, caption: String) -> Block {

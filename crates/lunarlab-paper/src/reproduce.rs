@@ -1,10 +1,13 @@
-//! Training and evaluating the whole plan: every experiment on every seed
-//! through `lunarlab-train` (the same run folders, checkpoints and loop as
-//! `lunarlab train`, so an interrupted reproduction resumes and finished
-//! seeds are reused), then the evaluations only the report needs: the
-//! epsilon table, gymnasium's controller and the Q-surface.
+//! The whole reproduction, for every caller (`lunarlab reproduce`, Python's
+//! `lunarlab.reproduce`): a [`Request`] names the preset and its options and
+//! becomes a [`Setup`]; [`reproduce`] then trains every experiment on every
+//! seed through `lunarlab-train` (the same run folders, checkpoints and loop
+//! as `lunarlab train`, so an interrupted reproduction resumes and finished
+//! seeds are reused), runs the evaluations only the report needs (the
+//! epsilon table, gymnasium's controller and the Q-surface), draws the
+//! figures and writes the report and `timings.json`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use lunarlab_env::{BaselinePolicy, LunarLanderConfig};
@@ -17,7 +20,9 @@ use lunarlab_train::{
 use serde::Serialize;
 
 use crate::schedule::{longest_first, Job, Tracker};
-use crate::{Outcome, PaperError, Plan, Reproduction, Stage, EPSILONS, EPSILON_OF, EXPERIMENTS};
+use crate::{
+    named_plan, Outcome, PaperError, Plan, Reproduction, Stage, EPSILONS, EPSILON_OF, EXPERIMENTS,
+};
 
 /// Episodes between checkpoints of every reproduction run.
 pub const CHECKPOINT_EVERY: u64 = 50;
@@ -75,6 +80,190 @@ pub struct Setup<'a> {
     /// Told the overall progress line every [`PROGRESS_EVERY`] while seeds
     /// train.
     pub on_line: &'a (dyn Fn(&str) + Sync),
+    /// Told once training ends, finished or interrupted, before anything
+    /// else is reported (where a display closes its progress lines).
+    pub on_trained: &'a (dyn Fn() + Sync),
+}
+
+/// A reproduction as asked for, in the words of `lunarlab reproduce`'s
+/// flags (its errors name them), whoever asks.
+#[derive(Debug, Clone, Copy)]
+pub struct Request<'a> {
+    /// The `reproduce` preset's name (`--preset`).
+    pub preset: &'a str,
+    /// Training seeds per experiment, 0..N, instead of the preset's
+    /// (`--seeds`).
+    pub seeds: Option<u64>,
+    /// Train only this protocol, `paper` or `lunarlab` (`--protocol`), not
+    /// every one the preset plans.
+    pub protocol: Option<&'a str>,
+    /// Train the heuristic sweep too (the sweep preset's runs) instead of
+    /// using its recorded choice (`--sweep`).
+    pub sweep: bool,
+    /// The report folder; runs go to its `runs/`.
+    pub out: &'a Path,
+    /// Seeds trained at once (`--jobs`); `None`: one per core.
+    pub jobs: Option<usize>,
+    /// Retrain experiments whose folder holds another configuration
+    /// (`--force`), instead of stopping with an error.
+    pub force: bool,
+    /// Train unfinished seeds (`false`, `--finished-only`: every seed must
+    /// be finished already).
+    pub train: bool,
+}
+
+/// What a [`Request`] plans, known before anything runs (so a caller can
+/// say what is about to happen).
+pub struct Planned {
+    /// The preset's plan, with the seeds override and the sweep applied.
+    pub plan: Plan,
+    /// The preset's TOML text.
+    pub plan_text: &'static str,
+    /// The protocols to train.
+    pub protocols: Vec<Protocol>,
+    /// Seeds trained at once.
+    pub jobs: usize,
+}
+
+/// Who asks for a reproduction and who is told how it goes: what a
+/// [`Setup`] holds beyond the [`Request`].
+pub struct Hooks<'a> {
+    /// Who asks, for the run manifests (the preset is set per experiment);
+    /// its version also names the program in the report.
+    pub origin: Origin,
+    /// Asked between episodes; `true` checkpoints and stops.
+    pub interrupted: &'a (dyn Fn() -> bool + Sync),
+    /// Where training progress goes.
+    pub progress: &'a dyn Progress,
+    /// Told when each stage ends.
+    pub on_stage: &'a (dyn Fn(&StageTime) + Sync),
+    /// Told the overall progress line while seeds train.
+    pub on_line: &'a (dyn Fn(&str) + Sync),
+    /// Told once training ends.
+    pub on_trained: &'a (dyn Fn() + Sync),
+}
+
+impl<'a> Request<'a> {
+    /// The preset's plan, merged with the sweep preset's sweep if
+    /// [`Request::sweep`], and the protocols to train; fails for an unknown
+    /// preset or protocol, or one the preset does not plan.
+    pub fn plan(&self) -> Result<Planned, PaperError> {
+        let (mut plan, plan_text) = named_plan(self.preset, self.seeds)?;
+        if self.sweep {
+            let (sweep, _) = named_plan("sweep", None)?;
+            let (Some(ours), Some(swept)) = (plan.lunarlab.as_mut(), sweep.lunarlab) else {
+                return Err(PaperError::Plan {
+                    origin: "--sweep".into(),
+                    message: format!(
+                        "preset {} plans no lunarlab protocol (its [lunarlab] table is missing)",
+                        self.preset
+                    ),
+                });
+            };
+            ours.sweep_seeds = swept.sweep_seeds;
+            ours.sweep_sets = swept.sweep_sets;
+        }
+        let protocols = match self.protocol {
+            None => plan.protocols(),
+            Some(name) => {
+                let protocol = Protocol::from_name(name)?;
+                if !plan.protocols().contains(&protocol) {
+                    return Err(PaperError::Plan {
+                        origin: format!("--protocol {name}"),
+                        message: format!(
+                            "preset {} plans no {name} experiments (its [lunarlab] table is missing)",
+                            self.preset
+                        ),
+                    });
+                }
+                vec![protocol]
+            }
+        };
+        let jobs = self.jobs.unwrap_or_else(|| {
+            std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+        });
+        Ok(Planned {
+            plan,
+            plan_text,
+            protocols,
+            jobs,
+        })
+    }
+
+    /// The setup that runs what `planned` (this request's [`Request::plan`])
+    /// says, told to `hooks`.
+    pub fn setup(&self, planned: Planned, hooks: Hooks<'a>) -> Setup<'a> {
+        let (version, commit) = &hooks.origin.version;
+        Setup {
+            preset: self.preset,
+            plan: planned.plan,
+            plan_text: planned.plan_text,
+            seeds_override: self.seeds,
+            protocols: planned.protocols,
+            out: self.out,
+            jobs: planned.jobs,
+            force: self.force,
+            built_by: format!("lunarlab {version}, commit {commit}"),
+            origin: hooks.origin,
+            machine: machine(),
+            train: self.train,
+            interrupted: hooks.interrupted,
+            progress: hooks.progress,
+            on_stage: hooks.on_stage,
+            on_line: hooks.on_line,
+            on_trained: hooks.on_trained,
+        }
+    }
+}
+
+/// How a reproduction ended.
+pub enum Reproduced {
+    /// The report is written.
+    Done {
+        /// The report's files, as [`crate::write`] lists them.
+        written: Vec<PathBuf>,
+        /// Every stage's time, ending with the total (as in `timings.json`).
+        times: Vec<StageTime>,
+    },
+    /// Interrupted while training: every unfinished seed wrote a
+    /// checkpoint, and the same request resumes.
+    Interrupted,
+}
+
+/// Where the stages' times are written, relative to the report.
+pub const TIMINGS_JSON: &str = "timings.json";
+
+/// Runs the whole reproduction `setup` describes: trains and evaluates
+/// ([`train`]), draws the figures ([`crate::draw_figures`]), writes the
+/// report ([`crate::write`]) and the stages' times to [`TIMINGS_JSON`].
+pub fn reproduce(setup: &Setup) -> Result<Reproduced, PaperError> {
+    let started = Instant::now();
+    let mut times = Vec::new();
+    let trained = train(setup, &mut times);
+    (setup.on_trained)();
+    let reproduction = match trained? {
+        Trained::Done(reproduction) => reproduction,
+        Trained::Interrupted => return Ok(Reproduced::Interrupted),
+    };
+    let out = setup.out;
+    let stage = ("figures, strips and GIFs", 0);
+    timed(&mut times, stage, setup.on_stage, || {
+        crate::draw_figures(&reproduction, out, setup.jobs)
+    })?;
+    let written = timed(&mut times, ("report", 0), setup.on_stage, || {
+        crate::write(&reproduction, out)
+    })?;
+    times.push(StageTime {
+        stage: "total".into(),
+        runs: times.iter().map(|t| t.runs).sum(),
+        seconds: started.elapsed().as_secs_f64(),
+    });
+    let path = out.join(TIMINGS_JSON);
+    let written_times = serde_json::to_string_pretty(&times)
+        .map_err(std::io::Error::from)
+        .and_then(|json| lunarlab_io::write_atomic(&path, json.as_bytes()));
+    written_times.map_err(|source| PaperError::Write { path, source })?;
+    Ok(Reproduced::Done { written, times })
 }
 
 /// How a reproduction's training ended.

@@ -8,7 +8,9 @@
 //!   the renderer, so the same episode always renders to the same pixels.
 //! * [`GifRecorder`] streams frames into a GIF at gymnasium's 50 fps.
 //! * [`write_strip`] lays a handful of frames out in a labelled PNG grid.
-//! * [`Recording`] draws one episode, scene by scene, into both.
+//! * [`Recording`] draws one episode, scene by scene, into both, and
+//!   [`record`] plays one (a scripted policy, an agent, replayed actions)
+//!   into it.
 //!
 //! Every file is written to a temporary name next to its destination and
 //! renamed into place only once complete, so a crash never leaves a
@@ -32,7 +34,7 @@ mod strip;
 pub use error::RenderError;
 pub use frame::Frame;
 pub use recorder::GifRecorder;
-pub use recording::{Recorded, Recording, Targets};
+pub use recording::{record, Recorded, Recording, Rendered, Targets};
 pub use renderer::Renderer;
 pub use strip::{strip_size, write_strip};
 

@@ -1,9 +1,11 @@
 //! [`Recording`]: one episode drawn frame by frame into a GIF and/or a
-//! strip of every K-th frame, whoever flies it.
+//! strip of every K-th frame, whoever flies it; [`record`] plays and
+//! records one.
 
+use std::cell::RefCell;
 use std::path::Path;
 
-use lunarlab_env::Scene;
+use lunarlab_env::{Episode, LunarLander, PlayError, Scene};
 
 use crate::{write_strip, Frame, GifRecorder, RenderError, Renderer};
 
@@ -85,4 +87,46 @@ impl<'a> Recording<'a> {
             strip_frames,
         })
     }
+}
+
+/// What one recorded episode amounted to.
+#[derive(Debug, Clone, Copy)]
+pub struct Rendered {
+    /// Steps played.
+    pub steps: u32,
+    /// The episode's return.
+    pub total_reward: f64,
+    /// What was written.
+    pub recorded: Recorded,
+}
+
+/// Plays `episode` (see [`lunarlab_env::play`]) and writes it to `targets`:
+/// the frame after the reset and after every step. The recording's own
+/// errors (a GIF or strip that cannot be written) come as
+/// [`PlayError::Callback`].
+pub fn record(episode: Episode, targets: Targets) -> Result<Rendered, PlayError<RenderError>> {
+    let recording = RefCell::new(Recording::new(targets).map_err(PlayError::Callback)?);
+    let draw = |env: &LunarLander| {
+        let scene = env.scene().expect("play calls back only after the reset");
+        recording.borrow_mut().frame(&scene)
+    };
+    let mut total_reward = 0.0;
+    let mut steps = 0;
+    lunarlab_env::play(
+        episode,
+        |env, _| draw(env),
+        |env, _, step| {
+            total_reward += step.reward;
+            steps += 1;
+            draw(env)
+        },
+    )?;
+    Ok(Rendered {
+        steps,
+        total_reward,
+        recorded: recording
+            .into_inner()
+            .finish()
+            .map_err(PlayError::Callback)?,
+    })
 }
