@@ -10,8 +10,17 @@
     envs = gym.make_vec("lunarlab/LunarLander-v3", num_envs=16,
                         vectorization_mode="vector_entry_point")
 
-Also here: :func:`heuristic_action` (gymnasium's landing controller) and
-:func:`load_policy` (an agent trained by ``lunarlab train``).
+Training, evaluation and the paper's reproduction, as the command line does
+them (the same run folders, byte for byte)::
+
+    run = lunarlab.train("dqn", seeds=range(3), out="runs/dqn")
+    run.episodes()                         # a DataFrame with pandas installed
+    lunarlab.evaluate(run, episodes=200)   # the paper's four metrics, with intervals
+    lunarlab.reproduce("quick", out="report")
+
+Also here: :func:`heuristic_action` (gymnasium's landing controller),
+:func:`load_policy` (an agent trained by ``lunarlab train``) and
+:func:`open_run` (any run folder).
 """
 
 from __future__ import annotations
@@ -21,17 +30,26 @@ import gymnasium
 from lunarlab._lunarlab import Policy, __version__, heuristic_action, load_policy
 from lunarlab.env import LunarLanderEnv
 from lunarlab.errors import InvalidAction, InvalidConfig
+from lunarlab.runs import Evaluation, Interval, Report, Run, evaluate, open_run, reproduce, train
 from lunarlab.vector import LunarLanderVectorEnv
 
 __all__ = [
+    "Evaluation",
+    "Interval",
     "InvalidAction",
     "InvalidConfig",
     "LunarLanderEnv",
     "LunarLanderVectorEnv",
     "Policy",
+    "Report",
+    "Run",
     "__version__",
+    "evaluate",
     "heuristic_action",
     "load_policy",
+    "open_run",
+    "reproduce",
+    "train",
 ]
 
 ENV_ID = "lunarlab/LunarLander-v3"

@@ -1,7 +1,7 @@
 """Types of the Rust extension module (crates/lunarlab-py)."""
 
 from os import PathLike
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -93,3 +93,48 @@ def load_policy(path: str | PathLike[str], seed: int | None = None) -> Policy:
     loads it. A finished seed's files are checked against the sizes and
     sha256 its result.json recorded: a damaged one raises ``ValueError``
     naming the file and both checksums."""
+
+def create_run(
+    *,
+    preset: str | None,
+    algo: str | None,
+    heuristic: str | None,
+    protocol: str,
+    config_file: str | None,
+    sets: list[str],
+    seeds: str | list[int],
+    out: str | None,
+    force: bool,
+    command: list[str],
+) -> str:
+    """Creates a run folder as ``lunarlab train`` does before training."""
+def train_run(
+    path: str,
+    *,
+    jobs: int | None,
+    checkpoint_every: int,
+    eval_episodes: int,
+    wait: bool,
+    on_progress: Callable[[list[dict[str, Any]]], None] | None,
+) -> None:
+    """Trains a run folder's unfinished seeds with the GIL released."""
+def evaluate_run(path: str, *, episodes: int, seed_offset: int, epsilon: float) -> str:
+    """Evaluates a run as ``lunarlab eval`` does; its eval.json as JSON."""
+def run_info(path: str) -> str:
+    """A run folder's manifest, configuration and results as JSON."""
+def run_table(path: str, seed: int, table: str) -> str:
+    """One seed's ``episodes`` or ``validation`` rows as JSON."""
+def reproduce(
+    *,
+    preset: str,
+    out: str,
+    seeds: int | None,
+    protocol: str | None,
+    sweep: bool,
+    jobs: int | None,
+    force: bool,
+    command: list[str],
+    on_progress: Callable[[list[dict[str, Any]]], None] | None,
+) -> str:
+    """Reproduces the paper as ``lunarlab reproduce`` does; its files and
+    stage times as JSON."""

@@ -15,4 +15,6 @@ class InvalidAction(gymnasium.error.InvalidAction, ValueError, AssertionError):
 
 class InvalidConfig(ValueError, AssertionError):
     """A constructor argument gymnasium refuses (gravity outside (-12, 0),
-    which it asserts) or one that would give NaN observations."""
+    which it asserts) or one that would give NaN observations; or a training
+    preset, configuration key, value or seed lunarlab refuses (nothing is
+    written then)."""

@@ -12,6 +12,7 @@ mod env;
 mod errors;
 mod frames;
 mod policy;
+mod reproduction;
 mod training;
 mod vector;
 
@@ -120,6 +121,7 @@ fn _lunarlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(training::evaluate_run, m)?)?;
     m.add_function(wrap_pyfunction!(training::run_info, m)?)?;
     m.add_function(wrap_pyfunction!(training::run_table, m)?)?;
+    m.add_function(wrap_pyfunction!(reproduction::reproduce, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

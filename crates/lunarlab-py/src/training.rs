@@ -20,6 +20,7 @@ use lunarlab_train::{
     check_seeds, jobs_for, parse_seeds, resolve, Budget, Busy, Existing, Origin, Overrides,
     Protocol, Run, SeedProgress, Snapshot, TrainError, TrainOptions,
 };
+use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -132,36 +133,13 @@ pub(crate) fn train_run(
         progress: &progress,
         threads_per_seed: lunarlab_train::threads_per_seed(1, 1),
     };
-    // The first Python error while training runs (Ctrl-C, or a progress
-    // callback that raised) stops every seed at the end of its episode,
-    // with a checkpoint; it is raised once they have stopped.
-    let mut failure: Option<PyErr> = None;
-    let trained = std::thread::scope(|scope| {
-        let trainer = scope.spawn(|| run.train(jobs, &options));
-        let show = |failure: &mut Option<PyErr>| {
-            let shown = on_progress.as_ref().map_or(Ok(()), |callback| {
-                callback.call1(py, (progress.to_python(py)?,)).map(drop)
-            });
-            if let Err(err) = py.check_signals().and(shown) {
-                stop.store(true, Ordering::SeqCst);
-                failure.get_or_insert(err);
-            }
-        };
-        while !trainer.is_finished() {
-            py.detach(|| std::thread::park_timeout(POLL));
-            show(&mut failure);
-        }
-        let trained = py.detach(|| trainer.join());
-        show(&mut failure);
-        trained
+    let (trained, failure) = watched(py, &progress, on_progress.as_ref(), &stop, || {
+        run.train(jobs, &options)
     });
-    let trained = match trained {
-        Ok(trained) => trained.map_err(|err| train_error(py, err))?,
-        Err(panic) => std::panic::resume_unwind(panic),
-    };
+    let trained = trained.map_err(|err| train_error(py, err))?;
     match failure {
-        Some(err) if err.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py) => {
-            Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(format!(
+        Some(err) if err.is_instance_of::<PyKeyboardInterrupt>(py) => {
+            Err(PyKeyboardInterrupt::new_err(format!(
                 "training interrupted: checkpoints are in {path}; resume with lunarlab.open_run({path:?}).resume()",
                 path = run.path().display().to_string()
             )))
@@ -171,6 +149,46 @@ pub(crate) fn train_run(
             "training stopped before every seed finished",
         )),
         None => Ok(()),
+    }
+}
+
+/// Runs `work` on a thread of its own with the GIL released, while this
+/// thread, every [`POLL`], hands `progress` to `on_progress` and asks
+/// Python whether a signal came (Ctrl-C). The first Python error (the
+/// `KeyboardInterrupt`, or one the callback raised) sets `stop`, which the
+/// work polls between episodes to checkpoint and return; it is returned
+/// beside the work's result once the work has stopped. A panic in the work
+/// is raised here (pyo3 turns it into a `PanicException`).
+pub(crate) fn watched<R: Send>(
+    py: Python<'_>,
+    progress: &Shown,
+    on_progress: Option<&Py<PyAny>>,
+    stop: &AtomicBool,
+    work: impl FnOnce() -> R + Send,
+) -> (R, Option<PyErr>) {
+    let mut failure: Option<PyErr> = None;
+    let outcome = std::thread::scope(|scope| {
+        let worker = scope.spawn(work);
+        let show = |failure: &mut Option<PyErr>| {
+            let shown = on_progress.map_or(Ok(()), |callback| {
+                callback.call1(py, (progress.to_python(py)?,)).map(drop)
+            });
+            if let Err(err) = py.check_signals().and(shown) {
+                stop.store(true, Ordering::SeqCst);
+                failure.get_or_insert(err);
+            }
+        };
+        while !worker.is_finished() {
+            py.detach(|| std::thread::park_timeout(POLL));
+            show(&mut failure);
+        }
+        let outcome = py.detach(|| worker.join());
+        show(&mut failure);
+        outcome
+    });
+    match outcome {
+        Ok(result) => (result, failure),
+        Err(panic) => std::panic::resume_unwind(panic),
     }
 }
 
@@ -259,11 +277,13 @@ pub(crate) fn run_table(py: Python<'_>, path: PathBuf, seed: u64, table: &str) -
     rows.map_err(|err| train_error(py, err))
 }
 
-/// The seeds' progress as the trainers last told it.
+/// The seeds' progress as the trainers last told it, the notes not yet
+/// shown and (for a reproduction) the overall line.
 #[derive(Default)]
-struct Shown {
+pub(crate) struct Shown {
     seeds: Arc<Mutex<Vec<SeedLine>>>,
     notes: Arc<Mutex<Vec<(String, String)>>>,
+    overall: Mutex<Option<String>>,
 }
 
 /// One seed's latest numbers.
@@ -314,10 +334,21 @@ impl SeedProgress for SeedHandle {
 }
 
 impl Shown {
+    /// Tells a note about `label` (a stage that ended).
+    pub(crate) fn note(&self, label: &str, message: &str) {
+        lunarlab_train::Progress::note(self, label, message);
+    }
+
+    /// Replaces the overall line.
+    pub(crate) fn overall(&self, line: &str) {
+        *self.overall.lock().unwrap_or_else(|e| e.into_inner()) = Some(line.to_string());
+    }
+
     /// The lines as Python dicts (`label`, `total`, `unit`, `episode`,
     /// `env_steps`, `mean_100`, `epsilon`, `validation`, `finished`), and
     /// the notes not yet handed over, each as a dict with `label` and
-    /// `note`.
+    /// `note`, and the overall line, if there is one, as a dict with
+    /// `overall`.
     fn to_python<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let lines = PyList::empty(py);
         let seeds = self.seeds.lock().unwrap_or_else(|e| e.into_inner());
@@ -344,6 +375,16 @@ impl Shown {
             let dict = PyDict::new(py);
             dict.set_item("label", label)?;
             dict.set_item("note", note)?;
+            lines.append(dict)?;
+        }
+        if let Some(line) = self
+            .overall
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take()
+        {
+            let dict = PyDict::new(py);
+            dict.set_item("overall", line)?;
             lines.append(dict)?;
         }
         Ok(lines)
