@@ -1,6 +1,7 @@
 """Progress of training and reproductions from Python: a tqdm bar per seed
-when tqdm is installed (``tqdm.auto``, so notebooks get widgets), plain
-lines on stderr otherwise, as the command line prints them off a terminal."""
+when tqdm is installed and someone watches (a terminal, or a notebook, where
+``tqdm.auto`` draws widgets), plain lines on stderr otherwise (a log, CI),
+as the command line prints them off a terminal."""
 
 from __future__ import annotations
 
@@ -14,7 +15,14 @@ SEED_LINE_EVERY = 10.0
 OVERALL_LINE_EVERY = 30.0
 
 
+def _interactive() -> bool:
+    """Whether stderr is a terminal or this runs in a Jupyter kernel."""
+    return sys.stderr.isatty() or "ipykernel" in sys.modules
+
+
 def _tqdm() -> Any:
+    if not _interactive():
+        return None
     try:
         from tqdm.auto import tqdm
     except ImportError:

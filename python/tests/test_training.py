@@ -239,8 +239,11 @@ def test_progress_lines_without_tqdm(
     assert "seed 0:" in err
 
 
-def test_progress_bars_with_tqdm(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_progress_bars_with_tqdm(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
     pytest.importorskip("tqdm")
+    monkeypatch.setattr(lunarlab._progress, "_interactive", lambda: True)  # as on a terminal
     lunarlab.train("table1-q-learning", seeds=[0, 1], out=tmp_path / "q", config={"episodes": 5},
                    eval_episodes=1)
     err = capsys.readouterr().err

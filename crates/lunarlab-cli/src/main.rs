@@ -77,15 +77,7 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => reproduce::run(&args),
         Command::Status(args) => slurm::status(&args),
         Command::SlurmTask(args) => slurm::task(&args),
-        Command::Presets => {
-            for (family, name, text) in lunarlab_train::PRESETS {
-                println!("{name:<28} {family:<8} {}", describe(text));
-            }
-            for (name, text) in lunarlab_paper::plan::REPRODUCE_PRESETS {
-                println!("{name:<28} {:<8} {}", "reproduce", describe(text));
-            }
-            Ok(())
-        }
+        Command::Presets => list_presets(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -94,6 +86,26 @@ fn main() -> ExitCode {
             eprintln!("error: {err:#}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// `lunarlab presets`: one line per preset. A reader that stops early
+/// (`lunarlab presets | head`) ends the listing quietly.
+fn list_presets() -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let listed = (|| -> std::io::Result<()> {
+        for (family, name, text) in lunarlab_train::PRESETS {
+            writeln!(out, "{name:<28} {family:<8} {}", describe(text))?;
+        }
+        for (name, text) in lunarlab_paper::plan::REPRODUCE_PRESETS {
+            writeln!(out, "{name:<28} {:<8} {}", "reproduce", describe(text))?;
+        }
+        out.flush()
+    })();
+    match listed {
+        Err(err) if err.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        listed => Ok(listed?),
     }
 }
 

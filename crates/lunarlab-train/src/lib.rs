@@ -9,18 +9,19 @@
 //!   the greedy policy, Q-values);
 //! * [`Run`]: a run folder with its configuration, and [`Run::train_seed`],
 //!   the one loop that trains a seed to its end, checkpoints, resumes bit
-//!   for bit and evaluates on held-out episodes; [`train_all`] runs many
+//!   for bit and evaluates on held-out episodes; [`Run::train`] trains all
+//!   of a run's seeds and writes its summary; [`train_all`] runs many
 //!   (run, seed) pairs in parallel, in the caller's order (longest first by
 //!   [`expected_cost`]), sharing the cores among the seeds still running.
 //!
 //! ```no_run
-//! use lunarlab_train::{resolve, train_all, Existing, Origin, Overrides, Quiet, Run, Task, TrainOptions};
+//! use lunarlab_train::{resolve, Existing, Origin, Overrides, Quiet, Run, TrainOptions};
 //!
 //! let config = resolve(&Overrides { preset: Some("dqn-heuristic"), ..Overrides::default() })?;
 //! let run = Run::create("runs/dqn-h".as_ref(), &config, &[0, 1], &Origin::default(), Existing::Refuse)?;
-//! let tasks: Vec<Task> = run.seeds().iter().map(|&seed| Task { run: &run, seed, label: format!("seed {seed}") }).collect();
 //! let options = TrainOptions { checkpoint_every: 50, eval_episodes: 100, interrupted: &|| false, progress: &Quiet, threads_per_seed: 1 };
-//! for result in train_all(&tasks, 2, &options)?.expect("not interrupted") {
+//! let summary = run.train(2, &options)?.expect("not interrupted");
+//! for result in &summary.per_seed {
 //!     println!("seed {}: {:.1}", result.seed, result.evaluation.metrics.average_score.mean);
 //! }
 //! # Ok::<(), lunarlab_train::TrainError>(())
