@@ -138,3 +138,5 @@ def reproduce(
 ) -> str:
     """Reproduces the paper as ``lunarlab reproduce`` does; its files and
     stage times as JSON."""
+def cli_main(argv: list[str], program: str | None = None) -> int:
+    """Runs the ``lunarlab`` command line; its exit status."""

@@ -41,3 +41,23 @@ def lunarlab_bin() -> Path:
             pytest.skip("no lunarlab binary and no cargo to build one (set LUNARLAB_BIN)")
         subprocess.run([cargo, "build", "-q", "-p", "lunarlab-cli"], cwd=REPO, check=True)
     return binary
+
+
+def folder_bytes(root: Path) -> dict[str, bytes]:
+    """Every file of a run folder by relative path, run.toml without its
+    recorded command (the one thing that differs by design)."""
+    files = {}
+    for path in sorted(root.rglob("*")):
+        if path.is_file():
+            data = path.read_bytes()
+            if path.name == "run.toml":
+                data = data[: data.index(b"command = [")]
+            files[str(path.relative_to(root))] = data
+    return files
+
+
+def assert_same_folders(a: Path, b: Path) -> None:
+    left, right = folder_bytes(a), folder_bytes(b)
+    assert sorted(left) == sorted(right)
+    for name in left:
+        assert left[name] == right[name], f"{name} differs between {a} and {b}"

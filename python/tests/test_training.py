@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 import lunarlab
+from conftest import assert_same_folders
 
 EVAL_EPISODES = 3
 
@@ -54,26 +55,6 @@ def cli_train(binary: Path, out: Path, case: dict[str, Any], seeds: str) -> None
          "--out", str(out)],
         check=True, capture_output=True,
     )
-
-
-def folder_bytes(root: Path) -> dict[str, bytes]:
-    """Every file of a run folder by relative path, run.toml without its
-    recorded command (the one thing that differs by design)."""
-    files = {}
-    for path in sorted(root.rglob("*")):
-        if path.is_file():
-            data = path.read_bytes()
-            if path.name == "run.toml":
-                data = data[: data.index(b"command = [")]
-            files[str(path.relative_to(root))] = data
-    return files
-
-
-def assert_same_folders(a: Path, b: Path) -> None:
-    left, right = folder_bytes(a), folder_bytes(b)
-    assert sorted(left) == sorted(right)
-    for name in left:
-        assert left[name] == right[name], f"{name} differs between {a} and {b}"
 
 
 @pytest.mark.parametrize("name", sorted(CASES))

@@ -113,8 +113,7 @@ pub struct Sweep {
 pub fn submit(sweep: Sweep, args: &SlurmArgs) -> Result<()> {
     let started = Instant::now();
     let dir = sweep_dir(&sweep.out);
-    let binary =
-        std::env::current_exe().context("cannot find the lunarlab binary to hand to Slurm")?;
+    let binary = crate::program().context("cannot find the lunarlab binary to hand to Slurm")?;
     let workdir = std::env::current_dir().context("cannot read the current folder")?;
     let plan = Plan {
         binary,

@@ -108,6 +108,20 @@ pub(crate) fn observations<'py>(
     Ok((rows, single))
 }
 
+/// Runs the `lunarlab` command line with `argv` (the program name first)
+/// and returns its exit status, with the GIL released: what the `lunarlab`
+/// console script that `pip install .` installs calls. `program` is the
+/// command Slurm tasks run (the console script itself).
+#[pyfunction]
+#[pyo3(signature = (argv, program = None))]
+fn cli_main(
+    py: Python<'_>,
+    argv: Vec<std::ffi::OsString>,
+    program: Option<std::path::PathBuf>,
+) -> u8 {
+    py.detach(|| lunarlab_cli::main_with(argv, program))
+}
+
 /// The extension module.
 #[pymodule]
 fn _lunarlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -115,6 +129,7 @@ fn _lunarlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vector::VectorLander>()?;
     m.add_class::<policy::Policy>()?;
     m.add_function(wrap_pyfunction!(heuristic_action, m)?)?;
+    m.add_function(wrap_pyfunction!(cli_main, m)?)?;
     m.add_function(wrap_pyfunction!(policy::load_policy, m)?)?;
     m.add_function(wrap_pyfunction!(training::create_run, m)?)?;
     m.add_function(wrap_pyfunction!(training::train_run, m)?)?;

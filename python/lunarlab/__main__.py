@@ -1,0 +1,5 @@
+"""``python -m lunarlab``: the ``lunarlab`` command line."""
+
+from lunarlab._cli import main
+
+main()
