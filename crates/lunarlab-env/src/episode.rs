@@ -1,7 +1,8 @@
 //! [`play`]: one episode from a reset seed, flown by a policy or by
 //! replayed actions, with a callback after the reset and after every step.
-//! The one loop behind `lunarlab rollout`, `lunarlab render` and the
-//! report's GIFs and strips, so they all fly the same episode.
+//! The one loop behind `lunarlab rollout`, `lunarlab render`, the report's
+//! GIFs and strips, every held-out evaluation and the fit of the
+//! controller's value, so they all fly the same episode.
 
 use thiserror::Error;
 
@@ -59,6 +60,18 @@ pub enum PlayError<E> {
     /// A callback failed.
     #[error(transparent)]
     Callback(E),
+}
+
+impl PlayError<std::convert::Infallible> {
+    /// The environment's error behind a play whose callbacks cannot fail:
+    /// its configuration's, or the refused action's (whose step the caller
+    /// does not need).
+    pub fn into_env_error(self) -> EnvError {
+        match self {
+            PlayError::Config(err) | PlayError::Step(StepError { source: err, .. }) => err,
+            PlayError::Callback(never) => match never {},
+        }
+    }
 }
 
 /// Plays `episode`, calling `on_reset` with the environment and its first

@@ -28,7 +28,11 @@ mod sections;
 pub use log::{first_reached, EpisodeLog, EpisodeSeeds, EpisodeStart, TrailingMean, MAX_RUN_SEED};
 pub use sections::{check_shared_sections, InvalidKey};
 
-use lunarlab_env::{EnvError, LunarLander, LunarLanderConfig, Policy, Step, Termination};
+use std::convert::Infallible;
+
+use lunarlab_env::{
+    play, EnvError, Episode, LunarLanderConfig, Pilot, PlayError, Policy, Step, Termination,
+};
 use lunarlab_rng::Generator;
 use serde::{Deserialize, Serialize};
 
@@ -196,22 +200,29 @@ pub struct Evaluation {
     pub metrics: PaperMetrics,
 }
 
-/// Plays one episode from `env.reset(Some(seed))` to its end.
+/// Plays one episode of `env` from reset seed `seed` with `policy` (through
+/// [`lunarlab_env::play`], the one episode loop) and sums it up.
 pub fn run_episode(
-    env: &mut LunarLander,
+    env: LunarLanderConfig,
     seed: u64,
     policy: &mut dyn Policy,
 ) -> Result<EpisodeSummary, EnvError> {
-    let mut obs = env.reset(Some(seed));
     let mut tracker = EpisodeTracker::new();
-    loop {
-        let step = env.step(policy.act(&obs))?;
-        tracker.record(&step);
-        if step.done() {
-            return Ok(tracker.finish());
-        }
-        obs = step.obs;
-    }
+    let episode = Episode {
+        config: env,
+        seed,
+        pilot: Pilot::Policy(Box::new(policy)),
+    };
+    play::<Infallible>(
+        episode,
+        |_, _| Ok(()),
+        |_, _, step| {
+            tracker.record(step);
+            Ok(())
+        },
+    )
+    .map_err(PlayError::into_env_error)?;
+    Ok(tracker.finish())
 }
 
 /// Plays `config.episodes` held-out episodes with `policy`.
@@ -229,10 +240,10 @@ pub fn evaluate_while(
     config: &EvalConfig,
     mut go_on: impl FnMut(&[EpisodeSummary]) -> bool,
 ) -> Result<Evaluation, EnvError> {
-    let mut env = LunarLander::new(config.env)?;
+    config.env.validate()?;
     let mut episodes = Vec::with_capacity(config.episodes);
     for i in 0..config.episodes as u64 {
-        episodes.push(run_episode(&mut env, config.seed_base + i, policy)?);
+        episodes.push(run_episode(config.env, config.seed_base + i, policy)?);
         if episodes.len() < config.episodes && !go_on(&episodes) {
             break;
         }

@@ -11,7 +11,11 @@
 //! seeds (2^40).
 
 use crate::linalg::solve;
-use lunarlab_env::{BaselinePolicy, EnvError, LunarLander, LunarLanderConfig, Observation, Policy};
+use std::convert::Infallible;
+
+use lunarlab_env::{
+    play, BaselinePolicy, EnvError, Episode, LunarLanderConfig, Observation, Pilot, PlayError,
+};
 
 /// Reset seed of the first episode the value is fitted on.
 pub const FIT_SEED_BASE: u64 = 1 << 38;
@@ -46,29 +50,49 @@ fn features(s: &Observation) -> [f64; FEATURES] {
     ]
 }
 
+/// The states gymnasium's landing controller visits on the episode of
+/// reset seed `seed`, each with the reward its step earned.
+fn controller_episode(
+    env: LunarLanderConfig,
+    seed: u64,
+) -> Result<Vec<(Observation, f64)>, EnvError> {
+    let mut visited = Vec::new();
+    // The state each step starts from: set by the reset, then by each step.
+    let state = std::cell::Cell::new(None);
+    let episode = Episode {
+        config: env,
+        seed,
+        pilot: Pilot::Policy(Box::new(BaselinePolicy::heuristic(false))),
+    };
+    play::<Infallible>(
+        episode,
+        |_, obs| {
+            state.set(Some(*obs));
+            Ok(())
+        },
+        |_, _, step| {
+            visited.extend(state.get().map(|s| (s, step.reward)));
+            state.set(Some(step.obs));
+            Ok(())
+        },
+    )
+    .map_err(PlayError::into_env_error)?;
+    Ok(visited)
+}
+
 impl HeuristicValue {
     /// Fits the value of the landing controller in an environment of
     /// `env`, discounting by `gamma`.
     pub fn fit(env: LunarLanderConfig, gamma: f64) -> Result<HeuristicValue, EnvError> {
-        let mut lander = LunarLander::new(env)?;
-        let mut pilot = BaselinePolicy::heuristic(false);
         // Normal equations, with a small ridge so that features the
         // controller never varies cannot make them singular.
         let mut gram = [[0.0f64; FEATURES]; FEATURES];
         let mut rhs = [0.0f64; FEATURES];
         for episode in 0..FIT_EPISODES {
-            let mut obs = lander.reset(Some(FIT_SEED_BASE + episode));
-            let mut visited = Vec::new();
-            loop {
-                let step = lander.step(pilot.act(&obs))?;
-                visited.push((features(&obs), step.reward));
-                if step.done() {
-                    break;
-                }
-                obs = step.obs;
-            }
+            let visited = controller_episode(env, FIT_SEED_BASE + episode)?;
             let mut to_go = 0.0;
-            for (f, reward) in visited.iter().rev() {
+            for (obs, reward) in visited.iter().rev() {
+                let f = features(obs);
                 to_go = reward + gamma * to_go;
                 for i in 0..FEATURES {
                     rhs[i] += f[i] * to_go;
@@ -123,20 +147,9 @@ mod tests {
     /// The controller's states and discounted returns-to-go on `episodes`
     /// episodes from reset seed `base`.
     fn returns_to_go(base: u64, episodes: u64, gamma: f64) -> Vec<(Observation, f64)> {
-        let mut lander = LunarLander::new(LunarLanderConfig::default()).unwrap();
-        let mut pilot = BaselinePolicy::heuristic(false);
         let mut all = Vec::new();
         for episode in 0..episodes {
-            let mut obs = lander.reset(Some(base + episode));
-            let mut visited = Vec::new();
-            loop {
-                let step = lander.step(pilot.act(&obs)).unwrap();
-                visited.push((obs, step.reward));
-                if step.done() {
-                    break;
-                }
-                obs = step.obs;
-            }
+            let visited = controller_episode(LunarLanderConfig::default(), base + episode).unwrap();
             let mut to_go = 0.0;
             let mut rows: Vec<(Observation, f64)> = visited
                 .iter()
