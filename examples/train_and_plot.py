@@ -6,7 +6,7 @@ budget of environment steps, validation checks, the best-validated weights
 evaluated on held-out episodes).
 
     pip install . matplotlib pandas          # both optional
-    python examples/train_and_plot.py                    # 3 seeds, 500k steps each: about 8 minutes on 2 cores
+    python examples/train_and_plot.py                    # 3 seeds, 500k env steps each
     python examples/train_and_plot.py --budget short     # 100k steps each
     python examples/train_and_plot.py --seeds 5 --out runs/example
 
@@ -19,6 +19,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 import lunarlab
 
@@ -42,8 +44,10 @@ def trained(preset: str, seeds: int, out: Path, budget: str) -> lunarlab.Run:
 
 
 def plot(runs: dict[str, lunarlab.Run], path: Path) -> bool:
-    """Each run's validation score against env steps, one line per seed;
-    False if matplotlib is missing."""
+    """Each run's validation checks against env steps, one line per seed,
+    the full checks (the ones that can be selected) marked; a check that
+    racing stopped early scores its first episodes only. False if
+    matplotlib is missing."""
     try:
         import matplotlib.pyplot as plt
     except ImportError:
@@ -52,8 +56,11 @@ def plot(runs: dict[str, lunarlab.Run], path: Path) -> bool:
     for (preset, run), color in zip(runs.items(), ("tab:blue", "tab:orange")):
         for k, seed in enumerate(run.seeds):
             checks = run.validation(seed)
-            ax.plot(checks["env_steps"], checks["score"], color=color, alpha=0.7,
+            full = np.array([p is None or p != p for p in checks["played"]], dtype=bool)
+            ax.plot(checks["env_steps"], checks["score"], color=color, alpha=0.5, linewidth=1,
                     label=PRESETS[preset] if k == 0 else None)
+            ax.plot(checks["env_steps"][full], checks["score"][full], "o", color=color,
+                    markersize=3)
     ax.axhline(200, color="grey", linestyle=":", linewidth=1)
     ax.set_xlabel("training environment steps")
     ax.set_ylabel("validation score (mean over checks' episodes)")
