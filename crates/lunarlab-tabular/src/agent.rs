@@ -43,70 +43,10 @@ use lunarlab_eval::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker, MAX_
 use lunarlab_rng::Generator;
 use lunarlab_shaping::Shaping;
 
-use crate::config::{Algorithm, CoderConfig, CoderKind};
+use crate::config::Algorithm;
 use crate::policy::{epsilon_greedy, AgentPolicy};
-use crate::{
-    Checkpoint, HashedTileCoder, PaperTileCoder, QFunction, TabularConfig, TabularError, VisitKey,
-};
-
-/// Either tile coder, as the configuration chose.
-#[derive(Debug, Clone)]
-pub enum Coder {
-    /// The paper's coder.
-    Paper(PaperTileCoder),
-    /// The tiles3-style hashed coder.
-    Hashed(HashedTileCoder),
-}
-
-impl Coder {
-    /// An all-zero coder of the configured kind and shape.
-    pub fn new(config: &CoderConfig) -> Result<Coder, TabularError> {
-        Ok(match config.kind {
-            CoderKind::Paper => {
-                Coder::Paper(PaperTileCoder::new(config.tilings, config.resolution)?)
-            }
-            CoderKind::Hashed => Coder::Hashed(HashedTileCoder::new(
-                config.tilings,
-                config.resolution,
-                config.clip_low,
-                config.clip_high,
-                config.table_size,
-            )?),
-        })
-    }
-
-    fn inner(&self) -> &dyn QFunction {
-        match self {
-            Coder::Paper(c) => c,
-            Coder::Hashed(c) => c,
-        }
-    }
-
-    fn inner_mut(&mut self) -> &mut dyn QFunction {
-        match self {
-            Coder::Paper(c) => c,
-            Coder::Hashed(c) => c,
-        }
-    }
-}
-
-impl QFunction for Coder {
-    fn value(&self, obs: &Observation, action: usize) -> f64 {
-        self.inner().value(obs, action)
-    }
-    fn values(&self, obs: &Observation) -> [f64; ACTIONS] {
-        self.inner().values(obs)
-    }
-    fn update(&mut self, obs: &Observation, action: usize, delta: f64) {
-        self.inner_mut().update(obs, action, delta)
-    }
-    fn visit_key(&self, obs: &Observation, action: usize) -> VisitKey {
-        self.inner().visit_key(obs, action)
-    }
-    fn tiles_stored(&self) -> usize {
-        self.inner().tiles_stored()
-    }
-}
+use crate::table::Coder;
+use crate::{Checkpoint, QFunction, TabularConfig, TabularError, VisitKey};
 
 /// A training run in progress: configuration, environment, table, streams.
 pub struct Trainer<E> {

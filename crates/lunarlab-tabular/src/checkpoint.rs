@@ -29,7 +29,7 @@ use std::path::Path;
 use lunarlab_env::ACTIONS;
 use lunarlab_rng::Pcg64State;
 
-use crate::agent::Coder;
+use crate::table::Coder;
 use crate::{CheckpointError, TabularConfig, TabularError, Tile};
 
 /// The first 8 bytes of every checkpoint.

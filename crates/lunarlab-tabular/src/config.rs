@@ -13,7 +13,8 @@ use lunarlab_eval::check_shared_sections;
 use lunarlab_shaping::HeuristicConfig;
 use serde::{Deserialize, Serialize};
 
-use crate::{Preset, Resolution, TabularError, TieBreak, DEFAULT_CLIP_HIGH, DEFAULT_CLIP_LOW};
+use crate::table::CoderConfig;
+use crate::{TabularError, TieBreak};
 
 /// Which of the paper's algorithms to train.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -29,47 +30,6 @@ pub enum Algorithm {
     /// "Monte Carlo - Every Visit": the average of the returns from every
     /// occurrence in the episode, one update per state-action.
     McEveryVisit,
-}
-
-/// Which tile coder holds the Q-values.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum CoderKind {
-    /// The paper's GetFromTile / UpdateTile ([`crate::PaperTileCoder`]).
-    Paper,
-    /// The tiles3-style hashed coder ([`crate::HashedTileCoder`]).
-    Hashed,
-}
-
-/// The tile coder's shape.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct CoderConfig {
-    /// `paper` or `hashed`.
-    pub kind: CoderKind,
-    /// Number of tilings (the paper's `k`, its tables' `T`).
-    pub tilings: usize,
-    /// Tile widths: `"res1"`, `"res2"`, `"res3"` or 8 numbers.
-    pub resolution: Resolution,
-    /// Hashed coder only: slots in the index table.
-    pub table_size: usize,
-    /// Hashed coder only: lower ends of the input clipping ranges.
-    pub clip_low: [f64; 8],
-    /// Hashed coder only: upper ends of the input clipping ranges.
-    pub clip_high: [f64; 8],
-}
-
-impl Default for CoderConfig {
-    fn default() -> Self {
-        CoderConfig {
-            kind: CoderKind::Paper,
-            tilings: 1,
-            resolution: Resolution::preset(Preset::Res1),
-            table_size: 1 << 20,
-            clip_low: DEFAULT_CLIP_LOW,
-            clip_high: DEFAULT_CLIP_HIGH,
-        }
-    }
 }
 
 /// The paper's learning rate `alpha_t = alpha_0 * c / (c + t)`, where `t`
@@ -256,7 +216,7 @@ impl TabularConfig {
         }
         check_unit("exploration.epsilon", self.exploration.epsilon)?;
         check_unit("exploration.epsilon_final", self.exploration.epsilon_final)?;
-        crate::agent::Coder::new(&self.coder)?;
+        crate::table::Coder::new(&self.coder)?;
         if self.heuristic.mode == lunarlab_shaping::ShapingMode::Hurl {
             return Err(range_error(
                 "heuristic.mode",

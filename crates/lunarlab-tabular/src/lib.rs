@@ -40,11 +40,13 @@ mod config;
 mod error;
 mod hashed;
 mod policy;
+mod table;
 
-pub use agent::{every_visit_update, first_visit_update, Coder, Trainer};
+pub use agent::{every_visit_update, first_visit_update, Trainer};
 pub use checkpoint::{fnv1a64, Checkpoint, FORMAT_VERSION, MAGIC};
 pub use coder::{PaperTileCoder, Preset, QFunction, Resolution, Tile, VisitKey, MAX_TILINGS};
-pub use config::{Algorithm, CoderConfig, CoderKind, Exploration, LearningRate, TabularConfig};
+pub use config::{Algorithm, Exploration, LearningRate, TabularConfig};
 pub use error::{CheckpointError, TabularError};
 pub use hashed::{HashedTileCoder, DEFAULT_CLIP_HIGH, DEFAULT_CLIP_LOW};
 pub use policy::{epsilon_greedy, greedy, AgentPolicy, TieBreak};
+pub use table::{Coder, CoderConfig, CoderKind};
