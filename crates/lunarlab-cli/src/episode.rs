@@ -68,7 +68,7 @@ impl EpisodeArgs {
 /// the environment names its own field (`wind_power`), not the flag (`--wind`).
 fn flag_error(err: EnvError) -> anyhow::Error {
     let flag = match &err {
-        EnvError::Config { field, .. } => match *field {
+        EnvError::Config(c) => match c.key.as_str() {
             "gravity" => Some("--gravity"),
             "wind_power" => Some("--wind"),
             "turbulence_power" => Some("--turbulence"),

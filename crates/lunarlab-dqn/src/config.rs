@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use lunarlab_env::LunarLanderConfig;
+use lunarlab_env::{ConfigError, LunarLanderConfig};
 use lunarlab_eval::check_shared_sections;
 use lunarlab_shaping::{HeuristicConfig, ShapingMode};
 use serde::{Deserialize, Serialize};
@@ -255,15 +255,16 @@ impl Default for DqnConfig {
     }
 }
 
-fn check(ok: bool, key: &str, value: impl ToString, allowed: &'static str) -> Result<(), DqnError> {
+fn check(
+    ok: bool,
+    key: &str,
+    value: impl std::fmt::Display,
+    allowed: &'static str,
+) -> Result<(), DqnError> {
     if ok {
         Ok(())
     } else {
-        Err(DqnError::Config {
-            key: key.to_string(),
-            value: value.to_string(),
-            allowed,
-        })
+        Err(DqnError::Config(ConfigError::new(key, value, allowed)))
     }
 }
 
@@ -390,11 +391,7 @@ impl DqnConfig {
             self.episodes,
             "1 to 1000000",
         )?;
-        check_shared_sections(&self.heuristic, &self.env).map_err(|e| DqnError::Config {
-            key: e.key,
-            value: e.value,
-            allowed: e.allowed,
-        })?;
+        check_shared_sections(&self.heuristic, &self.env).map_err(DqnError::Config)?;
         self.validate_extensions()
     }
 

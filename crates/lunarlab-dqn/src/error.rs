@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use lunarlab_env::EnvError;
+use lunarlab_env::{ConfigError, EnvError};
 use lunarlab_shaping::ShapingError;
 use thiserror::Error;
 
@@ -10,15 +10,8 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum DqnError {
     /// A configuration value is out of range.
-    #[error("invalid DQN config: {key} = {value} is out of range; allowed: {allowed}")]
-    Config {
-        /// The offending key, as written in TOML (`env.gravity`).
-        key: String,
-        /// The value given.
-        value: String,
-        /// What is accepted.
-        allowed: &'static str,
-    },
+    #[error("invalid DQN config: {0}")]
+    Config(ConfigError),
     /// The TOML could not be parsed (unknown key, wrong type, syntax).
     #[error("cannot parse DQN config: {0}")]
     ConfigParse(String),

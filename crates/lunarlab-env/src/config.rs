@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::EnvError;
+use crate::{ConfigError, EnvError};
 
 /// The knobs of `gymnasium.make("LunarLander-v3", ...)`, plus the `TimeLimit`
 /// wrapper's `max_episode_steps`.
@@ -46,18 +46,18 @@ impl LunarLanderConfig {
     pub fn validate(&self) -> Result<(), EnvError> {
         self.validate_as_gymnasium()?;
         if !(0.0..=20.0).contains(&self.wind_power) {
-            return Err(EnvError::Config {
-                field: "wind_power",
-                value: self.wind_power,
-                allowed: "between 0 and 20 (gymnasium's recommended range)",
-            });
+            return Err(EnvError::Config(ConfigError::new(
+                "wind_power",
+                self.wind_power,
+                "between 0 and 20 (gymnasium's recommended range)",
+            )));
         }
         if !(0.0..=2.0).contains(&self.turbulence_power) {
-            return Err(EnvError::Config {
-                field: "turbulence_power",
-                value: self.turbulence_power,
-                allowed: "between 0 and 2 (gymnasium's recommended range)",
-            });
+            return Err(EnvError::Config(ConfigError::new(
+                "turbulence_power",
+                self.turbulence_power,
+                "between 0 and 2 (gymnasium's recommended range)",
+            )));
         }
         Ok(())
     }
@@ -67,30 +67,30 @@ impl LunarLanderConfig {
     /// a time limit of zero steps.
     pub fn validate_as_gymnasium(&self) -> Result<(), EnvError> {
         if !(self.gravity > -12.0 && self.gravity < 0.0) {
-            return Err(EnvError::Config {
-                field: "gravity",
-                value: self.gravity,
-                allowed: "strictly between -12 and 0 (gymnasium asserts this)",
-            });
+            return Err(EnvError::Config(ConfigError::new(
+                "gravity",
+                self.gravity,
+                "strictly between -12 and 0 (gymnasium asserts this)",
+            )));
         }
         for (field, value) in [
             ("wind_power", self.wind_power),
             ("turbulence_power", self.turbulence_power),
         ] {
             if !value.is_finite() {
-                return Err(EnvError::Config {
+                return Err(EnvError::Config(ConfigError::new(
                     field,
                     value,
-                    allowed: "a finite number",
-                });
+                    "a finite number",
+                )));
             }
         }
         if self.max_episode_steps == 0 {
-            return Err(EnvError::Config {
-                field: "max_episode_steps",
-                value: 0.0,
-                allowed: "at least 1",
-            });
+            return Err(EnvError::Config(ConfigError::new(
+                "max_episode_steps",
+                0.0,
+                "at least 1",
+            )));
         }
         Ok(())
     }

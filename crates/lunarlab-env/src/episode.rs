@@ -121,6 +121,7 @@ pub fn play<E>(
 mod tests {
     use super::*;
     use crate::BaselinePolicy;
+    use crate::ConfigError;
 
     fn replay(actions: Vec<Action>) -> Episode<'static> {
         Episode {
@@ -189,10 +190,7 @@ mod tests {
         let err = play::<()>(episode, |_, _| panic!("reset"), |_, _, _| Ok(())).unwrap_err();
         assert!(matches!(
             err,
-            PlayError::Config(EnvError::Config {
-                field: "gravity",
-                ..
-            })
+            PlayError::Config(EnvError::Config(ConfigError { ref key, .. })) if key == "gravity"
         ));
     }
 }

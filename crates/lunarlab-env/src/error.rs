@@ -2,19 +2,51 @@
 
 use thiserror::Error;
 
+/// A configuration value out of its range: the key that holds it, the value
+/// given and what is allowed. The one shape of a configuration error in
+/// lunarlab: the environment's, the heuristic's, the agents' and the runs'
+/// errors each carry one, under their own prefix.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("{key} = {value} is out of range; allowed: {allowed}")]
+pub struct ConfigError {
+    /// The key (dotted for tables: `heuristic.decay`, `env.gravity`).
+    pub key: String,
+    /// The value given, as written.
+    pub value: String,
+    /// What is accepted.
+    pub allowed: String,
+}
+
+impl ConfigError {
+    /// `key = value` is out of range; `allowed` says what is not.
+    pub fn new(
+        key: impl Into<String>,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) -> ConfigError {
+        ConfigError {
+            key: key.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+
+    /// The same error with its key inside `table` (`decay` becomes
+    /// `heuristic.decay`).
+    pub fn in_table(self, table: &str) -> ConfigError {
+        ConfigError {
+            key: format!("{table}.{}", self.key),
+            ..self
+        }
+    }
+}
+
 /// Everything that can go wrong when building or stepping a Lunar Lander.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum EnvError {
     /// A configuration value is out of range.
-    #[error("invalid config: {field} = {value} is out of range; allowed: {allowed}")]
-    Config {
-        /// The offending field's name.
-        field: &'static str,
-        /// The value that was given.
-        value: f64,
-        /// What would have been accepted.
-        allowed: &'static str,
-    },
+    #[error("invalid config: {0}")]
+    Config(ConfigError),
     /// A discrete action outside 0..=3.
     #[error("invalid action {0}: discrete actions are 0 (noop), 1 (left), 2 (main), 3 (right)")]
     DiscreteActionOutOfRange(i64),

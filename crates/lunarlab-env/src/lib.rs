@@ -33,7 +33,7 @@ pub use api::{Env, Policy, ACTIONS};
 pub use baseline::{BaselinePolicy, RANDOM_POLICY_SEED_OFFSET};
 pub use config::LunarLanderConfig;
 pub use episode::{play, Episode, Pilot, PlayError, StepError};
-pub use error::EnvError;
+pub use error::{ConfigError, EnvError};
 pub use heuristic::heuristic_action;
 pub use lander::{Action, BodyState, LunarLander, Observation, PublicState, Step, Termination};
 /// Time spent inside Box2D, for measuring the environment's own overhead.

@@ -8,7 +8,7 @@
 
 use std::sync::Mutex;
 
-use crate::{Action, EnvError, LunarLander, LunarLanderConfig, Observation};
+use crate::{Action, ConfigError, EnvError, LunarLander, LunarLanderConfig, Observation};
 use lunarlab_pool::SpinPool;
 
 /// When a finished sub-environment is reset, as in gymnasium's `AutoresetMode`.
@@ -205,11 +205,11 @@ impl VectorEnv {
         threads: usize,
     ) -> Result<VectorEnv, EnvError> {
         let Some(first) = envs.first() else {
-            return Err(EnvError::Config {
-                field: "num_envs",
-                value: 0.0,
-                allowed: "at least 1",
-            });
+            return Err(EnvError::Config(ConfigError::new(
+                "num_envs",
+                0,
+                "at least 1",
+            )));
         };
         if envs.iter().any(|env| env.config() != first.config()) {
             return Err(EnvError::MixedConfigs);

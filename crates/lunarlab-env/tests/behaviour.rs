@@ -247,7 +247,7 @@ fn configs_out_of_gymnasiums_ranges_are_refused_with_the_field_named() {
             .err()
             .unwrap_or_else(|| panic!("{config:?} accepted"));
         assert!(
-            matches!(err, EnvError::Config { field: f, .. } if f == field),
+            matches!(&err, EnvError::Config(c) if c.key == field),
             "{err}"
         );
         assert!(err.to_string().contains(field), "{err}");

@@ -26,7 +26,7 @@ mod log;
 mod sections;
 
 pub use log::{first_reached, EpisodeLog, EpisodeSeeds, EpisodeStart, TrailingMean, MAX_RUN_SEED};
-pub use sections::{check_shared_sections, InvalidKey};
+pub use sections::check_shared_sections;
 
 use std::convert::Infallible;
 

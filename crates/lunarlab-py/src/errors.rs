@@ -59,7 +59,7 @@ pub(crate) fn chain(err: &dyn std::error::Error) -> String {
 pub(crate) fn env_error(py: Python<'_>, err: EnvError) -> PyErr {
     let message = err.to_string();
     match err {
-        EnvError::Config { .. } => invalid_config(py, message),
+        EnvError::Config(_) => invalid_config(py, message),
         EnvError::DiscreteActionOutOfRange(_)
         | EnvError::NonFiniteAction(..)
         | EnvError::WrongActionKind { .. } => invalid_action(py, message),

@@ -410,7 +410,7 @@ pub(crate) fn train_error(py: Python<'_>, err: TrainError) -> PyErr {
         | TrainError::Toml { .. }
         | TrainError::Set { .. }
         | TrainError::Invalid { .. }
-        | TrainError::Range { .. }
+        | TrainError::Range(_)
         | TrainError::Protocol(_)
         | TrainError::Seeds(_)
         | TrainError::SeedTwice(_)

@@ -70,7 +70,7 @@ pub use overlap::{
 };
 pub use value::{HeuristicValue, FIT_EPISODES, FIT_SEED_BASE};
 
-use lunarlab_env::Observation;
+use lunarlab_env::{ConfigError, Observation};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -159,17 +159,11 @@ impl Default for HeuristicConfig {
     }
 }
 
-/// A heuristic configuration value out of range.
+/// A heuristic configuration value out of range (its key as the
+/// `[heuristic]` table names it).
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("invalid heuristic config: {key} = {value} is out of range; allowed: {allowed}")]
-pub struct ShapingError {
-    /// The offending key.
-    pub key: &'static str,
-    /// The value given.
-    pub value: f64,
-    /// What is accepted.
-    pub allowed: &'static str,
-}
+#[error("invalid heuristic config: {0}")]
+pub struct ShapingError(pub ConfigError);
 
 impl HeuristicConfig {
     /// The paper's vanishing heuristic with its published constants.
@@ -220,11 +214,7 @@ impl HeuristicConfig {
         ];
         for (key, value, ok, allowed) in checks {
             if !(ok && value.is_finite()) {
-                return Err(ShapingError {
-                    key,
-                    value,
-                    allowed,
-                });
+                return Err(ShapingError(ConfigError::new(key, value, allowed)));
             }
         }
         let spawn = Shaping {
@@ -233,11 +223,11 @@ impl HeuristicConfig {
         }
         .scaled_phi(&SPAWN_OBSERVATION);
         if self.alpha_per_spawn_step && spawn <= 0.0 {
-            return Err(ShapingError {
-                key: "alpha_per_spawn_step",
-                value: spawn,
-                allowed: "on only when h(spawn) > 0 (k and a large enough at the spawn point)",
-            });
+            return Err(ShapingError(ConfigError::new(
+                "alpha_per_spawn_step",
+                spawn,
+                "on only when h(spawn) > 0 (k and a large enough at the spawn point)",
+            )));
         }
         Ok(())
     }
@@ -460,7 +450,10 @@ mod tests {
             k2: 0.0,
             ..HeuristicConfig::paper()
         };
-        assert_eq!(Shaping::new(zero).unwrap_err().key, "alpha_per_spawn_step");
+        assert_eq!(
+            Shaping::new(zero).unwrap_err().0.key,
+            "alpha_per_spawn_step"
+        );
     }
 
     #[test]
@@ -525,7 +518,7 @@ mod tests {
         let keys = ["decay", "decay", "k1", "alpha0", "decay_every"];
         for (config, key) in bad.iter().zip(keys) {
             let err = Shaping::new(*config).unwrap_err();
-            assert_eq!(err.key, key);
+            assert_eq!(err.0.key, key);
             assert!(err.to_string().contains(key));
         }
     }

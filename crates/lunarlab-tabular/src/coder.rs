@@ -37,7 +37,7 @@
 use std::hash::Hash;
 
 use ahash::{AHashMap, RandomState};
-use lunarlab_env::{Observation, ACTIONS};
+use lunarlab_env::{ConfigError, Observation, ACTIONS};
 use serde::{Deserialize, Serialize};
 
 use crate::TabularError;
@@ -183,11 +183,11 @@ impl Resolution {
     pub fn validate(&self, key: &str) -> Result<(), TabularError> {
         for (d, w) in self.widths.iter().enumerate() {
             if !(w.is_finite() && *w >= 0.0) {
-                return Err(TabularError::Config {
-                    key: format!("{key}[{d}]"),
-                    value: w.to_string(),
-                    allowed: "a finite tile width >= 0 (0 = use the value as it is)".into(),
-                });
+                return Err(TabularError::Config(ConfigError::new(
+                    format!("{key}[{d}]"),
+                    w.to_string(),
+                    "a finite tile width >= 0 (0 = use the value as it is)",
+                )));
             }
         }
         Ok(())
@@ -334,10 +334,10 @@ pub(crate) fn check_tilings(tilings: usize) -> Result<(), TabularError> {
     if (1..=MAX_TILINGS).contains(&tilings) {
         Ok(())
     } else {
-        Err(TabularError::Config {
-            key: "coder.tilings".into(),
-            value: tilings.to_string(),
-            allowed: format!("an integer from 1 to {MAX_TILINGS}"),
-        })
+        Err(TabularError::Config(ConfigError::new(
+            "coder.tilings",
+            tilings.to_string(),
+            format!("an integer from 1 to {MAX_TILINGS}"),
+        )))
     }
 }

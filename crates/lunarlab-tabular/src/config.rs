@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use lunarlab_env::LunarLanderConfig;
+use lunarlab_env::{ConfigError, LunarLanderConfig};
 use lunarlab_eval::check_shared_sections;
 use lunarlab_shaping::HeuristicConfig;
 use serde::{Deserialize, Serialize};
@@ -144,12 +144,8 @@ impl Default for TabularConfig {
     }
 }
 
-fn range_error(key: &str, value: impl ToString, allowed: &str) -> TabularError {
-    TabularError::Config {
-        key: key.into(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
+fn range_error(key: &str, value: impl std::fmt::Display, allowed: &str) -> TabularError {
+    TabularError::Config(ConfigError::new(key, value, allowed))
 }
 
 fn check_unit(key: &str, value: f64) -> Result<(), TabularError> {
@@ -224,7 +220,6 @@ impl TabularConfig {
                 "off, vanishing or potential (HuRL changes the discount of a deep agent's targets)",
             ));
         }
-        check_shared_sections(&self.heuristic, &self.env)
-            .map_err(|e| range_error(&e.key, e.value, e.allowed))
+        check_shared_sections(&self.heuristic, &self.env).map_err(TabularError::Config)
     }
 }

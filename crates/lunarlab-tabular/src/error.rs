@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use lunarlab_env::EnvError;
+use lunarlab_env::{ConfigError, EnvError};
 use thiserror::Error;
 
 /// Everything that can go wrong while configuring, training or checkpointing
@@ -10,15 +10,8 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum TabularError {
     /// A configuration value is out of range; names the TOML key.
-    #[error("invalid config: {key} = {value} is out of range; allowed: {allowed}")]
-    Config {
-        /// The offending key, as written in TOML (`coder.tilings`).
-        key: String,
-        /// The value that was given, printed.
-        value: String,
-        /// What would have been accepted.
-        allowed: String,
-    },
+    #[error("invalid config: {0}")]
+    Config(ConfigError),
     /// The TOML text could not be parsed into a configuration.
     #[error("cannot parse {path}: {message}")]
     ConfigParse {

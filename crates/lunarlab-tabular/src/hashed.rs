@@ -41,7 +41,7 @@
 //! ±5.8). Values beyond a range fall into the edge tile.
 
 use ahash::AHashMap;
-use lunarlab_env::{Observation, ACTIONS};
+use lunarlab_env::{ConfigError, Observation, ACTIONS};
 
 use crate::coder::{check_tilings, fixed_hasher, Tile, VisitKey};
 use crate::{QFunction, Resolution, TabularError};
@@ -82,19 +82,19 @@ impl HashedTileCoder {
         resolution.validate("coder.resolution")?;
         for d in 0..8 {
             if !(low[d].is_finite() && high[d].is_finite() && low[d] <= high[d]) {
-                return Err(TabularError::Config {
-                    key: format!("coder.clip_low[{d}] / coder.clip_high[{d}]"),
-                    value: format!("[{}, {}]", low[d], high[d]),
-                    allowed: "finite numbers with clip_low <= clip_high".into(),
-                });
+                return Err(TabularError::Config(ConfigError::new(
+                    format!("coder.clip_low[{d}] / coder.clip_high[{d}]"),
+                    format!("[{}, {}]", low[d], high[d]),
+                    "finite numbers with clip_low <= clip_high",
+                )));
             }
         }
         if !(1..=1 << 28).contains(&size) {
-            return Err(TabularError::Config {
-                key: "coder.table_size".into(),
-                value: size.to_string(),
-                allowed: "an integer from 1 to 2^28".into(),
-            });
+            return Err(TabularError::Config(ConfigError::new(
+                "coder.table_size",
+                size.to_string(),
+                "an integer from 1 to 2^28",
+            )));
         }
         Ok(HashedTileCoder {
             tilings,

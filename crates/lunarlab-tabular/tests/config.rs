@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use lunarlab_env::ConfigError;
 use lunarlab_shaping::ShapingMode;
 use lunarlab_tabular::{Algorithm, CoderKind, Preset, Resolution, TabularConfig, TabularError};
 
@@ -12,9 +13,9 @@ fn error_of(toml: &str) -> TabularError {
 
 fn assert_key(toml: &str, key: &str, allowed: &str) {
     match error_of(toml) {
-        TabularError::Config {
+        TabularError::Config(ConfigError {
             key: k, allowed: a, ..
-        } => {
+        }) => {
             assert_eq!(k, key, "{toml}");
             assert!(a.contains(allowed), "{toml}: allowed = {a}");
         }

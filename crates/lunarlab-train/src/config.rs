@@ -11,7 +11,7 @@
 use std::path::Path;
 
 use lunarlab_dqn::DqnConfig;
-use lunarlab_env::LunarLanderConfig;
+use lunarlab_env::{ConfigError, LunarLanderConfig};
 use lunarlab_shaping::HeuristicConfig;
 use lunarlab_tabular::TabularConfig;
 use serde::{Deserialize, Serialize};
@@ -147,11 +147,7 @@ impl StopRule {
 
     fn validate(&self, validation: &Validation) -> Result<(), TrainError> {
         let range = |key, value: String, allowed| {
-            Err(TrainError::Range {
-                key,
-                value,
-                allowed,
-            })
+            Err(TrainError::Range(ConfigError::new(key, value, allowed)))
         };
         if !self.threshold.is_finite() {
             return range(
@@ -302,18 +298,18 @@ impl Race {
     /// `validation.episodes` set over it (a test's tiny runs).
     fn validate(&self) -> Result<(), TrainError> {
         if !(2..=10_000).contains(&self.first) {
-            return Err(TrainError::Range {
-                key: "validation.race.first",
-                value: self.first.to_string(),
-                allowed: "2 to 10000 (a check needs two episodes for a spread)",
-            });
+            return Err(TrainError::Range(ConfigError::new(
+                "validation.race.first",
+                self.first,
+                "2 to 10000 (a check needs two episodes for a spread)",
+            )));
         }
         if !(self.z.is_finite() && self.z >= 0.0 && self.z <= 10.0) {
-            return Err(TrainError::Range {
-                key: "validation.race.z",
-                value: self.z.to_string(),
-                allowed: "0 to 10",
-            });
+            return Err(TrainError::Range(ConfigError::new(
+                "validation.race.z",
+                self.z,
+                "0 to 10",
+            )));
         }
         Ok(())
     }
@@ -346,18 +342,18 @@ impl Validation {
 
     fn validate(&self) -> Result<(), TrainError> {
         if !(1..=10_000).contains(&self.episodes) {
-            return Err(TrainError::Range {
-                key: "validation.episodes",
-                value: self.episodes.to_string(),
-                allowed: "1 to 10000",
-            });
+            return Err(TrainError::Range(ConfigError::new(
+                "validation.episodes",
+                self.episodes,
+                "1 to 10000",
+            )));
         }
         if self.select == Select::BestValidated && !self.is_on() {
-            return Err(TrainError::Range {
-                key: "validation.select",
-                value: "\"best-validated\"".into(),
-                allowed: "\"best-validated\" only with validation.every >= 1",
-            });
+            return Err(TrainError::Range(ConfigError::new(
+                "validation.select",
+                "\"best-validated\"",
+                "\"best-validated\" only with validation.every >= 1",
+            )));
         }
         // A race without checks (every = 0) is allowed and does nothing, as
         // `episodes` is: `--set validation.every=0` over a protocol file

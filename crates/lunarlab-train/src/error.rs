@@ -53,15 +53,8 @@ pub enum TrainError {
         source: Box<TrainError>,
     },
     /// A run-level value is out of range.
-    #[error("invalid config: {key} = {value} is out of range; allowed: {allowed}")]
-    Range {
-        /// The key, as written in TOML.
-        key: &'static str,
-        /// The value given.
-        value: String,
-        /// What is accepted.
-        allowed: &'static str,
-    },
+    #[error("invalid config: {0}")]
+    Range(lunarlab_env::ConfigError),
     /// `--protocol` names no protocol.
     #[error("--protocol {0}: choose paper or lunarlab")]
     Protocol(String),
