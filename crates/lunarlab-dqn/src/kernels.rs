@@ -118,6 +118,35 @@ impl std::fmt::Display for KernelPath {
     }
 }
 
+/// What the tests of every path share.
+#[cfg(test)]
+pub(crate) mod testing {
+    use lunarlab_rng::Generator;
+
+    /// The bits of each value: what the tests of every path compare, so
+    /// that a NaN, a -0 or one ulp apart counts as a difference.
+    pub(crate) fn bits(v: &[f32]) -> Vec<u32> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// `n` values: uniform in -2..2 with zeros, a -0, tiny and large values
+    /// and a subnormal mixed in, which a careless vector kernel (FMA
+    /// contraction, flushing) would round differently.
+    pub(crate) fn values(rng: &mut Generator, n: usize) -> Vec<f32> {
+        const SPECIAL: [f32; 6] = [0.0, -0.0, 1e-30, -3e4, 1e-40, 7.5];
+        (0..n)
+            .map(|i| match i % 11 {
+                3 => SPECIAL[i / 11 % SPECIAL.len()],
+                _ => rng.uniform(-2.0, 2.0) as f32,
+            })
+            .collect()
+    }
+
+    /// Lengths below, at and past one vector of 8 and of 16 lanes, and a
+    /// long one with a remainder.
+    pub(crate) const LENGTHS: [usize; 8] = [1, 7, 8, 15, 16, 33, 100, 4_099];
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -43,6 +43,10 @@
 //! ```
 
 #![warn(missing_docs)]
+// The kernels are unsafe (target features, raw pointers into tiles): every
+// unsafe operation sits in its own block with the reason it holds.
+#![deny(unsafe_op_in_unsafe_fn)]
+#![deny(clippy::undocumented_unsafe_blocks)]
 
 mod agent;
 mod checkpoint;

@@ -433,26 +433,41 @@ fn bias_grad(db: &mut [f32], dz: &[f32], fan_out: usize) {
 
 /// `acc += row`, element by element (16 lanes wide on AVX-512, 8 on AVX2).
 fn add_assign(acc: &mut [f32], row: &[f32]) {
-    match KernelPath::selected() {
-        // SAFETY: the selected path's features are the CPU's.
+    add_assign_on(KernelPath::selected(), acc, row);
+}
+
+/// [`add_assign`] on `path`, which this CPU must support.
+fn add_assign_on(path: KernelPath, acc: &mut [f32], row: &[f32]) {
+    assert!(path.supported(), "the {path} kernels on a CPU without them");
+    match path {
+        // SAFETY: `path.supported()` (asserted above) detected AVX-512F at
+        // run time; the kernel takes slices.
         #[cfg(target_arch = "x86_64")]
         KernelPath::Avx512 => unsafe { add_assign_avx512(acc, row) },
-        // SAFETY: as above.
+        // SAFETY: `path.supported()` detected AVX2 and FMA at run time.
         #[cfg(target_arch = "x86_64")]
         KernelPath::Avx2 => unsafe { add_assign_avx2(acc, row) },
-        _ => acc.iter_mut().zip(row).for_each(|(g, &d)| *g += d),
+        _ => add_assign_portable(acc, row),
     }
 }
 
+/// [`add_assign_portable`] compiled for AVX2, 8 lanes wide.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn add_assign_avx2(acc: &mut [f32], row: &[f32]) {
-    acc.iter_mut().zip(row).for_each(|(g, &d)| *g += d);
+    add_assign_portable(acc, row);
 }
 
+/// [`add_assign_portable`] compiled for AVX-512F, 16 lanes wide.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn add_assign_avx512(acc: &mut [f32], row: &[f32]) {
+    add_assign_portable(acc, row);
+}
+
+/// The sum one element at a time; inlined into the wrappers above.
+#[inline(always)]
+fn add_assign_portable(acc: &mut [f32], row: &[f32]) {
     acc.iter_mut().zip(row).for_each(|(g, &d)| *g += d);
 }
 
@@ -481,6 +496,7 @@ pub(crate) fn worst_gradient_error(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernels::testing::{bits, values, LENGTHS};
 
     fn loss(net: &Mlp, x: &[f32], batch: usize, g: &[f32], ws: &mut Workspace) -> f64 {
         // L = sum_i g_i * out_i + 0.5 * sum out_i^2: exercises every output.
@@ -537,6 +553,24 @@ mod tests {
                     z += hj * p[16 + j * 2 + k];
                 }
                 assert!((z - out[r * 2 + k]).abs() < 1e-5);
+            }
+        }
+    }
+
+    /// The bias gradient's sums on every path this CPU runs against the
+    /// portable implementation.
+    #[test]
+    fn add_assign_every_path_same_bits() {
+        let mut rng = Generator::from_seed(13);
+        for n in LENGTHS {
+            let row = values(&mut rng, n);
+            let acc0 = values(&mut rng, n);
+            let mut want = acc0.clone();
+            add_assign_portable(&mut want, &row);
+            for path in KernelPath::available() {
+                let mut got = acc0.clone();
+                add_assign_on(path, &mut got, &row);
+                assert_eq!(bits(&got), bits(&want), "{path}: n={n}");
             }
         }
     }

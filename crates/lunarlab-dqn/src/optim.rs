@@ -181,17 +181,34 @@ impl AdamRule {
     /// AVX-512, 8 on AVX2 (the same bits: every operation is elementwise and
     /// rounded as written, with no FMA contraction).
     fn apply(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], q: Option<&mut [f32]>) {
-        match KernelPath::selected() {
-            // SAFETY: the selected path's features are the CPU's.
+        self.apply_on(KernelPath::selected(), p, g, m, v, q);
+    }
+
+    /// [`AdamRule::apply`] on `path`, which this CPU must support.
+    fn apply_on(
+        &self,
+        path: KernelPath,
+        p: &mut [f32],
+        g: &[f32],
+        m: &mut [f32],
+        v: &mut [f32],
+        q: Option<&mut [f32]>,
+    ) {
+        assert!(path.supported(), "the {path} kernels on a CPU without them");
+        match path {
+            // SAFETY: `path.supported()` (asserted above) detected AVX-512F
+            // at run time; the kernel takes slices.
             #[cfg(target_arch = "x86_64")]
             KernelPath::Avx512 => unsafe { self.apply_avx512(p, g, m, v, q) },
-            // SAFETY: as above.
+            // SAFETY: `path.supported()` detected AVX2 and FMA at run time.
             #[cfg(target_arch = "x86_64")]
             KernelPath::Avx2 => unsafe { self.apply_avx2(p, g, m, v, q) },
             _ => self.apply_portable(p, g, m, v, q),
         }
     }
 
+    /// [`AdamRule::apply_portable`] compiled for AVX-512F, so that the loop
+    /// is vectorized 16 lanes wide.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
     fn apply_avx512(
@@ -205,6 +222,7 @@ impl AdamRule {
         self.apply_portable(p, g, m, v, q);
     }
 
+    /// [`AdamRule::apply_portable`] compiled for AVX2, 8 lanes wide.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     fn apply_avx2(
@@ -218,6 +236,8 @@ impl AdamRule {
         self.apply_portable(p, g, m, v, q);
     }
 
+    /// The rule itself, one element at a time; inlined into the wrappers
+    /// above, where the compiler vectorizes it.
     #[inline(always)]
     fn apply_portable(
         &self,
@@ -273,29 +293,39 @@ pub fn soft_update(target: &mut [f32], online: &[f32], tau: f32) {
         online.len(),
         "soft update between different networks"
     );
-    match KernelPath::selected() {
-        // SAFETY: the selected path's features are the CPU's.
+    soft_update_on(KernelPath::selected(), target, online, tau);
+}
+
+/// [`soft_update`] on `path`, which this CPU must support.
+fn soft_update_on(path: KernelPath, target: &mut [f32], online: &[f32], tau: f32) {
+    assert!(path.supported(), "the {path} kernels on a CPU without them");
+    match path {
+        // SAFETY: `path.supported()` (asserted above) detected AVX-512F at
+        // run time; the kernel takes slices.
         #[cfg(target_arch = "x86_64")]
         KernelPath::Avx512 => unsafe { soft_update_avx512(target, online, tau) },
-        // SAFETY: as above.
+        // SAFETY: `path.supported()` detected AVX2 and FMA at run time.
         #[cfg(target_arch = "x86_64")]
         KernelPath::Avx2 => unsafe { soft_update_avx2(target, online, tau) },
         _ => soft_update_portable(target, online, tau),
     }
 }
 
+/// [`soft_update_portable`] compiled for AVX-512F, 16 lanes wide.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn soft_update_avx512(target: &mut [f32], online: &[f32], tau: f32) {
     soft_update_portable(target, online, tau);
 }
 
+/// [`soft_update_portable`] compiled for AVX2, 8 lanes wide.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn soft_update_avx2(target: &mut [f32], online: &[f32], tau: f32) {
     soft_update_portable(target, online, tau);
 }
 
+/// The soft update one element at a time; inlined into the wrappers above.
 #[inline(always)]
 fn soft_update_portable(target: &mut [f32], online: &[f32], tau: f32) {
     let keep = 1.0 - tau;
@@ -307,6 +337,71 @@ fn soft_update_portable(target: &mut [f32], online: &[f32], tau: f32) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernels::testing::{bits, values, LENGTHS};
+    use lunarlab_rng::Generator;
+
+    /// Adam with and without the fused soft update, early (the division by
+    /// `sqrt(1 - b2^t)`) and late (skipped), on every path this CPU runs
+    /// against the portable implementation.
+    #[test]
+    fn adam_every_path_same_bits() {
+        let mut rng = Generator::from_seed(11);
+        for n in LENGTHS {
+            let g = values(&mut rng, n);
+            let p0 = values(&mut rng, n);
+            let m0 = values(&mut rng, n);
+            // The second moment is never negative.
+            let v0: Vec<f32> = values(&mut rng, n).iter().map(|x| x * x).collect();
+            let q0 = values(&mut rng, n);
+            for bias2_sqrt in [0.031_6, 1.0] {
+                let rule = AdamRule {
+                    b1: 0.9,
+                    b2: 0.999,
+                    eps: 1e-8,
+                    step_size: 5e-4,
+                    bias2_sqrt,
+                    tau: 1e-3,
+                };
+                for fused in [false, true] {
+                    let run = |path: Option<KernelPath>| {
+                        let (mut p, mut m, mut v, mut q) =
+                            (p0.clone(), m0.clone(), v0.clone(), q0.clone());
+                        let q_arg = fused.then_some(&mut q[..]);
+                        match path {
+                            Some(path) => rule.apply_on(path, &mut p, &g, &mut m, &mut v, q_arg),
+                            None => rule.apply_portable(&mut p, &g, &mut m, &mut v, q_arg),
+                        }
+                        [p, m, v, q].map(|x| bits(&x))
+                    };
+                    let want = run(None);
+                    for path in KernelPath::available() {
+                        assert!(
+                            run(Some(path)) == want,
+                            "{path}: n={n} bias2_sqrt={bias2_sqrt} fused={fused}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// The soft update on every path this CPU runs against the portable
+    /// implementation.
+    #[test]
+    fn soft_update_every_path_same_bits() {
+        let mut rng = Generator::from_seed(12);
+        for n in LENGTHS {
+            let online = values(&mut rng, n);
+            let target0 = values(&mut rng, n);
+            let mut want = target0.clone();
+            soft_update_portable(&mut want, &online, 1e-3);
+            for path in KernelPath::available() {
+                let mut got = target0.clone();
+                soft_update_on(path, &mut got, &online, 1e-3);
+                assert_eq!(bits(&got), bits(&want), "{path}: n={n}");
+            }
+        }
+    }
 
     #[test]
     fn adam_matches_the_published_rule() {

@@ -156,8 +156,9 @@ impl Gemm<'_> {
         c: *mut f32,
     ) {
         let mut i = 0;
-        // SAFETY (all tiles): rows i..i + R exist; the caller's contract
-        // covers C.
+        // SAFETY: every tile's rows i..i + R are below m (the loop stops at
+        // the last whole tile, the match takes the rest); the caller's
+        // contract covers B's panel, `packed` and C.
         unsafe {
             while i + MR <= self.m {
                 self.tile_avx2::<MR, NV>(i, j0, width, block, packed, c);
@@ -292,13 +293,16 @@ impl Gemm<'_> {
     /// The epilogue on the 8 values of row `i` from column `j`.
     ///
     /// # Safety
-    /// [`Gemm::check`] must have passed.
+    /// [`Gemm::check`] must have passed; `i < m`, and the lanes inside are
+    /// columns below `n`.
     #[target_feature(enable = "avx2,fma")]
     #[inline]
     unsafe fn finish_avx2(&self, x: __m256, i: usize, j: usize, lanes: Lanes) -> __m256 {
         let zero = _mm256_setzero_ps();
-        // SAFETY (all arms): `check` bounds bias by n and gate by m * n;
-        // lanes outside are not read.
+        // SAFETY: `check` bounds the bias by n and the gate by m * n, and
+        // the caller's lanes inside are columns below n of a row below m;
+        // lanes outside are not read. The CPU has AVX2 (this function's
+        // target feature, which its callers share).
         unsafe {
             match self.epilogue {
                 Epilogue::None => x,

@@ -15,7 +15,7 @@ use std::arch::x86_64::*;
 use super::{BLayout, Epilogue, Gemm, KC};
 
 /// Columns of one packed panel of `B` (four 16-lane vectors).
-pub(super) const PANEL: usize = 64;
+const PANEL: usize = 64;
 
 /// Rows of one register tile: 5 rows x 4 vectors is 20 accumulators, and
 /// each step of `k` is 4 loads of `B` and 5 broadcasts of `A` for 20 FMAs.
@@ -63,13 +63,14 @@ struct Pass {
 }
 
 impl Gemm<'_> {
+    /// All of `C`: panel by panel of [`PANEL`] columns, and in each panel
+    /// pass by pass of [`KB`] values of `k`.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F; [`Gemm::check`] must have passed for
+    /// `c`, valid for `m * n` writes.
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn run_avx512(
-        &self,
-        rows: std::ops::Range<usize>,
-        panels: std::ops::Range<usize>,
-        c: *mut f32,
-    ) {
+    pub(super) unsafe fn run_avx512(&self, c: *mut f32) {
         SCRATCH.with(|scratch| {
             let mut scratch = scratch.borrow_mut();
             let Scratch { panel, partial } = &mut *scratch;
@@ -79,17 +80,16 @@ impl Gemm<'_> {
             if self.k > KC && partial.len() < self.m {
                 partial.resize(self.m, PanelRow([0.0; PANEL]));
             }
-            for p in panels {
-                let j0 = p * PANEL;
+            for j0 in (0..self.n).step_by(PANEL) {
                 let width = PANEL.min(self.n - j0);
-                // SAFETY: the caller's bounds contract covers these columns.
+                // SAFETY: columns j0..j0 + width are inside B and C, `panel`
+                // has KB rows and `partial` m rows (resized above), and the
+                // caller's contract covers C.
                 unsafe {
                     match width.div_ceil(16) {
-                        1 => self.panel::<1>(rows.clone(), j0, width, panel, partial, c),
-                        2 => self.panel::<2>(rows.clone(), j0, width, panel, partial, c),
-                        _ => {
-                            self.panel::<{ PANEL / 16 }>(rows.clone(), j0, width, panel, partial, c)
-                        }
+                        1 => self.panel::<1>(j0, width, panel, partial, c),
+                        2 => self.panel::<2>(j0, width, panel, partial, c),
+                        _ => self.panel::<{ PANEL / 16 }>(j0, width, panel, partial, c),
                     }
                 }
             }
@@ -160,10 +160,13 @@ impl Gemm<'_> {
 
     /// One panel of `NV` vectors: passes of [`KB`] values of `k`, each
     /// packing its rows of the panel and then running every row tile.
+    ///
+    /// # Safety
+    /// As [`Gemm::run_avx512`]; columns `j0..j0 + width` are inside `B`
+    /// and `C`, `packed` has [`KB`] rows and `partial` (when `k > KC`) `m`.
     #[target_feature(enable = "avx512f")]
     unsafe fn panel<const NV: usize>(
         &self,
-        rows: std::ops::Range<usize>,
         j0: usize,
         width: usize,
         packed: &mut [PanelRow],
@@ -183,19 +186,19 @@ impl Gemm<'_> {
             // SAFETY: rows p0..p1 and the panel's columns are inside B.
             unsafe { self.pack_panel(p0, j0, width, &mut packed[..p1 - p0]) };
             let packed = &packed[..p1 - p0];
-            let mut i = rows.start;
-            // SAFETY (all tiles): rows i..i+R exist; the caller's contract
-            // covers C.
+            let mut i = 0;
+            // SAFETY: every tile's rows i..i + R are below m (the loops
+            // stop there); the caller's contract covers the rest.
             unsafe {
-                while i + MR <= rows.end {
+                while i + MR <= self.m {
                     self.tile::<MR, NV>(i, j0, width, pass, packed, partial, c);
                     i += MR;
                 }
-                while rows.end - i >= 4 {
+                while self.m - i >= 4 {
                     self.tile::<4, NV>(i, j0, width, pass, packed, partial, c);
                     i += 4;
                 }
-                match rows.end - i {
+                match self.m - i {
                     0 => {}
                     1 => self.tile::<1, NV>(i, j0, width, pass, packed, partial, c),
                     2 => self.tile::<2, NV>(i, j0, width, pass, packed, partial, c),
@@ -225,10 +228,12 @@ impl Gemm<'_> {
         // Where this pass's chains live between passes: in C for the first
         // block, in `partial` for later ones.
         let in_c = pass.block == 0;
-        // SAFETY: (i, j0 + 16 v + lane) for unmasked lanes is inside C, and
-        // `partial` has m rows of PANEL values.
+        // SAFETY: called with i < m and v < NV = width.div_ceil(16), so
+        // column j0 + 16 v is below n and the offset inside C's m * n.
         let c_at = |i: usize, v: usize| unsafe { c.add(i * self.n + j0 + 16 * v) };
         let partial = partial.as_mut_ptr().cast::<f32>();
+        // SAFETY: called with i < m only when the block is not the first
+        // (k > KC), when `partial` has m rows of PANEL values.
         let partial_at = |i: usize, v: usize| unsafe { partial.add(i * PANEL + 16 * v) };
         let mut acc = [[_mm512_setzero_ps(); NV]; R];
         if !pass.starts_block {
@@ -283,26 +288,35 @@ impl Gemm<'_> {
     }
 
     /// The epilogue on 16 values of row `i` from column `j`.
+    ///
+    /// # Safety
+    /// [`Gemm::check`] must have passed; `i < m`, `j < n`, and the lanes
+    /// set in `lanes` are columns below `n`.
     #[target_feature(enable = "avx512f")]
     #[inline]
     unsafe fn finish(&self, x: __m512, i: usize, j: usize, lanes: __mmask16) -> __m512 {
         let zero = _mm512_setzero_ps();
-        // SAFETY (all arms): `check` bounds bias by n and gate by m * n;
-        // masked lanes are not read.
         match self.epilogue {
             Epilogue::None => x,
-            Epilogue::Bias(b) => _mm512_add_ps(x, unsafe {
-                _mm512_maskz_loadu_ps(lanes, b.as_ptr().add(j))
-            }),
+            Epilogue::Bias(b) => _mm512_add_ps(
+                x,
+                // SAFETY: `check` bounds the bias by n and j < n; masked
+                // lanes are not read.
+                unsafe { _mm512_maskz_loadu_ps(lanes, b.as_ptr().add(j)) },
+            ),
             Epilogue::BiasRelu(b) => {
-                let z = _mm512_add_ps(x, unsafe {
-                    _mm512_maskz_loadu_ps(lanes, b.as_ptr().add(j))
-                });
+                let z = _mm512_add_ps(
+                    x,
+                    // SAFETY: as for `Bias`.
+                    unsafe { _mm512_maskz_loadu_ps(lanes, b.as_ptr().add(j)) },
+                );
                 // relu(z) = 0 where z < 0, else z (NaN and -0 kept).
                 let negative = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(z, zero);
                 _mm512_mask_mov_ps(z, negative, zero)
             }
             Epilogue::Gate(g) => {
+                // SAFETY: `check` bounds the gate by m * n, and (i, j) is
+                // inside it; masked lanes are not read.
                 let gate = unsafe { _mm512_maskz_loadu_ps(lanes, g.as_ptr().add(i * self.n + j)) };
                 let open = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(gate, zero);
                 _mm512_maskz_mov_ps(open, x)
@@ -345,16 +359,21 @@ unsafe fn chain_cols<const R: usize, const NV: usize>(
     // Two steps of k per iteration halve the loop's own instructions, which
     // otherwise take issue slots from the FMAs.
     let mut pairs = packed.chunks_exact(2);
+    // Steps past the last one point outside A: wrapping, never read.
     let mut ap = a;
-    // SAFETY (every read of A): ap + r is inside A by the caller's contract.
     for pair in &mut pairs {
+        // SAFETY: `ap` is step p of the pass and `ap + csa` step p + 1,
+        // both below the packed rows' count, so r < R is inside A by the
+        // caller's contract; the CPU has AVX-512F (this function's target
+        // feature).
         unsafe {
             fma_step(acc, &pair[0], |r| *ap.add(r));
             fma_step(acc, &pair[1], |r| *ap.add(csa + r));
-            ap = ap.add(2 * csa);
         }
+        ap = ap.wrapping_add(2 * csa);
     }
     for row in pairs.remainder() {
+        // SAFETY: `ap` is the pass's last step; as above.
         unsafe { fma_step(acc, row, |r| *ap.add(r)) };
     }
 }
@@ -370,12 +389,14 @@ unsafe fn chain_rows<const R: usize, const NV: usize>(
     csa: usize,
     packed: &[PanelRow],
 ) {
-    // SAFETY (every read of A): rows r < R of A start here, and step p of
-    // the pass is inside them, by the caller's contract.
+    // SAFETY: rows r < R of op(A) start inside A, by the caller's contract.
     let rows: [*const f32; R] = std::array::from_fn(|r| unsafe { a.add(r * rsa) });
     let mut pairs = packed.chunks_exact(2);
     let mut p = 0;
     for pair in &mut pairs {
+        // SAFETY: steps p and p + 1 are below the packed rows' count, so
+        // every read is inside its row of op(A) by the caller's contract;
+        // the CPU has AVX-512F (this function's target feature).
         unsafe {
             fma_step(acc, &pair[0], |r| *rows[r].add(p * csa));
             fma_step(acc, &pair[1], |r| *rows[r].add((p + 1) * csa));
@@ -383,6 +404,7 @@ unsafe fn chain_rows<const R: usize, const NV: usize>(
         p += 2;
     }
     for row in pairs.remainder() {
+        // SAFETY: p is the pass's last step; as above.
         unsafe { fma_step(acc, row, |r| *rows[r].add(p * csa)) };
     }
 }

@@ -109,15 +109,17 @@ impl Gemm<'_> {
         assert!(path.supported(), "the {path} kernels on a CPU without them");
         let c = c.as_mut_ptr();
         match path {
-            // SAFETY: the CPU has the path's features, and `check` bounds
-            // every read and write.
+            // SAFETY: `path.supported()` (asserted above) detected AVX-512F
+            // at run time, and `check` passed for `c`, which is `m * n`
+            // values or more: the kernel's reads and writes stay inside.
             #[cfg(target_arch = "x86_64")]
-            KernelPath::Avx512 => unsafe {
-                self.run_avx512(0..self.m, 0..self.n.div_ceil(avx512::PANEL), c)
-            },
+            KernelPath::Avx512 => unsafe { self.run_avx512(c) },
+            // SAFETY: `path.supported()` detected AVX2 and FMA at run time;
+            // `check` passed for `c`, as above.
             #[cfg(target_arch = "x86_64")]
             KernelPath::Avx2 => unsafe { self.run_avx2(c) },
-            // SAFETY: as above.
+            // SAFETY: `check` passed for `c`; the portable path needs no
+            // CPU feature.
             _ => unsafe { self.run_portable(c) },
         }
     }
@@ -132,7 +134,9 @@ impl Gemm<'_> {
             BLayout::Rows => (self.n as isize, 1),
             BLayout::Transposed => (1, self.k as isize),
         };
-        // SAFETY: the caller's bounds.
+        // SAFETY: `check` bounds `op(A)` by its strides and `B` by `k * n`
+        // (read with the strides of its layout); the caller's `c` takes
+        // `m * n` writes at row stride `n`.
         unsafe {
             matrixmultiply::sgemm(
                 self.m,
@@ -153,7 +157,9 @@ impl Gemm<'_> {
         }
         for i in 0..self.m {
             for j in 0..self.n {
-                // SAFETY: i < m, j < n.
+                // SAFETY: i < m and j < n, so the offset is below `m * n`,
+                // which the caller's `c` holds; no other reference to `c`
+                // is live.
                 let v = unsafe { &mut *c.add(i * self.n + j) };
                 *v = self.epilogue.apply(*v, i, j, self.n);
             }
@@ -219,10 +225,11 @@ pub(crate) fn few_rows_on(
     );
     assert!(path.supported(), "the {path} kernels on a CPU without them");
     match path {
-        // SAFETY: the CPU has the path's features.
+        // SAFETY: `path.supported()` (asserted above) detected AVX-512F at
+        // run time; the kernel takes slices, whose shapes are asserted.
         #[cfg(target_arch = "x86_64")]
         KernelPath::Avx512 => unsafe { avx512::few_rows(a, w, k, n, z, epilogue) },
-        // SAFETY: as above.
+        // SAFETY: `path.supported()` detected AVX2 and FMA at run time.
         #[cfg(target_arch = "x86_64")]
         KernelPath::Avx2 => unsafe { avx2::few_rows(a, w, k, n, z, epilogue) },
         _ => {
@@ -242,47 +249,18 @@ pub(crate) fn few_rows_on(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernels::testing::bits;
     use lunarlab_rng::Generator;
 
     fn random(rng: &mut Generator, n: usize) -> Vec<f32> {
         (0..n).map(|_| rng.uniform(-1.0, 1.0) as f32).collect()
     }
 
-    /// `matrixmultiply` on the whole product, then the epilogue: the code
-    /// this module replaced.
-    fn reference(g: &Gemm, c: &mut [f32]) {
-        let (rsb, csb) = match g.b_layout {
-            BLayout::Rows => (g.n as isize, 1),
-            BLayout::Transposed => (1, g.k as isize),
-        };
-        unsafe {
-            matrixmultiply::sgemm(
-                g.m,
-                g.k,
-                g.n,
-                1.0,
-                g.a.as_ptr(),
-                g.rsa as isize,
-                g.csa as isize,
-                g.b.as_ptr(),
-                rsb,
-                csb,
-                0.0,
-                c.as_mut_ptr(),
-                g.n as isize,
-                1,
-            );
-        }
-        for i in 0..g.m {
-            for j in 0..g.n {
-                let v = &mut c[i * g.n + j];
-                *v = g.epilogue.apply(*v, i, j, g.n);
-            }
-        }
-    }
-
+    /// Every path this CPU runs against the portable path's plain loop (the
+    /// code the vector kernels replaced), on the acting shapes and odd
+    /// widths around the vector and register-block edges.
     #[test]
-    fn few_rows_same_bits_as_the_plain_loop() {
+    fn few_rows_every_path_same_bits() {
         let mut rng = Generator::from_seed(8);
         for (rows, k, n) in [
             (1, 8, 256),
@@ -296,37 +274,21 @@ mod tests {
             let w = random(&mut rng, k * n);
             let bias = random(&mut rng, n);
             for epilogue in [Epilogue::Bias(&bias), Epilogue::BiasRelu(&bias)] {
-                let mut want = vec![0.0f32; rows * n];
-                for i in 0..rows {
-                    for j in 0..n {
-                        let mut z = 0.0f32;
-                        for p in 0..k {
-                            z += a[i * k + p] * w[p * n + j];
-                        }
-                        want[i * n + j] = match epilogue {
-                            Epilogue::Bias(b) => z + b[j],
-                            _ => relu(z + bias[j]),
-                        };
-                    }
-                }
+                let mut want = vec![f32::NAN; rows * n];
+                few_rows_on(KernelPath::Portable, &a, &w, k, &mut want, epilogue);
                 for path in KernelPath::available() {
                     let mut got = vec![f32::NAN; rows * n];
                     few_rows_on(path, &a, &w, k, &mut got, epilogue);
-                    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                     assert_eq!(bits(&got), bits(&want), "{path}: rows={rows} k={k} n={n}");
                 }
             }
         }
     }
 
-    fn bits(v: &[f32]) -> Vec<u32> {
-        v.iter().map(|x| x.to_bits()).collect()
-    }
-
     /// Every path this CPU runs against `matrixmultiply` (the portable
-    /// path, and what every recorded run was computed with), on every
-    /// product of the network: on an AVX-512 machine this runs the AVX2
-    /// kernels too.
+    /// path, [`Gemm::run_portable`], and what every recorded run was
+    /// computed with), on every product of the network, whole and in two
+    /// row ranges: on an AVX-512 machine this runs the AVX2 kernels too.
     #[test]
     fn every_path_same_bits() {
         let mut rng = Generator::from_seed(5);
@@ -375,8 +337,8 @@ mod tests {
                     b_layout,
                     epilogue,
                 };
-                let mut want = vec![0.0; m * n];
-                reference(&g, &mut want);
+                let mut want = vec![f32::NAN; m * n];
+                g.run_on(KernelPath::Portable, &mut want);
                 for path in KernelPath::available() {
                     let mut got = vec![f32::NAN; m * n];
                     g.run_on(path, &mut got);
