@@ -1,6 +1,8 @@
 //! `lunarlab`: the command line. A thin layer over the library crates: it
 //! parses flags, builds library objects and prints what they return.
 
+#![forbid(unsafe_code)]
+
 mod actions_file;
 mod episode;
 mod evaluate;

@@ -16,6 +16,10 @@
 //! The crate knows nothing of agents: it is the world they act in.
 
 #![warn(missing_docs)]
+// Box2D's world is moved across threads by an `unsafe impl Send`: it and
+// any other unsafe code carry the reason they hold.
+#![deny(unsafe_op_in_unsafe_fn)]
+#![deny(clippy::undocumented_unsafe_blocks)]
 
 mod api;
 mod baseline;

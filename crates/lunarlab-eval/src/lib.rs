@@ -20,6 +20,7 @@
 //! the last N returns behind progress lines, the paper's early stop and
 //! "episodes to 200".
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 mod log;

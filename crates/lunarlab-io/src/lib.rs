@@ -11,6 +11,7 @@
 //! Also here: [`FileLock`], the advisory lock that keeps two processes from
 //! writing the same files at once (one trainer per seed).
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 mod lock;

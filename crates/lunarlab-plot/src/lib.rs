@@ -7,6 +7,7 @@
 //! `$LUNARLAB_FONT` and the usual DejaVu / Liberation paths (Debian's
 //! `fonts-dejavu-core`, which `tools/setup.sh` installs when missing).
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 use std::path::{Path, PathBuf};

@@ -12,6 +12,10 @@
 //! always takes the first share of the work itself.
 
 #![warn(missing_docs)]
+// The pool lends a borrowed job to its workers through a cell: each unsafe
+// operation sits in its own block with the reason it holds.
+#![deny(unsafe_op_in_unsafe_fn)]
+#![deny(clippy::undocumented_unsafe_blocks)]
 
 use std::cell::UnsafeCell;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -106,11 +110,19 @@ impl SpinPool {
             }
         }
         let _idle = Idle(&shared.busy);
-        // SAFETY: the reference is only used by workers during this call,
-        // which does not return before `pending` drops to 0.
+        // SAFETY: the reference is only used by workers during this call:
+        // they read and call it between the epoch bump below and their
+        // decrement of `pending`, and this call does not return (nor
+        // unwind: share 0's panic is caught) before `pending` drops to 0.
+        // The stale reference left in `job` afterwards is never read: the
+        // next `run` overwrites it before bumping the epoch again.
         let job_static: &'static Job = unsafe {
             std::mem::transmute::<&'job (dyn Fn(usize) + Sync + 'job), &'static Job>(job)
         };
+        // SAFETY: no worker reads `job` now: `busy` makes this the only
+        // `run` in progress, and the previous one returned only once
+        // `pending` was 0, after every worker's read of its job; workers
+        // read it again only after the epoch bump below.
         unsafe { *shared.job.get() = Some(job_static) };
         shared.pending.store(self.workers.len(), SeqCst);
         shared.epoch.fetch_add(1, SeqCst);
@@ -164,7 +176,9 @@ fn worker(shared: &Shared, share: usize) {
             }
             shared.sleepers.fetch_sub(1, SeqCst);
         }
-        // SAFETY: written by `run` before the epoch we just observed.
+        // SAFETY: written by `run` before the epoch we just observed (its
+        // SeqCst bump against our Acquire load orders the write before this
+        // read), and not written again until we decrement `pending`.
         let job = unsafe { (*shared.job.get()).expect("a job comes with every epoch") };
         if catch_unwind(AssertUnwindSafe(|| job(share))).is_err() {
             shared.panicked.store(true, SeqCst);

@@ -7,6 +7,8 @@
 //! place), and `load_policy`. Errors carry the Rust layers' messages, raised
 //! as the Python exception a gymnasium user would catch.
 
+#![forbid(unsafe_code)]
+
 mod config;
 mod env;
 mod errors;

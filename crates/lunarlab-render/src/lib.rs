@@ -18,6 +18,7 @@
 //!
 //! [`Scene`]: lunarlab_env::Scene
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 mod atomic;

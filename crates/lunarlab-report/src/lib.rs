@@ -2,6 +2,7 @@
 //! two writers that lay the same report out as a self-contained HTML page
 //! (PNG figures embedded, GIFs linked beside it) and as Markdown.
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 mod files;

@@ -36,6 +36,7 @@
 //! numpy's `SeedSequence.spawn`, which instead gives child `k` the parent's
 //! entropy with `k` appended to the spawn key ([`SeedSequence::spawn`]).
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 mod generator;

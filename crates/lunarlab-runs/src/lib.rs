@@ -27,6 +27,7 @@
 //! unless asked. One process at a time trains a seed: it holds the seed's
 //! `train.lock` ([`RunDir::try_lock_seed`]) as long as it does.
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 mod result;

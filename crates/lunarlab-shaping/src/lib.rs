@@ -57,6 +57,7 @@
 //! landing controller and of random actions, how much of the paper's term
 //! and of HuRL's term a linear function of that shaping already explains.
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 mod linalg;

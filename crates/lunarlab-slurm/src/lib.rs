@@ -14,6 +14,8 @@
 //! The crate knows nothing of agents or the paper: what a task is done means
 //! is the caller's (a closure over the run folder).
 
+#![forbid(unsafe_code)]
+
 mod script;
 
 use std::path::{Path, PathBuf};

@@ -27,6 +27,7 @@
 //! # Ok::<(), lunarlab_train::TrainError>(())
 //! ```
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 mod config;

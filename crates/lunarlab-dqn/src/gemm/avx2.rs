@@ -72,7 +72,9 @@ impl Lanes {
     #[target_feature(enable = "avx2")]
     #[inline]
     unsafe fn load(self, at: *const f32) -> __m256 {
-        // SAFETY: the caller's contract; masked lanes are not read.
+        // SAFETY: the lanes inside are readable from `at` (the caller's
+        // contract), masked lanes are not read, and the CPU has AVX2 (this
+        // function's target feature).
         unsafe {
             match self.0 {
                 LANES => _mm256_loadu_ps(at),
@@ -89,7 +91,8 @@ impl Lanes {
     #[target_feature(enable = "avx2")]
     #[inline]
     unsafe fn store(self, at: *mut f32, x: __m256) {
-        // SAFETY: the caller's contract; masked lanes are not written.
+        // SAFETY: the lanes inside are writable at `at` (the caller's
+        // contract), masked lanes are not written, and the CPU has AVX2.
         unsafe {
             match self.0 {
                 LANES => _mm256_storeu_ps(at, x),
@@ -127,8 +130,10 @@ impl Gemm<'_> {
                 for j0 in (0..self.n).step_by(PANEL) {
                     let width = PANEL.min(self.n - j0);
                     let rows = &mut packed[..p1 - p0];
-                    // SAFETY: rows p0..p1 and the panel's columns are
-                    // inside B; the caller's contract covers C.
+                    // SAFETY: rows p0..p1 are below k and the panel's
+                    // columns j0..j0 + width below n, `packed` has KC >=
+                    // p1 - p0 rows (resized above), and `check` passed; the
+                    // caller's contract covers C and the CPU's features.
                     unsafe {
                         self.pack_avx2(p0, j0, width, rows);
                         if width > LANES {
@@ -188,8 +193,10 @@ impl Gemm<'_> {
                 for (p, row) in (p0..).zip(out.iter_mut()) {
                     let src = self.b[p * self.n + j0..].as_ptr();
                     for (v, lanes) in lanes.iter().enumerate() {
-                        // SAFETY: the lanes inside are in row p of B; the
-                        // packed row is aligned and PANEL wide.
+                        // SAFETY: the lanes inside are columns below
+                        // j0 + width <= n of row p < k of B; the packed row
+                        // is a 64-byte aligned PanelRow and LANES * v + 8 <=
+                        // PANEL.
                         unsafe {
                             let x = lanes.load(src.wrapping_add(LANES * v));
                             _mm256_store_ps(row.0.as_mut_ptr().add(LANES * v), x);
@@ -220,7 +227,8 @@ impl Gemm<'_> {
                                 _mm256_loadu_ps(stored(r).as_ptr().add(p))
                             });
                             for (q, x) in transpose8(block).into_iter().enumerate() {
-                                // SAFETY: packed rows are aligned, PANEL wide.
+                                // SAFETY: packed rows are 64-byte aligned
+                                // and LANES * v + 8 <= PANEL.
                                 unsafe {
                                     _mm256_store_ps(out[p + q].0.as_mut_ptr().add(LANES * v), x)
                                 };
@@ -255,7 +263,9 @@ impl Gemm<'_> {
     ) {
         let lanes: [Lanes; NV] = std::array::from_fn(|v| Lanes::of(width, v));
         let mut acc = [[_mm256_setzero_ps(); NV]; R];
-        // SAFETY: (i0 + r, p) for r < R and p in the block is inside op(A).
+        // SAFETY: rows i0..i0 + R are below m and the block's steps below
+        // k, and `check` bounds every such op(A)[i][p] inside A; the CPU has
+        // AVX2 and FMA (this function's target features).
         unsafe {
             let a = self.a.as_ptr().add(i0 * self.rsa + block.p0 * self.csa);
             if self.rsa == 1 {
@@ -274,8 +284,10 @@ impl Gemm<'_> {
                 let j = j0 + LANES * v;
                 let at = c.wrapping_add(i * self.n + j);
                 let lanes = if full { Lanes(LANES) } else { lanes };
-                // SAFETY: the lanes inside are inside C, which holds the
-                // earlier blocks' sum when this is not the first.
+                // SAFETY: row i < m, and the lanes inside are columns
+                // below n (all 8 only when the tile is `full`): inside C by
+                // the caller's contract. C holds the earlier blocks' sum
+                // when this is not the first.
                 unsafe {
                     let mut x = x;
                     if !block.first {
@@ -338,7 +350,8 @@ fn fma_step<const R: usize, const NV: usize>(
     a_at: impl Fn(usize) -> f32,
 ) {
     let bp = row.0.as_ptr();
-    // SAFETY: rows are 64-byte aligned and PANEL >= 8 NV values wide.
+    // SAFETY: packed rows are 64-byte aligned PanelRows and v < NV <= 2,
+    // so LANES * v + 8 <= PANEL.
     let bv: [__m256; NV] = std::array::from_fn(|v| unsafe { _mm256_load_ps(bp.add(LANES * v)) });
     for (r, acc_r) in acc.iter_mut().enumerate() {
         let av = _mm256_set1_ps(a_at(r));
@@ -367,7 +380,9 @@ unsafe fn chain_cols<const R: usize, const NV: usize>(
     // 88 GFLOP/s).
     let mut ap = a;
     for row in packed {
-        // SAFETY: the caller's contract.
+        // SAFETY: `ap` is this step's column of op(A), and its R values are
+        // readable (the caller's contract); past the last step it wraps
+        // and is never read.
         unsafe {
             fma_step(acc, row, |r| *ap.add(r));
             ap = ap.wrapping_add(csa);
@@ -397,7 +412,8 @@ unsafe fn chain_rows<const R: usize, const NV: usize>(
     let rows: [*const f32; R] =
         std::hint::black_box(std::array::from_fn(|r| a.wrapping_add(r * rsa)));
     for (p, row) in packed.iter().enumerate() {
-        // SAFETY: the caller's contract.
+        // SAFETY: step p of each of the R rows is readable (the caller's
+        // contract).
         unsafe { fma_step(acc, row, |r| *rows[r].add(p * csa)) };
     }
 }
@@ -448,8 +464,9 @@ pub(super) fn few_rows(
 ) {
     for (a_row, z_row) in a.chunks_exact(k).zip(z.chunks_exact_mut(n)) {
         let mut j = 0;
-        // SAFETY: each call covers columns j..j + 8 NV (masked past n) of
-        // one row.
+        // SAFETY: j < n at every call, and j + 8 NV <= n for the `FULL`
+        // ones (the loops' conditions); `few_rows_on` asserted that `w` is
+        // k x n and each z row n wide, and the CPU has AVX2 and FMA.
         unsafe {
             while j + 64 <= n {
                 few_rows_chunk::<8, true>(a_row, w, n, j, z_row, epilogue);
@@ -497,7 +514,8 @@ unsafe fn few_rows_chunk<const NV: usize, const FULL: bool>(
         let xv = _mm256_set1_ps(x);
         let row = w[p * n + j0..].as_ptr();
         for v in 0..NV {
-            // SAFETY: the lanes inside are in row p.
+            // SAFETY: the lanes inside (all 8 when `FULL`) are columns
+            // below n of row p < k of `w`.
             let wv = unsafe {
                 if FULL {
                     _mm256_loadu_ps(row.add(LANES * v))
@@ -510,7 +528,9 @@ unsafe fn few_rows_chunk<const NV: usize, const FULL: bool>(
     }
     for v in 0..NV {
         let j = j0 + LANES * v;
-        // SAFETY: the lanes inside are inside the bias and the row.
+        // SAFETY: the lanes inside are columns below n, inside the bias
+        // and `z_row` (both n wide); the others are neither read nor
+        // written.
         unsafe {
             let x = match epilogue {
                 Epilogue::Bias(b) => {

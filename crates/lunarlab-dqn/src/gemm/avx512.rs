@@ -98,6 +98,10 @@ impl Gemm<'_> {
 
     /// Copies rows `p0..p0 + out.len()` of columns `j0..j0 + width` of `B`
     /// into `out`, zero-padded.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F; [`Gemm::check`] must have passed, those
+    /// rows must be below `k` and those columns below `n`.
     #[target_feature(enable = "avx512f")]
     unsafe fn pack_panel(&self, p0: usize, j0: usize, width: usize, out: &mut [PanelRow]) {
         match self.b_layout {
@@ -107,10 +111,13 @@ impl Gemm<'_> {
                 for (p, row) in (p0..).zip(out.iter_mut()) {
                     let src = self.b[p * self.n + j0..].as_ptr();
                     for (v, &lanes) in lanes.iter().enumerate() {
-                        // SAFETY: masked lanes are neither read nor written;
-                        // the others lie inside row p of B and of the panel.
+                        // SAFETY: the lanes set are columns below j0 + width
+                        // <= n of row p < k of B (vectors past the width are
+                        // wholly masked, their address wrapping and never
+                        // read); the packed row is 64-byte aligned and PANEL
+                        // wide, v < PANEL / 16.
                         unsafe {
-                            let x = _mm512_maskz_loadu_ps(lanes, src.add(16 * v));
+                            let x = _mm512_maskz_loadu_ps(lanes, src.wrapping_add(16 * v));
                             _mm512_store_ps(row.0.as_mut_ptr().add(16 * v), x);
                         }
                     }
@@ -128,13 +135,16 @@ impl Gemm<'_> {
                     });
                     let mut p = 0;
                     while p + 16 <= out.len() {
-                        // SAFETY: each row has k values, p + 16 <= k.
+                        // SAFETY: each `rows[r]` has out.len() values and
+                        // p + 16 <= out.len().
                         let block: [__m512; 16] = std::array::from_fn(|r| unsafe {
                             _mm512_loadu_ps(rows[r].as_ptr().add(p))
                         });
                         let t = transpose16(block);
                         for (q, v) in t.iter().enumerate() {
-                            // SAFETY: out rows are 64-byte aligned, PANEL wide.
+                            // SAFETY: packed rows are 64-byte aligned and
+                            // PANEL wide; jj is a multiple of 16 below width
+                            // <= PANEL, so jj + 16 <= PANEL.
                             unsafe { _mm512_store_ps(out[p + q].0.as_mut_ptr().add(jj), *v) };
                         }
                         p += 16;
@@ -183,7 +193,9 @@ impl Gemm<'_> {
                 ends_block: p1.is_multiple_of(KC) || p1 == self.k,
                 last: p1 == self.k,
             };
-            // SAFETY: rows p0..p1 and the panel's columns are inside B.
+            // SAFETY: rows p0..p1 are below k (p1 <= k), the columns below
+            // n by the caller's contract, and `check` passed; the CPU has
+            // AVX-512F (this function's target feature).
             unsafe { self.pack_panel(p0, j0, width, &mut packed[..p1 - p0]) };
             let packed = &packed[..p1 - p0];
             let mut i = 0;
@@ -210,6 +222,10 @@ impl Gemm<'_> {
     }
 
     /// Rows `i0..i0 + R` of one panel over one pass of `k`.
+    ///
+    /// # Safety
+    /// As [`Gemm::panel`], for rows `i0..i0 + R` below `m`; `packed` holds
+    /// the pass's rows of the panel.
     #[target_feature(enable = "avx512f")]
     #[inline]
     #[allow(clippy::too_many_arguments)]
@@ -239,7 +255,11 @@ impl Gemm<'_> {
         if !pass.starts_block {
             for (r, acc_r) in acc.iter_mut().enumerate() {
                 for (v, x) in acc_r.iter_mut().enumerate() {
-                    // SAFETY: see c_at and partial_at.
+                    // SAFETY: i0 + r < m and v < NV, so c_at and partial_at
+                    // are inside C and `partial` (see them); C's lanes set
+                    // are columns below n, the others not read; `partial`'s
+                    // rows are 64-byte aligned PanelRows, as the aligned
+                    // load needs.
                     *x = unsafe {
                         if in_c {
                             _mm512_maskz_loadu_ps(lanes[v], c_at(i0 + r, v))
@@ -251,7 +271,10 @@ impl Gemm<'_> {
             }
         }
         let rows = packed;
-        // SAFETY: (i0 + r, p) for r < R, p < k is inside op(A).
+        // SAFETY: rows i0..i0 + R are below m and the pass's steps
+        // p0..p0 + packed.len() below k, and `check` bounds every such
+        // op(A)[i][p] inside A; the CPU has AVX-512F (this function's
+        // target feature).
         unsafe {
             let a = self.a.as_ptr().add(i0 * self.rsa + pass.p0 * self.csa);
             if self.rsa == 1 {
@@ -263,8 +286,9 @@ impl Gemm<'_> {
         for (r, acc_r) in acc.iter().enumerate() {
             let i = i0 + r;
             for (v, &x) in acc_r.iter().enumerate() {
-                // SAFETY: see c_at and partial_at; masked lanes of C are
-                // neither read nor written.
+                // SAFETY: as for the loads above: i < m, v < NV, masked
+                // lanes of C neither read nor written, `partial` aligned;
+                // `finish` gets the same row, columns and lanes.
                 unsafe {
                     if !pass.ends_block {
                         if in_c {
@@ -327,6 +351,9 @@ impl Gemm<'_> {
 
 /// One step of `k` for an `R x 16 NV` tile: `acc[r] += a_at(r) * row`,
 /// one FMA per element.
+///
+/// # Safety
+/// The CPU must have AVX-512F; `a_at(r)` must be safe to call for `r < R`.
 #[target_feature(enable = "avx512f")]
 #[inline]
 unsafe fn fma_step<const R: usize, const NV: usize>(
@@ -348,6 +375,10 @@ unsafe fn fma_step<const R: usize, const NV: usize>(
 /// Continues one FMA chain per element of an `R x 16 NV` tile over the
 /// packed rows, with `A`'s rows `R` consecutive values at each step
 /// (`op(A)[r][p] = a[r + p * csa]`).
+///
+/// # Safety
+/// The CPU must have AVX-512F; `a[r + p * csa]` must be readable for
+/// `r < R` and every step `p` of `packed`.
 #[target_feature(enable = "avx512f")]
 #[inline]
 unsafe fn chain_cols<const R: usize, const NV: usize>(
@@ -380,6 +411,9 @@ unsafe fn chain_cols<const R: usize, const NV: usize>(
 
 /// As [`chain_cols`], with `A`'s rows `rsa` apart (`op(A)[r][p] = a[r * rsa
 /// + p * csa]`).
+///
+/// # Safety
+/// As [`chain_cols`], for `a[r * rsa + p * csa]`.
 #[target_feature(enable = "avx512f")]
 #[inline]
 unsafe fn chain_rows<const R: usize, const NV: usize>(
@@ -462,8 +496,9 @@ pub(super) fn few_rows(
 ) {
     for (a_row, z_row) in a.chunks_exact(k).zip(z.chunks_exact_mut(n)) {
         let mut j = 0;
-        // SAFETY: each call covers columns j..j + 16 NV (masked past n) of
-        // one row.
+        // SAFETY: j < n at every call (the loops' conditions); columns
+        // from n on are masked; `few_rows_on` asserted that `w` is k x n and
+        // each z row n wide, and the CPU has AVX-512F.
         unsafe {
             while j + 128 < n {
                 few_rows_chunk::<16>(a_row, w, n, j, z_row, epilogue);
@@ -485,6 +520,10 @@ pub(super) fn few_rows(
 }
 
 /// Columns `j0..j0 + 16 NV` (masked at `n`) of one row of [`few_rows`].
+///
+/// # Safety
+/// The CPU must have AVX-512F; `j0 < n`, `w` is `k x n`, `z_row` and the
+/// bias `n` wide.
 #[target_feature(enable = "avx512f")]
 unsafe fn few_rows_chunk<const NV: usize>(
     a_row: &[f32],
@@ -501,29 +540,36 @@ unsafe fn few_rows_chunk<const NV: usize>(
         let xv = _mm512_set1_ps(x);
         let row = w[p * n + j0..].as_ptr();
         for v in 0..NV {
-            // SAFETY: masked lanes are not read; the others are in row p.
-            let wv = unsafe { _mm512_maskz_loadu_ps(lanes[v], row.add(16 * v)) };
+            // SAFETY: the lanes set are columns below n of row p < k of `w`
+            // (`w` is k x n); vectors past n are wholly masked, their
+            // address wrapping and never read.
+            let wv = unsafe { _mm512_maskz_loadu_ps(lanes[v], row.wrapping_add(16 * v)) };
             acc[v] = _mm512_add_ps(acc[v], _mm512_mul_ps(xv, wv));
         }
     }
     let zero = _mm512_setzero_ps();
     for v in 0..NV {
         let j = j0 + 16 * v;
-        // SAFETY: masked lanes are neither read nor written.
+        // SAFETY: the lanes set are columns below n, inside the bias and
+        // `z_row` (both n wide); masked lanes are neither read nor written,
+        // and the addresses of wholly masked vectors wrap.
         unsafe {
             let x = match epilogue {
-                Epilogue::Bias(b) => {
-                    _mm512_add_ps(acc[v], _mm512_maskz_loadu_ps(lanes[v], b.as_ptr().add(j)))
-                }
+                Epilogue::Bias(b) => _mm512_add_ps(
+                    acc[v],
+                    _mm512_maskz_loadu_ps(lanes[v], b.as_ptr().wrapping_add(j)),
+                ),
                 Epilogue::BiasRelu(b) => {
-                    let z =
-                        _mm512_add_ps(acc[v], _mm512_maskz_loadu_ps(lanes[v], b.as_ptr().add(j)));
+                    let z = _mm512_add_ps(
+                        acc[v],
+                        _mm512_maskz_loadu_ps(lanes[v], b.as_ptr().wrapping_add(j)),
+                    );
                     let negative = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(z, zero);
                     _mm512_mask_mov_ps(z, negative, zero)
                 }
                 Epilogue::None | Epilogue::Gate(_) => unreachable!("forward epilogues only"),
             };
-            _mm512_mask_storeu_ps(z_row.as_mut_ptr().add(j), lanes[v], x);
+            _mm512_mask_storeu_ps(z_row.as_mut_ptr().wrapping_add(j), lanes[v], x);
         }
     }
 }
