@@ -5,7 +5,10 @@
 //! chain in the same order, each elementwise step the same rounded
 //! operations), so the choice changes speed, never results. It can be
 //! forced with `LUNARLAB_KERNELS=avx512|avx2|portable`, to run a slower
-//! path on a faster CPU: that is how the tests and benchmarks compare them.
+//! path on a faster CPU: that is how the command line's tests and the
+//! benchmarks compare whole runs. The unit tests call each kernel's
+//! `_on(path)` form instead, on every path the CPU runs, against the
+//! portable path (`matrixmultiply` and plain loops) bit for bit.
 
 use std::sync::OnceLock;
 

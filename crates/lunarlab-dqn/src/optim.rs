@@ -28,16 +28,6 @@ pub struct Adam {
 }
 
 impl Adam {
-    /// Counts one more step and returns its bias-corrected step size
-    /// `lr / (1 - beta1^t)` and `sqrt(1 - beta2^t)`, computed in f64.
-    fn next_step(&mut self) -> (f32, f32) {
-        self.t += 1;
-        let t = self.t as i32;
-        let bias1 = 1.0 - (self.beta1 as f64).powi(t);
-        let bias2 = 1.0 - (self.beta2 as f64).powi(t);
-        ((self.lr as f64 / bias1) as f32, bias2.sqrt() as f32)
-    }
-
     /// Fresh state for `n` parameters, PyTorch's default betas and eps.
     pub fn new(n: usize, lr: f32) -> Adam {
         Adam {
@@ -62,17 +52,27 @@ impl Adam {
             "Adam state is for another network"
         );
         assert_eq!(grads.len(), params.len(), "one gradient per parameter");
-        let (step_size, bias2_sqrt) = self.next_step();
-        let (b1, b2, eps) = (self.beta1, self.beta2, self.eps);
-        for (((p, &g), m), v) in params
-            .iter_mut()
-            .zip(grads)
-            .zip(self.m.iter_mut())
-            .zip(self.v.iter_mut())
-        {
-            *m = b1 * *m + (1.0 - b1) * g;
-            *v = b2 * *v + (1.0 - b2) * g * g;
-            *p -= step_size * *m / (v.sqrt() / bias2_sqrt + eps);
+        // No target to update: the rule's `tau` is never read.
+        let rule = self.next_rule(0.0);
+        rule.apply(params, grads, &mut self.m, &mut self.v, None);
+    }
+
+    /// Counts one more step and returns the rule that applies it (with a
+    /// soft update by `tau` where the caller passes a target): its
+    /// bias-corrected step size `lr / (1 - beta1^t)` and `sqrt(1 - beta2^t)`,
+    /// computed in f64.
+    fn next_rule(&mut self, tau: f32) -> AdamRule {
+        self.t += 1;
+        let t = self.t as i32;
+        let bias1 = 1.0 - (self.beta1 as f64).powi(t);
+        let bias2 = 1.0 - (self.beta2 as f64).powi(t);
+        AdamRule {
+            b1: self.beta1,
+            b2: self.beta2,
+            eps: self.eps,
+            step_size: (self.lr as f64 / bias1) as f32,
+            bias2_sqrt: bias2.sqrt() as f32,
+            tau,
         }
     }
 }
@@ -113,15 +113,7 @@ impl Adam {
             params.len(),
             "soft update between different networks"
         );
-        let (step_size, bias2_sqrt) = self.next_step();
-        let rule = AdamRule {
-            b1: self.beta1,
-            b2: self.beta2,
-            eps: self.eps,
-            step_size,
-            bias2_sqrt,
-            tau,
-        };
+        let rule = self.next_rule(tau);
         let Some(pool) = pool.filter(|p| p.shares() > 1) else {
             rule.apply(params, grads, &mut self.m, &mut self.v, Some(target));
             return;

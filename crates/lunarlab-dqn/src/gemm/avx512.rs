@@ -409,8 +409,8 @@ unsafe fn chain_cols<const R: usize, const NV: usize>(
     }
 }
 
-/// As [`chain_cols`], with `A`'s rows `rsa` apart (`op(A)[r][p] = a[r * rsa
-/// + p * csa]`).
+/// As [`chain_cols`], with `A`'s rows `rsa` apart
+/// (`op(A)[r][p] = a[r * rsa + p * csa]`).
 ///
 /// # Safety
 /// As [`chain_cols`], for `a[r * rsa + p * csa]`.
