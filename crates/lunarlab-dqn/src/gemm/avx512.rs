@@ -244,9 +244,11 @@ impl Gemm<'_> {
         // Where this pass's chains live between passes: in C for the first
         // block, in `partial` for later ones.
         let in_c = pass.block == 0;
-        // SAFETY: called with i < m and v < NV = width.div_ceil(16), so
-        // column j0 + 16 v is below n and the offset inside C's m * n.
-        let c_at = |i: usize, v: usize| unsafe { c.add(i * self.n + j0 + 16 * v) };
+        // Row i < m, vector v < NV: the lanes set in `lanes[v]` are columns
+        // below n, inside C. A vector wholly past the width (v = 3 of a
+        // 33..48-column panel, which runs with NV = 4) has no lane set: its
+        // address wraps and is never read or written.
+        let c_at = |i: usize, v: usize| c.wrapping_add(i * self.n + j0 + 16 * v);
         let partial = partial.as_mut_ptr().cast::<f32>();
         // SAFETY: called with i < m only when the block is not the first
         // (k > KC), when `partial` has m rows of PANEL values.
@@ -255,11 +257,10 @@ impl Gemm<'_> {
         if !pass.starts_block {
             for (r, acc_r) in acc.iter_mut().enumerate() {
                 for (v, x) in acc_r.iter_mut().enumerate() {
-                    // SAFETY: i0 + r < m and v < NV, so c_at and partial_at
-                    // are inside C and `partial` (see them); C's lanes set
-                    // are columns below n, the others not read; `partial`'s
-                    // rows are 64-byte aligned PanelRows, as the aligned
-                    // load needs.
+                    // SAFETY: i0 + r < m and v < NV: the lanes set at c_at
+                    // are inside C, the others not read (see c_at), and
+                    // partial_at is inside `partial`, whose rows are 64-byte
+                    // aligned PanelRows, as the aligned load needs.
                     *x = unsafe {
                         if in_c {
                             _mm512_maskz_loadu_ps(lanes[v], c_at(i0 + r, v))
@@ -314,8 +315,9 @@ impl Gemm<'_> {
     /// The epilogue on 16 values of row `i` from column `j`.
     ///
     /// # Safety
-    /// [`Gemm::check`] must have passed; `i < m`, `j < n`, and the lanes
-    /// set in `lanes` are columns below `n`.
+    /// [`Gemm::check`] must have passed; `i < m`, and the lanes set in
+    /// `lanes` are columns below `n` (`j` itself may be past `n` when none
+    /// is).
     #[target_feature(enable = "avx512f")]
     #[inline]
     unsafe fn finish(&self, x: __m512, i: usize, j: usize, lanes: __mmask16) -> __m512 {
@@ -324,24 +326,28 @@ impl Gemm<'_> {
             Epilogue::None => x,
             Epilogue::Bias(b) => _mm512_add_ps(
                 x,
-                // SAFETY: `check` bounds the bias by n and j < n; masked
-                // lanes are not read.
-                unsafe { _mm512_maskz_loadu_ps(lanes, b.as_ptr().add(j)) },
+                // SAFETY: `check` bounds the bias by n, and the lanes set
+                // are columns below n; masked lanes are not read (and the
+                // address of a wholly masked vector wraps).
+                unsafe { _mm512_maskz_loadu_ps(lanes, b.as_ptr().wrapping_add(j)) },
             ),
             Epilogue::BiasRelu(b) => {
                 let z = _mm512_add_ps(
                     x,
                     // SAFETY: as for `Bias`.
-                    unsafe { _mm512_maskz_loadu_ps(lanes, b.as_ptr().add(j)) },
+                    unsafe { _mm512_maskz_loadu_ps(lanes, b.as_ptr().wrapping_add(j)) },
                 );
                 // relu(z) = 0 where z < 0, else z (NaN and -0 kept).
                 let negative = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(z, zero);
                 _mm512_mask_mov_ps(z, negative, zero)
             }
             Epilogue::Gate(g) => {
-                // SAFETY: `check` bounds the gate by m * n, and (i, j) is
-                // inside it; masked lanes are not read.
-                let gate = unsafe { _mm512_maskz_loadu_ps(lanes, g.as_ptr().add(i * self.n + j)) };
+                // SAFETY: `check` bounds the gate by m * n, and the lanes
+                // set are columns below n of row i < m; masked lanes are not
+                // read.
+                let gate = unsafe {
+                    _mm512_maskz_loadu_ps(lanes, g.as_ptr().wrapping_add(i * self.n + j))
+                };
                 let open = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(gate, zero);
                 _mm512_maskz_mov_ps(open, x)
             }
