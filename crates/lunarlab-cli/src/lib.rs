@@ -6,6 +6,8 @@
 //! command that `pip install .` puts on PATH (the Python extension calls
 //! it), with no second copy of either.
 
+#![forbid(unsafe_code)]
+
 mod actions_file;
 mod episode;
 mod evaluate;

@@ -5,7 +5,10 @@
 //! chain in the same order, each elementwise step the same rounded
 //! operations), so the choice changes speed, never results. It can be
 //! forced with `LUNARLAB_KERNELS=avx512|avx2|portable`, to run a slower
-//! path on a faster CPU: that is how the tests and benchmarks compare them.
+//! path on a faster CPU: that is how the command line's tests and the
+//! benchmarks compare whole runs. The unit tests call each kernel's
+//! `_on(path)` form instead, on every path the CPU runs, against the
+//! portable path (`matrixmultiply` and plain loops) bit for bit.
 
 use std::sync::OnceLock;
 
@@ -116,6 +119,35 @@ impl std::fmt::Display for KernelPath {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
     }
+}
+
+/// What the tests of every path share.
+#[cfg(test)]
+pub(crate) mod testing {
+    use lunarlab_rng::Generator;
+
+    /// The bits of each value: what the tests of every path compare, so
+    /// that a NaN, a -0 or one ulp apart counts as a difference.
+    pub(crate) fn bits(v: &[f32]) -> Vec<u32> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// `n` values: uniform in -2..2 with zeros, a -0, tiny and large values
+    /// and a subnormal mixed in, which a careless vector kernel (FMA
+    /// contraction, flushing) would round differently.
+    pub(crate) fn values(rng: &mut Generator, n: usize) -> Vec<f32> {
+        const SPECIAL: [f32; 6] = [0.0, -0.0, 1e-30, -3e4, 1e-40, 7.5];
+        (0..n)
+            .map(|i| match i % 11 {
+                3 => SPECIAL[i / 11 % SPECIAL.len()],
+                _ => rng.uniform(-2.0, 2.0) as f32,
+            })
+            .collect()
+    }
+
+    /// Lengths below, at and past one vector of 8 and of 16 lanes, and a
+    /// long one with a remainder.
+    pub(crate) const LENGTHS: [usize; 8] = [1, 7, 8, 15, 16, 33, 100, 4_099];
 }
 
 #[cfg(test)]

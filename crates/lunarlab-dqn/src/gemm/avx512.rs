@@ -15,7 +15,7 @@ use std::arch::x86_64::*;
 use super::{BLayout, Epilogue, Gemm, KC};
 
 /// Columns of one packed panel of `B` (four 16-lane vectors).
-pub(super) const PANEL: usize = 64;
+const PANEL: usize = 64;
 
 /// Rows of one register tile: 5 rows x 4 vectors is 20 accumulators, and
 /// each step of `k` is 4 loads of `B` and 5 broadcasts of `A` for 20 FMAs.
@@ -63,13 +63,14 @@ struct Pass {
 }
 
 impl Gemm<'_> {
+    /// All of `C`: panel by panel of [`PANEL`] columns, and in each panel
+    /// pass by pass of [`KB`] values of `k`.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F; [`Gemm::check`] must have passed for
+    /// `c`, valid for `m * n` writes.
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn run_avx512(
-        &self,
-        rows: std::ops::Range<usize>,
-        panels: std::ops::Range<usize>,
-        c: *mut f32,
-    ) {
+    pub(super) unsafe fn run_avx512(&self, c: *mut f32) {
         SCRATCH.with(|scratch| {
             let mut scratch = scratch.borrow_mut();
             let Scratch { panel, partial } = &mut *scratch;
@@ -79,17 +80,16 @@ impl Gemm<'_> {
             if self.k > KC && partial.len() < self.m {
                 partial.resize(self.m, PanelRow([0.0; PANEL]));
             }
-            for p in panels {
-                let j0 = p * PANEL;
+            for j0 in (0..self.n).step_by(PANEL) {
                 let width = PANEL.min(self.n - j0);
-                // SAFETY: the caller's bounds contract covers these columns.
+                // SAFETY: columns j0..j0 + width are inside B and C, `panel`
+                // has KB rows and `partial` m rows (resized above), and the
+                // caller's contract covers C.
                 unsafe {
                     match width.div_ceil(16) {
-                        1 => self.panel::<1>(rows.clone(), j0, width, panel, partial, c),
-                        2 => self.panel::<2>(rows.clone(), j0, width, panel, partial, c),
-                        _ => {
-                            self.panel::<{ PANEL / 16 }>(rows.clone(), j0, width, panel, partial, c)
-                        }
+                        1 => self.panel::<1>(j0, width, panel, partial, c),
+                        2 => self.panel::<2>(j0, width, panel, partial, c),
+                        _ => self.panel::<{ PANEL / 16 }>(j0, width, panel, partial, c),
                     }
                 }
             }
@@ -98,6 +98,10 @@ impl Gemm<'_> {
 
     /// Copies rows `p0..p0 + out.len()` of columns `j0..j0 + width` of `B`
     /// into `out`, zero-padded.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F; [`Gemm::check`] must have passed, those
+    /// rows must be below `k` and those columns below `n`.
     #[target_feature(enable = "avx512f")]
     unsafe fn pack_panel(&self, p0: usize, j0: usize, width: usize, out: &mut [PanelRow]) {
         match self.b_layout {
@@ -107,10 +111,13 @@ impl Gemm<'_> {
                 for (p, row) in (p0..).zip(out.iter_mut()) {
                     let src = self.b[p * self.n + j0..].as_ptr();
                     for (v, &lanes) in lanes.iter().enumerate() {
-                        // SAFETY: masked lanes are neither read nor written;
-                        // the others lie inside row p of B and of the panel.
+                        // SAFETY: the lanes set are columns below j0 + width
+                        // <= n of row p < k of B (vectors past the width are
+                        // wholly masked, their address wrapping and never
+                        // read); the packed row is 64-byte aligned and PANEL
+                        // wide, v < PANEL / 16.
                         unsafe {
-                            let x = _mm512_maskz_loadu_ps(lanes, src.add(16 * v));
+                            let x = _mm512_maskz_loadu_ps(lanes, src.wrapping_add(16 * v));
                             _mm512_store_ps(row.0.as_mut_ptr().add(16 * v), x);
                         }
                     }
@@ -128,13 +135,16 @@ impl Gemm<'_> {
                     });
                     let mut p = 0;
                     while p + 16 <= out.len() {
-                        // SAFETY: each row has k values, p + 16 <= k.
+                        // SAFETY: each `rows[r]` has out.len() values and
+                        // p + 16 <= out.len().
                         let block: [__m512; 16] = std::array::from_fn(|r| unsafe {
                             _mm512_loadu_ps(rows[r].as_ptr().add(p))
                         });
                         let t = transpose16(block);
                         for (q, v) in t.iter().enumerate() {
-                            // SAFETY: out rows are 64-byte aligned, PANEL wide.
+                            // SAFETY: packed rows are 64-byte aligned and
+                            // PANEL wide; jj is a multiple of 16 below width
+                            // <= PANEL, so jj + 16 <= PANEL.
                             unsafe { _mm512_store_ps(out[p + q].0.as_mut_ptr().add(jj), *v) };
                         }
                         p += 16;
@@ -160,10 +170,13 @@ impl Gemm<'_> {
 
     /// One panel of `NV` vectors: passes of [`KB`] values of `k`, each
     /// packing its rows of the panel and then running every row tile.
+    ///
+    /// # Safety
+    /// As [`Gemm::run_avx512`]; columns `j0..j0 + width` are inside `B`
+    /// and `C`, `packed` has [`KB`] rows and `partial` (when `k > KC`) `m`.
     #[target_feature(enable = "avx512f")]
     unsafe fn panel<const NV: usize>(
         &self,
-        rows: std::ops::Range<usize>,
         j0: usize,
         width: usize,
         packed: &mut [PanelRow],
@@ -180,22 +193,24 @@ impl Gemm<'_> {
                 ends_block: p1.is_multiple_of(KC) || p1 == self.k,
                 last: p1 == self.k,
             };
-            // SAFETY: rows p0..p1 and the panel's columns are inside B.
+            // SAFETY: rows p0..p1 are below k (p1 <= k), the columns below
+            // n by the caller's contract, and `check` passed; the CPU has
+            // AVX-512F (this function's target feature).
             unsafe { self.pack_panel(p0, j0, width, &mut packed[..p1 - p0]) };
             let packed = &packed[..p1 - p0];
-            let mut i = rows.start;
-            // SAFETY (all tiles): rows i..i+R exist; the caller's contract
-            // covers C.
+            let mut i = 0;
+            // SAFETY: every tile's rows i..i + R are below m (the loops
+            // stop there); the caller's contract covers the rest.
             unsafe {
-                while i + MR <= rows.end {
+                while i + MR <= self.m {
                     self.tile::<MR, NV>(i, j0, width, pass, packed, partial, c);
                     i += MR;
                 }
-                while rows.end - i >= 4 {
+                while self.m - i >= 4 {
                     self.tile::<4, NV>(i, j0, width, pass, packed, partial, c);
                     i += 4;
                 }
-                match rows.end - i {
+                match self.m - i {
                     0 => {}
                     1 => self.tile::<1, NV>(i, j0, width, pass, packed, partial, c),
                     2 => self.tile::<2, NV>(i, j0, width, pass, packed, partial, c),
@@ -207,6 +222,10 @@ impl Gemm<'_> {
     }
 
     /// Rows `i0..i0 + R` of one panel over one pass of `k`.
+    ///
+    /// # Safety
+    /// As [`Gemm::panel`], for rows `i0..i0 + R` below `m`; `packed` holds
+    /// the pass's rows of the panel.
     #[target_feature(enable = "avx512f")]
     #[inline]
     #[allow(clippy::too_many_arguments)]
@@ -225,16 +244,23 @@ impl Gemm<'_> {
         // Where this pass's chains live between passes: in C for the first
         // block, in `partial` for later ones.
         let in_c = pass.block == 0;
-        // SAFETY: (i, j0 + 16 v + lane) for unmasked lanes is inside C, and
-        // `partial` has m rows of PANEL values.
-        let c_at = |i: usize, v: usize| unsafe { c.add(i * self.n + j0 + 16 * v) };
+        // Row i < m, vector v < NV: the lanes set in `lanes[v]` are columns
+        // below n, inside C. A vector wholly past the width (v = 3 of a
+        // 33..48-column panel, which runs with NV = 4) has no lane set: its
+        // address wraps and is never read or written.
+        let c_at = |i: usize, v: usize| c.wrapping_add(i * self.n + j0 + 16 * v);
         let partial = partial.as_mut_ptr().cast::<f32>();
+        // SAFETY: called with i < m only when the block is not the first
+        // (k > KC), when `partial` has m rows of PANEL values.
         let partial_at = |i: usize, v: usize| unsafe { partial.add(i * PANEL + 16 * v) };
         let mut acc = [[_mm512_setzero_ps(); NV]; R];
         if !pass.starts_block {
             for (r, acc_r) in acc.iter_mut().enumerate() {
                 for (v, x) in acc_r.iter_mut().enumerate() {
-                    // SAFETY: see c_at and partial_at.
+                    // SAFETY: i0 + r < m and v < NV: the lanes set at c_at
+                    // are inside C, the others not read (see c_at), and
+                    // partial_at is inside `partial`, whose rows are 64-byte
+                    // aligned PanelRows, as the aligned load needs.
                     *x = unsafe {
                         if in_c {
                             _mm512_maskz_loadu_ps(lanes[v], c_at(i0 + r, v))
@@ -246,7 +272,10 @@ impl Gemm<'_> {
             }
         }
         let rows = packed;
-        // SAFETY: (i0 + r, p) for r < R, p < k is inside op(A).
+        // SAFETY: rows i0..i0 + R are below m and the pass's steps
+        // p0..p0 + packed.len() below k, and `check` bounds every such
+        // op(A)[i][p] inside A; the CPU has AVX-512F (this function's
+        // target feature).
         unsafe {
             let a = self.a.as_ptr().add(i0 * self.rsa + pass.p0 * self.csa);
             if self.rsa == 1 {
@@ -258,8 +287,9 @@ impl Gemm<'_> {
         for (r, acc_r) in acc.iter().enumerate() {
             let i = i0 + r;
             for (v, &x) in acc_r.iter().enumerate() {
-                // SAFETY: see c_at and partial_at; masked lanes of C are
-                // neither read nor written.
+                // SAFETY: as for the loads above: i < m, v < NV, masked
+                // lanes of C neither read nor written, `partial` aligned;
+                // `finish` gets the same row, columns and lanes.
                 unsafe {
                     if !pass.ends_block {
                         if in_c {
@@ -283,27 +313,41 @@ impl Gemm<'_> {
     }
 
     /// The epilogue on 16 values of row `i` from column `j`.
+    ///
+    /// # Safety
+    /// [`Gemm::check`] must have passed; `i < m`, and the lanes set in
+    /// `lanes` are columns below `n` (`j` itself may be past `n` when none
+    /// is).
     #[target_feature(enable = "avx512f")]
     #[inline]
     unsafe fn finish(&self, x: __m512, i: usize, j: usize, lanes: __mmask16) -> __m512 {
         let zero = _mm512_setzero_ps();
-        // SAFETY (all arms): `check` bounds bias by n and gate by m * n;
-        // masked lanes are not read.
         match self.epilogue {
             Epilogue::None => x,
-            Epilogue::Bias(b) => _mm512_add_ps(x, unsafe {
-                _mm512_maskz_loadu_ps(lanes, b.as_ptr().add(j))
-            }),
+            Epilogue::Bias(b) => _mm512_add_ps(
+                x,
+                // SAFETY: `check` bounds the bias by n, and the lanes set
+                // are columns below n; masked lanes are not read (and the
+                // address of a wholly masked vector wraps).
+                unsafe { _mm512_maskz_loadu_ps(lanes, b.as_ptr().wrapping_add(j)) },
+            ),
             Epilogue::BiasRelu(b) => {
-                let z = _mm512_add_ps(x, unsafe {
-                    _mm512_maskz_loadu_ps(lanes, b.as_ptr().add(j))
-                });
+                let z = _mm512_add_ps(
+                    x,
+                    // SAFETY: as for `Bias`.
+                    unsafe { _mm512_maskz_loadu_ps(lanes, b.as_ptr().wrapping_add(j)) },
+                );
                 // relu(z) = 0 where z < 0, else z (NaN and -0 kept).
                 let negative = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(z, zero);
                 _mm512_mask_mov_ps(z, negative, zero)
             }
             Epilogue::Gate(g) => {
-                let gate = unsafe { _mm512_maskz_loadu_ps(lanes, g.as_ptr().add(i * self.n + j)) };
+                // SAFETY: `check` bounds the gate by m * n, and the lanes
+                // set are columns below n of row i < m; masked lanes are not
+                // read.
+                let gate = unsafe {
+                    _mm512_maskz_loadu_ps(lanes, g.as_ptr().wrapping_add(i * self.n + j))
+                };
                 let open = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(gate, zero);
                 _mm512_maskz_mov_ps(open, x)
             }
@@ -313,6 +357,9 @@ impl Gemm<'_> {
 
 /// One step of `k` for an `R x 16 NV` tile: `acc[r] += a_at(r) * row`,
 /// one FMA per element.
+///
+/// # Safety
+/// The CPU must have AVX-512F; `a_at(r)` must be safe to call for `r < R`.
 #[target_feature(enable = "avx512f")]
 #[inline]
 unsafe fn fma_step<const R: usize, const NV: usize>(
@@ -334,6 +381,10 @@ unsafe fn fma_step<const R: usize, const NV: usize>(
 /// Continues one FMA chain per element of an `R x 16 NV` tile over the
 /// packed rows, with `A`'s rows `R` consecutive values at each step
 /// (`op(A)[r][p] = a[r + p * csa]`).
+///
+/// # Safety
+/// The CPU must have AVX-512F; `a[r + p * csa]` must be readable for
+/// `r < R` and every step `p` of `packed`.
 #[target_feature(enable = "avx512f")]
 #[inline]
 unsafe fn chain_cols<const R: usize, const NV: usize>(
@@ -345,22 +396,30 @@ unsafe fn chain_cols<const R: usize, const NV: usize>(
     // Two steps of k per iteration halve the loop's own instructions, which
     // otherwise take issue slots from the FMAs.
     let mut pairs = packed.chunks_exact(2);
+    // Steps past the last one point outside A: wrapping, never read.
     let mut ap = a;
-    // SAFETY (every read of A): ap + r is inside A by the caller's contract.
     for pair in &mut pairs {
+        // SAFETY: `ap` is step p of the pass and `ap + csa` step p + 1,
+        // both below the packed rows' count, so r < R is inside A by the
+        // caller's contract; the CPU has AVX-512F (this function's target
+        // feature).
         unsafe {
             fma_step(acc, &pair[0], |r| *ap.add(r));
             fma_step(acc, &pair[1], |r| *ap.add(csa + r));
-            ap = ap.add(2 * csa);
         }
+        ap = ap.wrapping_add(2 * csa);
     }
     for row in pairs.remainder() {
+        // SAFETY: `ap` is the pass's last step; as above.
         unsafe { fma_step(acc, row, |r| *ap.add(r)) };
     }
 }
 
-/// As [`chain_cols`], with `A`'s rows `rsa` apart (`op(A)[r][p] = a[r * rsa
-/// + p * csa]`).
+/// As [`chain_cols`], with `A`'s rows `rsa` apart
+/// (`op(A)[r][p] = a[r * rsa + p * csa]`).
+///
+/// # Safety
+/// As [`chain_cols`], for `a[r * rsa + p * csa]`.
 #[target_feature(enable = "avx512f")]
 #[inline]
 unsafe fn chain_rows<const R: usize, const NV: usize>(
@@ -370,12 +429,14 @@ unsafe fn chain_rows<const R: usize, const NV: usize>(
     csa: usize,
     packed: &[PanelRow],
 ) {
-    // SAFETY (every read of A): rows r < R of A start here, and step p of
-    // the pass is inside them, by the caller's contract.
+    // SAFETY: rows r < R of op(A) start inside A, by the caller's contract.
     let rows: [*const f32; R] = std::array::from_fn(|r| unsafe { a.add(r * rsa) });
     let mut pairs = packed.chunks_exact(2);
     let mut p = 0;
     for pair in &mut pairs {
+        // SAFETY: steps p and p + 1 are below the packed rows' count, so
+        // every read is inside its row of op(A) by the caller's contract;
+        // the CPU has AVX-512F (this function's target feature).
         unsafe {
             fma_step(acc, &pair[0], |r| *rows[r].add(p * csa));
             fma_step(acc, &pair[1], |r| *rows[r].add((p + 1) * csa));
@@ -383,6 +444,7 @@ unsafe fn chain_rows<const R: usize, const NV: usize>(
         p += 2;
     }
     for row in pairs.remainder() {
+        // SAFETY: p is the pass's last step; as above.
         unsafe { fma_step(acc, row, |r| *rows[r].add(p * csa)) };
     }
 }
@@ -440,8 +502,9 @@ pub(super) fn few_rows(
 ) {
     for (a_row, z_row) in a.chunks_exact(k).zip(z.chunks_exact_mut(n)) {
         let mut j = 0;
-        // SAFETY: each call covers columns j..j + 16 NV (masked past n) of
-        // one row.
+        // SAFETY: j < n at every call (the loops' conditions); columns
+        // from n on are masked; `few_rows_on` asserted that `w` is k x n and
+        // each z row n wide, and the CPU has AVX-512F.
         unsafe {
             while j + 128 < n {
                 few_rows_chunk::<16>(a_row, w, n, j, z_row, epilogue);
@@ -463,6 +526,10 @@ pub(super) fn few_rows(
 }
 
 /// Columns `j0..j0 + 16 NV` (masked at `n`) of one row of [`few_rows`].
+///
+/// # Safety
+/// The CPU must have AVX-512F; `j0 < n`, `w` is `k x n`, `z_row` and the
+/// bias `n` wide.
 #[target_feature(enable = "avx512f")]
 unsafe fn few_rows_chunk<const NV: usize>(
     a_row: &[f32],
@@ -479,29 +546,36 @@ unsafe fn few_rows_chunk<const NV: usize>(
         let xv = _mm512_set1_ps(x);
         let row = w[p * n + j0..].as_ptr();
         for v in 0..NV {
-            // SAFETY: masked lanes are not read; the others are in row p.
-            let wv = unsafe { _mm512_maskz_loadu_ps(lanes[v], row.add(16 * v)) };
+            // SAFETY: the lanes set are columns below n of row p < k of `w`
+            // (`w` is k x n); vectors past n are wholly masked, their
+            // address wrapping and never read.
+            let wv = unsafe { _mm512_maskz_loadu_ps(lanes[v], row.wrapping_add(16 * v)) };
             acc[v] = _mm512_add_ps(acc[v], _mm512_mul_ps(xv, wv));
         }
     }
     let zero = _mm512_setzero_ps();
     for v in 0..NV {
         let j = j0 + 16 * v;
-        // SAFETY: masked lanes are neither read nor written.
+        // SAFETY: the lanes set are columns below n, inside the bias and
+        // `z_row` (both n wide); masked lanes are neither read nor written,
+        // and the addresses of wholly masked vectors wrap.
         unsafe {
             let x = match epilogue {
-                Epilogue::Bias(b) => {
-                    _mm512_add_ps(acc[v], _mm512_maskz_loadu_ps(lanes[v], b.as_ptr().add(j)))
-                }
+                Epilogue::Bias(b) => _mm512_add_ps(
+                    acc[v],
+                    _mm512_maskz_loadu_ps(lanes[v], b.as_ptr().wrapping_add(j)),
+                ),
                 Epilogue::BiasRelu(b) => {
-                    let z =
-                        _mm512_add_ps(acc[v], _mm512_maskz_loadu_ps(lanes[v], b.as_ptr().add(j)));
+                    let z = _mm512_add_ps(
+                        acc[v],
+                        _mm512_maskz_loadu_ps(lanes[v], b.as_ptr().wrapping_add(j)),
+                    );
                     let negative = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(z, zero);
                     _mm512_mask_mov_ps(z, negative, zero)
                 }
                 Epilogue::None | Epilogue::Gate(_) => unreachable!("forward epilogues only"),
             };
-            _mm512_mask_storeu_ps(z_row.as_mut_ptr().add(j), lanes[v], x);
+            _mm512_mask_storeu_ps(z_row.as_mut_ptr().wrapping_add(j), lanes[v], x);
         }
     }
 }
