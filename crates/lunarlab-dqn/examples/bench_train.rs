@@ -11,7 +11,7 @@
 
 use std::time::Instant;
 
-use lunarlab_dqn::{DqnConfig, KernelPath, Trainer};
+use lunarlab_dqn::{DqnConfig, DqnLearner, KernelPath};
 use lunarlab_env::LunarLander;
 
 fn main() {
@@ -36,7 +36,7 @@ fn main() {
     );
     let config = DqnConfig::default();
     let env = LunarLander::new(config.env).expect("the default env config is valid");
-    let mut trainer = Trainer::new(config, seed, env).expect("the default DQN config is valid");
+    let mut trainer = DqnLearner::new(config, seed, env).expect("the default DQN config is valid");
     trainer.agent_mut().set_threads(threads as usize);
     let started = Instant::now();
     while trainer.env_steps() < steps {

@@ -20,7 +20,7 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-use lunarlab_dqn::{DqnConfig, TargetRule, Trainer};
+use lunarlab_dqn::{DqnConfig, DqnLearner, TargetRule};
 use lunarlab_env::{Action, LunarLander};
 
 /// First reset seed of the measuring episodes.
@@ -66,7 +66,7 @@ fn parse() -> Result<Args, String> {
 
 /// One measurement: mean Q, mean return and the number of states, over the
 /// terminated episodes, and how many episodes were cut at the time limit.
-fn measure(trainer: &Trainer<LunarLander>, episodes: u64) -> (f64, f64, usize, u64) {
+fn measure(trainer: &DqnLearner<LunarLander>, episodes: u64) -> (f64, f64, usize, u64) {
     let config = trainer.config();
     let gamma = config.gamma;
     let mut agent = trainer.agent().clone();
@@ -132,7 +132,7 @@ fn main() -> Result<(), String> {
                         ..DqnConfig::default()
                     };
                     let env = LunarLander::new(config.env).expect("default env");
-                    let mut t = Trainer::new(config, seed, env).expect("a valid config");
+                    let mut t = DqnLearner::new(config, seed, env).expect("a valid config");
                     let mut due = args.every;
                     while t.env_steps() < args.steps {
                         t.train_episode().expect("training runs");

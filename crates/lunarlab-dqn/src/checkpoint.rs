@@ -44,7 +44,7 @@ use crate::agent::DqnAgent;
 use crate::mlp::Mlp;
 use crate::priority::SumTree;
 use crate::replay::{ReplayBuffer, ReplayParts};
-use crate::train::Trainer;
+use crate::train::DqnLearner;
 use crate::{DqnConfig, DqnError, Head};
 
 /// The `format` metadata value of a checkpoint.
@@ -316,7 +316,7 @@ fn le_bytes(values: &[f32]) -> Vec<u8> {
     }
 }
 
-impl<E: Env> Trainer<E> {
+impl<E: Env> DqnLearner<E> {
     /// Writes a checkpoint of the whole run to `path` (atomically).
     pub fn save_checkpoint(&self, path: &Path) -> Result<(), DqnError> {
         let state = State {
@@ -395,26 +395,26 @@ impl<E: Env> Trainer<E> {
     }
 
     /// Continues a run from a checkpoint written by
-    /// [`Trainer::save_checkpoint`], in `env`.
-    pub fn resume(path: &Path, env: E) -> Result<Trainer<E>, DqnError> {
-        Trainer::resume_checked(path, None, env)
+    /// [`DqnLearner::save_checkpoint`], in `env`.
+    pub fn resume(path: &Path, env: E) -> Result<DqnLearner<E>, DqnError> {
+        DqnLearner::resume_checked(path, None, env)
     }
 
-    /// Like [`Trainer::resume`], but refuses a checkpoint whose
+    /// Like [`DqnLearner::resume`], but refuses a checkpoint whose
     /// configuration differs from `expected`.
     pub fn resume_expecting(
         path: &Path,
         expected: &DqnConfig,
         env: E,
-    ) -> Result<Trainer<E>, DqnError> {
-        Trainer::resume_checked(path, Some(expected), env)
+    ) -> Result<DqnLearner<E>, DqnError> {
+        DqnLearner::resume_checked(path, Some(expected), env)
     }
 
     fn resume_checked(
         path: &Path,
         expected: Option<&DqnConfig>,
         env: E,
-    ) -> Result<Trainer<E>, DqnError> {
+    ) -> Result<DqnLearner<E>, DqnError> {
         let bytes = read(path)?;
         let st = parse_safetensors(path, &bytes)?;
         let (_, meta) = SafeTensors::read_metadata(&bytes).map_err(|e| bad(path, e.to_string()))?;
@@ -498,7 +498,7 @@ impl<E: Env> Trainer<E> {
         let jumpstart_stage = state.jumpstart_stage;
 
         let mut trainer =
-            Trainer::assemble(state.config, state.seed, agent, (rng, episode_seeds), env)?;
+            DqnLearner::assemble(state.config, state.seed, agent, (rng, episode_seeds), env)?;
         trainer.replay = replay;
         if let Some(demos) = &mut trainer.demos {
             let (len, next) = demo_counts.ok_or_else(|| bad(path, "state has no `demos`"))?;

@@ -14,8 +14,8 @@
 //!   bootstrap of truncated episodes: a bug this crate does not copy.)
 //! * [`DqnConfig`]: every hyperparameter, the paper's setup by default,
 //!   loadable from TOML and validated with the key's name and allowed range.
-//! * [`Trainer`]: the training loop (one episode, top to bottom, in
-//!   [`Trainer::train_episode`]) over any `lunarlab_env::Env`, a
+//! * [`DqnLearner`]: the training loop (one episode, top to bottom, in
+//!   [`DqnLearner::train_episode`]) over any `lunarlab_env::Env`, a
 //!   `lunarlab_eval::EpisodeLog` per episode, atomic versioned checkpoints
 //!   that resume bit for bit. Budgets, stop rules, run folders and seeds in
 //!   parallel are `lunarlab-train`'s.
@@ -30,11 +30,11 @@
 //!   weight instead of staying frozen in the buffer.
 //!
 //! ```no_run
-//! use lunarlab_dqn::{DqnConfig, Trainer};
+//! use lunarlab_dqn::{DqnConfig, DqnLearner};
 //! use lunarlab_env::LunarLander;
 //! let config = DqnConfig::default();
 //! let env = LunarLander::new(config.env)?;
-//! let mut trainer = Trainer::new(config, 0, env)?;
+//! let mut trainer = DqnLearner::new(config, 0, env)?;
 //! for _ in 0..10 {
 //!     let row = trainer.train_episode()?;
 //!     println!("episode {}: return {:.1}", row.episode, row.score);
@@ -77,4 +77,4 @@ pub use optim::{soft_update, Adam};
 pub use priority::{Prioritized, SumTree};
 pub use replay::{Batch, ReplayBuffer, Transition};
 pub use target::{argmax, td_targets, TargetRule};
-pub use train::Trainer;
+pub use train::DqnLearner;

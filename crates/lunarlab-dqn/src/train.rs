@@ -1,5 +1,5 @@
-//! [`Trainer`]: the training loop of the paper's Algorithms 1-3, one loop
-//! for every target rule, read top to bottom in [`Trainer::train_episode`],
+//! [`DqnLearner`]: the training loop of the paper's Algorithms 1-3, one loop
+//! for every target rule, read top to bottom in [`DqnLearner::train_episode`],
 //! with lunarlab's options on it: n-step returns, prioritized replay, and
 //! the landing controller as a guide (`[guide]`: demonstrations, guided
 //! exploration, jump-start).
@@ -19,7 +19,7 @@ use crate::{DqnConfig, DqnError};
 ///
 /// It trains one episode at a time; how many, and when to stop, is the
 /// caller's (`lunarlab-train`'s run loop).
-pub struct Trainer<E> {
+pub struct DqnLearner<E> {
     pub(crate) config: DqnConfig,
     pub(crate) seed: u64,
     env: E,
@@ -44,21 +44,21 @@ pub struct Trainer<E> {
     pub(crate) updates: u64,
 }
 
-impl<E: Env> Trainer<E> {
+impl<E: Env> DqnLearner<E> {
     /// A fresh run of `config` with run seed `seed` (below
     /// `lunarlab_eval::MAX_RUN_SEED`), in `env`.
     ///
     /// The agent's stream (weight init, exploration, replay sampling) and
     /// the episode seeds come from `lunarlab_eval::EpisodeSeeds::for_run`,
     /// the rule every trainer shares.
-    pub fn new(config: DqnConfig, seed: u64, env: E) -> Result<Trainer<E>, DqnError> {
+    pub fn new(config: DqnConfig, seed: u64, env: E) -> Result<DqnLearner<E>, DqnError> {
         config.validate()?;
         if seed >= MAX_RUN_SEED {
             return Err(DqnError::Seed(seed));
         }
         let (mut rng, episode_seeds) = EpisodeSeeds::for_run(seed);
         let agent = DqnAgent::new(&config, &mut rng)?;
-        Trainer::assemble(config, seed, agent, (rng, episode_seeds), env)
+        DqnLearner::assemble(config, seed, agent, (rng, episode_seeds), env)
     }
 
     pub(crate) fn assemble(
@@ -67,7 +67,7 @@ impl<E: Env> Trainer<E> {
         agent: DqnAgent,
         (rng, episode_seeds): (Generator, EpisodeSeeds),
         env: E,
-    ) -> Result<Trainer<E>, DqnError> {
+    ) -> Result<DqnLearner<E>, DqnError> {
         let mut shaping = Shaping::new(config.heuristic)?;
         if config.heuristic.mode == ShapingMode::Hurl {
             shaping = shaping.with_value(HeuristicValue::fit(config.env, config.gamma)?);
@@ -75,7 +75,7 @@ impl<E: Env> Trainer<E> {
         let guide = &config.guide;
         let demo_slots = guide.demo_episodes as usize * config.env.max_episode_steps as usize;
         let p = &config.prioritized;
-        Ok(Trainer {
+        Ok(DqnLearner {
             shaping,
             replay: ReplayBuffer::new(config.replay_capacity),
             demos: (demo_slots > 0).then(|| ReplayBuffer::new(demo_slots)),

@@ -3,7 +3,7 @@
 //! export readable weights, count the guide's steps, and refuse bad values.
 
 use lunarlab_dqn::{
-    load_weights, save_weights, DqnConfig, GuideConfig, Head, PrioritizedConfig, Trainer,
+    load_weights, save_weights, DqnConfig, DqnLearner, GuideConfig, Head, PrioritizedConfig,
 };
 use lunarlab_env::{heuristic_action, Action, Env, LunarLander, Policy};
 use lunarlab_eval::EpisodeLog;
@@ -46,7 +46,7 @@ fn everything_on() -> DqnConfig {
 
 /// Trains to `episodes`, telling the trainer of a passed check after
 /// episode 3 (the jump-start curriculum's input).
-fn train_to(t: &mut Trainer<LunarLander>, episodes: u64) -> Vec<EpisodeLog> {
+fn train_to(t: &mut DqnLearner<LunarLander>, episodes: u64) -> Vec<EpisodeLog> {
     common::train_to(t, episodes, |t| {
         if t.episodes_done() == 3 {
             t.validated(0.0);
@@ -67,7 +67,7 @@ fn every_option_resumes_bit_identically() {
         let mut log = train_to(&mut first, cut);
         first.save_checkpoint(&path).unwrap();
         drop(first);
-        let mut resumed = Trainer::resume_expecting(&path, &config, lander(&config)).unwrap();
+        let mut resumed = DqnLearner::resume_expecting(&path, &config, lander(&config)).unwrap();
         log.extend(train_to(&mut resumed, 6));
         assert_eq!(log, whole_log, "cut at {cut}");
         assert_same_state(&resumed, &whole);

@@ -2,8 +2,8 @@
 //! checkpoints that refuse bad files, divergence handling.
 
 use lunarlab_dqn::{
-    load_weights, save_weights, Batch, DqnAgent, DqnConfig, DqnError, Head, ReplayBuffer,
-    TargetRule, Trainer, Transition,
+    load_weights, save_weights, Batch, DqnAgent, DqnConfig, DqnError, DqnLearner, Head,
+    ReplayBuffer, TargetRule, Transition,
 };
 use lunarlab_env::LunarLander;
 use lunarlab_eval::EpisodeLog;
@@ -154,7 +154,7 @@ fn small_config() -> DqnConfig {
 }
 
 /// Trains until `episodes` are done and returns the new rows.
-fn train_to(t: &mut Trainer<LunarLander>, episodes: u64) -> Vec<EpisodeLog> {
+fn train_to(t: &mut DqnLearner<LunarLander>, episodes: u64) -> Vec<EpisodeLog> {
     common::train_to(t, episodes, |_| {})
 }
 
@@ -172,7 +172,7 @@ fn resume_continues_bit_identically() {
     let mut log = train_to(&mut first, 2);
     first.save_checkpoint(&path).unwrap();
     drop(first);
-    let mut resumed = Trainer::resume(&path, lander(&config)).unwrap();
+    let mut resumed = DqnLearner::resume(&path, lander(&config)).unwrap();
     assert_eq!(resumed.episodes_done(), 2);
     log.extend(train_to(&mut resumed, 4));
 
@@ -210,7 +210,7 @@ fn episode_seeds_follow_the_shared_rule_and_seeds_are_bounded() {
     let seeds: Vec<u64> = train_to(&mut t, 2).iter().map(|r| r.seed).collect();
     let (_, mut rule) = lunarlab_eval::EpisodeSeeds::for_run(9);
     assert_eq!(seeds, vec![rule.next_seed(), rule.next_seed()]);
-    let err = Trainer::new(config.clone(), 1 << 32, lander(&config))
+    let err = DqnLearner::new(config.clone(), 1 << 32, lander(&config))
         .err()
         .unwrap();
     assert!(matches!(err, DqnError::Seed(_)), "{err}");
@@ -261,7 +261,7 @@ fn corrupt_truncated_and_mismatched_checkpoints_are_refused() {
     train_to(&mut t, 1);
     t.save_checkpoint(&path).unwrap();
     let bytes = std::fs::read(&path).unwrap();
-    let resume = |p: &std::path::Path| Trainer::resume(p, lander(&config)).err().unwrap();
+    let resume = |p: &std::path::Path| DqnLearner::resume(p, lander(&config)).err().unwrap();
 
     let truncated = dir.path().join("truncated.ckpt");
     std::fs::write(&truncated, &bytes[..bytes.len() - 100]).unwrap();
@@ -280,7 +280,7 @@ fn corrupt_truncated_and_mismatched_checkpoints_are_refused() {
         hidden: vec![32],
         ..small_config()
     };
-    let err = Trainer::resume_expecting(&path, &other, lander(&config))
+    let err = DqnLearner::resume_expecting(&path, &other, lander(&config))
         .err()
         .unwrap();
     assert!(matches!(err, DqnError::Shape(_)), "{err}");
@@ -289,7 +289,7 @@ fn corrupt_truncated_and_mismatched_checkpoints_are_refused() {
         gamma: 0.5,
         ..config.clone()
     };
-    let err = Trainer::resume_expecting(&path, &other, lander(&config))
+    let err = DqnLearner::resume_expecting(&path, &other, lander(&config))
         .err()
         .unwrap()
         .to_string();
@@ -325,7 +325,7 @@ fn a_nan_loss_stops_training_and_keeps_the_last_good_checkpoint() {
     t.save_checkpoint(&path).unwrap();
     let good = std::fs::read(&path).unwrap();
 
-    let mut t = Trainer::resume(&path, lander(&config)).unwrap();
+    let mut t = DqnLearner::resume(&path, lander(&config)).unwrap();
     t.agent_mut().online_mut().params_mut()[0] = f32::NAN;
     let err = t.train_episode().err().unwrap();
     assert!(matches!(err, DqnError::NonFiniteLoss { .. }), "{err}");
@@ -335,7 +335,7 @@ fn a_nan_loss_stops_training_and_keeps_the_last_good_checkpoint() {
         good,
         "the checkpoint was not touched"
     );
-    let back = Trainer::resume(&path, lander(&config)).unwrap();
+    let back = DqnLearner::resume(&path, lander(&config)).unwrap();
     assert_eq!(back.episodes_done(), 2);
     assert!(back.agent().online().params().iter().all(|p| p.is_finite()));
 }

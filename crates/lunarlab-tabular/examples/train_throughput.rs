@@ -19,7 +19,7 @@ use lunarlab_env::{
     Action, BaselinePolicy, Env, EnvError, LunarLander, LunarLanderConfig, Observation, Policy,
     Step,
 };
-use lunarlab_tabular::{Algorithm, CoderKind, Preset, Resolution, TabularConfig, Trainer};
+use lunarlab_tabular::{Algorithm, CoderKind, Preset, Resolution, TabularConfig, TabularLearner};
 
 /// Wraps an environment and adds up the wall time spent inside it, so a
 /// training step splits into the environment's share and the agent's.
@@ -129,7 +129,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (name, mut config) in setups() {
         config.episodes = episodes;
         let env = Timed::new(LunarLander::new(config.env)?);
-        let mut trainer = Trainer::new(config, 0, env)?;
+        let mut trainer = TabularLearner::new(config, 0, env)?;
         let start = Instant::now();
         while trainer.episodes_done() < episodes {
             trainer.train_episode()?;

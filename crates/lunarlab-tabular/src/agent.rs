@@ -1,4 +1,4 @@
-//! The training loop: one function, [`Trainer::train_episode`], that plays
+//! The training loop: one function, [`TabularLearner::train_episode`], that plays
 //! an episode and applies the configured algorithm's updates exactly as the
 //! paper's pseudo-code orders them.
 //!
@@ -49,7 +49,7 @@ use crate::table::Coder;
 use crate::{Checkpoint, QFunction, TabularConfig, TabularError, VisitKey};
 
 /// A training run in progress: configuration, environment, table, streams.
-pub struct Trainer<E> {
+pub struct TabularLearner<E> {
     config: TabularConfig,
     shaping: Shaping,
     env: E,
@@ -61,17 +61,21 @@ pub struct Trainer<E> {
     seed_rng: EpisodeSeeds,
 }
 
-impl<E: Env> Trainer<E> {
+impl<E: Env> TabularLearner<E> {
     /// A fresh run: zero table, exploration and episode seeds from
     /// `run_seed` (below `lunarlab_eval::MAX_RUN_SEED`).
-    pub fn new(config: TabularConfig, run_seed: u64, env: E) -> Result<Trainer<E>, TabularError> {
+    pub fn new(
+        config: TabularConfig,
+        run_seed: u64,
+        env: E,
+    ) -> Result<TabularLearner<E>, TabularError> {
         config.validate()?;
         if run_seed >= MAX_RUN_SEED {
             return Err(TabularError::RunSeed(run_seed));
         }
         let shaping = Shaping::new(config.heuristic).expect("validated with the config");
         let (exploration_rng, seed_rng) = EpisodeSeeds::for_run(run_seed);
-        Ok(Trainer {
+        Ok(TabularLearner {
             q: Coder::new(&config.coder)?,
             config,
             shaping,
@@ -85,9 +89,9 @@ impl<E: Env> Trainer<E> {
     }
 
     /// Continues the run saved in `checkpoint`, in `env`.
-    pub fn resume(checkpoint: Checkpoint, env: E) -> Result<Trainer<E>, TabularError> {
+    pub fn resume(checkpoint: Checkpoint, env: E) -> Result<TabularLearner<E>, TabularError> {
         checkpoint.config.validate()?;
-        Ok(Trainer {
+        Ok(TabularLearner {
             shaping: Shaping::new(checkpoint.config.heuristic).expect("validated with the config"),
             config: checkpoint.config,
             env,

@@ -7,7 +7,7 @@
 //!   grids stored sparsely; [`HashedTileCoder`]: a tiles3-style improvement.
 //!   Both are a [`QFunction`], so every algorithm runs on either.
 //! * [`TabularConfig`]: every hyperparameter, from TOML, validated.
-//! * [`Trainer`]: one training episode at a time, over any
+//! * [`TabularLearner`]: one training episode at a time, over any
 //!   `lunarlab_env::Env` (Lunar Lander in any configuration, or the small
 //!   MDPs the tests solve exactly), logging a `lunarlab_eval::EpisodeLog`
 //!   per episode, with bit-exact [`Checkpoint`]s.
@@ -19,11 +19,11 @@
 //!
 //! ```no_run
 //! use lunarlab_env::LunarLander;
-//! use lunarlab_tabular::{TabularConfig, Trainer};
+//! use lunarlab_tabular::{TabularConfig, TabularLearner};
 //!
 //! let config = TabularConfig::load("my-q-learning.toml".as_ref())?;
 //! let env = LunarLander::new(config.env)?;
-//! let mut trainer = Trainer::new(config, 0, env)?;
+//! let mut trainer = TabularLearner::new(config, 0, env)?;
 //! for _ in 0..100 {
 //!     let row = trainer.train_episode()?;
 //!     println!("{} {:.1}", row.episode, row.score);
@@ -43,7 +43,7 @@ mod hashed;
 mod policy;
 mod table;
 
-pub use agent::{every_visit_update, first_visit_update, Trainer};
+pub use agent::{every_visit_update, first_visit_update, TabularLearner};
 pub use checkpoint::{fnv1a64, Checkpoint, FORMAT_VERSION, MAGIC};
 pub use coder::{PaperTileCoder, Preset, QFunction, Resolution, Tile, VisitKey, MAX_TILINGS};
 pub use config::{Algorithm, Exploration, LearningRate, TabularConfig};

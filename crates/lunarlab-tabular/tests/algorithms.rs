@@ -7,7 +7,7 @@ use common::{known_q, known_q_with, observation, train_all, Chain, GOAL};
 use lunarlab_shaping::{HeuristicConfig, Shaping, ShapingMode};
 use lunarlab_tabular::{
     every_visit_update, first_visit_update, Algorithm, PaperTileCoder, QFunction, Resolution,
-    TabularConfig, Trainer,
+    TabularConfig, TabularLearner,
 };
 
 fn table() -> PaperTileCoder {
@@ -77,7 +77,7 @@ fn shaped_chain_config(mode: ShapingMode) -> TabularConfig {
 }
 
 fn learned(config: TabularConfig) -> Vec<[f64; 4]> {
-    let mut trainer = Trainer::new(config, 4, Chain::new()).unwrap();
+    let mut trainer = TabularLearner::new(config, 4, Chain::new()).unwrap();
     train_all(&mut trainer);
     (0..GOAL)
         .map(|s| trainer.q().values(&observation(s)))
@@ -145,7 +145,7 @@ fn the_heuristic_weight_and_learning_rate_in_the_log_follow_their_schedules() {
     config.heuristic.decay = 0.5;
     config.heuristic.decay_every = 10;
     config.learning_rate.decay_every = 20;
-    let mut trainer = Trainer::new(config, 0, Chain::new()).unwrap();
+    let mut trainer = TabularLearner::new(config, 0, Chain::new()).unwrap();
     let rows = train_all(&mut trainer);
     assert_eq!(rows.len(), 45);
     assert_eq!(trainer.episodes_done(), 45);

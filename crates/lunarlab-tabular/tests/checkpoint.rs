@@ -10,8 +10,8 @@ use std::error::Error;
 use common::{train, train_all};
 use lunarlab_env::{LunarLander, LunarLanderConfig};
 use lunarlab_tabular::{
-    Algorithm, Checkpoint, CheckpointError, CoderKind, TabularConfig, TabularError, TieBreak,
-    Trainer, FORMAT_VERSION, MAGIC,
+    Algorithm, Checkpoint, CheckpointError, CoderKind, TabularConfig, TabularError, TabularLearner,
+    TieBreak, FORMAT_VERSION, MAGIC,
 };
 
 /// A short Lunar Lander run: episodes capped at 200 steps so the debug
@@ -35,8 +35,8 @@ fn config(algorithm: Algorithm, kind: CoderKind, tilings: usize) -> TabularConfi
     config
 }
 
-fn trainer(config: &TabularConfig, seed: u64) -> Trainer<LunarLander> {
-    Trainer::new(config.clone(), seed, LunarLander::new(config.env).unwrap()).unwrap()
+fn trainer(config: &TabularConfig, seed: u64) -> TabularLearner<LunarLander> {
+    TabularLearner::new(config.clone(), seed, LunarLander::new(config.env).unwrap()).unwrap()
 }
 
 /// An error and its sources, as one line.
@@ -103,7 +103,8 @@ fn resuming_from_a_checkpoint_file_continues_bit_for_bit() {
         assert_eq!(loaded.episodes_completed, 5);
         assert_eq!(loaded.env_steps, steps);
         assert_eq!(loaded.run_seed, 11);
-        let mut second = Trainer::resume(loaded, LunarLander::new(config.env).unwrap()).unwrap();
+        let mut second =
+            TabularLearner::resume(loaded, LunarLander::new(config.env).unwrap()).unwrap();
         assert_eq!(
             (
                 second.episodes_done(),
@@ -276,8 +277,8 @@ fn saving_is_atomic_and_leaves_no_temporary_file() {
 fn run_seeds_from_2_to_the_32_are_refused() {
     let config = config(Algorithm::QLearning, CoderKind::Paper, 1);
     let env = || LunarLander::new(config.env).unwrap();
-    assert!(Trainer::new(config.clone(), (1 << 32) - 1, env()).is_ok());
-    match Trainer::new(config.clone(), 1 << 32, env()) {
+    assert!(TabularLearner::new(config.clone(), (1 << 32) - 1, env()).is_ok());
+    match TabularLearner::new(config.clone(), 1 << 32, env()) {
         Err(TabularError::RunSeed(seed)) => assert_eq!(seed, 1 << 32),
         Err(other) => panic!("{other}"),
         Ok(_) => panic!("run seed 2^32 accepted"),

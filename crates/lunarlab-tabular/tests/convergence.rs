@@ -14,7 +14,7 @@ mod common;
 use common::{known_q, observation, train_all, Chain, GOAL};
 use lunarlab_tabular::{
     Algorithm, CoderConfig, CoderKind, Exploration, LearningRate, QFunction, Resolution,
-    TabularConfig, TieBreak, Trainer,
+    TabularConfig, TabularLearner, TieBreak,
 };
 
 const GAMMA: f64 = 0.9;
@@ -58,7 +58,7 @@ fn worst_error(
     epsilon: f64,
 ) -> (f64, String) {
     let mut trainer =
-        Trainer::new(chain_config(algorithm, kind, episodes), 7, Chain::new()).unwrap();
+        TabularLearner::new(chain_config(algorithm, kind, episodes), 7, Chain::new()).unwrap();
     train_all(&mut trainer);
     let want = known_q(GAMMA, epsilon);
     let mut worst: f64 = 0.0;
@@ -104,7 +104,7 @@ fn one_hashed_tiling_learns_the_paper_coders_table_bit_for_bit() {
     ] {
         let learned = |kind| {
             let mut trainer =
-                Trainer::new(chain_config(algorithm, kind, 500), 3, Chain::new()).unwrap();
+                TabularLearner::new(chain_config(algorithm, kind, 500), 3, Chain::new()).unwrap();
             train_all(&mut trainer);
             (0..GOAL)
                 .map(|s| trainer.q().values(&observation(s)))

@@ -7,7 +7,7 @@ use lunarlab_eval::{evaluate, EvalConfig, EVAL_SEED_BASE};
 use lunarlab_rng::Generator;
 use lunarlab_tabular::{
     epsilon_greedy, greedy, AgentPolicy, PaperTileCoder, Preset, QFunction, Resolution,
-    TabularConfig, TieBreak, Trainer,
+    TabularConfig, TabularLearner, TieBreak,
 };
 
 #[test]
@@ -94,7 +94,8 @@ fn an_untrained_trainer_evaluates_through_lunarlab_eval_as_a_noop_pilot() {
         },
         ..TabularConfig::default()
     };
-    let trainer = Trainer::new(config.clone(), 0, LunarLander::new(config.env).unwrap()).unwrap();
+    let trainer =
+        TabularLearner::new(config.clone(), 0, LunarLander::new(config.env).unwrap()).unwrap();
     let mut policy = trainer.policy(0.0, trainer.run_seed());
     let eval = evaluate(
         &mut policy,

@@ -66,17 +66,17 @@ pub fn checkpoint_path(seed_dir: &Path) -> std::path::PathBuf {
 /// the same exploration draws.
 const EVALUATION_EXPLORATION_SEED: u64 = 0;
 
-impl<E: Env + Send> Trainer for lunarlab_tabular::Trainer<E> {
+impl<E: Env + Send> Trainer for lunarlab_tabular::TabularLearner<E> {
     fn train_episode(&mut self) -> Result<EpisodeLog, TrainError> {
-        Ok(lunarlab_tabular::Trainer::train_episode(self)?)
+        Ok(lunarlab_tabular::TabularLearner::train_episode(self)?)
     }
 
     fn episodes_done(&self) -> u64 {
-        lunarlab_tabular::Trainer::episodes_done(self)
+        lunarlab_tabular::TabularLearner::episodes_done(self)
     }
 
     fn env_steps(&self) -> u64 {
-        lunarlab_tabular::Trainer::env_steps(self)
+        lunarlab_tabular::TabularLearner::env_steps(self)
     }
 
     fn save_checkpoint(&self, path: &Path) -> Result<(), TrainError> {
@@ -92,7 +92,7 @@ impl<E: Env + Send> Trainer for lunarlab_tabular::Trainer<E> {
     }
 
     fn policy(&self, epsilon: f64) -> Box<dyn Policy + '_> {
-        Box::new(lunarlab_tabular::Trainer::policy(
+        Box::new(lunarlab_tabular::TabularLearner::policy(
             self,
             epsilon,
             EVALUATION_EXPLORATION_SEED,
@@ -123,9 +123,9 @@ impl<E: Env + Send> Trainer for lunarlab_tabular::Trainer<E> {
     }
 }
 
-impl<E: Env + Send> Trainer for lunarlab_dqn::Trainer<E> {
+impl<E: Env + Send> Trainer for lunarlab_dqn::DqnLearner<E> {
     fn train_episode(&mut self) -> Result<EpisodeLog, TrainError> {
-        Ok(lunarlab_dqn::Trainer::train_episode(self)?)
+        Ok(lunarlab_dqn::DqnLearner::train_episode(self)?)
     }
 
     fn set_threads(&mut self, threads: usize) {
@@ -133,19 +133,19 @@ impl<E: Env + Send> Trainer for lunarlab_dqn::Trainer<E> {
     }
 
     fn validated(&mut self, score: f64) {
-        lunarlab_dqn::Trainer::validated(self, score);
+        lunarlab_dqn::DqnLearner::validated(self, score);
     }
 
     fn episodes_done(&self) -> u64 {
-        lunarlab_dqn::Trainer::episodes_done(self)
+        lunarlab_dqn::DqnLearner::episodes_done(self)
     }
 
     fn env_steps(&self) -> u64 {
-        lunarlab_dqn::Trainer::env_steps(self)
+        lunarlab_dqn::DqnLearner::env_steps(self)
     }
 
     fn save_checkpoint(&self, path: &Path) -> Result<(), TrainError> {
-        Ok(lunarlab_dqn::Trainer::save_checkpoint(self, path)?)
+        Ok(lunarlab_dqn::DqnLearner::save_checkpoint(self, path)?)
     }
 
     fn save_model(&self, dir: &Path) -> Result<(), TrainError> {
@@ -205,9 +205,9 @@ impl AgentConfig {
         let env = LunarLander::new(self.env())?;
         Ok(match self {
             AgentConfig::Tabular(c) => {
-                Box::new(lunarlab_tabular::Trainer::new(c.clone(), seed, env)?)
+                Box::new(lunarlab_tabular::TabularLearner::new(c.clone(), seed, env)?)
             }
-            AgentConfig::Dqn(c) => Box::new(lunarlab_dqn::Trainer::new(c.clone(), seed, env)?),
+            AgentConfig::Dqn(c) => Box::new(lunarlab_dqn::DqnLearner::new(c.clone(), seed, env)?),
         })
     }
 
@@ -221,9 +221,9 @@ impl AgentConfig {
                 if checkpoint.config != *expected {
                     return Err(TrainError::CheckpointConfig(path.to_path_buf()));
                 }
-                Box::new(lunarlab_tabular::Trainer::resume(checkpoint, env)?)
+                Box::new(lunarlab_tabular::TabularLearner::resume(checkpoint, env)?)
             }
-            AgentConfig::Dqn(expected) => Box::new(lunarlab_dqn::Trainer::resume_expecting(
+            AgentConfig::Dqn(expected) => Box::new(lunarlab_dqn::DqnLearner::resume_expecting(
                 path, expected, env,
             )?),
         })

@@ -7,7 +7,7 @@
 use lunarlab_env::{Action, Env, EnvError, Observation, Step, ACTIONS};
 use lunarlab_eval::EpisodeLog;
 use lunarlab_rng::Generator;
-use lunarlab_tabular::Trainer;
+use lunarlab_tabular::TabularLearner;
 
 /// Positions 0..=GOAL on a line; GOAL is terminal.
 pub const GOAL: usize = 5;
@@ -144,7 +144,7 @@ pub fn known_q_with(
 /// Trains until `trainer.episodes_done()` reaches `episodes` or the
 /// configuration's budget (`config.episodes`), whichever comes first, and
 /// returns the log rows of the episodes it played.
-pub fn train<E: Env>(trainer: &mut Trainer<E>, episodes: u64) -> Vec<EpisodeLog> {
+pub fn train<E: Env>(trainer: &mut TabularLearner<E>, episodes: u64) -> Vec<EpisodeLog> {
     let target = episodes.min(trainer.config().episodes);
     let mut rows = Vec::new();
     while trainer.episodes_done() < target {
@@ -154,6 +154,6 @@ pub fn train<E: Env>(trainer: &mut Trainer<E>, episodes: u64) -> Vec<EpisodeLog>
 }
 
 /// Trains to the configuration's budget: [`train`] without a count.
-pub fn train_all<E: Env>(trainer: &mut Trainer<E>) -> Vec<EpisodeLog> {
+pub fn train_all<E: Env>(trainer: &mut TabularLearner<E>) -> Vec<EpisodeLog> {
     train(trainer, u64::MAX)
 }
