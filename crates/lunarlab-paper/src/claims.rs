@@ -7,96 +7,20 @@
 //! is added, dropped or re-judged by editing its entry and its check, without
 //! reading the others.
 
-use super::tables::final_mean;
-use super::*;
+use lunarlab_eval::Aggregate;
+use lunarlab_plot::QSurface;
+use lunarlab_report::{Claim, Verdict};
 
-/// `a` above `b`: held when the intervals do not overlap, weak when only
-/// the means are ordered.
-pub(super) fn above(a: &Aggregate, b: &Aggregate) -> Verdict {
-    if a.n >= 2 && b.n >= 2 && a.mean_ci.0 > b.mean_ci.1 {
-        Verdict::Held
-    } else if a.mean > b.mean {
-        Verdict::Weak
-    } else {
-        Verdict::NotHeld
-    }
-}
+use crate::groups::{FIGURE_2, TABLE_1};
+use crate::model::{across, agg, Metric, Reproduction};
+use crate::tables::final_mean;
 
-/// `a` above `b` by at least `least`: held when the intervals separate and
-/// the means differ by `least` or more, weak when `a`'s mean is higher.
-pub(super) fn gain(a: &Aggregate, b: &Aggregate, least: f64) -> Verdict {
-    match above(a, b) {
-        Verdict::Held if a.mean - b.mean >= least => Verdict::Held,
-        Verdict::NotHeld => Verdict::NotHeld,
-        _ => Verdict::Weak,
-    }
-}
+mod verdicts;
 
-/// `best` above every one of `others`: the weakest of the comparisons.
-pub(super) fn above_all(best: &Aggregate, others: &[Aggregate]) -> Verdict {
-    others
-        .iter()
-        .map(|o| above(best, o))
-        .fold(Verdict::Held, weakest)
-}
+pub(crate) use verdicts::negate;
+use verdicts::{above, above_all, at_least, below_all, gain, show, under, weakest};
 
-/// Every one of `others` above `worst`: the weakest of the comparisons.
-fn below_all(worst: &Aggregate, others: &[Aggregate]) -> Verdict {
-    others
-        .iter()
-        .map(|o| above(o, worst))
-        .fold(Verdict::Held, weakest)
-}
-
-/// `a` at `bound` or more: held when its whole interval is, weak when only
-/// its mean is.
-fn at_least(a: &Aggregate, bound: f64) -> Verdict {
-    if a.n >= 2 && a.mean_ci.0 >= bound {
-        Verdict::Held
-    } else if a.mean >= bound {
-        Verdict::Weak
-    } else {
-        Verdict::NotHeld
-    }
-}
-
-/// `a` under `bound`: held when its whole interval is, weak when only its
-/// mean is.
-fn under(a: &Aggregate, bound: f64) -> Verdict {
-    if a.n >= 2 && a.mean_ci.1 < bound {
-        Verdict::Held
-    } else if a.mean < bound {
-        Verdict::Weak
-    } else {
-        Verdict::NotHeld
-    }
-}
-
-/// The verdict of two conditions that must both hold.
-pub(super) fn weakest(a: Verdict, b: Verdict) -> Verdict {
-    match (a, b) {
-        (Verdict::NotHeld, _) | (_, Verdict::NotHeld) => Verdict::NotHeld,
-        (Verdict::Weak, _) | (_, Verdict::Weak) => Verdict::Weak,
-        _ => Verdict::Held,
-    }
-}
-
-/// The mean with its interval, as the evidence quotes it (no interval from
-/// a single value).
-pub(super) fn show(a: &Aggregate, decimals: usize) -> String {
-    if a.n >= 2 {
-        format!(
-            "{:.d$} [{:.d$}, {:.d$}]",
-            a.mean,
-            a.mean_ci.0,
-            a.mean_ci.1,
-            d = decimals
-        )
-    } else {
-        format!("{:.d$}", a.mean, d = decimals)
-    }
-}
-
+/// A checked claim as the report shows it.
 pub(super) fn claim(claim: &str, source: &str, verdict: Verdict, evidence: String) -> Claim {
     Claim {
         claim: claim.into(),
@@ -120,17 +44,6 @@ pub(super) fn q_peak(surface: &QSurface, min_y: f64) -> (f64, f64, f64) {
         }
     }
     best
-}
-
-/// An aggregate of the negated values, so "fewer episodes" reads as "above".
-pub(super) fn negate(a: &Aggregate) -> Aggregate {
-    Aggregate {
-        n: a.n,
-        mean: -a.mean,
-        iqm: -a.iqm,
-        mean_ci: (-a.mean_ci.1, -a.mean_ci.0),
-        iqm_ci: (-a.iqm_ci.1, -a.iqm_ci.0),
-    }
 }
 
 /// Where the report states a claim's rule.
@@ -675,28 +588,6 @@ fn q_peaks_at_pad(r: &Reproduction) -> (Verdict, String) {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn aggregate_of(mean: f64, lo: f64, hi: f64) -> Aggregate {
-        Aggregate {
-            n: 5,
-            mean,
-            iqm: mean,
-            mean_ci: (lo, hi),
-            iqm_ci: (lo, hi),
-        }
-    }
-
-    #[test]
-    fn verdicts_need_separated_intervals_to_hold() {
-        let high = aggregate_of(250.0, 240.0, 260.0);
-        let low = aggregate_of(200.0, 190.0, 210.0);
-        let close = aggregate_of(245.0, 200.0, 255.0);
-        assert_eq!(above(&high, &low), Verdict::Held);
-        assert_eq!(above(&high, &close), Verdict::Weak);
-        assert_eq!(above(&low, &high), Verdict::NotHeld);
-        assert_eq!(above_all(&high, &[low, close]), Verdict::Weak);
-        assert_eq!(above(&negate(&low), &negate(&high)), Verdict::Held);
-    }
 
     #[test]
     fn every_claim_says_when_it_held() {

@@ -1,6 +1,12 @@
 //! The raw data beside the report, as CSV.
 
-use super::*;
+use std::fmt::Write as _;
+
+use lunarlab_eval::Evaluation;
+use lunarlab_report::{Block, Cell, Report};
+
+use crate::groups::TABLE_1;
+use crate::model::Reproduction;
 
 /// Every training episode of every seed, as CSV.
 pub(super) fn training_csv(r: &Reproduction) -> String {

@@ -3,94 +3,28 @@
 //! on validation episodes only), and learning speed as greedy validation
 //! score against env steps, with the heuristic verdicts on their seeds.
 
+use std::path::Path;
+
 use lunarlab_env::Termination;
-use lunarlab_eval::EpisodeSummary;
-use lunarlab_train::best_check;
+use lunarlab_eval::{Aggregate, EpisodeSummary};
+use lunarlab_plot::{learning_curves, Smoothing};
+use lunarlab_report::{Block, Cell, Claim, Section, Table, Verdict};
+use lunarlab_runs::ValidationRow;
 
-use crate::sweep::{Chosen, SweepChoice};
-
-use super::*;
+use crate::claims;
+use crate::figures::labelled_series;
+use crate::model::{across, agg, Metric, Outcome, Reproduction};
+use crate::report::{figure, paragraph, section};
+use crate::tables::{columns, mean_cell, number, seed_list, text};
+use crate::PaperError;
 
 mod guidance;
+mod headline;
+mod swept;
 
-/// The rows of the headline table: label, the paper's row, our run of it
-/// under the paper's protocol, and under lunarlab's.
-const HEADLINE: [(&str, &str, Option<&str>, &str); 14] = [
-    (
-        "Q Learning",
-        "table1-q-learning",
-        Some("table1-q-learning"),
-        "lunarlab-q-learning",
-    ),
-    (
-        "SARSA",
-        "table1-sarsa",
-        Some("table1-sarsa"),
-        "lunarlab-sarsa",
-    ),
-    (
-        "Monte Carlo",
-        "table1-monte-carlo",
-        Some("table1-monte-carlo"),
-        "lunarlab-monte-carlo",
-    ),
-    ("DQN", "dqn", Some("dqn"), "lunarlab-dqn"),
-    (
-        "DQN+Heuristic (paper-literal constants)",
-        "dqn-heuristic",
-        Some("dqn-heuristic"),
-        "lunarlab-dqn-heuristic",
-    ),
-    (
-        "DQN+Heuristic (swept constants)",
-        "dqn-heuristic",
-        None,
-        "lunarlab-dqn-heuristic-tuned",
-    ),
-    (
-        "Double DQN",
-        "double-dqn",
-        Some("double-dqn"),
-        "lunarlab-double-dqn",
-    ),
-    (
-        "Double DQN (the paper's Algorithm 2)",
-        "double-dqn",
-        Some("double-dqn-paper"),
-        "lunarlab-double-dqn-paper",
-    ),
-    (
-        "Double DQN+Heuristic (swept constants)",
-        "double-dqn-heuristic",
-        None,
-        "lunarlab-double-dqn-heuristic-tuned",
-    ),
-    (
-        "Clipped DQN",
-        "clipped-dqn",
-        Some("clipped-dqn"),
-        "lunarlab-clipped-dqn",
-    ),
-    (
-        "Clipped DQN+Heuristic (swept constants)",
-        "clipped-dqn-heuristic",
-        None,
-        "lunarlab-clipped-dqn-heuristic-tuned",
-    ),
-    (
-        "DQN+Potential",
-        "",
-        Some("dqn-potential"),
-        "lunarlab-dqn-potential",
-    ),
-    ("DQN+HuRL", "", None, "lunarlab-dqn-hurl"),
-    (
-        "DQN, buffer 10^4 (the paper's text)",
-        "",
-        None,
-        "lunarlab-dqn-replay-1e4",
-    ),
-];
+use headline::headline;
+pub(crate) use swept::sweep_choice;
+use swept::{provenance, sweep_table};
 
 /// The rows the learning-speed figure and verdicts compare, plain DQN first.
 const SPEED: [&str; 5] = [
@@ -114,22 +48,6 @@ const SPEED_PNG: &str = "figures/validation-dqn.png";
 
 /// Env steps between two points of a validation curve.
 const GRID_STEPS: u64 = 10_000;
-
-/// The vanishing-bias configurations of the sweep that can win it (the
-/// paper-literal one and plain DQN are its references).
-fn sweep_vanishing() -> Vec<&'static Experiment> {
-    EXPERIMENTS
-        .iter()
-        .filter(|e| e.id.starts_with("sweep-literal") || e.id.starts_with("sweep-inequality"))
-        .collect()
-}
-
-fn sweep_hurl() -> Vec<&'static Experiment> {
-    EXPERIMENTS
-        .iter()
-        .filter(|e| e.id.starts_with("sweep-hurl"))
-        .collect()
-}
 
 /// The first `n` seeds' values of a per-seed quantity.
 fn first<T>(values: &[T], n: usize) -> &[T] {
@@ -258,76 +176,6 @@ fn percent(fraction: f64) -> Cell {
     text(format!("{:.1}%", 100.0 * fraction))
 }
 
-/// Table 1 under both protocols, the paper beside them.
-fn headline(r: &Reproduction) -> Table {
-    let rows = HEADLINE
-        .iter()
-        .filter(|(_, _, _, ours)| has(r, ours))
-        .map(|&(label, key, paper_run, ours)| {
-            let o = r.outcome(ours);
-            let paper = paper_row(key);
-            let paper_score = paper.map_or_else(dash, |p| number(p.score, 2));
-            let paper_success = paper.map_or_else(dash, |p| number(p.success, 2));
-            let (paper_protocol_score, paper_protocol_success) =
-                match paper_run.filter(|id| has(r, id)) {
-                    Some(id) => {
-                        let p = r.outcome(id);
-                        (
-                            iqm_cell(&p.metric(Metric::Score), 1),
-                            iqm_cell(&p.metric(Metric::Success), 2),
-                        )
-                    }
-                    None => (dash(), dash()),
-                };
-            let (crashed, hovered) = failures(o);
-            vec![
-                text(label),
-                paper_score,
-                paper_success,
-                paper_protocol_score,
-                paper_protocol_success,
-                iqm_cell(&o.metric(Metric::Score), 1),
-                iqm_cell(&o.metric(Metric::Success), 2),
-                percent(crashed + hovered),
-                number(o.seeds() as f64, 0),
-            ]
-        })
-        .collect();
-    Table {
-        caption: "Table 1 under both protocols, the paper beside them".into(),
-        basis: format!(
-            "IQM across training seeds (interquartile mean, rliable style) of each seed's mean over {} held-out \
-             episodes (reset seeds from 2^40), with its 95% stratified-bootstrap interval ({RESAMPLES} resamples). \
-             Paper protocol: the paper's stop (first 100-episode training mean of 200), the final weights, \
-             buffer 10^4. lunarlab protocol: the weights (or table) of the best greedy validation check \
-             (validation episodes from reset seed 2^39, apart from training and test); the deep rows also \
-             train a fixed budget of env steps with buffer 10^5 (the last row keeps 10^4), the tile-coded ones \
-             the paper's budget; see the deviations above. Rows differ in seeds (the verdict rows have more): \
-             see the last column. Crashed or hovering: held-out episodes that crashed, left the screen or hit \
-             the 1000-step limit.",
-            r.plan.eval_episodes
-        ),
-        columns: columns(
-            "Agent",
-            &[
-                "Paper: score",
-                "Paper: success",
-                "Paper protocol: score",
-                "Paper protocol: success",
-                "lunarlab protocol: score",
-                "lunarlab protocol: success",
-                "lunarlab: crashed or hovering",
-                "lunarlab: seeds",
-            ],
-        ),
-        rows,
-        notes: vec![
-            "The paper's Double DQN numbers (104.82) are about its Algorithm 2, which selects x''s action with the target network and values it with the online one (the reverse of van Hasselt et al.); both it and the standard Double DQN are rows here, beside the same published row.".into(),
-            "Swept constants: the heuristic's alpha0, p and k orientation chosen by the sweep below, on validation episodes only.".into(),
-        ],
-    }
-}
-
 /// The ablation behind the two deviations a deep row has: the buffer, and
 /// the stop rule with the weights it evaluates.
 fn ablation(r: &Reproduction) -> Option<Table> {
@@ -394,226 +242,6 @@ fn ablation(r: &Reproduction) -> Option<Table> {
         notes: vec![
             "The paper's text gives 10^4 for the buffer; its base code (Udacity's DQN) uses 10^5.".into(),
         ],
-    })
-}
-
-/// A sweep configuration's mean validation score during training, per seed.
-fn sweep_areas(r: &Reproduction, id: &str) -> Vec<f64> {
-    area(r.outcome(id))
-}
-
-/// The winner of a group of sweep configurations: the highest mean area
-/// under the validation curve (validation episodes only, never the test
-/// ones).
-fn winner(r: &Reproduction, group: &[&'static Experiment]) -> Option<&'static Experiment> {
-    group
-        .iter()
-        .filter(|e| has(r, e.id))
-        .map(|e| {
-            let a = sweep_areas(r, e.id);
-            (*e, a.iter().sum::<f64>() / a.len() as f64)
-        })
-        .fold(
-            None,
-            |best: Option<(&Experiment, f64)>, (e, v)| match best {
-                Some((_, b)) if b >= v => best,
-                _ => Some((e, v)),
-            },
-        )
-        .map(|(e, _)| e)
-}
-
-/// The sweep's choice in this reproduction, if it trained the sweep: each
-/// group's winner with its mean validation score, and where it ran.
-pub(crate) fn sweep_choice(r: &Reproduction) -> Option<SweepChoice> {
-    let chosen: Vec<Chosen> = [
-        ("vanishing-bias", sweep_vanishing()),
-        ("HuRL", sweep_hurl()),
-    ]
-    .into_iter()
-    .filter_map(|(group, members)| {
-        let w = winner(r, &members)?;
-        let a = sweep_areas(r, w.id);
-        Some(Chosen {
-            group: group.to_string(),
-            experiment: w.id.to_string(),
-            mean_validation_score: a.iter().sum::<f64>() / a.len() as f64,
-        })
-    })
-    .collect();
-    let first = r.outcome(&chosen.first()?.experiment);
-    Some(SweepChoice {
-        preset: r.preset.clone(),
-        seeds: first.results.iter().map(|s| s.seed).collect(),
-        env_steps: step_budget(first),
-        built_by: r.built_by.clone(),
-        chosen,
-    })
-}
-
-/// Where the swept rows' constants came from when this reproduction did not
-/// train the sweep: the recorded choice, with its provenance.
-fn provenance(r: &Reproduction) -> Option<String> {
-    let rows: Vec<&str> = EXPERIMENTS
-        .iter()
-        .filter(|e| {
-            e.stage == Stage::LunarlabDeep
-                && crate::sweep::GROUPS.iter().any(|(_, p)| *p == e.preset)
-                && has(r, e.id)
-        })
-        .map(|e| e.id)
-        .collect();
-    if rows.is_empty()
-        || EXPERIMENTS
-            .iter()
-            .any(|e| e.stage == Stage::Sweep && has(r, e.id))
-    {
-        return None;
-    }
-    provenance_of(&SweepChoice::recorded().ok()?, &rows, &r.preset)
-}
-
-/// The provenance paragraph of `choice` for the swept `rows` of a
-/// reproduction of `preset`.
-fn provenance_of(choice: &SweepChoice, rows: &[&str], preset: &str) -> Option<String> {
-    let seeds = match (choice.seeds.first(), choice.seeds.last()) {
-        (Some(a), Some(b)) => format!("seeds {a} to {b}"),
-        _ => "no seeds".into(),
-    };
-    let chosen: Vec<String> = choice
-        .chosen
-        .iter()
-        .map(|c| {
-            let e = crate::plan::experiment_by_id(&c.experiment);
-            format!(
-                "{}: \"{}\" ({}), mean validation score {:.1}",
-                c.group,
-                e.label,
-                crate::sweep::constants(&c.experiment).unwrap_or_default(),
-                c.mean_validation_score
-            )
-        })
-        .collect();
-    Some(format!(
-        "The swept rows ({}) use the constants the heuristic sweep chose, which this reproduction did not train: \
-         lunarlab reproduce --preset {} (configs/reproduce/{}.toml), {seeds}, {} env steps a run, judged on validation \
-         episodes only, recorded in {} by {}. {}. Checked before training: each row's [heuristic] equals its \
-         group's winner's. To train the sweep too: lunarlab reproduce --preset {} --sweep.",
-        rows.join(", "),
-        choice.preset,
-        choice.preset,
-        choice.env_steps,
-        crate::sweep::RECORDED_PATH,
-        choice.built_by,
-        chosen.join("; "),
-        preset,
-    ))
-}
-
-/// Whether a row trains with the constants of a sweep configuration.
-fn uses_constants_of(r: &Reproduction, row: &str, sweep: &Experiment) -> bool {
-    let (row, sweep) = (r.outcome(row), r.outcome(sweep.id));
-    row.config().agent.heuristic() == sweep.config().agent.heuristic()
-}
-
-fn sweep_table(r: &Reproduction) -> Option<Table> {
-    let vanishing = winner(r, &sweep_vanishing());
-    let hurl = winner(r, &sweep_hurl());
-    let ids: Vec<&Experiment> = EXPERIMENTS
-        .iter()
-        .filter(|e| e.stage == Stage::Sweep && has(r, e.id))
-        .collect();
-    let first = ids.first()?;
-    let o = r.outcome(first.id);
-    let rows = ids
-        .iter()
-        .map(|e| {
-            let o = r.outcome(e.id);
-            let best: Vec<f64> = o
-                .validation
-                .iter()
-                .filter_map(|c| best_check(c).map(|b| b.score))
-                .collect();
-            let chosen = [vanishing, hurl]
-                .iter()
-                .any(|w| w.is_some_and(|w| w.id == e.id));
-            vec![
-                text(format!(
-                    "{}{}",
-                    e.label,
-                    if chosen { " (chosen)" } else { "" }
-                )),
-                mean_cell(&agg(&area(o)), None, 1),
-                mean_cell(&agg(&best), None, 1),
-                mean_cell(&agg(&steps_to_200(o)), None, 0),
-            ]
-        })
-        .collect();
-    let mut notes = Vec::new();
-    for (what, row, w) in [
-        ("vanishing-bias", "lunarlab-dqn-heuristic-tuned", vanishing),
-        ("HuRL", "lunarlab-dqn-hurl", hurl),
-    ] {
-        if let (Some(w), true) = (w, has(r, row)) {
-            let same = uses_constants_of(r, row, w);
-            notes.push(format!(
-                "The {what} rows use the constants of \"{}\", the sweep's best by mean validation score: {}.",
-                w.label,
-                if same {
-                    "checked, the row's [heuristic] equals the winner's"
-                } else {
-                    "NOT the case in this run: the preset's constants differ from the winner's (update configs/dqn/ from this table)"
-                }
-            ));
-        }
-    }
-    if let (Some(ran), Ok(recorded)) = (sweep_choice(r), SweepChoice::recorded()) {
-        let winners = |c: &SweepChoice| {
-            c.chosen
-                .iter()
-                .map(|w| w.experiment.clone())
-                .collect::<Vec<_>>()
-        };
-        notes.push(if winners(&ran) == winners(&recorded) {
-            format!(
-                "The same choice as the one recorded in {} (which the full preset's swept rows use); this run's is in {} beside this page.",
-                crate::sweep::RECORDED_PATH,
-                crate::sweep::CHOSEN_FILE
-            )
-        } else {
-            format!(
-                "NOT the choice recorded in {} ({}), which the full preset's swept rows use: this run's is in {} beside this page.",
-                crate::sweep::RECORDED_PATH,
-                winners(&recorded).join(", "),
-                crate::sweep::CHOSEN_FILE
-            )
-        });
-    }
-    notes.push(
-        "Normalised alpha0: the penalty per step at spawn (alpha_t = alpha0 / h(spawn) * p^(t/10)); the paper's \
-         alpha0 = 100 with k2 = 0.1 is about 20 reward units a step there. The swept variants leave terminal \
-         transitions unbiased. k1 << k2 is the paper's inequality (k1 = 0.1, k2 = 1); literal is its printed \
-         k1 = 1, k2 = 0.1."
-            .into(),
-    );
-    Some(Table {
-        caption: "Heuristic sweep, judged on validation episodes only".into(),
-        basis: format!(
-            "DQN under lunarlab's protocol with a budget of {} env steps, {} training seed(s) ({} to {}), apart from the rows' seeds. \
-             Mean validation score: the area under the greedy validation curve divided by the budget. Steps to 200: \
-             env steps until a validation check scores 200 (the budget if none did). Means across seeds with 95% \
-             bootstrap intervals; no test episode enters the choice.",
-            step_budget(o),
-            o.seeds(),
-            o.results.first().map_or(0, |s| s.seed),
-            o.results.last().map_or(0, |s| s.seed),
-        ),
-        columns: columns(
-            "Configuration",
-            &["Mean validation score", "Best validation score", "Env steps to validation 200"],
-        ),
-        rows,
-        notes,
     })
 }
 
@@ -858,44 +486,30 @@ pub(super) fn draw_charts(r: &Reproduction, out: &Path) -> Result<(), PaperError
     if ids.is_empty() {
         return Ok(());
     }
-    let series = labelled_series(r, &ids, |o| {
+    draw_validation_curves(
+        r,
+        &out.join(SPEED_PNG),
+        "Greedy validation score during training (lunarlab protocol)",
+        &ids,
+    )
+}
+
+/// Draws the greedy validation score of `ids` against env steps into `path`:
+/// each seed's latest check on a grid of [`GRID_STEPS`], through the steps
+/// it trained (the learning-speed figure and the guidance section's).
+fn draw_validation_curves(
+    r: &Reproduction,
+    path: &Path,
+    title: &str,
+    ids: &[&str],
+) -> Result<(), PaperError> {
+    let series = labelled_series(r, ids, |o| {
         o.validation
             .iter()
             .enumerate()
             .map(|(seed, c)| on_grid(c, trained_steps(o, seed).max(GRID_STEPS)))
             .collect()
     });
-    learning_curves(
-        out.join(SPEED_PNG),
-        "Greedy validation score during training (lunarlab protocol)",
-        &series,
-        Smoothing::EnvSteps(GRID_STEPS),
-    )?;
+    learning_curves(path, title, &series, Smoothing::EnvSteps(GRID_STEPS))?;
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_swept_rows_state_where_their_constants_came_from() {
-        let choice = SweepChoice::recorded().unwrap();
-        let text = provenance_of(&choice, &["lunarlab-dqn-heuristic-tuned"], "full").unwrap();
-        for part in [
-            "lunarlab-dqn-heuristic-tuned",
-            "lunarlab reproduce --preset sweep (configs/reproduce/sweep.toml)",
-            "seeds 100 to 102, 300000 env steps",
-            "recorded in configs/reproduce/chosen/sweep.toml by lunarlab 0.1.0, commit e346886a4d7b",
-            "vanishing-bias: \"literal k, alpha0 0.3, p 0.97\"",
-            "alpha0 = 0.3",
-            "decay = 0.97",
-            "mean validation score 8.0",
-            "HuRL: \"HuRL, lambda0 0.98\"",
-            "mean validation score -30.8",
-            "lunarlab reproduce --preset full --sweep",
-        ] {
-            assert!(text.contains(part), "{part:?} not in {text}");
-        }
-    }
 }

@@ -320,500 +320,238 @@ pub struct Experiment {
     pub verdict: bool,
 }
 
-const fn experiment(
-    id: &'static str,
-    label: &'static str,
-    preset: &'static str,
-    heuristic: Option<&'static str>,
-    stage: Stage,
-) -> Experiment {
+/// A row of [`EXPERIMENTS`]: the preset it trains, its label and its
+/// stage. Its id is the preset's name unless [`Experiment::named`] gives
+/// another.
+const fn row(preset: &'static str, label: &'static str, stage: Stage) -> Experiment {
     Experiment {
-        id,
+        id: preset,
         label,
         preset,
-        heuristic,
+        heuristic: None,
         stage,
         sets: &[],
         verdict: false,
     }
 }
 
-/// An experiment with overrides of its own.
-const fn with_sets(e: Experiment, sets: &'static [&'static str]) -> Experiment {
-    Experiment { sets, ..e }
+/// A row of the paper's tile-coded stage ([`Stage::Tabular`]).
+const fn tabular(preset: &'static str, label: &'static str) -> Experiment {
+    row(preset, label, Stage::Tabular)
 }
 
-/// An experiment trained on the verdict seeds.
-const fn verdict(e: Experiment) -> Experiment {
-    Experiment { verdict: true, ..e }
+/// A row of the paper's deep stage ([`Stage::Deep`]).
+const fn deep(preset: &'static str, label: &'static str) -> Experiment {
+    row(preset, label, Stage::Deep)
 }
 
-/// The sweep's normalised vanishing heuristic: `alpha0` is the penalty per
-/// step at spawn, and terminal transitions are left unbiased.
+/// A run of Figure 2 ([`Stage::Figure2`]).
+const fn figure_2(preset: &'static str, label: &'static str) -> Experiment {
+    row(preset, label, Stage::Figure2)
+}
+
+/// An ablation run under the paper's stop ([`Stage::Ablation`]).
+const fn ablation(preset: &'static str, label: &'static str) -> Experiment {
+    row(preset, label, Stage::Ablation)
+}
+
+/// A tile-coded row of lunarlab's protocol ([`Stage::LunarlabTabular`]).
+const fn lunarlab_tabular(preset: &'static str, label: &'static str) -> Experiment {
+    row(preset, label, Stage::LunarlabTabular)
+}
+
+/// A configuration of the heuristic sweep ([`Stage::Sweep`]).
+const fn sweep_run(preset: &'static str, label: &'static str) -> Experiment {
+    row(preset, label, Stage::Sweep)
+}
+
+/// A deep row of lunarlab's protocol ([`Stage::LunarlabDeep`]).
+const fn lunarlab_deep(preset: &'static str, label: &'static str) -> Experiment {
+    row(preset, label, Stage::LunarlabDeep)
+}
+
+impl Experiment {
+    /// The experiment under an id of its own (its preset trained again, or
+    /// with changes).
+    const fn named(self, id: &'static str) -> Experiment {
+        Experiment { id, ..self }
+    }
+
+    /// The experiment with a `--heuristic` override.
+    const fn with_heuristic(self, heuristic: &'static str) -> Experiment {
+        Experiment {
+            heuristic: Some(heuristic),
+            ..self
+        }
+    }
+
+    /// The experiment with overrides of its own.
+    const fn with_sets(self, sets: &'static [&'static str]) -> Experiment {
+        Experiment { sets, ..self }
+    }
+
+    /// The experiment trained on the verdict seeds.
+    const fn on_verdict_seeds(self) -> Experiment {
+        Experiment {
+            verdict: true,
+            ..self
+        }
+    }
+}
+
+/// One configuration of the heuristic sweep: the sweep's normalised
+/// vanishing heuristic (`alpha0` the penalty per step at spawn, terminal
+/// transitions left unbiased) at `alpha0 = $a` and decay `p = $p`, its `k`
+/// the paper's (`literal`) or with `k1 << k2` (`inequality`); its id is
+/// `sweep-FORM-aA-pP`.
 macro_rules! sweep {
-    ($id:literal, $label:literal, [$($set:literal),*]) => {
-        with_sets(
-            experiment($id, $label, "dqn-heuristic", None, Stage::Sweep),
-            &["heuristic.alpha_per_spawn_step=true", "heuristic.bias_terminal=false", $($set),*],
-        )
+    (literal, $a:literal, $p:literal, $label:literal) => {
+        sweep!(@row literal, $a, $p, $label, [])
+    };
+    (inequality, $a:literal, $p:literal, $label:literal) => {
+        sweep!(@row inequality, $a, $p, $label, ["heuristic.k1=0.1", "heuristic.k2=1.0"])
+    };
+    (@row $form:ident, $a:literal, $p:literal, $label:literal, [$($k:literal),*]) => {
+        sweep_run("dqn-heuristic", $label)
+            .named(concat!("sweep-", stringify!($form), "-a", $a, "-p", $p))
+            .with_sets(&[
+                "heuristic.alpha_per_spawn_step=true",
+                "heuristic.bias_terminal=false",
+                $($k,)*
+                concat!("heuristic.alpha0=", $a),
+                concat!("heuristic.decay=", $p),
+            ])
     };
 }
 
-/// Everything the reproduction trains. The epsilon table evaluates
-/// `table1-q-learning` again, so it needs no runs of its own.
+/// Everything the reproduction trains, in the order it trains and reports
+/// them. The epsilon table evaluates `table1-q-learning` again, so it needs
+/// no runs of its own.
 pub const EXPERIMENTS: [Experiment; 62] = [
-    experiment(
-        "table1-q-learning",
-        "Q Learning",
-        "table1-q-learning",
-        None,
-        Stage::Tabular,
-    ),
-    experiment(
-        "table1-sarsa",
-        "SARSA",
-        "table1-sarsa",
-        None,
-        Stage::Tabular,
-    ),
-    experiment(
-        "table1-monte-carlo",
-        "Monte Carlo",
-        "table1-monte-carlo",
-        None,
-        Stage::Tabular,
-    ),
-    experiment(
-        "tiles-t2-res1",
-        "T=2, res1",
-        "tiles-t2-res1",
-        None,
-        Stage::Tabular,
-    ),
-    experiment(
-        "tiles-t2-res2",
-        "T=2, res2",
-        "tiles-t2-res2",
-        None,
-        Stage::Tabular,
-    ),
-    experiment(
-        "tiles-t2-res3",
-        "T=2, res3",
-        "tiles-t2-res3",
-        None,
-        Stage::Tabular,
-    ),
-    experiment(
-        "tiles-t4-res2",
-        "T=4, res2",
-        "tiles-t4-res2",
-        None,
-        Stage::Tabular,
-    ),
-    experiment(
-        "tiles-t8-res2",
-        "T=8, res2",
-        "tiles-t8-res2",
-        None,
-        Stage::Tabular,
-    ),
-    experiment("dqn", "DQN", "dqn", None, Stage::Deep),
-    experiment(
+    tabular("table1-q-learning", "Q Learning"),
+    tabular("table1-sarsa", "SARSA"),
+    tabular("table1-monte-carlo", "Monte Carlo"),
+    tabular("tiles-t2-res1", "T=2, res1"),
+    tabular("tiles-t2-res2", "T=2, res2"),
+    tabular("tiles-t2-res3", "T=2, res3"),
+    tabular("tiles-t4-res2", "T=4, res2"),
+    tabular("tiles-t8-res2", "T=8, res2"),
+    deep("dqn", "DQN"),
+    deep("dqn-heuristic", "DQN+Heuristic"),
+    deep("double-dqn", "Double DQN"),
+    deep("double-dqn-heuristic", "Double DQN+Heuristic"),
+    deep("clipped-dqn", "Clipped DQN"),
+    deep("clipped-dqn-heuristic", "Clipped DQN+Heuristic"),
+    deep("dqn-heuristic", "DQN+Potential")
+        .named("dqn-potential")
+        .with_heuristic("potential"),
+    deep("double-dqn-heuristic", "Double DQN+Potential")
+        .named("double-dqn-potential")
+        .with_heuristic("potential"),
+    deep("clipped-dqn-heuristic", "Clipped DQN+Potential")
+        .named("clipped-dqn-potential")
+        .with_heuristic("potential"),
+    figure_2("fig2-dqn-b1024", "DQN, batch 1024"),
+    figure_2("fig2-dqn-heuristic-b1024", "DQN+Heuristic, batch 1024"),
+    deep("double-dqn-paper", "Double DQN (the paper's Algorithm 2)"),
+    ablation("dqn", "DQN, buffer 10^5")
+        .named("dqn-replay-1e5")
+        .with_sets(&["replay_capacity=100000"]),
+    ablation("dqn-heuristic", "DQN+Heuristic, buffer 10^5")
+        .named("dqn-heuristic-replay-1e5")
+        .with_sets(&["replay_capacity=100000"]),
+    lunarlab_tabular("table1-q-learning", "Q Learning").named("lunarlab-q-learning"),
+    lunarlab_tabular("table1-sarsa", "SARSA").named("lunarlab-sarsa"),
+    lunarlab_tabular("table1-monte-carlo", "Monte Carlo").named("lunarlab-monte-carlo"),
+    sweep_run("dqn", "no heuristic").named("sweep-off"),
+    sweep_run(
         "dqn-heuristic",
-        "DQN+Heuristic",
-        "dqn-heuristic",
-        None,
-        Stage::Deep,
-    ),
-    experiment("double-dqn", "Double DQN", "double-dqn", None, Stage::Deep),
-    experiment(
-        "double-dqn-heuristic",
-        "Double DQN+Heuristic",
-        "double-dqn-heuristic",
-        None,
-        Stage::Deep,
-    ),
-    experiment(
-        "clipped-dqn",
-        "Clipped DQN",
-        "clipped-dqn",
-        None,
-        Stage::Deep,
-    ),
-    experiment(
-        "clipped-dqn-heuristic",
-        "Clipped DQN+Heuristic",
-        "clipped-dqn-heuristic",
-        None,
-        Stage::Deep,
-    ),
-    experiment(
-        "dqn-potential",
-        "DQN+Potential",
-        "dqn-heuristic",
-        Some("potential"),
-        Stage::Deep,
-    ),
-    experiment(
-        "double-dqn-potential",
-        "Double DQN+Potential",
-        "double-dqn-heuristic",
-        Some("potential"),
-        Stage::Deep,
-    ),
-    experiment(
-        "clipped-dqn-potential",
-        "Clipped DQN+Potential",
-        "clipped-dqn-heuristic",
-        Some("potential"),
-        Stage::Deep,
-    ),
-    experiment(
-        "fig2-dqn-b1024",
-        "DQN, batch 1024",
-        "fig2-dqn-b1024",
-        None,
-        Stage::Figure2,
-    ),
-    experiment(
-        "fig2-dqn-heuristic-b1024",
-        "DQN+Heuristic, batch 1024",
-        "fig2-dqn-heuristic-b1024",
-        None,
-        Stage::Figure2,
-    ),
-    experiment(
-        "double-dqn-paper",
-        "Double DQN (the paper's Algorithm 2)",
-        "double-dqn-paper",
-        None,
-        Stage::Deep,
-    ),
-    with_sets(
-        experiment(
-            "dqn-replay-1e5",
-            "DQN, buffer 10^5",
-            "dqn",
-            None,
-            Stage::Ablation,
-        ),
-        &["replay_capacity=100000"],
-    ),
-    with_sets(
-        experiment(
-            "dqn-heuristic-replay-1e5",
-            "DQN+Heuristic, buffer 10^5",
-            "dqn-heuristic",
-            None,
-            Stage::Ablation,
-        ),
-        &["replay_capacity=100000"],
-    ),
-    experiment(
-        "lunarlab-q-learning",
-        "Q Learning",
-        "table1-q-learning",
-        None,
-        Stage::LunarlabTabular,
-    ),
-    experiment(
-        "lunarlab-sarsa",
-        "SARSA",
-        "table1-sarsa",
-        None,
-        Stage::LunarlabTabular,
-    ),
-    experiment(
-        "lunarlab-monte-carlo",
-        "Monte Carlo",
-        "table1-monte-carlo",
-        None,
-        Stage::LunarlabTabular,
-    ),
-    experiment("sweep-off", "no heuristic", "dqn", None, Stage::Sweep),
-    experiment(
-        "sweep-paper-literal",
         "paper-literal (k1 = 1, k2 = 0.1, alpha0 = 100, p = 0.9)",
-        "dqn-heuristic",
-        None,
-        Stage::Sweep,
-    ),
-    sweep!(
-        "sweep-literal-a0.3-p0.9",
-        "literal k, alpha0 0.3, p 0.9",
-        ["heuristic.alpha0=0.3", "heuristic.decay=0.9"]
-    ),
-    sweep!(
-        "sweep-literal-a0.3-p0.97",
-        "literal k, alpha0 0.3, p 0.97",
-        ["heuristic.alpha0=0.3", "heuristic.decay=0.97"]
-    ),
-    sweep!(
-        "sweep-literal-a1.0-p0.9",
-        "literal k, alpha0 1, p 0.9",
-        ["heuristic.alpha0=1.0", "heuristic.decay=0.9"]
-    ),
-    sweep!(
-        "sweep-literal-a1.0-p0.97",
-        "literal k, alpha0 1, p 0.97",
-        ["heuristic.alpha0=1.0", "heuristic.decay=0.97"]
-    ),
-    sweep!(
-        "sweep-literal-a3.0-p0.9",
-        "literal k, alpha0 3, p 0.9",
-        ["heuristic.alpha0=3.0", "heuristic.decay=0.9"]
-    ),
-    sweep!(
-        "sweep-literal-a3.0-p0.97",
-        "literal k, alpha0 3, p 0.97",
-        ["heuristic.alpha0=3.0", "heuristic.decay=0.97"]
-    ),
-    sweep!(
-        "sweep-inequality-a0.3-p0.9",
-        "k1 << k2, alpha0 0.3, p 0.9",
-        [
-            "heuristic.k1=0.1",
-            "heuristic.k2=1.0",
-            "heuristic.alpha0=0.3",
-            "heuristic.decay=0.9"
-        ]
-    ),
-    sweep!(
-        "sweep-inequality-a0.3-p0.97",
-        "k1 << k2, alpha0 0.3, p 0.97",
-        [
-            "heuristic.k1=0.1",
-            "heuristic.k2=1.0",
-            "heuristic.alpha0=0.3",
-            "heuristic.decay=0.97"
-        ]
-    ),
-    sweep!(
-        "sweep-inequality-a1.0-p0.9",
-        "k1 << k2, alpha0 1, p 0.9",
-        [
-            "heuristic.k1=0.1",
-            "heuristic.k2=1.0",
-            "heuristic.alpha0=1.0",
-            "heuristic.decay=0.9"
-        ]
-    ),
-    sweep!(
-        "sweep-inequality-a1.0-p0.97",
-        "k1 << k2, alpha0 1, p 0.97",
-        [
-            "heuristic.k1=0.1",
-            "heuristic.k2=1.0",
-            "heuristic.alpha0=1.0",
-            "heuristic.decay=0.97"
-        ]
-    ),
-    sweep!(
-        "sweep-inequality-a3.0-p0.9",
-        "k1 << k2, alpha0 3, p 0.9",
-        [
-            "heuristic.k1=0.1",
-            "heuristic.k2=1.0",
-            "heuristic.alpha0=3.0",
-            "heuristic.decay=0.9"
-        ]
-    ),
-    sweep!(
-        "sweep-inequality-a3.0-p0.97",
-        "k1 << k2, alpha0 3, p 0.97",
-        [
-            "heuristic.k1=0.1",
-            "heuristic.k2=1.0",
-            "heuristic.alpha0=3.0",
-            "heuristic.decay=0.97"
-        ]
-    ),
-    with_sets(
-        experiment(
-            "sweep-terminal-biased",
-            "check: the chosen constants with terminal transitions biased",
-            "dqn-heuristic-tuned",
-            None,
-            Stage::Sweep,
-        ),
-        &["heuristic.bias_terminal=true"],
-    ),
-    with_sets(
-        experiment(
-            "sweep-hurl-l0.9",
-            "HuRL, lambda0 0.9",
-            "dqn-heuristic",
-            Some("hurl"),
-            Stage::Sweep,
-        ),
-        &["heuristic.lambda0=0.9", "heuristic.decay=0.97"],
-    ),
-    with_sets(
-        experiment(
-            "sweep-hurl-l0.95",
-            "HuRL, lambda0 0.95",
-            "dqn-heuristic",
-            Some("hurl"),
-            Stage::Sweep,
-        ),
-        &["heuristic.lambda0=0.95", "heuristic.decay=0.97"],
-    ),
-    with_sets(
-        experiment(
-            "sweep-hurl-l0.98",
-            "HuRL, lambda0 0.98",
-            "dqn-heuristic",
-            Some("hurl"),
-            Stage::Sweep,
-        ),
-        &["heuristic.lambda0=0.98", "heuristic.decay=0.97"],
-    ),
-    verdict(experiment(
-        "lunarlab-dqn",
-        "DQN",
-        "dqn",
-        None,
-        Stage::LunarlabDeep,
-    )),
-    experiment(
-        "lunarlab-dqn-heuristic",
-        "DQN+Heuristic (paper-literal)",
-        "dqn-heuristic",
-        None,
-        Stage::LunarlabDeep,
-    ),
-    verdict(experiment(
-        "lunarlab-dqn-heuristic-tuned",
-        "DQN+Heuristic (swept)",
+    )
+    .named("sweep-paper-literal"),
+    sweep!(literal, "0.3", "0.9", "literal k, alpha0 0.3, p 0.9"),
+    sweep!(literal, "0.3", "0.97", "literal k, alpha0 0.3, p 0.97"),
+    sweep!(literal, "1.0", "0.9", "literal k, alpha0 1, p 0.9"),
+    sweep!(literal, "1.0", "0.97", "literal k, alpha0 1, p 0.97"),
+    sweep!(literal, "3.0", "0.9", "literal k, alpha0 3, p 0.9"),
+    sweep!(literal, "3.0", "0.97", "literal k, alpha0 3, p 0.97"),
+    sweep!(inequality, "0.3", "0.9", "k1 << k2, alpha0 0.3, p 0.9"),
+    sweep!(inequality, "0.3", "0.97", "k1 << k2, alpha0 0.3, p 0.97"),
+    sweep!(inequality, "1.0", "0.9", "k1 << k2, alpha0 1, p 0.9"),
+    sweep!(inequality, "1.0", "0.97", "k1 << k2, alpha0 1, p 0.97"),
+    sweep!(inequality, "3.0", "0.9", "k1 << k2, alpha0 3, p 0.9"),
+    sweep!(inequality, "3.0", "0.97", "k1 << k2, alpha0 3, p 0.97"),
+    sweep_run(
         "dqn-heuristic-tuned",
-        None,
-        Stage::LunarlabDeep,
-    )),
-    experiment(
-        "lunarlab-double-dqn",
-        "Double DQN",
-        "double-dqn",
-        None,
-        Stage::LunarlabDeep,
-    ),
-    experiment(
-        "lunarlab-double-dqn-paper",
-        "Double DQN (the paper's Algorithm 2)",
-        "double-dqn-paper",
-        None,
-        Stage::LunarlabDeep,
-    ),
-    with_sets(
-        experiment(
-            "lunarlab-double-dqn-heuristic-tuned",
-            "Double DQN+Heuristic (swept)",
-            "dqn-heuristic-tuned",
-            None,
-            Stage::LunarlabDeep,
-        ),
-        &["algorithm=double-dqn"],
-    ),
-    experiment(
-        "lunarlab-clipped-dqn",
-        "Clipped DQN",
-        "clipped-dqn",
-        None,
-        Stage::LunarlabDeep,
-    ),
-    with_sets(
-        experiment(
-            "lunarlab-clipped-dqn-heuristic-tuned",
-            "Clipped DQN+Heuristic (swept)",
-            "dqn-heuristic-tuned",
-            None,
-            Stage::LunarlabDeep,
-        ),
-        &["algorithm=clipped-dqn"],
-    ),
-    experiment(
-        "lunarlab-dqn-potential",
-        "DQN+Potential",
-        "dqn-heuristic",
-        Some("potential"),
-        Stage::LunarlabDeep,
-    ),
-    verdict(experiment(
-        "lunarlab-dqn-hurl",
-        "DQN+HuRL",
-        "dqn-hurl",
-        None,
-        Stage::LunarlabDeep,
-    )),
-    verdict(experiment(
-        "lunarlab-dqn-strong",
-        "Strong DQN (Algorithm 2, 3-step, dueling, prioritized)",
+        "check: the chosen constants with terminal transitions biased",
+    )
+    .named("sweep-terminal-biased")
+    .with_sets(&["heuristic.bias_terminal=true"]),
+    sweep_run("dqn-heuristic", "HuRL, lambda0 0.9")
+        .named("sweep-hurl-l0.9")
+        .with_heuristic("hurl")
+        .with_sets(&["heuristic.lambda0=0.9", "heuristic.decay=0.97"]),
+    sweep_run("dqn-heuristic", "HuRL, lambda0 0.95")
+        .named("sweep-hurl-l0.95")
+        .with_heuristic("hurl")
+        .with_sets(&["heuristic.lambda0=0.95", "heuristic.decay=0.97"]),
+    sweep_run("dqn-heuristic", "HuRL, lambda0 0.98")
+        .named("sweep-hurl-l0.98")
+        .with_heuristic("hurl")
+        .with_sets(&["heuristic.lambda0=0.98", "heuristic.decay=0.97"]),
+    lunarlab_deep("dqn", "DQN")
+        .named("lunarlab-dqn")
+        .on_verdict_seeds(),
+    lunarlab_deep("dqn-heuristic", "DQN+Heuristic (paper-literal)").named("lunarlab-dqn-heuristic"),
+    lunarlab_deep("dqn-heuristic-tuned", "DQN+Heuristic (swept)")
+        .named("lunarlab-dqn-heuristic-tuned")
+        .on_verdict_seeds(),
+    lunarlab_deep("double-dqn", "Double DQN").named("lunarlab-double-dqn"),
+    lunarlab_deep("double-dqn-paper", "Double DQN (the paper's Algorithm 2)")
+        .named("lunarlab-double-dqn-paper"),
+    lunarlab_deep("dqn-heuristic-tuned", "Double DQN+Heuristic (swept)")
+        .named("lunarlab-double-dqn-heuristic-tuned")
+        .with_sets(&["algorithm=double-dqn"]),
+    lunarlab_deep("clipped-dqn", "Clipped DQN").named("lunarlab-clipped-dqn"),
+    lunarlab_deep("dqn-heuristic-tuned", "Clipped DQN+Heuristic (swept)")
+        .named("lunarlab-clipped-dqn-heuristic-tuned")
+        .with_sets(&["algorithm=clipped-dqn"]),
+    lunarlab_deep("dqn-heuristic", "DQN+Potential")
+        .named("lunarlab-dqn-potential")
+        .with_heuristic("potential"),
+    lunarlab_deep("dqn-hurl", "DQN+HuRL")
+        .named("lunarlab-dqn-hurl")
+        .on_verdict_seeds(),
+    lunarlab_deep(
         "dqn-strong",
-        None,
-        Stage::LunarlabDeep,
-    )),
-    verdict(experiment(
-        "lunarlab-dqn-demos",
-        "DQN+demonstrations",
-        "dqn-demos",
-        None,
-        Stage::LunarlabDeep,
-    )),
-    verdict(experiment(
-        "lunarlab-dqn-guided-explore",
-        "DQN+guided exploration",
-        "dqn-guided-explore",
-        None,
-        Stage::LunarlabDeep,
-    )),
-    verdict(experiment(
-        "lunarlab-dqn-jumpstart",
-        "DQN+jump-start",
-        "dqn-jumpstart",
-        None,
-        Stage::LunarlabDeep,
-    )),
-    verdict(experiment(
-        "lunarlab-dqn-guided",
-        "Strong DQN+demonstrations (dqn-guided)",
-        "dqn-guided",
-        None,
-        Stage::LunarlabDeep,
-    )),
-    verdict(experiment(
-        "lunarlab-dqn-strong-guided-explore",
-        "Strong DQN+guided exploration",
-        "dqn-strong-guided-explore",
-        None,
-        Stage::LunarlabDeep,
-    )),
-    verdict(experiment(
-        "lunarlab-dqn-strong-jumpstart",
-        "Strong DQN+jump-start",
-        "dqn-strong-jumpstart",
-        None,
-        Stage::LunarlabDeep,
-    )),
-    with_sets(
-        experiment(
-            "lunarlab-dqn-replay-1e4",
-            "DQN, buffer 10^4",
-            "dqn",
-            None,
-            Stage::LunarlabDeep,
-        ),
-        &["replay_capacity=10000"],
-    ),
-    with_sets(
-        experiment(
-            "lunarlab-dqn-heuristic-replay-1e4",
-            "DQN+Heuristic, buffer 10^4",
-            "dqn-heuristic",
-            None,
-            Stage::LunarlabDeep,
-        ),
-        &["replay_capacity=10000"],
-    ),
+        "Strong DQN (Algorithm 2, 3-step, dueling, prioritized)",
+    )
+    .named("lunarlab-dqn-strong")
+    .on_verdict_seeds(),
+    lunarlab_deep("dqn-demos", "DQN+demonstrations")
+        .named("lunarlab-dqn-demos")
+        .on_verdict_seeds(),
+    lunarlab_deep("dqn-guided-explore", "DQN+guided exploration")
+        .named("lunarlab-dqn-guided-explore")
+        .on_verdict_seeds(),
+    lunarlab_deep("dqn-jumpstart", "DQN+jump-start")
+        .named("lunarlab-dqn-jumpstart")
+        .on_verdict_seeds(),
+    lunarlab_deep("dqn-guided", "Strong DQN+demonstrations (dqn-guided)")
+        .named("lunarlab-dqn-guided")
+        .on_verdict_seeds(),
+    lunarlab_deep("dqn-strong-guided-explore", "Strong DQN+guided exploration")
+        .named("lunarlab-dqn-strong-guided-explore")
+        .on_verdict_seeds(),
+    lunarlab_deep("dqn-strong-jumpstart", "Strong DQN+jump-start")
+        .named("lunarlab-dqn-strong-jumpstart")
+        .on_verdict_seeds(),
+    lunarlab_deep("dqn", "DQN, buffer 10^4")
+        .named("lunarlab-dqn-replay-1e4")
+        .with_sets(&["replay_capacity=10000"]),
+    lunarlab_deep("dqn-heuristic", "DQN+Heuristic, buffer 10^4")
+        .named("lunarlab-dqn-heuristic-replay-1e4")
+        .with_sets(&["replay_capacity=10000"]),
 ];
 
 /// The configuration an experiment trains under a plan: its preset, under
@@ -840,4 +578,92 @@ pub fn experiment_by_id(id: &str) -> &'static Experiment {
         .iter()
         .find(|e| e.id == id)
         .unwrap_or_else(|| panic!("no experiment {id:?}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_reproduce_preset_is_a_valid_plan_of_valid_configs() {
+        assert!(REPRODUCE_PRESETS.len() >= 3);
+        for (name, _) in REPRODUCE_PRESETS {
+            let (plan, _) = named_plan(name, None).unwrap();
+            for e in &EXPERIMENTS {
+                config_of(&plan, e).unwrap_or_else(|err| panic!("{name}: {}: {err}", e.id));
+            }
+        }
+        let (plan, _) = named_plan("full", Some(3)).unwrap();
+        assert_eq!((plan.seeds, plan.figure2_seeds), (3, 3));
+        let err = named_plan("nope", None).unwrap_err().to_string();
+        assert!(err.contains("nope") && err.contains("quick"), "{err}");
+    }
+
+    #[test]
+    fn the_quick_preset_trains_only_the_lunarlab_rows_it_names() {
+        let (plan, _) = named_plan("quick", None).unwrap();
+        let only = plan.lunarlab.as_ref().unwrap().only.clone().unwrap();
+        for e in &EXPERIMENTS {
+            let trained = !plan.seeds_of(e).is_empty();
+            let expected = e.stage.part() == Protocol::Paper || only.iter().any(|id| id == e.id);
+            assert_eq!(trained, expected, "{}", e.id);
+        }
+        let text =
+            "seeds = 1\neval_episodes = 1\ntabular_sets = []\ndeep_sets = []\nfigure2_seeds = 1\n\
+                    figure2_sets = []\n[lunarlab]\nseeds = 1\nverdict_seeds = 1\nsweep_seeds = 1\n\
+                    tabular_sets = []\ndeep_sets = []\nsweep_sets = []\nonly = [\"lunarlab-nope\"]";
+        let err = Plan::from_toml(text, "z.toml", None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("z.toml") && err.contains("lunarlab-nope"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn the_sweep_is_a_preset_of_its_own_and_full_trains_none_of_it() {
+        let (sweep, _) = named_plan("sweep", None).unwrap();
+        assert_eq!(sweep.protocols(), vec![Protocol::Lunarlab]);
+        for e in &EXPERIMENTS {
+            let seeds = sweep.seeds_of(e);
+            if e.stage == Stage::Sweep {
+                assert_eq!(seeds, vec![100, 101, 102], "{}", e.id);
+            } else {
+                assert!(seeds.is_empty(), "{}", e.id);
+            }
+        }
+        // --seeds replaces the seeds of what it trains: the sweep's.
+        let (fewer, _) = named_plan("sweep", Some(1)).unwrap();
+        let e = experiment_by_id("sweep-off");
+        assert_eq!(fewer.seeds_of(e), vec![100]);
+        let (full, _) = named_plan("full", None).unwrap();
+        let swept = experiment_by_id("lunarlab-dqn-heuristic-tuned");
+        assert_eq!(full.seeds_of(swept).len(), 10);
+        for e in EXPERIMENTS.iter().filter(|e| e.stage == Stage::Sweep) {
+            assert!(full.seeds_of(e).is_empty(), "{}", e.id);
+        }
+        let err = Plan::from_toml("paper = false\neval_episodes = 1", "s.toml", None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("s.toml") && err.contains("[lunarlab]"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn a_plan_with_zero_seeds_is_an_error_naming_its_file() {
+        let err = Plan::from_toml(
+            "seeds = 0\neval_episodes = 1\ntabular_sets = []\ndeep_sets = []\nfigure2_seeds = 1\nfigure2_sets = []",
+            "configs/reproduce/x.toml",
+            None,
+        )
+        .unwrap_err();
+        assert!(
+            err.to_string().starts_with("configs/reproduce/x.toml"),
+            "{err}"
+        );
+        assert!(Plan::from_toml("seeds = 1\nnope = 2", "y", None).is_err());
+    }
 }

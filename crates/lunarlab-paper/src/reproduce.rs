@@ -10,19 +10,16 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use lunarlab_env::{BaselinePolicy, LunarLanderConfig};
-use lunarlab_eval::{evaluate, EvalConfig, Evaluation, EVAL_SEED_BASE};
-use lunarlab_plot::QSurface;
+use lunarlab_runs::SeedResult;
 use lunarlab_train::{
-    in_parallel, leading_comment, threads_per_seed, train_all, Existing, Origin, Progress,
-    Protocol, Run, Task, TrainOptions,
+    leading_comment, threads_per_seed, train_all, Existing, Origin, Progress, Protocol, Run, Task,
+    TrainOptions,
 };
 use serde::Serialize;
 
+use crate::evaluations::{epsilon_table, gym_heuristic, q_surface};
 use crate::schedule::{longest_first, Job, Tracker};
-use crate::{
-    named_plan, Outcome, PaperError, Plan, Reproduction, Stage, EPSILONS, EPSILON_OF, EXPERIMENTS,
-};
+use crate::{named_plan, Experiment, Outcome, PaperError, Plan, Reproduction, Stage, EXPERIMENTS};
 
 /// Episodes between checkpoints of every reproduction run.
 pub const CHECKPOINT_EVERY: u64 = 50;
@@ -312,7 +309,7 @@ pub fn machine() -> String {
 /// The plan's experiments for the setup's protocols, each with its run
 /// folder under `<out>/runs/`, made or checked against its configuration
 /// before anything trains (what both backends start from).
-pub fn prepare(setup: &Setup) -> Result<Vec<(&'static crate::Experiment, Run)>, PaperError> {
+pub fn prepare(setup: &Setup) -> Result<Vec<(&'static Experiment, Run)>, PaperError> {
     let root = setup.out.join("runs");
     std::fs::create_dir_all(&root).map_err(|source| PaperError::Write {
         path: root.clone(),
@@ -355,7 +352,7 @@ pub fn prepare(setup: &Setup) -> Result<Vec<(&'static crate::Experiment, Run)>, 
 /// expected cost, whether it is finished), its run's index and the seed.
 /// Both backends queue them [`longest_first`].
 pub fn seeds_to_train(
-    planned: &[&crate::Experiment],
+    planned: &[&Experiment],
     runs: &[Run],
     eval_episodes: usize,
 ) -> Vec<(Job, usize, u64)> {
@@ -385,26 +382,10 @@ pub fn seeds_to_train(
 /// folder is checked (or made) before any training starts.
 pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, PaperError> {
     let prepared = prepare(setup)?;
-    let (planned, runs): (Vec<&crate::Experiment>, Vec<Run>) = prepared.into_iter().unzip();
+    let (planned, runs): (Vec<&Experiment>, Vec<Run>) = prepared.into_iter().unzip();
     let plan = &setup.plan;
     if !setup.train {
-        let unfinished: Vec<String> = planned
-            .iter()
-            .zip(&runs)
-            .flat_map(|(e, run)| {
-                run.seeds()
-                    .iter()
-                    .filter(|&&seed| run.result(seed).is_none())
-                    .map(move |seed| format!("{} s{seed}", e.id))
-            })
-            .collect();
-        if !unfinished.is_empty() {
-            return Err(PaperError::Incomplete(format!(
-                "{} seeds are not trained: {}",
-                unfinished.len(),
-                unfinished.join(", ")
-            )));
-        }
+        refuse_unfinished(&planned, &runs)?;
     }
     let seeds = seeds_to_train(&planned, &runs, plan.eval_episodes);
     let jobs: Vec<Job> = seeds.iter().map(|(job, _, _)| job.clone()).collect();
@@ -446,70 +427,18 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
     let Some(trained) = trained else {
         return Ok(Trained::Interrupted);
     };
-    for stage in Stage::ALL {
-        let runs = jobs.iter().filter(|j| j.stage == stage).count();
-        if let (true, Some(seconds)) = (runs > 0, tracker.stage_seconds(stage)) {
-            times.push(StageTime {
-                stage: stage.name().to_string(),
-                runs,
-                seconds,
-            });
-        }
-    }
+    times.extend(stage_times(&jobs, &tracker));
     // Back from queue order to the plan's.
-    let mut results: Vec<Option<lunarlab_runs::SeedResult>> = vec![None; jobs.len()];
+    let mut results: Vec<Option<SeedResult>> = vec![None; jobs.len()];
     for (&k, result) in order.iter().zip(trained) {
         results[k] = Some(result);
     }
-    let mut results = results.into_iter().map(|r| r.expect("every seed trained"));
-    let mut outcomes = Vec::new();
-    for (e, run) in planned.iter().zip(&runs) {
-        let results = results.by_ref().take(run.seeds().len()).collect();
-        let logs = run
-            .seeds()
-            .iter()
-            .map(|&s| run.log(s))
-            .collect::<Result<_, _>>()?;
-        let validation = run
-            .seeds()
-            .iter()
-            .map(|&s| run.validation(s))
-            .collect::<Result<_, _>>()?;
-        outcomes.push(Outcome {
-            experiment: **e,
-            validation,
-            run: run.clone(),
-            results,
-            logs,
-        });
-    }
-    outcomes.sort_by_key(|o| EXPERIMENTS.iter().position(|e| e.id == o.experiment.id));
-    let gym = timed(times, ("gymnasium heuristic", 1), setup.on_stage, || {
-        let eval = EvalConfig {
-            episodes: plan.eval_episodes,
-            seed_base: EVAL_SEED_BASE,
-            env: LunarLanderConfig::default(),
-        };
-        evaluate(&mut BaselinePolicy::heuristic(false), &eval)
-    })?;
+    let results = results.into_iter().map(|r| r.expect("every seed trained"));
+    let outcomes = outcomes(&planned, &runs, results)?;
+    let gym = gym_heuristic(setup, times)?;
     let (epsilon, q_surface) = if setup.protocols.contains(&Protocol::Paper) {
-        let q_learning = outcomes
-            .iter()
-            .find(|o| o.experiment.id == EPSILON_OF)
-            .ok_or_else(|| PaperError::Incomplete(format!("no runs of {EPSILON_OF}")))?;
-        let runs = plan.seeds as usize * 2;
-        let epsilon = timed(times, ("epsilon table", runs), setup.on_stage, || {
-            epsilon_evaluations(q_learning, plan.eval_episodes, setup.jobs)
-        })?;
-        let o = outcomes
-            .iter()
-            .find(|o| o.experiment.id == crate::Q_SURFACE_OF)
-            .ok_or_else(|| PaperError::Incomplete(format!("no runs of {}", crate::Q_SURFACE_OF)))?;
-        let agent = o.run.load_seed(0)?;
-        let q_surface = QSurface::paper_grid(|x, y| {
-            agent.q_values(&[x as f32, y as f32, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-        });
-        (epsilon, Some(q_surface))
+        let epsilon = epsilon_table(setup, &outcomes, times)?;
+        (epsilon, Some(q_surface(&outcomes)?))
     } else {
         (Vec::new(), None)
     };
@@ -531,37 +460,73 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
     Ok(Trained::Done(Box::new(reproduction)))
 }
 
-/// The epsilon table: the Q-learning agents evaluated acting with each of
-/// [`EPSILONS`], cached in `seed-N/eval-epsilon-E.json` (epsilon 0 is their
-/// greedy evaluation).
-fn epsilon_evaluations(
-    q_learning: &Outcome,
-    episodes: usize,
-    jobs: usize,
-) -> Result<Vec<(f64, Vec<Evaluation>)>, PaperError> {
-    let mut table = Vec::new();
-    for epsilon in EPSILONS {
-        if epsilon == 0.0 {
-            let greedy = q_learning.results.iter().map(|r| r.evaluation.clone());
-            table.push((epsilon, greedy.collect()));
-            continue;
-        }
-        let run = &q_learning.run;
-        let evaluations = in_parallel(jobs, &q_learning.results, |result| {
-            let name = format!("seed-{}/eval-epsilon-{epsilon:.2}.json", result.seed);
-            if let Ok(done) = run.dir().read_json::<Evaluation>(&name) {
-                if done.episodes.len() == episodes {
-                    return Ok(done);
-                }
-            }
-            let evaluation = run.evaluate_seed(result.seed, episodes, EVAL_SEED_BASE, epsilon)?;
-            run.dir().write_json(&name, &evaluation)?;
-            Ok(evaluation)
-        });
-        let evaluations = evaluations
-            .into_iter()
-            .collect::<Result<_, lunarlab_train::TrainError>>()?;
-        table.push((epsilon, evaluations));
+/// How long each stage that trained any seed took, in training order.
+fn stage_times(jobs: &[Job], tracker: &Tracker) -> Vec<StageTime> {
+    Stage::ALL
+        .into_iter()
+        .filter_map(|stage| {
+            let runs = jobs.iter().filter(|j| j.stage == stage).count();
+            let seconds = tracker.stage_seconds(stage).filter(|_| runs > 0)?;
+            Some(StageTime {
+                stage: stage.name().to_string(),
+                runs,
+                seconds,
+            })
+        })
+        .collect()
+}
+
+/// Refuses to build the report from runs with seeds left to train (without
+/// `--train`), naming every one of them.
+fn refuse_unfinished(planned: &[&Experiment], runs: &[Run]) -> Result<(), PaperError> {
+    let unfinished: Vec<String> = planned
+        .iter()
+        .zip(runs)
+        .flat_map(|(e, run)| {
+            run.seeds()
+                .iter()
+                .filter(|&&seed| run.result(seed).is_none())
+                .map(move |seed| format!("{} s{seed}", e.id))
+        })
+        .collect();
+    if unfinished.is_empty() {
+        return Ok(());
     }
-    Ok(table)
+    Err(PaperError::Incomplete(format!(
+        "{} seeds are not trained: {}",
+        unfinished.len(),
+        unfinished.join(", ")
+    )))
+}
+
+/// Every planned experiment's outcome, from its seeds' `results` in plan
+/// order and its run folder's logs, sorted as [`EXPERIMENTS`].
+fn outcomes(
+    planned: &[&Experiment],
+    runs: &[Run],
+    mut results: impl Iterator<Item = SeedResult>,
+) -> Result<Vec<Outcome>, PaperError> {
+    let mut outcomes = Vec::new();
+    for (e, run) in planned.iter().zip(runs) {
+        let results = results.by_ref().take(run.seeds().len()).collect();
+        let logs = run
+            .seeds()
+            .iter()
+            .map(|&s| run.log(s))
+            .collect::<Result<_, _>>()?;
+        let validation = run
+            .seeds()
+            .iter()
+            .map(|&s| run.validation(s))
+            .collect::<Result<_, _>>()?;
+        outcomes.push(Outcome {
+            experiment: **e,
+            validation,
+            run: run.clone(),
+            results,
+            logs,
+        });
+    }
+    outcomes.sort_by_key(|o| EXPERIMENTS.iter().position(|e| e.id == o.experiment.id));
+    Ok(outcomes)
 }

@@ -1,7 +1,12 @@
 //! The report's tables: each of the paper's, with its published numbers
 //! beside ours, and the ones that go beyond it.
 
-use super::*;
+use lunarlab_eval::{Aggregate, Evaluation, PaperMetrics};
+use lunarlab_report::{Cell, Measured, Table};
+
+use crate::groups::{ids_of, FIGURE_2, POTENTIAL, TABLE_1, TILES};
+use crate::model::{across, agg, Metric, Outcome, Reproduction, RESAMPLES};
+use crate::published::paper_row;
 
 /// The mean and its interval as a cell (no interval from a single value).
 pub(super) fn mean_cell(a: &Aggregate, paper: Option<f64>, decimals: usize) -> Cell {

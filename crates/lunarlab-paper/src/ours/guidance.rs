@@ -4,7 +4,20 @@
 //! with its unguided baseline on the verdict seeds. Every controller step is
 //! an env step, so it is in the curves and the steps to 200.
 
-use super::*;
+use std::path::Path;
+
+use lunarlab_eval::Aggregate;
+use lunarlab_report::{Block, Claim, Section, Table, Verdict};
+
+use super::{
+    area, draw_validation_curves, failures, first, has, metric_over, percent, step_budget,
+    steps_to_200, verdict, GRID_STEPS,
+};
+use crate::claims;
+use crate::model::{agg, Metric, Reproduction};
+use crate::report::{figure, paragraph, section};
+use crate::tables::{columns, mean_cell, number, text};
+use crate::PaperError;
 
 /// `(row, baseline)` of every comparison, in the table's order after the two
 /// baselines.
@@ -188,18 +201,10 @@ pub(super) fn draw(r: &Reproduction, out: &Path) -> Result<(), PaperError> {
     if ids.is_empty() {
         return Ok(());
     }
-    let series = labelled_series(r, &ids, |o| {
-        o.validation
-            .iter()
-            .enumerate()
-            .map(|(seed, c)| on_grid(c, trained_steps(o, seed).max(GRID_STEPS)))
-            .collect()
-    });
-    learning_curves(
-        out.join(GUIDE_PNG),
+    draw_validation_curves(
+        r,
+        &out.join(GUIDE_PNG),
         "Guidance from the controller: greedy validation score (lunarlab protocol)",
-        &series,
-        Smoothing::EnvSteps(GRID_STEPS),
-    )?;
-    Ok(())
+        &ids,
+    )
 }

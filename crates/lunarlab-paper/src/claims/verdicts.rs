@@ -1,0 +1,131 @@
+//! How a claim's verdict is reached from aggregates across seeds: held when
+//! the 95% intervals separate in the claimed direction, weak when only the
+//! means point that way, not held otherwise.
+
+use lunarlab_eval::Aggregate;
+use lunarlab_report::Verdict;
+
+/// `a` above `b`: held when the intervals do not overlap, weak when only
+/// the means are ordered.
+pub(super) fn above(a: &Aggregate, b: &Aggregate) -> Verdict {
+    if a.n >= 2 && b.n >= 2 && a.mean_ci.0 > b.mean_ci.1 {
+        Verdict::Held
+    } else if a.mean > b.mean {
+        Verdict::Weak
+    } else {
+        Verdict::NotHeld
+    }
+}
+
+/// `a` above `b` by at least `least`: held when the intervals separate and
+/// the means differ by `least` or more, weak when `a`'s mean is higher.
+pub(super) fn gain(a: &Aggregate, b: &Aggregate, least: f64) -> Verdict {
+    match above(a, b) {
+        Verdict::Held if a.mean - b.mean >= least => Verdict::Held,
+        Verdict::NotHeld => Verdict::NotHeld,
+        _ => Verdict::Weak,
+    }
+}
+
+/// `best` above every one of `others`: the weakest of the comparisons.
+pub(super) fn above_all(best: &Aggregate, others: &[Aggregate]) -> Verdict {
+    others
+        .iter()
+        .map(|o| above(best, o))
+        .fold(Verdict::Held, weakest)
+}
+
+/// Every one of `others` above `worst`: the weakest of the comparisons.
+pub(super) fn below_all(worst: &Aggregate, others: &[Aggregate]) -> Verdict {
+    others
+        .iter()
+        .map(|o| above(o, worst))
+        .fold(Verdict::Held, weakest)
+}
+
+/// `a` at `bound` or more: held when its whole interval is, weak when only
+/// its mean is.
+pub(super) fn at_least(a: &Aggregate, bound: f64) -> Verdict {
+    if a.n >= 2 && a.mean_ci.0 >= bound {
+        Verdict::Held
+    } else if a.mean >= bound {
+        Verdict::Weak
+    } else {
+        Verdict::NotHeld
+    }
+}
+
+/// `a` under `bound`: held when its whole interval is, weak when only its
+/// mean is.
+pub(super) fn under(a: &Aggregate, bound: f64) -> Verdict {
+    if a.n >= 2 && a.mean_ci.1 < bound {
+        Verdict::Held
+    } else if a.mean < bound {
+        Verdict::Weak
+    } else {
+        Verdict::NotHeld
+    }
+}
+
+/// The verdict of two conditions that must both hold.
+pub(super) fn weakest(a: Verdict, b: Verdict) -> Verdict {
+    match (a, b) {
+        (Verdict::NotHeld, _) | (_, Verdict::NotHeld) => Verdict::NotHeld,
+        (Verdict::Weak, _) | (_, Verdict::Weak) => Verdict::Weak,
+        _ => Verdict::Held,
+    }
+}
+
+/// The mean with its interval, as the evidence quotes it (no interval from
+/// a single value).
+pub(super) fn show(a: &Aggregate, decimals: usize) -> String {
+    if a.n >= 2 {
+        format!(
+            "{:.d$} [{:.d$}, {:.d$}]",
+            a.mean,
+            a.mean_ci.0,
+            a.mean_ci.1,
+            d = decimals
+        )
+    } else {
+        format!("{:.d$}", a.mean, d = decimals)
+    }
+}
+
+/// An aggregate of the negated values, so "fewer episodes" reads as "above".
+pub(crate) fn negate(a: &Aggregate) -> Aggregate {
+    Aggregate {
+        n: a.n,
+        mean: -a.mean,
+        iqm: -a.iqm,
+        mean_ci: (-a.mean_ci.1, -a.mean_ci.0),
+        iqm_ci: (-a.iqm_ci.1, -a.iqm_ci.0),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn aggregate_of(mean: f64, lo: f64, hi: f64) -> Aggregate {
+        Aggregate {
+            n: 5,
+            mean,
+            iqm: mean,
+            mean_ci: (lo, hi),
+            iqm_ci: (lo, hi),
+        }
+    }
+
+    #[test]
+    fn verdicts_need_separated_intervals_to_hold() {
+        let high = aggregate_of(250.0, 240.0, 260.0);
+        let low = aggregate_of(200.0, 190.0, 210.0);
+        let close = aggregate_of(245.0, 200.0, 255.0);
+        assert_eq!(above(&high, &low), Verdict::Held);
+        assert_eq!(above(&high, &close), Verdict::Weak);
+        assert_eq!(above(&low, &high), Verdict::NotHeld);
+        assert_eq!(above_all(&high, &[low, close]), Verdict::Weak);
+        assert_eq!(above(&negate(&low), &negate(&high)), Verdict::Held);
+    }
+}

@@ -1,0 +1,94 @@
+//! The evaluations a reproduction makes beyond each run's own held-out one:
+//! gymnasium's heuristic controller, the epsilon table's evaluations of the
+//! Q-learning agents and heuristic DQN's Q-surface.
+
+use lunarlab_env::{BaselinePolicy, LunarLanderConfig};
+use lunarlab_eval::{evaluate, EvalConfig, Evaluation, EVAL_SEED_BASE};
+use lunarlab_plot::QSurface;
+use lunarlab_train::in_parallel;
+
+use crate::groups::{EPSILON_OF, Q_SURFACE_OF};
+use crate::reproduce::{timed, Setup, StageTime};
+use crate::{Outcome, PaperError, EPSILONS};
+
+/// Gymnasium's heuristic controller on the held-out episodes, timed as a
+/// stage.
+pub(crate) fn gym_heuristic(
+    setup: &Setup,
+    times: &mut Vec<StageTime>,
+) -> Result<Evaluation, PaperError> {
+    let gym = timed(times, ("gymnasium heuristic", 1), setup.on_stage, || {
+        let eval = EvalConfig {
+            episodes: setup.plan.eval_episodes,
+            seed_base: EVAL_SEED_BASE,
+            env: LunarLanderConfig::default(),
+        };
+        evaluate(&mut BaselinePolicy::heuristic(false), &eval)
+    })?;
+    Ok(gym)
+}
+
+/// The outcome of experiment `id`, or an error naming it.
+fn outcome_of<'a>(outcomes: &'a [Outcome], id: &str) -> Result<&'a Outcome, PaperError> {
+    outcomes
+        .iter()
+        .find(|o| o.experiment.id == id)
+        .ok_or_else(|| PaperError::Incomplete(format!("no runs of {id}")))
+}
+
+/// The epsilon table's evaluations of [`EPSILON_OF`], timed as a stage.
+pub(crate) fn epsilon_table(
+    setup: &Setup,
+    outcomes: &[Outcome],
+    times: &mut Vec<StageTime>,
+) -> Result<Vec<(f64, Vec<Evaluation>)>, PaperError> {
+    let q_learning = outcome_of(outcomes, EPSILON_OF)?;
+    let plan = &setup.plan;
+    let runs = plan.seeds as usize * 2;
+    timed(times, ("epsilon table", runs), setup.on_stage, || {
+        epsilon_evaluations(q_learning, plan.eval_episodes, setup.jobs)
+    })
+}
+
+/// The Q-surface of [`Q_SURFACE_OF`]'s seed 0 on the paper's grid.
+pub(crate) fn q_surface(outcomes: &[Outcome]) -> Result<QSurface, PaperError> {
+    let agent = outcome_of(outcomes, Q_SURFACE_OF)?.run.load_seed(0)?;
+    Ok(QSurface::paper_grid(|x, y| {
+        agent.q_values(&[x as f32, y as f32, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    }))
+}
+
+/// The epsilon table: the Q-learning agents evaluated acting with each of
+/// [`EPSILONS`], cached in `seed-N/eval-epsilon-E.json` (epsilon 0 is their
+/// greedy evaluation).
+fn epsilon_evaluations(
+    q_learning: &Outcome,
+    episodes: usize,
+    jobs: usize,
+) -> Result<Vec<(f64, Vec<Evaluation>)>, PaperError> {
+    let mut table = Vec::new();
+    for epsilon in EPSILONS {
+        if epsilon == 0.0 {
+            let greedy = q_learning.results.iter().map(|r| r.evaluation.clone());
+            table.push((epsilon, greedy.collect()));
+            continue;
+        }
+        let run = &q_learning.run;
+        let evaluations = in_parallel(jobs, &q_learning.results, |result| {
+            let name = format!("seed-{}/eval-epsilon-{epsilon:.2}.json", result.seed);
+            if let Ok(done) = run.dir().read_json::<Evaluation>(&name) {
+                if done.episodes.len() == episodes {
+                    return Ok(done);
+                }
+            }
+            let evaluation = run.evaluate_seed(result.seed, episodes, EVAL_SEED_BASE, epsilon)?;
+            run.dir().write_json(&name, &evaluation)?;
+            Ok(evaluation)
+        });
+        let evaluations = evaluations
+            .into_iter()
+            .collect::<Result<_, lunarlab_train::TrainError>>()?;
+        table.push((epsilon, evaluations));
+    }
+    Ok(table)
+}

@@ -1,0 +1,231 @@
+//! What the report is made of: every experiment's [`Outcome`] gathered in a
+//! [`Reproduction`], and the paper's four [`Metric`]s aggregated across seeds.
+
+use lunarlab_eval::{across_seeds, Aggregate, EpisodeLog, Evaluation, PaperMetrics};
+use lunarlab_plot::QSurface;
+use lunarlab_runs::{SeedResult, ValidationRow};
+use lunarlab_train::{Protocol, Run, RunConfig};
+
+use crate::plan::{Experiment, Plan, EXPERIMENTS};
+use crate::published::PaperRow;
+use crate::PaperError;
+
+/// Evaluation epsilons of the paper's epsilon table.
+pub const EPSILONS: [f64; 3] = [0.0, 0.01, 0.05];
+/// Bootstrap resamples behind every interval (the workspace's one number).
+pub(crate) const RESAMPLES: usize = lunarlab_eval::BOOTSTRAP_RESAMPLES;
+
+/// One experiment, trained and evaluated on every seed.
+pub struct Outcome {
+    /// What was trained.
+    pub experiment: Experiment,
+    /// Its run folder, with its configuration.
+    pub run: Run,
+    /// Each seed's result, in seed order.
+    pub results: Vec<SeedResult>,
+    /// Each seed's training log.
+    pub logs: Vec<Vec<EpisodeLog>>,
+    /// Each seed's validation checks (none under the paper's protocol).
+    pub validation: Vec<Vec<ValidationRow>>,
+}
+
+impl Outcome {
+    /// Its configuration.
+    pub fn config(&self) -> &RunConfig {
+        self.run.config()
+    }
+
+    /// Its training episode budget.
+    pub fn budget(&self) -> u64 {
+        self.config().agent.episodes()
+    }
+
+    /// Training returns, `[seed][episode]`.
+    pub fn scores(&self) -> Vec<Vec<f64>> {
+        self.logs
+            .iter()
+            .map(|log| log.iter().map(|r| r.score).collect())
+            .collect()
+    }
+
+    /// One held-out metric aggregated across seeds.
+    pub(crate) fn metric(&self, metric: Metric) -> Aggregate {
+        across(self.results.iter().map(|r| &r.evaluation), metric)
+    }
+
+    /// Seeds whose 100-episode training mean reached 200.
+    pub(crate) fn solved(&self) -> usize {
+        self.results
+            .iter()
+            .filter(|r| r.solved_at.is_some())
+            .count()
+    }
+
+    /// Episodes to a 100-episode mean of 200 per seed, a seed that never got
+    /// there counted at the episodes it trained (a censored value).
+    pub(crate) fn episodes_to_200(&self) -> Vec<f64> {
+        self.results
+            .iter()
+            .map(|r| r.solved_at.map_or(r.episodes, |(e, _)| e) as f64)
+            .collect()
+    }
+
+    /// How many seeds it trained.
+    pub(crate) fn seeds(&self) -> usize {
+        self.results.len()
+    }
+}
+
+/// Everything the report is made of.
+pub struct Reproduction {
+    /// The preset's name.
+    pub preset: String,
+    /// The preset's TOML text.
+    pub plan_text: String,
+    /// The preset's description (its leading comment).
+    pub description: String,
+    /// The plan it resolved to.
+    pub plan: Plan,
+    /// `--seeds`, if it replaced the preset's.
+    pub seeds_override: Option<u64>,
+    /// The protocols it trained.
+    pub protocols: Vec<Protocol>,
+    /// The machine it ran on.
+    pub machine: String,
+    /// The program that built the report, e.g. "lunarlab 0.1.0, commit abc".
+    pub built_by: String,
+    /// Every experiment.
+    pub outcomes: Vec<Outcome>,
+    /// The epsilon table: each epsilon's evaluations of the Q-learning
+    /// seeds (the paper's protocol only).
+    pub epsilon: Vec<(f64, Vec<Evaluation>)>,
+    /// Gymnasium's heuristic controller on the held-out episodes.
+    pub gym: Evaluation,
+    /// Heuristic DQN's Q-surface, seed 0 (the paper's protocol only).
+    pub q_surface: Option<QSurface>,
+}
+
+impl Reproduction {
+    /// Checks that every experiment has results on at least one seed, with
+    /// a log per seed, and that the epsilon table and the reference row are
+    /// there: what the tables and claims index without looking.
+    pub fn check(&self) -> Result<(), PaperError> {
+        let trained = EXPERIMENTS
+            .iter()
+            .filter(|e| self.protocols.contains(&e.stage.part()))
+            .filter(|e| !self.plan.seeds_of(e).is_empty());
+        for e in trained {
+            let o = self
+                .outcomes
+                .iter()
+                .find(|o| o.experiment.id == e.id)
+                .ok_or_else(|| PaperError::Incomplete(format!("no runs of {}", e.id)))?;
+            if o.results.is_empty() || o.logs.len() != o.results.len() {
+                return Err(PaperError::Incomplete(format!(
+                    "{}: {} results and {} logs",
+                    e.id,
+                    o.results.len(),
+                    o.logs.len()
+                )));
+            }
+        }
+        let epsilons: Vec<f64> = self.epsilon.iter().map(|(e, _)| *e).collect();
+        let paper = self.has(Protocol::Paper);
+        if paper && (epsilons != EPSILONS || self.epsilon.iter().any(|(_, evals)| evals.is_empty()))
+        {
+            return Err(PaperError::Incomplete(
+                "the epsilon table needs evaluations at 0, 0.01 and 0.05".into(),
+            ));
+        }
+        if paper && self.q_surface.is_none() {
+            return Err(PaperError::Incomplete("no Q-surface".into()));
+        }
+        if self.gym.episodes.is_empty() {
+            return Err(PaperError::Incomplete(
+                "gymnasium's heuristic was not evaluated".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Whether it trained a protocol's experiments.
+    pub fn has(&self, protocol: Protocol) -> bool {
+        self.protocols.contains(&protocol)
+    }
+
+    /// The outcome of experiment `id`.
+    ///
+    /// # Panics
+    /// If the reproduction did not train it ([`Reproduction::check`] says so first).
+    pub fn outcome(&self, id: &str) -> &Outcome {
+        self.outcomes
+            .iter()
+            .find(|o| o.experiment.id == id)
+            .unwrap_or_else(|| panic!("experiment {id} was not run"))
+    }
+}
+
+/// The paper's four metrics, in its tables' column order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Metric {
+    Fuel,
+    Terminal,
+    Score,
+    Success,
+}
+
+impl Metric {
+    pub(crate) const ALL: [Metric; 4] = [
+        Metric::Fuel,
+        Metric::Terminal,
+        Metric::Score,
+        Metric::Success,
+    ];
+
+    pub(crate) fn of(self, m: &PaperMetrics) -> f64 {
+        match self {
+            Metric::Fuel => m.average_fuel.mean,
+            Metric::Terminal => m.average_terminal_score.mean,
+            Metric::Score => m.average_score.mean,
+            Metric::Success => m.probability_of_success.mean,
+        }
+    }
+
+    pub(crate) fn paper(self, row: &PaperRow) -> f64 {
+        match self {
+            Metric::Fuel => row.fuel,
+            Metric::Terminal => row.terminal,
+            Metric::Score => row.score,
+            Metric::Success => row.success,
+        }
+    }
+
+    pub(crate) fn decimals(self) -> usize {
+        match self {
+            Metric::Fuel => 1,
+            Metric::Terminal | Metric::Score | Metric::Success => 2,
+        }
+    }
+
+    pub(crate) fn heading(self) -> &'static str {
+        match self {
+            Metric::Fuel => "Average fuel consumption",
+            Metric::Terminal => "Average terminal score",
+            Metric::Score => "Average score",
+            Metric::Success => "Probability of success",
+        }
+    }
+}
+
+pub(crate) fn agg(values: &[f64]) -> Aggregate {
+    across_seeds(values)
+}
+
+/// A metric aggregated across seeds: one value per evaluation.
+pub(crate) fn across<'a>(
+    evaluations: impl Iterator<Item = &'a Evaluation>,
+    metric: Metric,
+) -> Aggregate {
+    let values: Vec<f64> = evaluations.map(|e| metric.of(&e.metrics)).collect();
+    agg(&values)
+}
