@@ -587,7 +587,7 @@ fn q_peaks_at_pad(r: &Reproduction) -> (Verdict, String) {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use super::CLAIMS;
 
     #[test]
     fn every_claim_says_when_it_held() {

@@ -45,7 +45,7 @@ pub(crate) fn ids_of(groups: &[&[&'static str]]) -> Vec<&'static str> {
 mod tests {
     use lunarlab_train::Protocol;
 
-    use super::*;
+    use super::{ids_of, FIGURE_2, POTENTIAL, TABLE_1, TILES};
     use crate::plan::{Stage, EXPERIMENTS};
 
     #[test]

@@ -582,7 +582,10 @@ pub fn experiment_by_id(id: &str) -> &'static Experiment {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use super::{
+        config_of, experiment_by_id, named_plan, Plan, Protocol, Stage, EXPERIMENTS,
+        REPRODUCE_PRESETS,
+    };
 
     #[test]
     fn every_reproduce_preset_is_a_valid_plan_of_valid_configs() {

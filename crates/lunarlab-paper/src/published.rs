@@ -136,7 +136,7 @@ pub fn paper_row(name: &str) -> Option<PaperRow> {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use super::{paper_row, Algorithms, Epsilon, TileCoding, PAPER_ROWS};
 
     #[test]
     fn the_three_tables_have_the_papers_row_counts() {

@@ -338,7 +338,9 @@ impl SeedProgress for Tracked {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use super::{
+        finish_times, longest_first, overall_line, Budget, Job, Progress, Snapshot, Stage, Tracker,
+    };
 
     fn job(label: &str, stage: Stage, cost: f64, done: bool) -> Job {
         Job {

@@ -168,7 +168,7 @@ pub fn check_rows(plan: &Plan, choice: &SweepChoice, origin: &str) -> Result<(),
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use super::{check_rows, named_plan, SweepChoice, RECORDED, RECORDED_PATH};
 
     #[test]
     fn the_recorded_choice_is_the_sweep_presets_and_the_full_rows_hold_it() {

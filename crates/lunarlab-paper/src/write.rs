@@ -76,7 +76,7 @@ mod tests {
     use lunarlab_eval::{Evaluation, PaperMetrics};
     use lunarlab_train::Protocol;
 
-    use super::*;
+    use super::{write, PaperError, Reproduction};
     use crate::plan::Plan;
 
     #[test]

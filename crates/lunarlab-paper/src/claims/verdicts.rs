@@ -105,7 +105,7 @@ pub(crate) fn negate(a: &Aggregate) -> Aggregate {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use super::{above, above_all, negate, Aggregate, Verdict};
 
     fn aggregate_of(mean: f64, lo: f64, hi: f64) -> Aggregate {
         Aggregate {

@@ -258,7 +258,7 @@ fn sweep_notes(r: &Reproduction, [vanishing, hurl]: [Option<&Experiment>; 2]) ->
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use super::{provenance_of, SweepChoice};
 
     #[test]
     fn the_swept_rows_state_where_their_constants_came_from() {
