@@ -114,10 +114,7 @@ pub fn curve_figures(r: &Reproduction) -> Vec<CurveFigure> {
 /// the Q-surface (with its values as CSV). The strips and GIFs of
 /// [`flights`] are [`draw_figures`]'s.
 pub fn draw_charts(r: &Reproduction, out: &Path) -> Result<(), PaperError> {
-    for dir in ["figures", "data"] {
-        let path = out.join(dir);
-        std::fs::create_dir_all(&path).map_err(|source| PaperError::Write { path, source })?;
-    }
+    create_dirs(out, &["figures", "data"])?;
     if r.has(Protocol::Paper) {
         for figure in curve_figures(r) {
             draw_curves(
@@ -225,13 +222,19 @@ pub fn flights(r: &Reproduction) -> Vec<Flight> {
 /// a strip and GIF of one held-out episode (the first, [`EVAL_SEED_BASE`])
 /// of every [`flights`] agent, `jobs` flown at once.
 pub fn draw_figures(r: &Reproduction, out: &Path, jobs: usize) -> Result<(), PaperError> {
-    for dir in ["figures", "strips", "gifs", "data"] {
-        let path = out.join(dir);
-        std::fs::create_dir_all(&path).map_err(|source| PaperError::Create { path, source })?;
-    }
+    create_dirs(out, &["figures", "strips", "gifs", "data"])?;
     draw_charts(r, out)?;
     let flown = lunarlab_train::in_parallel(jobs, &flights(r), |flight| fly(flight, out));
     flown.into_iter().collect()
+}
+
+/// Makes the folders `dirs` under `out`.
+fn create_dirs(out: &Path, dirs: &[&str]) -> Result<(), PaperError> {
+    for dir in dirs {
+        let path = out.join(dir);
+        std::fs::create_dir_all(&path).map_err(|source| PaperError::Create { path, source })?;
+    }
+    Ok(())
 }
 
 /// Records one flight's episode: its run's seed 0 acting greedily in the

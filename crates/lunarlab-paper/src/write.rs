@@ -31,8 +31,8 @@ pub(crate) fn write_file(out: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf
 }
 
 /// Writes `index.html`, `README.md`, `results.json` and the CSVs into
-/// `out` (the figures must be drawn already: see [`curve_figures`],
-/// [`flights`], [`Q_SURFACE_PNG`]) and returns their paths.
+/// `out` (the figures must be drawn already: see [`crate::curve_figures`],
+/// [`crate::flights`], [`crate::Q_SURFACE_PNG`]) and returns their paths.
 pub fn write(r: &Reproduction, out: &Path) -> Result<Vec<PathBuf>, PaperError> {
     r.check()?;
     let report = build(r);
