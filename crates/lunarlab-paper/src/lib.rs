@@ -15,6 +15,7 @@
 //! in `ours`), its figures drawn in `figures`, its raw data laid out in
 //! `data` and everything written in `write`.
 
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 mod claims;
