@@ -1,15 +1,15 @@
 //! The flags that choose an environment and a scripted policy, shared by
 //! `rollout` and `render`, and the episode they describe.
 
+use lunarlab_env::seeds::{EVAL_SEED_BASE, RANDOM_POLICY_SEED_OFFSET};
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
 use lunarlab_env::{
     Action, BaselinePolicy, EnvError, Episode, LunarLander, LunarLanderConfig, Observation, Pilot,
-    PlayError, Policy, Step, RANDOM_POLICY_SEED_OFFSET,
+    PlayError, Policy, Step,
 };
-use lunarlab_eval::EVAL_SEED_BASE;
 
 use crate::actions_file;
 

@@ -1,11 +1,11 @@
 //! `lunarlab eval`: the paper's four metrics for every seed of a trained run,
 //! with standard deviations and bootstrap intervals across seeds.
 
+use lunarlab_env::seeds::EVAL_SEED_BASE;
 use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use lunarlab_eval::EVAL_SEED_BASE;
 use lunarlab_train::{Run, EVALUATION};
 
 /// Examples shown by `lunarlab eval --help`.

@@ -17,14 +17,12 @@
 //! that terminate count: a hovering episode cut at the time limit has no
 //! return for its tail (the CSV counts them). Runs go two at a time.
 
+use lunarlab_env::seeds::MEASURE_SEED_BASE;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use lunarlab_dqn::{DqnConfig, DqnLearner, TargetRule};
 use lunarlab_env::{Action, LunarLander};
-
-/// First reset seed of the measuring episodes.
-const MEASURE_SEED_BASE: u64 = 1 << 36;
 
 struct Args {
     seeds: u64,

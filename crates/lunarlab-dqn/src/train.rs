@@ -4,8 +4,9 @@
 //! the landing controller as a guide (`[guide]`: demonstrations, guided
 //! exploration, jump-start).
 
+use lunarlab_env::seeds::MAX_RUN_SEED;
 use lunarlab_env::{heuristic_action, Action, Env, Observation};
-use lunarlab_eval::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker, MAX_RUN_SEED};
+use lunarlab_eval::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker};
 use lunarlab_rng::Generator;
 use lunarlab_shaping::{HeuristicValue, Shaping, ShapingMode};
 
@@ -46,7 +47,7 @@ pub struct DqnLearner<E> {
 
 impl<E: Env> DqnLearner<E> {
     /// A fresh run of `config` with run seed `seed` (below
-    /// `lunarlab_eval::MAX_RUN_SEED`), in `env`.
+    /// `MAX_RUN_SEED`), in `env`.
     ///
     /// The agent's stream (weight init, exploration, replay sampling) and
     /// the episode seeds come from `lunarlab_eval::EpisodeSeeds::for_run`,

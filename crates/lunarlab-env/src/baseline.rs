@@ -5,11 +5,6 @@ use lunarlab_rng::Generator;
 
 use crate::{heuristic_action, Action, Observation, Policy};
 
-/// Offset between an episode's seed and its random policy's default seed, so
-/// the policy's stream is independent of the environment's (the recorder in
-/// `tools/record_gymnasium.py` uses the same convention).
-pub const RANDOM_POLICY_SEED_OFFSET: u64 = 1_000_000;
-
 /// Who flies a [`BaselinePolicy`].
 #[derive(Debug, Clone)]
 enum Pilot {

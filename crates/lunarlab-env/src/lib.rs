@@ -31,10 +31,11 @@ mod heuristic;
 mod lander;
 mod physics;
 pub mod scene;
+pub mod seeds;
 mod vector;
 
 pub use api::{Env, Policy, ACTIONS};
-pub use baseline::{BaselinePolicy, RANDOM_POLICY_SEED_OFFSET};
+pub use baseline::BaselinePolicy;
 pub use config::LunarLanderConfig;
 pub use episode::{play, Episode, Pilot, PlayError, StepError};
 pub use error::{ConfigError, EnvError};

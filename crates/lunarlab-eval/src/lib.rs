@@ -26,9 +26,10 @@
 mod log;
 mod sections;
 
-pub use log::{first_reached, EpisodeLog, EpisodeSeeds, EpisodeStart, TrailingMean, MAX_RUN_SEED};
+pub use log::{first_reached, EpisodeLog, EpisodeSeeds, EpisodeStart, TrailingMean};
 pub use sections::check_shared_sections;
 
+use lunarlab_env::seeds::EVAL_SEED_BASE;
 use std::convert::Infallible;
 
 use lunarlab_env::{
@@ -36,9 +37,6 @@ use lunarlab_env::{
 };
 use lunarlab_rng::Generator;
 use serde::{Deserialize, Serialize};
-
-/// First seed of the held-out evaluation episodes (2^40).
-pub const EVAL_SEED_BASE: u64 = 1 << 40;
 
 /// Score above which an episode counts as a success (gymnasium's "solved").
 pub const SUCCESS_SCORE: f64 = 200.0;

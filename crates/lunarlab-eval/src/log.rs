@@ -1,16 +1,13 @@
 //! What every training loop shares: the seeds of its episodes, the row it
 //! logs per episode, and the trailing mean of its returns.
 
+use lunarlab_env::seeds::MAX_RUN_SEED;
 use std::collections::VecDeque;
 
 use lunarlab_rng::{Generator, Pcg64State, SeedSequence};
 use serde::{Deserialize, Serialize};
 
 use crate::EpisodeSummary;
-
-/// Run seeds are below this (2^32): numpy's 32-bit seed range, so a run
-/// can be named the same way from Python.
-pub const MAX_RUN_SEED: u64 = 1 << 32;
 
 /// The environment seeds of a run's training episodes: one draw of numpy's
 /// `integers(0, 2^32)` per episode from child 1 of `SeedSequence(run_seed)`

@@ -1,5 +1,6 @@
 //! The raw data beside the report, as CSV.
 
+use lunarlab_env::seeds::EVAL_SEED_BASE;
 use std::fmt::Write as _;
 
 use lunarlab_eval::Evaluation;
@@ -51,7 +52,7 @@ pub(super) fn evaluation_rows(
             out,
             "{agent},{seed},{epsilon},{},{},{},{},{},{},{},{outcome}",
             i + 1,
-            lunarlab_eval::EVAL_SEED_BASE + i as u64,
+            EVAL_SEED_BASE + i as u64,
             ep.score,
             ep.length,
             ep.fuel,

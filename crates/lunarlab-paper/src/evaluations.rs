@@ -2,8 +2,9 @@
 //! gymnasium's heuristic controller, the epsilon table's evaluations of the
 //! Q-learning agents and heuristic DQN's Q-surface.
 
+use lunarlab_env::seeds::EVAL_SEED_BASE;
 use lunarlab_env::{BaselinePolicy, LunarLanderConfig};
-use lunarlab_eval::{evaluate, EvalConfig, Evaluation, EVAL_SEED_BASE};
+use lunarlab_eval::{evaluate, EvalConfig, Evaluation};
 use lunarlab_plot::QSurface;
 use lunarlab_train::in_parallel;
 

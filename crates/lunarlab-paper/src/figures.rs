@@ -1,10 +1,10 @@
 //! The report's figures: the learning-curve charts and their captions, the
 //! Q-surface, and the agents flown for the gallery's strips and GIFs.
 
+use lunarlab_env::seeds::EVAL_SEED_BASE;
 use std::path::Path;
 
 use lunarlab_env::{BaselinePolicy, Episode, LunarLanderConfig, Pilot, Policy};
-use lunarlab_eval::EVAL_SEED_BASE;
 use lunarlab_plot::{learning_curves, q_surface_heatmaps, Series, Smoothing};
 use lunarlab_render::Targets;
 use lunarlab_train::{Protocol, Run};

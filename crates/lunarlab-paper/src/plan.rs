@@ -1,6 +1,7 @@
 //! What the reproduction trains: every experiment of the paper (which preset
 //! makes which row or curve) and the budget presets (`configs/reproduce/`).
 
+use lunarlab_env::seeds::SWEEP_SEED_BASE;
 use lunarlab_train::{resolve, Overrides, Protocol, RunConfig, TrainError};
 use serde::{Deserialize, Serialize};
 
@@ -106,9 +107,6 @@ fn yes() -> bool {
 fn is_yes(value: &bool) -> bool {
     *value
 }
-
-/// The first training seed of the heuristic sweep.
-pub const SWEEP_SEED_BASE: u64 = 100;
 
 impl Plan {
     /// Parses a preset's TOML text (`origin` names it in errors) and

@@ -10,12 +10,12 @@
 //! trainers to stop at the end of their episode, as it does on the command
 //! line: each writes a checkpoint, and then `KeyboardInterrupt` is raised.
 
+use lunarlab_env::seeds::EVAL_SEED_BASE;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use lunarlab_eval::EVAL_SEED_BASE;
 use lunarlab_train::{
     check_seeds, jobs_for, parse_seeds, resolve, Budget, Busy, Existing, Origin, Overrides,
     Protocol, Run, SeedProgress, Snapshot, TrainError, TrainOptions,

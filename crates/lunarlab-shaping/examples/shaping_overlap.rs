@@ -7,13 +7,14 @@
 //!
 //! `EPISODES` (default 50) episodes per behaviour, the landing controller
 //! and uniform random actions, on reset seeds from 2^37
-//! ([`lunarlab_shaping::OVERLAP_SEED_BASE`]), gamma 0.99 as in every DQN
+//! ([`OVERLAP_SEED_BASE`]), gamma 0.99 as in every DQN
 //! preset.
 
+use lunarlab_env::seeds::OVERLAP_SEED_BASE;
 use std::time::Instant;
 
 use lunarlab_env::LunarLanderConfig;
-use lunarlab_shaping::{measure_overlap, OVERLAP_SEED_BASE};
+use lunarlab_shaping::measure_overlap;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let episodes: u64 = match std::env::args().nth(1) {

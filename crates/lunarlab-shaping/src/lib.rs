@@ -67,9 +67,9 @@ mod value;
 pub use overlap::{
     collect_transitions, gym_potential, gym_potential_terms, gym_shaping_difference, linear_fit,
     measure_overlap, multiple_fit, Behaviour, LinearFit, MultipleFit, OverlapReport, SourceOverlap,
-    TermOverlap, Transition, OVERLAP_SEED_BASE,
+    TermOverlap, Transition,
 };
-pub use value::{HeuristicValue, FIT_EPISODES, FIT_SEED_BASE};
+pub use value::{HeuristicValue, FIT_EPISODES};
 
 use lunarlab_env::{ConfigError, Observation};
 use serde::{Deserialize, Serialize};

@@ -24,25 +24,17 @@
 //! The transitions come from two behaviours on the real environment,
 //! gymnasium's landing controller (the states a good pilot visits) and
 //! uniformly random actions (the states an untrained agent visits), on
-//! reset seeds from [`OVERLAP_SEED_BASE`] = 2^37: away from the training
+//! reset seeds from [`lunarlab_env::seeds::OVERLAP_SEED_BASE`] = 2^37: away from the training
 //! seeds (below 2^32), the heuristic value's fitting seeds (2^38), the
 //! validation seeds (2^39) and the test seeds (2^40), so neither the fitted
 //! `h` nor any reported score has seen these episodes.
 
-use lunarlab_env::{
-    BaselinePolicy, EnvError, LunarLander, LunarLanderConfig, Observation, Policy,
-    RANDOM_POLICY_SEED_OFFSET,
-};
+use lunarlab_env::seeds::RANDOM_POLICY_SEED_OFFSET;
+use lunarlab_env::{BaselinePolicy, EnvError, LunarLander, LunarLanderConfig, Observation, Policy};
 use serde::{Deserialize, Serialize};
 
 use crate::linalg::solve;
 use crate::{HeuristicConfig, HeuristicValue, Shaping, ShapingMode};
-
-/// Reset seed of the first episode measured. 2^37 lies below the heuristic
-/// value's fitting seeds (2^38), the validation seeds (2^39) and the test
-/// seeds (2^40), and far above the training seeds (below 2^32); episode `i`
-/// of each behaviour is reset with `OVERLAP_SEED_BASE + i`.
-pub const OVERLAP_SEED_BASE: u64 = 1 << 37;
 
 /// The four terms of gymnasium's shaping potential, whose sum is
 /// [`gym_potential`]: `[-100 * distance to the pad, -100 * speed, -100 *
@@ -453,6 +445,7 @@ impl OverlapReport {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use lunarlab_env::seeds::OVERLAP_SEED_BASE;
 
     #[test]
     fn an_exact_line_is_fully_explained() {

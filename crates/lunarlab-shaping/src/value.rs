@@ -11,14 +11,13 @@
 //! seeds (2^40).
 
 use crate::linalg::solve;
+use lunarlab_env::seeds::FIT_SEED_BASE;
 use std::convert::Infallible;
 
 use lunarlab_env::{
     play, BaselinePolicy, EnvError, Episode, LunarLanderConfig, Observation, Pilot, PlayError,
 };
 
-/// Reset seed of the first episode the value is fitted on.
-pub const FIT_SEED_BASE: u64 = 1 << 38;
 /// Controller episodes the value is fitted on.
 pub const FIT_EPISODES: u64 = 50;
 const FEATURES: usize = 12;

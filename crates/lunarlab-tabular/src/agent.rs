@@ -38,8 +38,9 @@
 //!   come next.
 
 use ahash::AHashMap;
+use lunarlab_env::seeds::MAX_RUN_SEED;
 use lunarlab_env::{Action, Env, Observation, ACTIONS};
-use lunarlab_eval::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker, MAX_RUN_SEED};
+use lunarlab_eval::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker};
 use lunarlab_rng::Generator;
 use lunarlab_shaping::Shaping;
 
@@ -63,7 +64,7 @@ pub struct TabularLearner<E> {
 
 impl<E: Env> TabularLearner<E> {
     /// A fresh run: zero table, exploration and episode seeds from
-    /// `run_seed` (below `lunarlab_eval::MAX_RUN_SEED`).
+    /// `run_seed` (below `MAX_RUN_SEED`).
     pub fn new(
         config: TabularConfig,
         run_seed: u64,

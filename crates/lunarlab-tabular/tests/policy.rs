@@ -2,8 +2,9 @@
 //! the trained agent as a `lunarlab_env::Policy` that `lunarlab_eval`
 //! evaluates.
 
+use lunarlab_env::seeds::EVAL_SEED_BASE;
 use lunarlab_env::{Action, LunarLander, LunarLanderConfig, Policy};
-use lunarlab_eval::{evaluate, EvalConfig, EVAL_SEED_BASE};
+use lunarlab_eval::{evaluate, EvalConfig};
 use lunarlab_rng::Generator;
 use lunarlab_tabular::{
     epsilon_greedy, greedy, AgentPolicy, PaperTileCoder, Preset, QFunction, Resolution,

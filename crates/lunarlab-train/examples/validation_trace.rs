@@ -13,11 +13,12 @@
 //!
 //!     cargo run --release -p lunarlab-train --example validation_trace -- dqn 100 trace.csv
 
+use lunarlab_env::seeds::VALIDATION_SEED_BASE;
 use std::fmt::Write as _;
 use std::time::{Duration, Instant};
 
 use lunarlab_eval::{evaluate, EvalConfig};
-use lunarlab_train::{resolve, Overrides, Protocol, StopKind, VALIDATION_SEED_BASE};
+use lunarlab_train::{resolve, Overrides, Protocol, StopKind};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -191,7 +191,7 @@ pub enum Select {
 }
 
 /// The `[validation]` table: greedy checks during training on episodes of
-/// their own reset seeds (from [`crate::VALIDATION_SEED_BASE`], apart from
+/// their own reset seeds (from [`lunarlab_env::seeds::VALIDATION_SEED_BASE`], apart from
 /// the training seeds, below 2^32, and the test seeds, from 2^40).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

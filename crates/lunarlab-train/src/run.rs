@@ -3,11 +3,12 @@
 //! way to train many (run, seed) pairs in parallel ([`train_all`]), which
 //! `lunarlab train` and `lunarlab reproduce` both use.
 
+use lunarlab_env::seeds::{EVAL_SEED_BASE, MAX_RUN_SEED, VALIDATION_SEED_BASE};
 use std::path::{Path, PathBuf};
 
 use lunarlab_eval::{
     evaluate, evaluate_while, first_reached, EpisodeLog, EvalConfig, Evaluation, MetricsAcross,
-    PaperMetrics, TrailingMean, EVAL_SEED_BASE, MAX_RUN_SEED,
+    PaperMetrics, TrailingMean,
 };
 use lunarlab_runs::{
     FileLock, Manifest, RunDir, SeedResult, ValidationRow, CONFIG, MANIFEST, RESULT, RUN_FORMAT,
@@ -17,12 +18,6 @@ use serde::Serialize;
 
 use crate::trainer::{checkpoint_path, CHECKPOINT_FILE};
 use crate::{RunConfig, Select, StopKind, TrainError, Trainer};
-
-/// Reset seed of the first validation episode: apart from the training
-/// episodes (reset seeds below 2^32) and the test episodes (from
-/// `lunarlab_eval::EVAL_SEED_BASE`, 2^40), so that choosing weights on
-/// validation never looks at a test episode.
-pub const VALIDATION_SEED_BASE: u64 = 1 << 39;
 
 /// The file of a run's latest evaluation ([`Run::evaluate_and_record`]).
 pub const EVALUATION: &str = "eval.json";
@@ -104,7 +99,7 @@ pub struct TrainOptions<'a> {
     /// Where progress goes.
     pub progress: &'a dyn Progress,
     /// The most threads each seed's learner may use ([`threads_per_seed`]);
-    /// [`train_all`] gives a seed fewer while others share the cores. The
+    /// [`crate::train_all`] gives a seed fewer while others share the cores. The
     /// results do not depend on it.
     pub threads_per_seed: usize,
 }
@@ -471,7 +466,7 @@ impl Run {
         Ok(report)
     }
 
-    /// Trains every seed of the run, `jobs` at a time (see [`train_all`]),
+    /// Trains every seed of the run, `jobs` at a time (see [`crate::train_all`]),
     /// and writes its summary: what `lunarlab train` and Python's
     /// `lunarlab.train` do. `None` if an interrupt stopped it (every
     /// unfinished seed has written a checkpoint).

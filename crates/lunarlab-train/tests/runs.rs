@@ -1,6 +1,7 @@
 //! The run loop through the library: stop rules, interrupting and resuming
 //! bit for bit, reusing finished seeds, and run folders kept or refused.
 
+use lunarlab_env::seeds::EVAL_SEED_BASE;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use lunarlab_train::{
@@ -149,9 +150,7 @@ fn validation_checks_and_the_best_policy_survive_an_interrupt() {
         assert!(whole.path().join("seed-0").join(best_file).exists());
         // The saved agent, as `eval` loads it, is the selected one: its
         // evaluation on the same episodes is the run's.
-        let again = whole
-            .evaluate_seed(0, 2, lunarlab_eval::EVAL_SEED_BASE, 0.0)
-            .unwrap();
+        let again = whole.evaluate_seed(0, 2, EVAL_SEED_BASE, 0.0).unwrap();
         assert_eq!(again, result.evaluation, "{algo}");
 
         let cut = create(dir.path(), &format!("{algo}-cut"), &c, Existing::Refuse);
