@@ -18,14 +18,19 @@ pub(crate) fn gym_heuristic(
     setup: &Setup,
     times: &mut Vec<StageTime>,
 ) -> Result<Evaluation, PaperError> {
-    let gym = timed(times, ("gymnasium heuristic", 1), setup.on_stage, || {
-        let eval = EvalConfig {
-            episodes: setup.plan.eval_episodes,
-            seed_base: EVAL_SEED_BASE,
-            env: LunarLanderConfig::default(),
-        };
-        evaluate(&mut BaselinePolicy::heuristic(false), &eval)
-    })?;
+    let gym = timed(
+        times,
+        ("gymnasium heuristic", 1),
+        setup.hooks.on_stage,
+        || {
+            let eval = EvalConfig {
+                episodes: setup.plan.eval_episodes,
+                seed_base: EVAL_SEED_BASE,
+                env: LunarLanderConfig::default(),
+            };
+            evaluate(&mut BaselinePolicy::heuristic(false), &eval)
+        },
+    )?;
     Ok(gym)
 }
 
@@ -46,7 +51,7 @@ pub(crate) fn epsilon_table(
     let q_learning = outcome_of(outcomes, EPSILON_OF)?;
     let plan = &setup.plan;
     let runs = plan.seeds as usize * 2;
-    timed(times, ("epsilon table", runs), setup.on_stage, || {
+    timed(times, ("epsilon table", runs), setup.hooks.on_stage, || {
         epsilon_evaluations(q_learning, plan.eval_episodes, setup.jobs)
     })
 }

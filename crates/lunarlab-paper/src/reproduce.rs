@@ -58,8 +58,6 @@ pub struct Setup<'a> {
     pub jobs: usize,
     /// Retrain experiments whose folder holds another configuration.
     pub force: bool,
-    /// Who asks, for the run manifests (the preset is set per experiment).
-    pub origin: Origin,
     /// The machine, for the report.
     pub machine: String,
     /// The program, for the report ("lunarlab 0.1.0, commit abc").
@@ -67,19 +65,8 @@ pub struct Setup<'a> {
     /// Train unfinished seeds (`false`: every seed must be finished
     /// already, as when the Slurm finishing job builds the report).
     pub train: bool,
-    /// Asked between episodes; `true` checkpoints and stops.
-    pub interrupted: &'a (dyn Fn() -> bool + Sync),
-    /// Where training progress goes.
-    pub progress: &'a dyn Progress,
-    /// Told when each stage ends (training stages overlap: see
-    /// [`crate::schedule`]).
-    pub on_stage: &'a (dyn Fn(&StageTime) + Sync),
-    /// Told the overall progress line every [`PROGRESS_EVERY`] while seeds
-    /// train.
-    pub on_line: &'a (dyn Fn(&str) + Sync),
-    /// Told once training ends, finished or interrupted, before anything
-    /// else is reported (where a display closes its progress lines).
-    pub on_trained: &'a (dyn Fn() + Sync),
+    /// Who asks and who is told how it goes.
+    pub hooks: Hooks<'a>,
 }
 
 /// A reproduction as asked for, in the words of `lunarlab reproduce`'s
@@ -132,11 +119,14 @@ pub struct Hooks<'a> {
     pub interrupted: &'a (dyn Fn() -> bool + Sync),
     /// Where training progress goes.
     pub progress: &'a dyn Progress,
-    /// Told when each stage ends.
+    /// Told when each stage ends (training stages overlap: see
+    /// [`crate::schedule`]).
     pub on_stage: &'a (dyn Fn(&StageTime) + Sync),
-    /// Told the overall progress line while seeds train.
+    /// Told the overall progress line every [`PROGRESS_EVERY`] while seeds
+    /// train.
     pub on_line: &'a (dyn Fn(&str) + Sync),
-    /// Told once training ends.
+    /// Told once training ends, finished or interrupted, before anything
+    /// else is reported (where a display closes its progress lines).
     pub on_trained: &'a (dyn Fn() + Sync),
 }
 
@@ -201,14 +191,10 @@ impl<'a> Request<'a> {
             jobs: planned.jobs,
             force: self.force,
             built_by: format!("lunarlab {version}, commit {commit}"),
-            origin: hooks.origin,
+
             machine: machine(),
             train: self.train,
-            interrupted: hooks.interrupted,
-            progress: hooks.progress,
-            on_stage: hooks.on_stage,
-            on_line: hooks.on_line,
-            on_trained: hooks.on_trained,
+            hooks,
         }
     }
 }
@@ -237,17 +223,17 @@ pub fn reproduce(setup: &Setup) -> Result<Reproduced, PaperError> {
     let started = Instant::now();
     let mut times = Vec::new();
     let trained = train(setup, &mut times);
-    (setup.on_trained)();
+    (setup.hooks.on_trained)();
     let reproduction = match trained? {
         Trained::Done(reproduction) => reproduction,
         Trained::Interrupted => return Ok(Reproduced::Interrupted),
     };
     let out = setup.out;
     let stage = ("figures, strips and GIFs", 0);
-    timed(&mut times, stage, setup.on_stage, || {
+    timed(&mut times, stage, setup.hooks.on_stage, || {
         crate::draw_figures(&reproduction, out, setup.jobs)
     })?;
-    let written = timed(&mut times, ("report", 0), setup.on_stage, || {
+    let written = timed(&mut times, ("report", 0), setup.hooks.on_stage, || {
         crate::write(&reproduction, out)
     })?;
     times.push(StageTime {
@@ -329,7 +315,7 @@ pub fn prepare(setup: &Setup) -> Result<Vec<(&'static Experiment, Run)>, PaperEr
             let config = crate::plan::config_of(plan, e).map_err(in_experiment)?;
             let origin = Origin {
                 preset: Some(e.preset.to_string()),
-                ..setup.origin.clone()
+                ..setup.hooks.origin.clone()
             };
             let existing = Existing::KeepSame {
                 replace_other: setup.force,
@@ -400,18 +386,18 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
         .collect();
     let tracker = Tracker::new(
         order.iter().map(|&k| jobs[k].clone()).collect(),
-        setup.progress,
+        setup.hooks.progress,
     );
     let options = TrainOptions {
         checkpoint_every: CHECKPOINT_EVERY,
         eval_episodes: plan.eval_episodes,
-        interrupted: setup.interrupted,
+        interrupted: setup.hooks.interrupted,
         progress: &tracker,
         threads_per_seed: threads_per_seed(1, 1),
     };
     let stage_done = |stage: Stage, seconds: f64| {
         let runs = jobs.iter().filter(|j| j.stage == stage).count();
-        (setup.on_stage)(&StageTime {
+        (setup.hooks.on_stage)(&StageTime {
             stage: stage.name().to_string(),
             runs,
             seconds,
@@ -420,7 +406,7 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
     let trained = tracker.run(
         setup.jobs,
         PROGRESS_EVERY,
-        setup.on_line,
+        setup.hooks.on_line,
         &stage_done,
         || train_all(&tasks, setup.jobs, &options),
     )?;
