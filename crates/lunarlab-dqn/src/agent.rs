@@ -1,14 +1,17 @@
 //! [`DqnAgent`]: the online and target networks, Adam, and one update.
 //!
-//! One update, for every target rule:
-//! 1. value `x'`: `Q(x', .; theta')` and, if the rule needs it, `Q(x', .; theta)`;
-//! 2. targets `y = r + gamma^n * (1 - terminated) * V(x')` ([`td_targets`];
+//! One update ([`DqnAgent::update_with`]), for every target rule:
+//! 1. a batch, sampled by the caller;
+//! 2. forward passes: `Q(x, .; theta)`, `Q(x', .; theta')` and, if the rule
+//!    needs it, `Q(x', .; theta)`;
+//! 3. targets `y = r + gamma^n * (1 - terminated) * V(x')` ([`td_targets`];
 //!    `n` is 1 but for n-step rows);
-//! 3. loss `mean_i w_i (Q(x_i, a_i; theta) - y_i)^2` (`w_i` = 1 but under
+//! 4. loss `mean_i w_i (Q(x_i, a_i; theta) - y_i)^2` (`w_i` = 1 but under
 //!    prioritized replay), plus, on demonstration rows, DQfD's large margin
 //!    `lambda * mean_i [max_a (Q(x_i, a) + m [a != a_i]) - Q(x_i, a_i)]`,
-//!    and its gradient;
-//! 4. backprop, one Adam step, soft update of `theta'`.
+//!    its gradient, and backprop;
+//! 5. one Adam step on `theta`;
+//! 6. the soft update of `theta'` towards `theta`.
 
 use std::sync::{Arc, Mutex};
 
@@ -17,7 +20,7 @@ use lunarlab_pool::SpinPool;
 use lunarlab_rng::Generator;
 
 use crate::mlp::{Mlp, Workspace};
-use crate::optim::Adam;
+use crate::optim::{soft_update_on, Adam};
 use crate::replay::Batch;
 use crate::target::{argmax, td_targets};
 use crate::{DqnConfig, DqnError, FlushDenormals, Head, TargetRule};
@@ -211,14 +214,40 @@ impl DqnAgent {
             b <= self.targets.len(),
             "batch {b} larger than the agent's buffers"
         );
+        // 1. The batch `(x, a, r, x', terminated)`, sampled by the caller
+        //    (`Trainer::learn`, its rewards already shaped).
+        // 2. Forward passes: Q(x, .; theta), Q(x', .; theta') and, if the
+        //    rule needs it, Q(x', .; theta).
+        self.forward_passes(batch);
+        // 3. Targets y = r + gamma^n (1 - terminated) V(x'), V per the rule.
+        self.compute_targets(batch, gamma);
+        // 4. Loss, dLoss/dQ, and backprop to dLoss/dtheta.
+        let stats = self.loss_and_grad(batch, margin);
+        let pool = parallel(&self.pool, b);
+        let d_out = &self.d_out[..b * self.head.outputs()];
+        self.online
+            .backward_on(d_out, &mut self.ws_train, &mut self.grads, pool);
+        // 5. One Adam step on theta.
+        self.adam
+            .step_on(self.online.params_mut(), &self.grads, pool);
+        // 6. Soft update of the target network: theta' <- tau theta + (1 - tau) theta'.
+        soft_update_on(
+            self.target.params_mut(),
+            self.online.params(),
+            self.tau,
+            pool,
+        );
+        stats
+    }
 
-        let pool = self.pool.as_deref().filter(|_| b >= PARALLEL_FROM_BATCH);
-
-        // 1. Q(x, .; theta); x' valued with the target network, and the
-        // online one if the rule needs it. On two threads each takes half of
-        // the rows of every pass, and keeps them for the backward pass.
+    /// Step 2 of an update: the forward passes, keeping their activations
+    /// for the backward pass, and `Q(x', .)` from their outputs. On two
+    /// threads each takes half of the rows of every pass
+    /// ([`forward_in_shares`]).
+    fn forward_passes(&mut self, batch: &Batch) {
+        let b = batch.len();
         let needs_online_next = self.rule.needs_online_next();
-        match pool {
+        match parallel(&self.pool, b) {
             None => {
                 self.online.forward(&batch.obs, b, &mut self.ws_train);
                 self.target.forward(&batch.next_obs, b, &mut self.ws_next);
@@ -227,46 +256,25 @@ impl DqnAgent {
                         .forward(&batch.next_obs, b, &mut self.ws_next_online);
                 }
             }
-            Some(pool) => {
-                let shares = pool.shares();
-                let (online, target) = (&self.online, &self.target);
-                let train = self.ws_train.rows_for(online, &batch.obs, b, shares);
-                let next = self.ws_next.rows_for(target, &batch.next_obs, b, shares);
-                let next_online = if needs_online_next {
-                    self.ws_next_online
-                        .rows_for(online, &batch.next_obs, b, shares)
-                        .into_iter()
-                        .map(Some)
-                        .collect()
-                } else {
-                    (0..train.len()).map(|_| None).collect::<Vec<_>>()
-                };
-                // Each share takes its own rows; the locks are never contended.
-                let work: Vec<Mutex<_>> = train
-                    .into_iter()
-                    .zip(next)
-                    .zip(next_online)
-                    .map(Mutex::new)
-                    .collect();
-                crate::denormal::run_shares(pool, &|share| {
-                    let Some(work) = work.get(share) else { return };
-                    let mut work = work.lock().unwrap_or_else(|e| e.into_inner());
-                    let ((train, next), next_online) = &mut *work;
-                    online.forward_part(train);
-                    target.forward_part(next);
-                    if let Some(next_online) = next_online {
-                        online.forward_part(next_online);
-                    }
-                });
-            }
+            Some(pool) => forward_in_shares(
+                pool,
+                (&self.online, &self.target),
+                (&mut self.ws_train, &mut self.ws_next),
+                needs_online_next.then_some(&mut self.ws_next_online),
+                batch,
+            ),
         }
         let head = self.head;
         head.q_values(self.ws_next.output(), b, &mut self.q_next_target);
         if needs_online_next {
             head.q_values(self.ws_next_online.output(), b, &mut self.q_next_online);
         }
+    }
 
-        // 2. TD targets, each row bootstrapped with gamma^steps.
+    /// Step 3 of an update: each row's TD target, bootstrapped with
+    /// `gamma^steps` (`steps` is 1 but for n-step rows).
+    fn compute_targets(&mut self, batch: &Batch, gamma: f32) {
+        let b = batch.len();
         for (d, &steps) in self.discounts[..b].iter_mut().zip(&batch.steps) {
             *d = gamma;
             for _ in 1..steps {
@@ -282,9 +290,15 @@ impl DqnAgent {
             &self.q_next_online[..b * ACTIONS],
             &mut self.targets[..b],
         );
+    }
 
-        // 3. Q(x, a; theta), the weighted MSE loss and dLoss/dQ (nonzero
-        // only at a), then the large margin on demonstration rows.
+    /// Step 4 of an update, up to the backward pass: `Q(x, a; theta)`, the
+    /// weighted MSE loss and dLoss/dQ (nonzero only at `a`), then the large
+    /// margin on demonstration rows, and the gradient at the network's
+    /// outputs in `d_out`.
+    fn loss_and_grad(&mut self, batch: &Batch, margin: Option<LargeMargin>) -> UpdateStats {
+        let b = batch.len();
+        let head = self.head;
         head.q_values(self.ws_train.output(), b, &mut self.q_train);
         let q = &self.q_train[..b * ACTIONS];
         let d_q = &mut self.d_q[..b * ACTIONS];
@@ -313,20 +327,7 @@ impl DqnAgent {
                 }
             }
         }
-        let d_out = &mut self.d_out[..b * head.outputs()];
-        head.output_grad(d_q, b, d_out);
-
-        // 4. Backprop, Adam, soft update of the target network.
-        self.online
-            .backward_on(d_out, &mut self.ws_train, &mut self.grads, pool);
-        self.adam.step_and_soft_update_on(
-            self.online.params_mut(),
-            &self.grads,
-            self.target.params_mut(),
-            self.tau,
-            pool,
-        );
-
+        head.output_grad(d_q, b, &mut self.d_out[..b * head.outputs()]);
         UpdateStats {
             loss: (loss / b as f64) as f32,
             mean_q: (sum_q / b as f64) as f32,
@@ -337,6 +338,53 @@ impl DqnAgent {
     pub fn greedy_policy(&self) -> GreedyPolicy {
         GreedyPolicy::new(self.online.clone(), self.head, self.flush_denormals)
     }
+}
+
+/// The pool an update of `b` rows runs on: none below
+/// [`PARALLEL_FROM_BATCH`].
+fn parallel(pool: &Option<Arc<SpinPool>>, b: usize) -> Option<&SpinPool> {
+    pool.as_deref().filter(|_| b >= PARALLEL_FROM_BATCH)
+}
+
+/// The forward passes of [`DqnAgent::forward_passes`] on the threads of
+/// `pool`: each thread takes its share of the rows of every pass, `x` on
+/// the online network into `ws_train`, `x'` on the target network into
+/// `ws_next` and, if given, on the online network into `ws_next_online`.
+fn forward_in_shares(
+    pool: &SpinPool,
+    (online, target): (&Mlp, &Mlp),
+    (ws_train, ws_next): (&mut Workspace, &mut Workspace),
+    ws_next_online: Option<&mut Workspace>,
+    batch: &Batch,
+) {
+    let (b, shares) = (batch.len(), pool.shares());
+    let train = ws_train.rows_for(online, &batch.obs, b, shares);
+    let next = ws_next.rows_for(target, &batch.next_obs, b, shares);
+    let next_online = match ws_next_online {
+        Some(ws) => ws
+            .rows_for(online, &batch.next_obs, b, shares)
+            .into_iter()
+            .map(Some)
+            .collect(),
+        None => (0..train.len()).map(|_| None).collect::<Vec<_>>(),
+    };
+    // Each share takes its own rows; the locks are never contended.
+    let work: Vec<Mutex<_>> = train
+        .into_iter()
+        .zip(next)
+        .zip(next_online)
+        .map(Mutex::new)
+        .collect();
+    crate::denormal::run_shares(pool, &|share| {
+        let Some(work) = work.get(share) else { return };
+        let mut work = work.lock().unwrap_or_else(|e| e.into_inner());
+        let ((train, next), next_online) = &mut *work;
+        online.forward_part(train);
+        target.forward_part(next);
+        if let Some(next_online) = next_online {
+            online.forward_part(next_online);
+        }
+    });
 }
 
 /// Acts greedily with respect to a Q-network: `argmax_a Q(obs, a)`.

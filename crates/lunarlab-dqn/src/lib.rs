@@ -69,7 +69,7 @@ pub use head::Head;
 pub use kernels::{KernelPath, KERNELS_VAR};
 pub use mlp::{Mlp, Workspace};
 pub use nstep::NStep;
-pub use optim::{soft_update, Adam};
+pub use optim::{soft_update, soft_update_on, Adam};
 pub use priority::{Prioritized, SumTree};
 pub use replay::{Batch, ReplayBuffer, Transition};
 pub use target::{argmax, td_targets, TargetRule};

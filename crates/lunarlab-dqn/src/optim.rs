@@ -1,7 +1,6 @@
 //! Adam (Kingma and Ba 2015, Algorithm 1, in PyTorch's arithmetic order) and
 //! the soft target update `theta' <- tau * theta + (1 - tau) * theta'`.
 
-use std::sync::atomic::{AtomicBool, Ordering::*};
 use std::sync::Mutex;
 
 use lunarlab_pool::SpinPool;
@@ -56,63 +55,18 @@ impl Adam {
     /// `p -= lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)`,
     /// which is the published rule with PyTorch's placement of `eps`.
     pub fn step(&mut self, params: &mut [f32], grads: &[f32]) {
+        self.step_on(params, grads, None);
+    }
+
+    /// [`Adam::step`] with the parameters split into one contiguous part
+    /// per thread of `pool`; the same bits (every operation is elementwise).
+    pub fn step_on(&mut self, params: &mut [f32], grads: &[f32], pool: Option<&SpinPool>) {
         assert_eq!(
             params.len(),
             self.m.len(),
             "Adam state is for another network"
         );
         assert_eq!(grads.len(), params.len(), "one gradient per parameter");
-        let (step_size, bias2_sqrt) = self.next_step();
-        let (b1, b2, eps) = (self.beta1, self.beta2, self.eps);
-        for (((p, &g), m), v) in params
-            .iter_mut()
-            .zip(grads)
-            .zip(self.m.iter_mut())
-            .zip(self.v.iter_mut())
-        {
-            *m = b1 * *m + (1.0 - b1) * g;
-            *v = b2 * *v + (1.0 - b2) * g * g;
-            *p -= step_size * *m / (v.sqrt() / bias2_sqrt + eps);
-        }
-    }
-}
-
-impl Adam {
-    /// [`Adam::step`] on `params`, then [`soft_update`] of `target` towards
-    /// the new `params`, in one pass over memory; the same bits as the two
-    /// calls in turn.
-    pub fn step_and_soft_update(
-        &mut self,
-        params: &mut [f32],
-        grads: &[f32],
-        target: &mut [f32],
-        tau: f32,
-    ) {
-        self.step_and_soft_update_on(params, grads, target, tau, None);
-    }
-
-    /// [`Adam::step_and_soft_update`] with the parameters split into one
-    /// contiguous part per thread of `pool`; the same bits (every operation
-    /// is elementwise).
-    pub fn step_and_soft_update_on(
-        &mut self,
-        params: &mut [f32],
-        grads: &[f32],
-        target: &mut [f32],
-        tau: f32,
-        pool: Option<&SpinPool>,
-    ) {
-        assert_eq!(
-            params.len(),
-            self.m.len(),
-            "Adam state is for another network"
-        );
-        assert_eq!(grads.len(), params.len(), "one gradient per parameter");
-        assert_eq!(
-            target.len(),
-            params.len(),
-            "soft update between different networks"
-        );
         let (step_size, bias2_sqrt) = self.next_step();
         let rule = AdamRule {
             b1: self.beta1,
@@ -120,49 +74,48 @@ impl Adam {
             eps: self.eps,
             step_size,
             bias2_sqrt,
-            tau,
         };
         let Some(pool) = pool.filter(|p| p.shares() > 1) else {
-            rule.apply(params, grads, &mut self.m, &mut self.v, Some(target));
+            rule.apply(params, grads, &mut self.m, &mut self.v);
             return;
         };
-        // Two parts, cut at a multiple of 16 values. The second thread also
-        // owns the whole soft update: the target network is read only by its
-        // forward pass, so writing it there keeps its cache lines on that
-        // core (on this machine class, writing lines the other core holds
-        // cost about 5x writing one's own).
+        // Two parts, cut at a multiple of 16 values (whole AVX-512 vectors).
         let n = params.len();
         let cut = (n / 2).next_multiple_of(16).min(n);
         let (p0, p1) = params.split_at_mut(cut);
         let (g0, g1) = grads.split_at(cut);
         let (m0, m1) = self.m.split_at_mut(cut);
         let (v0, v1) = self.v.split_at_mut(cut);
-        let (q0, q1) = target.split_at_mut(cut);
-        let first = Mutex::new((p0, m0, v0));
-        let second = Mutex::new((p1, m1, v1, q0, q1));
-        let first_done = AtomicBool::new(false);
-        crate::denormal::run_shares(pool, &|share| match share {
-            0 => {
-                {
-                    let mut part = first.lock().unwrap_or_else(|e| e.into_inner());
-                    let (p, m, v) = &mut *part;
-                    rule.apply(p, g0, m, v, None);
-                }
-                first_done.store(true, Release);
-            }
-            1 => {
-                let mut part = second.lock().unwrap_or_else(|e| e.into_inner());
-                let (p1, m1, v1, q0, q1) = &mut *part;
-                rule.apply(p1, g1, m1, v1, Some(q1));
-                while !first_done.load(Acquire) {
-                    std::hint::spin_loop();
-                }
-                let first = first.lock().unwrap_or_else(|e| e.into_inner());
-                soft_update(q0, &first.0[..], tau);
-            }
-            _ => {}
+        // Each share takes its own part; the locks are never contended.
+        let parts = [Mutex::new((p0, g0, m0, v0)), Mutex::new((p1, g1, m1, v1))];
+        crate::denormal::run_shares(pool, &|share| {
+            let Some(part) = parts.get(share) else { return };
+            let mut part = part.lock().unwrap_or_else(|e| e.into_inner());
+            let (p, g, m, v) = &mut *part;
+            rule.apply(p, g, m, v);
         });
     }
+}
+
+/// [`soft_update`], on the second thread of `pool` if it has two: the
+/// target network is read only by its forward pass, so writing it there
+/// keeps its cache lines on that core (on this project's 2-core machines,
+/// writing lines the other core holds costs about 5x writing one's own).
+pub fn soft_update_on(target: &mut [f32], online: &[f32], tau: f32, pool: Option<&SpinPool>) {
+    let Some(pool) = pool.filter(|p| p.shares() > 1) else {
+        soft_update(target, online, tau);
+        return;
+    };
+    let target = Mutex::new(target);
+    crate::denormal::run_shares(pool, &|share| {
+        if share == 1 {
+            soft_update(
+                &mut target.lock().unwrap_or_else(|e| e.into_inner()),
+                online,
+                tau,
+            );
+        }
+    });
 }
 
 /// One Adam step's constants, applied element by element.
@@ -173,74 +126,50 @@ struct AdamRule {
     eps: f32,
     step_size: f32,
     bias2_sqrt: f32,
-    tau: f32,
 }
 
 impl AdamRule {
-    /// The step and soft update on slices of equal length; 16 lanes wide on
+    /// The step on slices of equal length; 16 lanes wide on
     /// AVX-512, 8 on AVX2 (the same bits: every operation is elementwise and
     /// rounded as written, with no FMA contraction).
-    fn apply(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], q: Option<&mut [f32]>) {
+    fn apply(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]) {
         match KernelPath::selected() {
             // SAFETY: the selected path's features are the CPU's.
             #[cfg(target_arch = "x86_64")]
-            KernelPath::Avx512 => unsafe { self.apply_avx512(p, g, m, v, q) },
+            KernelPath::Avx512 => unsafe { self.apply_avx512(p, g, m, v) },
             // SAFETY: as above.
             #[cfg(target_arch = "x86_64")]
-            KernelPath::Avx2 => unsafe { self.apply_avx2(p, g, m, v, q) },
-            _ => self.apply_portable(p, g, m, v, q),
+            KernelPath::Avx2 => unsafe { self.apply_avx2(p, g, m, v) },
+            _ => self.apply_portable(p, g, m, v),
         }
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    fn apply_avx512(
-        &self,
-        p: &mut [f32],
-        g: &[f32],
-        m: &mut [f32],
-        v: &mut [f32],
-        q: Option<&mut [f32]>,
-    ) {
-        self.apply_portable(p, g, m, v, q);
+    fn apply_avx512(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]) {
+        self.apply_portable(p, g, m, v);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn apply_avx2(
-        &self,
-        p: &mut [f32],
-        g: &[f32],
-        m: &mut [f32],
-        v: &mut [f32],
-        q: Option<&mut [f32]>,
-    ) {
-        self.apply_portable(p, g, m, v, q);
+    fn apply_avx2(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]) {
+        self.apply_portable(p, g, m, v);
     }
 
     #[inline(always)]
-    fn apply_portable(
-        &self,
-        p: &mut [f32],
-        g: &[f32],
-        m: &mut [f32],
-        v: &mut [f32],
-        q: Option<&mut [f32]>,
-    ) {
+    fn apply_portable(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]) {
         let AdamRule {
             b1,
             b2,
             eps,
             step_size,
             bias2_sqrt,
-            tau,
         } = *self;
-        let keep = 1.0 - tau;
         // After about 17,000 steps `sqrt(1 - b2^t)` rounds to exactly 1 in
         // f32, and dividing by 1 changes no bits: skip that division (one of
         // the two per element, and the divider is what bounds this loop).
         let late = bias2_sqrt == 1.0;
-        let adam = |p: &mut f32, g: f32, m: &mut f32, v: &mut f32| {
+        for (((p, &g), m), v) in p.iter_mut().zip(g).zip(m).zip(v) {
             *m = b1 * *m + (1.0 - b1) * g;
             *v = b2 * *v + (1.0 - b2) * g * g;
             let denom = if late {
@@ -249,19 +178,6 @@ impl AdamRule {
                 v.sqrt() / bias2_sqrt + eps
             };
             *p -= step_size * *m / denom;
-        };
-        match q {
-            Some(q) => {
-                for ((((p, &g), m), v), q) in p.iter_mut().zip(g).zip(m).zip(v).zip(q) {
-                    adam(p, g, m, v);
-                    *q = tau * *p + keep * *q;
-                }
-            }
-            None => {
-                for (((p, &g), m), v) in p.iter_mut().zip(g).zip(m).zip(v) {
-                    adam(p, g, m, v);
-                }
-            }
         }
     }
 }
@@ -348,15 +264,22 @@ mod tests {
     }
 
     #[test]
-    fn fused_step_gives_the_same_bits() {
-        let grads = [0.3f32, -1.5, 2e-3, 0.0, 7.0];
-        let (mut a, mut b) = (Adam::new(5, 5e-4), Adam::new(5, 5e-4));
-        let (mut pa, mut pb) = ([0.1f32, -0.2, 0.3, 0.0, 1.0], [0.1f32, -0.2, 0.3, 0.0, 1.0]);
-        let (mut ta, mut tb) = ([0.5f32; 5], [0.5f32; 5]);
+    fn two_threads_step_and_update_the_same_bits() {
+        // Long enough for parts cut at 16 values, with a ragged tail.
+        let n = 1_000;
+        let grads: Vec<f32> = (0..n)
+            .map(|i| ((i * 37 % 101) as f32 - 50.0) / 7.0)
+            .collect();
+        let params: Vec<f32> = (0..n).map(|i| (i as f32 * 0.37).sin()).collect();
+        let pool = SpinPool::new("optim-test", 1);
+        let (mut a, mut b) = (Adam::new(n, 5e-4), Adam::new(n, 5e-4));
+        let (mut pa, mut pb) = (params.clone(), params);
+        let (mut ta, mut tb) = (vec![0.5f32; n], vec![0.5f32; n]);
         for _ in 0..3 {
             a.step(&mut pa, &grads);
             soft_update(&mut ta, &pa, 1e-3);
-            b.step_and_soft_update(&mut pb, &grads, &mut tb, 1e-3);
+            b.step_on(&mut pb, &grads, Some(&pool));
+            soft_update_on(&mut tb, &pb, 1e-3, Some(&pool));
         }
         assert_eq!((pa, ta, a), (pb, tb, b));
     }

@@ -539,113 +539,174 @@ impl Run {
         if let Some(done) = self.result(seed).filter(finished) {
             return Ok(Ended::Done(Box::new(done)));
         }
-        let seed_dir = self.dir.seed_dir(seed)?;
-        let checkpoint = checkpoint_path(&seed_dir);
-        let (mut trainer, mut log, mut checks) = if checkpoint.exists() {
-            let trainer = self.config.agent.resume(&checkpoint)?;
-            let mut log = self.log(seed)?;
-            let done = trainer.episodes_done();
-            if log.len() < done as usize {
-                return Err(TrainError::ShortLog {
-                    path: seed_dir,
-                    rows: log.len(),
-                    episodes: done as usize,
-                });
+        let mut state = self.resume_or_start(seed)?;
+        let mut bar = options.progress.seed(label, self.bar_budget());
+        if !self.train_to_stop(&mut state, bar.as_mut(), options, threads)? {
+            return Ok(Ended::Interrupted);
+        }
+        let result = self.finish_seed(&mut state, options.eval_episodes)?;
+        bar.finish(&done_message(&result));
+        Ok(Ended::Done(Box::new(result)))
+    }
+
+    /// Seed `seed` as its checkpoint left it, with its logs and validation
+    /// checks cut back to the checkpoint's episode; a fresh start if it has
+    /// no checkpoint.
+    fn resume_or_start(&self, seed: u64) -> Result<SeedState, TrainError> {
+        let dir = self.dir.seed_dir(seed)?;
+        let checkpoint = checkpoint_path(&dir);
+        if !checkpoint.exists() {
+            return Ok(SeedState {
+                seed,
+                trainer: self.config.agent.start(seed)?,
+                dir,
+                log: Vec::new(),
+                checks: Vec::new(),
+            });
+        }
+        let trainer = self.config.agent.resume(&checkpoint)?;
+        let mut log = self.log(seed)?;
+        let done = trainer.episodes_done();
+        if log.len() < done as usize {
+            return Err(TrainError::ShortLog {
+                path: dir,
+                rows: log.len(),
+                episodes: done as usize,
+            });
+        }
+        // The logs are written before the checkpoint, so after a crash
+        // between them they may be ahead: cut back to the checkpoint.
+        log.truncate(done as usize);
+        let mut checks = self.validation(seed)?;
+        checks.retain(|c| c.episode <= done);
+        Ok(SeedState {
+            seed,
+            trainer,
+            dir,
+            log,
+            checks,
+        })
+    }
+
+    /// What a seed's progress bar runs to: env steps under that stop rule,
+    /// episodes under any other.
+    fn bar_budget(&self) -> Budget {
+        let stop = self.config.stop;
+        match stop.rule {
+            StopKind::EnvSteps => Budget::EnvSteps(stop.env_steps),
+            _ => Budget::Episodes(self.config.agent.episodes()),
+        }
+    }
+
+    /// Whether `state` has reached the episode budget or the run's stop
+    /// rule, `stop_mean` being the trailing mean that rule's window takes.
+    fn stop_reached(&self, state: &SeedState, stop_mean: &TrailingMean) -> bool {
+        let stop = self.config.stop;
+        let (trainer, checks) = (state.trainer.as_ref(), &state.checks);
+        trainer.episodes_done() >= self.config.agent.episodes()
+            || match stop.rule {
+                StopKind::Budget => false,
+                StopKind::Paper => stop_mean.reached(stop.threshold),
+                StopKind::EnvSteps => trainer.env_steps() >= stop.env_steps,
+                StopKind::Validated => {
+                    checks.len() >= stop.checks
+                        && checks[checks.len() - stop.checks..]
+                            .iter()
+                            .all(|c| c.score >= stop.threshold)
+                }
             }
-            // The logs are written before the checkpoint, so after a crash
-            // between them they may be ahead: cut back to the checkpoint.
-            log.truncate(done as usize);
-            let mut checks = self.validation(seed)?;
-            checks.retain(|c| c.episode <= done);
-            (trainer, log, checks)
-        } else {
-            (self.config.agent.start(seed)?, Vec::new(), Vec::new())
-        };
-        let (stop, validation) = (self.config.stop, self.config.validation);
-        let budget = self.config.agent.episodes();
+    }
+
+    /// Trains episode after episode until the stop rule, validating every
+    /// `validation.every` episodes and writing a checkpoint after each check
+    /// and every `options.checkpoint_every` episodes. `false` if an
+    /// interrupt stopped it (a checkpoint was written).
+    fn train_to_stop(
+        &self,
+        state: &mut SeedState,
+        bar: &mut dyn SeedProgress,
+        options: &TrainOptions,
+        threads: &dyn Fn() -> usize,
+    ) -> Result<bool, TrainError> {
+        let validation = self.config.validation;
         let mut mean_100 = TrailingMean::new(TO_200.0);
-        let mut stop_mean = TrailingMean::new(stop.window);
-        for row in &log {
+        let mut stop_mean = TrailingMean::new(self.config.stop.window);
+        for row in &state.log {
             mean_100.push(row.score);
             stop_mean.push(row.score);
         }
-        let finished =
-            |trainer: &dyn Trainer, stop_mean: &TrailingMean, checks: &[ValidationRow]| {
-                trainer.episodes_done() >= budget
-                    || match stop.rule {
-                        StopKind::Budget => false,
-                        StopKind::Paper => stop_mean.reached(stop.threshold),
-                        StopKind::EnvSteps => trainer.env_steps() >= stop.env_steps,
-                        StopKind::Validated => {
-                            checks.len() >= stop.checks
-                                && checks[checks.len() - stop.checks..]
-                                    .iter()
-                                    .all(|c| c.score >= stop.threshold)
-                        }
-                    }
-            };
-        let bar_budget = match stop.rule {
-            StopKind::EnvSteps => Budget::EnvSteps(stop.env_steps),
-            _ => Budget::Episodes(budget),
-        };
-        let mut bar = options.progress.seed(label, bar_budget);
-        while !finished(trainer.as_ref(), &stop_mean, &checks) {
+        while !self.stop_reached(state, &stop_mean) {
             if (options.interrupted)() {
-                self.save(trainer.as_ref(), seed, &log, &checks)?;
+                self.save(state)?;
                 bar.finish(&format!(
                     "interrupted at episode {}, checkpoint written",
-                    trainer.episodes_done()
+                    state.trainer.episodes_done()
                 ));
-                return Ok(Ended::Interrupted);
+                return Ok(false);
             }
+            let trainer = &mut state.trainer;
             trainer.set_threads(threads());
             let row = trainer
                 .train_episode()
                 .map_err(|source| TrainError::Episode {
-                    seed,
+                    seed: state.seed,
                     episode: trainer.episodes_done() + 1,
                     source: Box::new(source),
                 })?;
             let epsilon = row.epsilon;
             mean_100.push(row.score);
             stop_mean.push(row.score);
-            log.push(row);
-            let done = trainer.episodes_done();
+            state.log.push(row);
+            let done = state.trainer.episodes_done();
             // A check is always followed by a checkpoint, so a best policy
             // written by a check that a crash then loses is written again,
             // the same, when the resumed run reaches it.
             let check_due = validation.is_on() && done.is_multiple_of(validation.every);
             if check_due {
-                self.validate(trainer.as_ref(), &seed_dir, &mut checks)?;
-                if let Some(check) = checks.last() {
-                    trainer.validated(check.score);
+                self.validate(state)?;
+                if let Some(check) = state.checks.last() {
+                    state.trainer.validated(check.score);
                 }
             }
             bar.update(&Snapshot {
                 episode: done,
-                env_steps: trainer.env_steps(),
+                env_steps: state.trainer.env_steps(),
                 mean_100: mean_100.mean(),
                 epsilon,
-                validation: checks.last().map(|c| c.score),
+                validation: state.checks.last().map(|c| c.score),
             });
             if check_due || done.is_multiple_of(options.checkpoint_every.max(1)) {
-                self.save(trainer.as_ref(), seed, &log, &checks)?;
+                self.save(state)?;
             }
         }
-        let done = trainer.episodes_done();
-        if validation.is_on() && checks.last().map(|c| c.episode) != Some(done) {
-            self.validate(trainer.as_ref(), &seed_dir, &mut checks)?;
+        Ok(true)
+    }
+
+    /// Ends a trained seed: a last validation check if the last episode had
+    /// none, a last checkpoint, the selected weights (the final or the
+    /// best-validated ones) evaluated on `eval_episodes` held-out episodes
+    /// and written as the model file, and `result.json`.
+    fn finish_seed(
+        &self,
+        state: &mut SeedState,
+        eval_episodes: usize,
+    ) -> Result<SeedResult, TrainError> {
+        let validation = self.config.validation;
+        let done = state.trainer.episodes_done();
+        if validation.is_on() && state.checks.last().map(|c| c.episode) != Some(done) {
+            self.validate(state)?;
         }
-        self.save(trainer.as_ref(), seed, &log, &checks)?;
+        self.save(state)?;
+        let (seed, seed_dir, trainer) = (state.seed, &state.dir, &mut state.trainer);
         let selected = match validation.select {
             Select::Final => None,
             Select::BestValidated => {
                 trainer.load_policy(&seed_dir.join(trainer.best_file()))?;
-                best_check(&checks).copied()
+                best_check(&state.checks).copied()
             }
         };
         // The model file holds the weights that are evaluated.
-        trainer.save_model(&seed_dir)?;
+        trainer.save_model(seed_dir)?;
         let best = trainer.best_file();
         let exports: Vec<&str> = std::iter::once(CHECKPOINT_FILE)
             .chain(trainer.model_file())
@@ -655,7 +716,7 @@ impl Run {
         let evaluation = evaluate_agent(
             trainer.as_ref(),
             &self.config,
-            options.eval_episodes,
+            eval_episodes,
             EVAL_SEED_BASE,
             0.0,
         )?;
@@ -663,26 +724,14 @@ impl Run {
             seed,
             episodes: trainer.episodes_done(),
             env_steps: trainer.env_steps(),
-            solved_at: first_reached(&log, TO_200.0, TO_200.1),
+            solved_at: first_reached(&state.log, TO_200.0, TO_200.1),
             selected,
             exports,
             evaluation,
         };
         self.dir
             .write_json(format!("seed-{seed}/{RESULT}"), &result)?;
-        let m = &result.evaluation.metrics;
-        let chosen = match &result.selected {
-            Some(c) => format!(
-                " (weights of episode {}, validation {:.1})",
-                c.episode, c.score
-            ),
-            None => String::new(),
-        };
-        bar.finish(&format!(
-            "done: {} episodes; eval score {:.1}, success {:.2}{chosen}",
-            result.episodes, m.average_score.mean, m.probability_of_success.mean
-        ));
-        Ok(Ended::Done(Box::new(result)))
+        Ok(result)
     }
 
     /// Takes seed `seed`'s lock, waiting for it (telling `options.progress`
@@ -733,12 +782,8 @@ impl Run {
     /// [`crate::Race`]); the first check has nothing to race and plays
     /// every episode. The best is recomputed from the checks, so a resumed
     /// run races exactly as an uninterrupted one.
-    fn validate(
-        &self,
-        trainer: &dyn Trainer,
-        seed_dir: &Path,
-        checks: &mut Vec<ValidationRow>,
-    ) -> Result<(), TrainError> {
+    fn validate(&self, state: &mut SeedState) -> Result<(), TrainError> {
+        let (trainer, seed_dir, checks) = (state.trainer.as_ref(), &state.dir, &mut state.checks);
         let validation = self.config.validation;
         let eval = EvalConfig {
             episodes: validation.episodes,
@@ -776,19 +821,43 @@ impl Run {
     /// Writes the logs, then the checkpoint. In that order a crash between
     /// them leaves logs that are ahead of the checkpoint, which resuming
     /// cuts back, never behind it.
-    fn save(
-        &self,
-        trainer: &dyn Trainer,
-        seed: u64,
-        log: &[EpisodeLog],
-        checks: &[ValidationRow],
-    ) -> Result<(), TrainError> {
-        self.dir.write_log(seed, log)?;
+    fn save(&self, state: &SeedState) -> Result<(), TrainError> {
+        let seed = state.seed;
+        self.dir.write_log(seed, &state.log)?;
         if self.config.validation.is_on() {
-            self.dir.write_rows(seed, VALIDATION_ROWS, checks)?;
+            self.dir.write_rows(seed, VALIDATION_ROWS, &state.checks)?;
         }
-        trainer.save_checkpoint(&checkpoint_path(&self.dir.seed_dir(seed)?))
+        state
+            .trainer
+            .save_checkpoint(&checkpoint_path(&self.dir.seed_dir(seed)?))
     }
+}
+
+/// One seed while it trains: its trainer, folder, episode log and
+/// validation checks, which [`Run::save`] writes together.
+struct SeedState {
+    seed: u64,
+    trainer: Box<dyn Trainer>,
+    dir: PathBuf,
+    log: Vec<EpisodeLog>,
+    checks: Vec<ValidationRow>,
+}
+
+/// A finished seed's last progress line: its episodes, evaluation, and
+/// which weights were evaluated if not the final ones.
+fn done_message(result: &SeedResult) -> String {
+    let m = &result.evaluation.metrics;
+    let chosen = match &result.selected {
+        Some(c) => format!(
+            " (weights of episode {}, validation {:.1})",
+            c.episode, c.score
+        ),
+        None => String::new(),
+    };
+    format!(
+        "done: {} episodes; eval score {:.1}, success {:.2}{chosen}",
+        result.episodes, m.average_score.mean, m.probability_of_success.mean
+    )
 }
 
 /// The full check with the best score (the first of equals): the one
