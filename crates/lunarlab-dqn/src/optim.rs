@@ -1,7 +1,6 @@
 //! Adam (Kingma and Ba 2015, Algorithm 1, in PyTorch's arithmetic order) and
 //! the soft target update `theta' <- tau * theta + (1 - tau) * theta'`.
 
-use std::sync::atomic::{AtomicBool, Ordering::*};
 use std::sync::Mutex;
 
 use lunarlab_pool::SpinPool;
@@ -28,6 +27,16 @@ pub struct Adam {
 }
 
 impl Adam {
+    /// Counts one more step and returns its bias-corrected step size
+    /// `lr / (1 - beta1^t)` and `sqrt(1 - beta2^t)`, computed in f64.
+    fn next_step(&mut self) -> (f32, f32) {
+        self.t += 1;
+        let t = self.t as i32;
+        let bias1 = 1.0 - (self.beta1 as f64).powi(t);
+        let bias2 = 1.0 - (self.beta2 as f64).powi(t);
+        ((self.lr as f64 / bias1) as f32, bias2.sqrt() as f32)
+    }
+
     /// Fresh state for `n` parameters, PyTorch's default betas and eps.
     pub fn new(n: usize, lr: f32) -> Adam {
         Adam {
@@ -46,115 +55,67 @@ impl Adam {
     /// `p -= lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)`,
     /// which is the published rule with PyTorch's placement of `eps`.
     pub fn step(&mut self, params: &mut [f32], grads: &[f32]) {
+        self.step_on(params, grads, None);
+    }
+
+    /// [`Adam::step`] with the parameters split into one contiguous part
+    /// per thread of `pool`; the same bits (every operation is elementwise).
+    pub fn step_on(&mut self, params: &mut [f32], grads: &[f32], pool: Option<&SpinPool>) {
         assert_eq!(
             params.len(),
             self.m.len(),
             "Adam state is for another network"
         );
         assert_eq!(grads.len(), params.len(), "one gradient per parameter");
-        // No target to update: the rule's `tau` is never read.
-        let rule = self.next_rule(0.0);
-        rule.apply(params, grads, &mut self.m, &mut self.v, None);
-    }
-
-    /// Counts one more step and returns the rule that applies it (with a
-    /// soft update by `tau` where the caller passes a target): its
-    /// bias-corrected step size `lr / (1 - beta1^t)` and `sqrt(1 - beta2^t)`,
-    /// computed in f64.
-    fn next_rule(&mut self, tau: f32) -> AdamRule {
-        self.t += 1;
-        let t = self.t as i32;
-        let bias1 = 1.0 - (self.beta1 as f64).powi(t);
-        let bias2 = 1.0 - (self.beta2 as f64).powi(t);
-        AdamRule {
+        let (step_size, bias2_sqrt) = self.next_step();
+        let rule = AdamRule {
             b1: self.beta1,
             b2: self.beta2,
             eps: self.eps,
-            step_size: (self.lr as f64 / bias1) as f32,
-            bias2_sqrt: bias2.sqrt() as f32,
-            tau,
-        }
-    }
-}
-
-impl Adam {
-    /// [`Adam::step`] on `params`, then [`soft_update`] of `target` towards
-    /// the new `params`, in one pass over memory; the same bits as the two
-    /// calls in turn.
-    pub fn step_and_soft_update(
-        &mut self,
-        params: &mut [f32],
-        grads: &[f32],
-        target: &mut [f32],
-        tau: f32,
-    ) {
-        self.step_and_soft_update_on(params, grads, target, tau, None);
-    }
-
-    /// [`Adam::step_and_soft_update`] with the parameters split into one
-    /// contiguous part per thread of `pool`; the same bits (every operation
-    /// is elementwise).
-    pub fn step_and_soft_update_on(
-        &mut self,
-        params: &mut [f32],
-        grads: &[f32],
-        target: &mut [f32],
-        tau: f32,
-        pool: Option<&SpinPool>,
-    ) {
-        assert_eq!(
-            params.len(),
-            self.m.len(),
-            "Adam state is for another network"
-        );
-        assert_eq!(grads.len(), params.len(), "one gradient per parameter");
-        assert_eq!(
-            target.len(),
-            params.len(),
-            "soft update between different networks"
-        );
-        let rule = self.next_rule(tau);
+            step_size,
+            bias2_sqrt,
+        };
         let Some(pool) = pool.filter(|p| p.shares() > 1) else {
-            rule.apply(params, grads, &mut self.m, &mut self.v, Some(target));
+            rule.apply(params, grads, &mut self.m, &mut self.v);
             return;
         };
-        // Two parts, cut at a multiple of 16 values. The second thread also
-        // owns the whole soft update: the target network is read only by its
-        // forward pass, so writing it there keeps its cache lines on that
-        // core (on this machine class, writing lines the other core holds
-        // cost about 5x writing one's own).
+        // Two parts, cut at a multiple of 16 values (whole AVX-512 vectors).
         let n = params.len();
         let cut = (n / 2).next_multiple_of(16).min(n);
         let (p0, p1) = params.split_at_mut(cut);
         let (g0, g1) = grads.split_at(cut);
         let (m0, m1) = self.m.split_at_mut(cut);
         let (v0, v1) = self.v.split_at_mut(cut);
-        let (q0, q1) = target.split_at_mut(cut);
-        let first = Mutex::new((p0, m0, v0));
-        let second = Mutex::new((p1, m1, v1, q0, q1));
-        let first_done = AtomicBool::new(false);
-        crate::denormal::run_shares(pool, &|share| match share {
-            0 => {
-                {
-                    let mut part = first.lock().unwrap_or_else(|e| e.into_inner());
-                    let (p, m, v) = &mut *part;
-                    rule.apply(p, g0, m, v, None);
-                }
-                first_done.store(true, Release);
-            }
-            1 => {
-                let mut part = second.lock().unwrap_or_else(|e| e.into_inner());
-                let (p1, m1, v1, q0, q1) = &mut *part;
-                rule.apply(p1, g1, m1, v1, Some(q1));
-                while !first_done.load(Acquire) {
-                    std::hint::spin_loop();
-                }
-                let first = first.lock().unwrap_or_else(|e| e.into_inner());
-                soft_update(q0, &first.0[..], tau);
-            }
-            _ => {}
+        // Each share takes its own part; the locks are never contended.
+        let parts = [Mutex::new((p0, g0, m0, v0)), Mutex::new((p1, g1, m1, v1))];
+        crate::denormal::run_shares(pool, &|share| {
+            let Some(part) = parts.get(share) else { return };
+            let mut part = part.lock().unwrap_or_else(|e| e.into_inner());
+            let (p, g, m, v) = &mut *part;
+            rule.apply(p, g, m, v);
         });
     }
+}
+
+/// [`soft_update`], on the second thread of `pool` if it has two: the
+/// target network is read only by its forward pass, so writing it there
+/// keeps its cache lines on that core (on this project's 2-core machines,
+/// writing lines the other core holds costs about 5x writing one's own).
+pub fn soft_update_on(target: &mut [f32], online: &[f32], tau: f32, pool: Option<&SpinPool>) {
+    let Some(pool) = pool.filter(|p| p.shares() > 1) else {
+        soft_update(target, online, tau);
+        return;
+    };
+    let target = Mutex::new(target);
+    crate::denormal::run_shares(pool, &|share| {
+        if share == 1 {
+            soft_update(
+                &mut target.lock().unwrap_or_else(|e| e.into_inner()),
+                online,
+                tau,
+            );
+        }
+    });
 }
 
 /// One Adam step's constants, applied element by element.
@@ -165,37 +126,28 @@ struct AdamRule {
     eps: f32,
     step_size: f32,
     bias2_sqrt: f32,
-    tau: f32,
 }
 
 impl AdamRule {
-    /// The step and soft update on slices of equal length; 16 lanes wide on
+    /// The step on slices of equal length; 16 lanes wide on
     /// AVX-512, 8 on AVX2 (the same bits: every operation is elementwise and
     /// rounded as written, with no FMA contraction).
-    fn apply(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], q: Option<&mut [f32]>) {
-        self.apply_on(KernelPath::selected(), p, g, m, v, q);
+    fn apply(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]) {
+        self.apply_on(KernelPath::selected(), p, g, m, v);
     }
 
     /// [`AdamRule::apply`] on `path`, which this CPU must support.
-    fn apply_on(
-        &self,
-        path: KernelPath,
-        p: &mut [f32],
-        g: &[f32],
-        m: &mut [f32],
-        v: &mut [f32],
-        q: Option<&mut [f32]>,
-    ) {
+    fn apply_on(&self, path: KernelPath, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]) {
         assert!(path.supported(), "the {path} kernels on a CPU without them");
         match path {
             // SAFETY: `path.supported()` (asserted above) detected AVX-512F
             // at run time; the kernel takes slices.
             #[cfg(target_arch = "x86_64")]
-            KernelPath::Avx512 => unsafe { self.apply_avx512(p, g, m, v, q) },
+            KernelPath::Avx512 => unsafe { self.apply_avx512(p, g, m, v) },
             // SAFETY: `path.supported()` detected AVX2 and FMA at run time.
             #[cfg(target_arch = "x86_64")]
-            KernelPath::Avx2 => unsafe { self.apply_avx2(p, g, m, v, q) },
-            _ => self.apply_portable(p, g, m, v, q),
+            KernelPath::Avx2 => unsafe { self.apply_avx2(p, g, m, v) },
+            _ => self.apply_portable(p, g, m, v),
         }
     }
 
@@ -203,56 +155,33 @@ impl AdamRule {
     /// is vectorized 16 lanes wide.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    fn apply_avx512(
-        &self,
-        p: &mut [f32],
-        g: &[f32],
-        m: &mut [f32],
-        v: &mut [f32],
-        q: Option<&mut [f32]>,
-    ) {
-        self.apply_portable(p, g, m, v, q);
+    fn apply_avx512(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]) {
+        self.apply_portable(p, g, m, v);
     }
 
     /// [`AdamRule::apply_portable`] compiled for AVX2, 8 lanes wide.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn apply_avx2(
-        &self,
-        p: &mut [f32],
-        g: &[f32],
-        m: &mut [f32],
-        v: &mut [f32],
-        q: Option<&mut [f32]>,
-    ) {
-        self.apply_portable(p, g, m, v, q);
+    fn apply_avx2(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]) {
+        self.apply_portable(p, g, m, v);
     }
 
     /// The rule itself, one element at a time; inlined into the wrappers
     /// above, where the compiler vectorizes it.
     #[inline(always)]
-    fn apply_portable(
-        &self,
-        p: &mut [f32],
-        g: &[f32],
-        m: &mut [f32],
-        v: &mut [f32],
-        q: Option<&mut [f32]>,
-    ) {
+    fn apply_portable(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32]) {
         let AdamRule {
             b1,
             b2,
             eps,
             step_size,
             bias2_sqrt,
-            tau,
         } = *self;
-        let keep = 1.0 - tau;
         // After about 17,000 steps `sqrt(1 - b2^t)` rounds to exactly 1 in
         // f32, and dividing by 1 changes no bits: skip that division (one of
         // the two per element, and the divider is what bounds this loop).
         let late = bias2_sqrt == 1.0;
-        let adam = |p: &mut f32, g: f32, m: &mut f32, v: &mut f32| {
+        for (((p, &g), m), v) in p.iter_mut().zip(g).zip(m).zip(v) {
             *m = b1 * *m + (1.0 - b1) * g;
             *v = b2 * *v + (1.0 - b2) * g * g;
             let denom = if late {
@@ -261,19 +190,6 @@ impl AdamRule {
                 v.sqrt() / bias2_sqrt + eps
             };
             *p -= step_size * *m / denom;
-        };
-        match q {
-            Some(q) => {
-                for ((((p, &g), m), v), q) in p.iter_mut().zip(g).zip(m).zip(v).zip(q) {
-                    adam(p, g, m, v);
-                    *q = tau * *p + keep * *q;
-                }
-            }
-            None => {
-                for (((p, &g), m), v) in p.iter_mut().zip(g).zip(m).zip(v) {
-                    adam(p, g, m, v);
-                }
-            }
         }
     }
 }
@@ -285,11 +201,11 @@ pub fn soft_update(target: &mut [f32], online: &[f32], tau: f32) {
         online.len(),
         "soft update between different networks"
     );
-    soft_update_on(KernelPath::selected(), target, online, tau);
+    soft_update_with(KernelPath::selected(), target, online, tau);
 }
 
 /// [`soft_update`] on `path`, which this CPU must support.
-fn soft_update_on(path: KernelPath, target: &mut [f32], online: &[f32], tau: f32) {
+fn soft_update_with(path: KernelPath, target: &mut [f32], online: &[f32], tau: f32) {
     assert!(path.supported(), "the {path} kernels on a CPU without them");
     match path {
         // SAFETY: `path.supported()` (asserted above) detected AVX-512F at
@@ -332,9 +248,8 @@ mod tests {
     use crate::kernels::testing::{bits, values, LENGTHS};
     use lunarlab_rng::Generator;
 
-    /// Adam with and without the fused soft update, early (the division by
-    /// `sqrt(1 - b2^t)`) and late (skipped), on every path this CPU runs
-    /// against the portable implementation.
+    /// Adam early (the division by `sqrt(1 - b2^t)`) and late (skipped), on
+    /// every path this CPU runs, against the portable implementation.
     #[test]
     fn adam_every_path_same_bits() {
         let mut rng = Generator::from_seed(11);
@@ -344,7 +259,6 @@ mod tests {
             let m0 = values(&mut rng, n);
             // The second moment is never negative.
             let v0: Vec<f32> = values(&mut rng, n).iter().map(|x| x * x).collect();
-            let q0 = values(&mut rng, n);
             for bias2_sqrt in [0.031_6, 1.0] {
                 let rule = AdamRule {
                     b1: 0.9,
@@ -352,26 +266,21 @@ mod tests {
                     eps: 1e-8,
                     step_size: 5e-4,
                     bias2_sqrt,
-                    tau: 1e-3,
                 };
-                for fused in [false, true] {
-                    let run = |path: Option<KernelPath>| {
-                        let (mut p, mut m, mut v, mut q) =
-                            (p0.clone(), m0.clone(), v0.clone(), q0.clone());
-                        let q_arg = fused.then_some(&mut q[..]);
-                        match path {
-                            Some(path) => rule.apply_on(path, &mut p, &g, &mut m, &mut v, q_arg),
-                            None => rule.apply_portable(&mut p, &g, &mut m, &mut v, q_arg),
-                        }
-                        [p, m, v, q].map(|x| bits(&x))
-                    };
-                    let want = run(None);
-                    for path in KernelPath::available() {
-                        assert!(
-                            run(Some(path)) == want,
-                            "{path}: n={n} bias2_sqrt={bias2_sqrt} fused={fused}"
-                        );
+                let run = |path: Option<KernelPath>| {
+                    let (mut p, mut m, mut v) = (p0.clone(), m0.clone(), v0.clone());
+                    match path {
+                        Some(path) => rule.apply_on(path, &mut p, &g, &mut m, &mut v),
+                        None => rule.apply_portable(&mut p, &g, &mut m, &mut v),
                     }
+                    [p, m, v].map(|x| bits(&x))
+                };
+                let want = run(None);
+                for path in KernelPath::available() {
+                    assert!(
+                        run(Some(path)) == want,
+                        "{path}: n={n} bias2_sqrt={bias2_sqrt}"
+                    );
                 }
             }
         }
@@ -389,7 +298,7 @@ mod tests {
             soft_update_portable(&mut want, &online, 1e-3);
             for path in KernelPath::available() {
                 let mut got = target0.clone();
-                soft_update_on(path, &mut got, &online, 1e-3);
+                soft_update_with(path, &mut got, &online, 1e-3);
                 assert_eq!(bits(&got), bits(&want), "{path}: n={n}");
             }
         }
@@ -435,15 +344,22 @@ mod tests {
     }
 
     #[test]
-    fn fused_step_gives_the_same_bits() {
-        let grads = [0.3f32, -1.5, 2e-3, 0.0, 7.0];
-        let (mut a, mut b) = (Adam::new(5, 5e-4), Adam::new(5, 5e-4));
-        let (mut pa, mut pb) = ([0.1f32, -0.2, 0.3, 0.0, 1.0], [0.1f32, -0.2, 0.3, 0.0, 1.0]);
-        let (mut ta, mut tb) = ([0.5f32; 5], [0.5f32; 5]);
+    fn two_threads_step_and_update_the_same_bits() {
+        // Long enough for parts cut at 16 values, with a ragged tail.
+        let n = 1_000;
+        let grads: Vec<f32> = (0..n)
+            .map(|i| ((i * 37 % 101) as f32 - 50.0) / 7.0)
+            .collect();
+        let params: Vec<f32> = (0..n).map(|i| (i as f32 * 0.37).sin()).collect();
+        let pool = SpinPool::new("optim-test", 1);
+        let (mut a, mut b) = (Adam::new(n, 5e-4), Adam::new(n, 5e-4));
+        let (mut pa, mut pb) = (params.clone(), params);
+        let (mut ta, mut tb) = (vec![0.5f32; n], vec![0.5f32; n]);
         for _ in 0..3 {
             a.step(&mut pa, &grads);
             soft_update(&mut ta, &pa, 1e-3);
-            b.step_and_soft_update(&mut pb, &grads, &mut tb, 1e-3);
+            b.step_on(&mut pb, &grads, Some(&pool));
+            soft_update_on(&mut tb, &pb, 1e-3, Some(&pool));
         }
         assert_eq!((pa, ta, a), (pb, tb, b));
     }
