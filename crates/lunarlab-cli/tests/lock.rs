@@ -6,44 +6,13 @@
 
 use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-use assert_cmd::cargo::CommandCargoExt;
 use lunarlab_io::FileLock;
 
-fn lunarlab() -> Command {
-    Command::cargo_bin("lunarlab").unwrap()
-}
-
-fn run(args: &[&str]) -> Output {
-    lunarlab().args(args).output().unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = run(args);
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(out.status.success(), "lunarlab {args:?} failed:\n{stderr}");
-    stderr
-}
-
-fn fails(args: &[&str]) -> String {
-    let out = run(args);
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(
-        !out.status.success(),
-        "lunarlab {args:?} should have failed"
-    );
-    assert!(
-        !stderr.contains("panicked"),
-        "lunarlab {args:?} panicked:\n{stderr}"
-    );
-    // What `train` printed before it failed goes; the error stays.
-    let at = stderr
-        .find("error: ")
-        .unwrap_or_else(|| panic!("lunarlab {args:?}: {stderr}"));
-    stderr[at..].to_string()
-}
+mod common;
+use common::{fails, lunarlab, ok};
 
 fn text(path: &Path) -> &str {
     path.to_str().expect("UTF-8 temp path")

@@ -7,33 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use assert_cmd::cargo::CommandCargoExt;
-
-fn lunarlab() -> Command {
-    Command::cargo_bin("lunarlab").unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = lunarlab().args(args).output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(out.status.success(), "lunarlab {args:?} failed:\n{stderr}");
-    String::from_utf8_lossy(&out.stdout).into_owned() + &stderr
-}
-
-fn fails(args: &[&str]) -> String {
-    let out = lunarlab().args(args).output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(
-        !out.status.success(),
-        "lunarlab {args:?} should have failed"
-    );
-    assert!(
-        !stderr.contains("panicked"),
-        "lunarlab {args:?} panicked:\n{stderr}"
-    );
-    assert!(stderr.contains("error: "), "lunarlab {args:?}: {stderr}");
-    stderr
-}
+mod common;
+use common::{fails, lunarlab, ok};
 
 fn path(dir: &Path, name: &str) -> String {
     dir.join(name).display().to_string()
