@@ -88,34 +88,7 @@ pub struct TrainArgs {
 pub fn run(args: &TrainArgs) -> Result<()> {
     let run = match &args.resume {
         Some(path) => Run::open(path)?,
-        None => {
-            let config = resolve(&Overrides {
-                preset: args.preset.as_deref(),
-                file: args.config.as_deref(),
-                algo: args.algo.as_deref(),
-                heuristic: args.heuristic.as_deref(),
-                protocol: Protocol::from_name(&args.protocol)?,
-                sets: &args.sets,
-            })?;
-            let seeds = parse_seeds(&args.seeds)?;
-            let out = args
-                .out
-                .clone()
-                .unwrap_or_else(|| default_out(&config, args.preset.as_deref()));
-            let origin = Origin {
-                preset: args.preset.clone(),
-                command: std::env::args_os()
-                    .map(|a| a.to_string_lossy().into_owned())
-                    .collect(),
-                version: crate::version(),
-            };
-            let existing = if args.force {
-                Existing::Replace
-            } else {
-                Existing::Refuse
-            };
-            Run::create(&out, &config, &seeds, &origin, existing)?
-        }
+        None => create(args)?,
     };
     if args.slurm.backend == Backend::Slurm {
         return submit_to_slurm(&run, args);
@@ -128,20 +101,64 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         Busy::Refuse
     });
     if args.finished_only {
-        let unfinished: Vec<u64> = run
-            .seeds()
-            .iter()
-            .copied()
-            .filter(|&s| run.result(s).is_none())
-            .collect();
-        if !unfinished.is_empty() {
-            anyhow::bail!(
-                "seeds {unfinished:?} of {} are not trained (see `lunarlab status {}`)",
-                run.path().display(),
-                run.path().display()
-            );
-        }
+        ensure_finished(&run)?;
     }
+    train_here(&run, args)
+}
+
+/// A new run folder from the flags: the resolved configuration, its seeds
+/// and where it came from, so `--resume` needs nothing but the folder.
+fn create(args: &TrainArgs) -> Result<Run> {
+    let config = resolve(&Overrides {
+        preset: args.preset.as_deref(),
+        file: args.config.as_deref(),
+        algo: args.algo.as_deref(),
+        heuristic: args.heuristic.as_deref(),
+        protocol: Protocol::from_name(&args.protocol)?,
+        sets: &args.sets,
+    })?;
+    let seeds = parse_seeds(&args.seeds)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&config, args.preset.as_deref()));
+    let origin = Origin {
+        preset: args.preset.clone(),
+        command: std::env::args_os()
+            .map(|a| a.to_string_lossy().into_owned())
+            .collect(),
+        version: crate::version(),
+    };
+    let existing = if args.force {
+        Existing::Replace
+    } else {
+        Existing::Refuse
+    };
+    Ok(Run::create(&out, &config, &seeds, &origin, existing)?)
+}
+
+/// `--finished-only`: the Slurm finishing job must not train a seed whose
+/// task failed, only summarise seeds that all finished.
+fn ensure_finished(run: &Run) -> Result<()> {
+    let unfinished: Vec<u64> = run
+        .seeds()
+        .iter()
+        .copied()
+        .filter(|&s| run.result(s).is_none())
+        .collect();
+    if !unfinished.is_empty() {
+        anyhow::bail!(
+            "seeds {unfinished:?} of {} are not trained (see `lunarlab status {}`)",
+            run.path().display(),
+            run.path().display()
+        );
+    }
+    Ok(())
+}
+
+/// Trains the run's seeds in this process with progress bars; Ctrl-C
+/// checkpoints and exits with 130 and the command that resumes.
+fn train_here(run: &Run, args: &TrainArgs) -> Result<()> {
     let manifest = run.manifest();
     let seeds = run.seeds();
     let jobs = jobs_for(args.jobs, seeds.len());

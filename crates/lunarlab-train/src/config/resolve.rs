@@ -1,0 +1,178 @@
+//! The embedded presets, and [`resolve`]: a preset, a file, the protocol,
+//! `--algo`, `--heuristic` and `--set` merged in that order into one
+//! table, which [`RunConfig`] then parses and validates.
+
+use std::path::Path;
+
+use toml::{Table, Value};
+
+use super::{family_of, Family, Protocol, RunConfig};
+use crate::TrainError;
+
+include!(concat!(env!("OUT_DIR"), "/presets.rs"));
+
+/// A training preset by name: its family and TOML text.
+pub fn preset(name: &str) -> Result<(Family, &'static str), TrainError> {
+    PRESETS
+        .iter()
+        .find(|(_, preset, _)| *preset == name)
+        .map(|&(family, _, text)| {
+            let family = if family == "tabular" {
+                Family::Tabular
+            } else {
+                Family::Dqn
+            };
+            (family, text)
+        })
+        .ok_or_else(|| TrainError::UnknownPreset(name.to_string()))
+}
+
+/// A preset's leading comment, joined into one line.
+pub fn leading_comment(text: &str) -> String {
+    let words: Vec<&str> = text
+        .lines()
+        .map_while(|l| l.strip_prefix('#'))
+        .flat_map(str::split_whitespace)
+        .collect();
+    words.join(" ")
+}
+
+/// What the command line (or a script) said about the configuration.
+#[derive(Debug, Default)]
+pub struct Overrides<'a> {
+    /// `--preset NAME`.
+    pub preset: Option<&'a str>,
+    /// `--config FILE`.
+    pub file: Option<&'a Path>,
+    /// `--protocol paper|lunarlab`, applied over the preset and file.
+    pub protocol: Protocol,
+    /// `--algo NAME`.
+    pub algo: Option<&'a str>,
+    /// `--heuristic off|vanishing|potential`.
+    pub heuristic: Option<&'a str>,
+    /// `--set key=value`, in order.
+    pub sets: &'a [String],
+}
+
+pub(super) fn parse_table(text: &str, origin: &str) -> Result<Table, TrainError> {
+    text.parse::<Table>().map_err(|e| TrainError::Toml {
+        origin: origin.to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// Merges `over` into `base`: tables recursively, other values replaced.
+pub(super) fn merge(base: &mut Table, over: Table) {
+    for (key, value) in over {
+        match (base.get_mut(&key), value) {
+            (Some(Value::Table(into)), Value::Table(from)) => merge(into, from),
+            (_, value) => {
+                base.insert(key, value);
+            }
+        }
+    }
+}
+
+/// Sets the dotted `key` (e.g. `heuristic.decay`) to `value`.
+pub(super) fn set_path(table: &mut Table, key: &str, value: Value) -> Result<(), TrainError> {
+    let bad = |reason: String| TrainError::Set {
+        key: key.to_string(),
+        reason,
+    };
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let last = parts
+        .pop()
+        .filter(|s| !s.is_empty())
+        .ok_or_else(|| bad("empty key".into()))?;
+    let mut at = table;
+    for part in parts {
+        let entry = at
+            .entry(part.to_string())
+            .or_insert_with(|| Value::Table(Table::new()));
+        at = match entry {
+            Value::Table(t) => t,
+            _ => return Err(bad(format!("{part} is not a table"))),
+        };
+    }
+    at.insert(last.to_string(), value);
+    Ok(())
+}
+
+/// Parses `--set key=value`: the value as TOML (`0.5`, `true`, `[64, 64]`,
+/// `"text"`), or as a bare string when it is not TOML (`vanishing`).
+pub(super) fn parse_set(assignment: &str) -> Result<(String, Value), TrainError> {
+    let (key, raw) = assignment.split_once('=').ok_or_else(|| TrainError::Set {
+        key: assignment.to_string(),
+        reason: "expected key=value, e.g. --set learning_rate=1e-3".into(),
+    })?;
+    let raw = raw.trim();
+    let value = format!("v = {raw}")
+        .parse::<Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| Value::String(raw.to_string()));
+    Ok((key.trim().to_string(), value))
+}
+
+/// The configuration the overrides describe, validated by the agent crate
+/// (unknown keys and out-of-range values are refused with the key's name).
+pub fn resolve(o: &Overrides) -> Result<RunConfig, TrainError> {
+    let mut sources = Vec::new();
+    sources.extend(o.preset.map(|p| format!("preset {p}")));
+    sources.extend(o.file.map(|f| f.display().to_string()));
+    if o.protocol != Protocol::Paper {
+        sources.push(format!("--protocol {}", o.protocol.name()));
+    }
+    sources.extend(o.algo.map(|a| format!("--algo {a}")));
+    sources.extend(o.heuristic.map(|h| format!("--heuristic {h}")));
+    sources.extend(o.sets.iter().map(|s| format!("--set {s}")));
+    let origin = if sources.is_empty() {
+        "the configuration (no preset, file or flag given)".to_string()
+    } else {
+        format!("the configuration from {}", sources.join(", "))
+    };
+    let mut table = Table::new();
+    let mut family = None;
+    if let Some(name) = o.preset {
+        let (preset_family, text) = preset(name)?;
+        table = parse_table(text, &format!("preset {name}"))?;
+        family = Some(preset_family);
+    }
+    if let Some(path) = o.file {
+        let text = std::fs::read_to_string(path).map_err(|source| TrainError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        merge(&mut table, parse_table(&text, &path.display().to_string())?);
+    }
+    let protocol_family = match (o.algo, table.get("algorithm")) {
+        (Some(algo), _) => Some(family_of(algo)?),
+        (None, Some(Value::String(name))) => family_of(name).ok(),
+        _ => family,
+    };
+    if let Some(text) = protocol_family.and_then(|f| o.protocol.overrides(f)) {
+        let name = format!("configs/protocols/{}", o.protocol.name());
+        merge(&mut table, parse_table(text, &name)?);
+    }
+    if let Some(algo) = o.algo {
+        let algo_family = family_of(algo)?;
+        if let (Some(preset), Some(f)) = (o.preset, family) {
+            if f != algo_family {
+                return Err(TrainError::PresetFamily {
+                    algo: algo.to_string(),
+                    preset: preset.to_string(),
+                    family: f.name(),
+                });
+            }
+        }
+        table.insert("algorithm".into(), Value::String(algo.into()));
+    }
+    if let Some(mode) = o.heuristic {
+        set_path(&mut table, "heuristic.mode", Value::String(mode.into()))?;
+    }
+    for assignment in o.sets {
+        let (key, value) = parse_set(assignment)?;
+        set_path(&mut table, &key, value)?;
+    }
+    RunConfig::from_table(table, &origin)
+}
