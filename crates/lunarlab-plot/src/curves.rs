@@ -239,7 +239,8 @@ fn draw_band(
     Ok(())
 }
 
-/// The legend in the lower right, where rising curves leave room.
+/// The legend in the lower right, where rising curves leave room. (The
+/// bound `'b: 'a` is plotters': the backend must outlive the chart.)
 fn draw_legend<'b: 'a, 'a>(chart: &mut Chart<'a, 'b>) -> Result<(), String> {
     chart
         .configure_series_labels()
