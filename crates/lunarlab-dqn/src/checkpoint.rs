@@ -35,7 +35,7 @@ use std::fs;
 use std::path::Path;
 
 use lunarlab_env::Env;
-use lunarlab_eval::EpisodeSeeds;
+use lunarlab_episode::EpisodeSeeds;
 use lunarlab_rng::{Generator, Pcg64State};
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};

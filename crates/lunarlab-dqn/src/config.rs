@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use lunarlab_env::{ConfigError, LunarLanderConfig};
-use lunarlab_eval::check_shared_sections;
+use lunarlab_episode::check_shared_sections;
 use lunarlab_shaping::{HeuristicConfig, ShapingMode};
 use serde::{Deserialize, Serialize};
 

@@ -16,7 +16,7 @@
 //!   loadable from TOML and validated with the key's name and allowed range.
 //! * [`DqnLearner`]: the training loop (one episode, top to bottom, in
 //!   [`DqnLearner::train_episode`]) over any `lunarlab_env::Env`, a
-//!   `lunarlab_eval::EpisodeLog` per episode, atomic versioned checkpoints
+//!   `lunarlab_episode::EpisodeLog` per episode, atomic versioned checkpoints
 //!   that resume bit for bit. Budgets, stop rules, run folders and seeds in
 //!   parallel are `lunarlab-train`'s.
 //! * lunarlab's options beyond the paper, each off by default so the

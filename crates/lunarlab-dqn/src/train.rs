@@ -6,7 +6,7 @@
 
 use lunarlab_env::seeds::MAX_RUN_SEED;
 use lunarlab_env::{heuristic_action, Action, Env, Observation};
-use lunarlab_eval::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker};
+use lunarlab_episode::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker};
 use lunarlab_rng::Generator;
 use lunarlab_shaping::{HeuristicValue, Shaping, ShapingMode};
 
@@ -50,7 +50,7 @@ impl<E: Env> DqnLearner<E> {
     /// `MAX_RUN_SEED`), in `env`.
     ///
     /// The agent's stream (weight init, exploration, replay sampling) and
-    /// the episode seeds come from `lunarlab_eval::EpisodeSeeds::for_run`,
+    /// the episode seeds come from `lunarlab_episode::EpisodeSeeds::for_run`,
     /// the rule every trainer shares.
     pub fn new(config: DqnConfig, seed: u64, env: E) -> Result<DqnLearner<E>, DqnError> {
         config.validate()?;

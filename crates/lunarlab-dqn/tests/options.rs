@@ -6,7 +6,7 @@ use lunarlab_dqn::{
     load_weights, save_weights, DqnConfig, DqnLearner, GuideConfig, Head, PrioritizedConfig,
 };
 use lunarlab_env::{heuristic_action, Action, Env, LunarLander, Policy};
-use lunarlab_eval::EpisodeLog;
+use lunarlab_episode::EpisodeLog;
 
 mod common;
 use common::{assert_same_state, lander, trainer};

@@ -6,7 +6,7 @@ use lunarlab_dqn::{
     ReplayBuffer, TargetRule, Transition,
 };
 use lunarlab_env::LunarLander;
-use lunarlab_eval::EpisodeLog;
+use lunarlab_episode::EpisodeLog;
 use lunarlab_rng::Generator;
 use lunarlab_shaping::{HeuristicConfig, ShapingMode};
 
@@ -208,7 +208,7 @@ fn episode_seeds_follow_the_shared_rule_and_seeds_are_bounded() {
     };
     let mut t = trainer(&config, 9);
     let seeds: Vec<u64> = train_to(&mut t, 2).iter().map(|r| r.seed).collect();
-    let (_, mut rule) = lunarlab_eval::EpisodeSeeds::for_run(9);
+    let (_, mut rule) = lunarlab_episode::EpisodeSeeds::for_run(9);
     assert_eq!(seeds, vec![rule.next_seed(), rule.next_seed()]);
     let err = DqnLearner::new(config.clone(), 1 << 32, lander(&config))
         .err()

@@ -11,110 +11,20 @@
 //!   time limit ended it).
 //!
 //! Evaluation episodes use seeds `seed_base + i` with [`EVAL_SEED_BASE`] =
-//! 2^40 by default. Every trainer draws its training episodes' seeds with
-//! [`EpisodeSeeds`], in [0, 2^32), so training and evaluation never share
-//! an episode.
-//!
-//! Training loops share two more pieces here: [`EpisodeLog`], the one row
-//! type of every training log, and [`TrailingMean`], the running mean of
-//! the last N returns behind progress lines, the paper's early stop and
-//! "episodes to 200".
+//! 2^40 by default, apart from every other range
+//! ([`lunarlab_env::seeds`]). What an episode amounts to, and what training
+//! loops share, is `lunarlab-episode`'s.
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-mod log;
-mod sections;
-
-pub use log::{first_reached, EpisodeLog, EpisodeSeeds, EpisodeStart, TrailingMean};
-pub use sections::check_shared_sections;
-
 use lunarlab_env::seeds::EVAL_SEED_BASE;
+use lunarlab_episode::{EpisodeSummary, EpisodeTracker};
 use std::convert::Infallible;
 
-use lunarlab_env::{
-    play, EnvError, Episode, LunarLanderConfig, Pilot, PlayError, Policy, Step, Termination,
-};
+use lunarlab_env::{play, EnvError, Episode, LunarLanderConfig, Pilot, PlayError, Policy};
 use lunarlab_rng::Generator;
 use serde::{Deserialize, Serialize};
-
-/// Score above which an episode counts as a success (gymnasium's "solved").
-pub const SUCCESS_SCORE: f64 = 200.0;
-
-/// What one episode amounted to.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct EpisodeSummary {
-    /// The return: sum of the environment's rewards.
-    pub score: f64,
-    /// Steps taken.
-    pub length: u32,
-    /// Steps in which any engine fired (the paper's fuel).
-    pub fuel: u32,
-    /// Steps in which the main engine fired.
-    pub main_engine_steps: u32,
-    /// Steps in which a side engine fired.
-    pub side_engine_steps: u32,
-    /// Reward of the last step.
-    pub terminal_reward: f64,
-    /// Why the episode terminated, if it did.
-    #[serde(with = "termination_name")]
-    pub termination: Option<Termination>,
-    /// Whether the time limit ended it.
-    pub truncated: bool,
-}
-
-impl EpisodeSummary {
-    /// Return above 200.
-    pub fn success(&self) -> bool {
-        self.score > SUCCESS_SCORE
-    }
-}
-
-/// Adds up an episode step by step; training loops use it for their logs.
-#[derive(Debug, Clone, Default)]
-pub struct EpisodeTracker {
-    score: f64,
-    length: u32,
-    fuel: u32,
-    main_engine_steps: u32,
-    side_engine_steps: u32,
-    terminal_reward: f64,
-    termination: Option<Termination>,
-    truncated: bool,
-}
-
-impl EpisodeTracker {
-    /// An empty episode.
-    pub fn new() -> EpisodeTracker {
-        EpisodeTracker::default()
-    }
-
-    /// Counts one step.
-    pub fn record(&mut self, step: &Step) {
-        self.score += step.reward;
-        self.length += 1;
-        self.fuel += u32::from(step.fired_engine());
-        self.main_engine_steps += u32::from(step.main_power > 0.0);
-        self.side_engine_steps += u32::from(step.side_power > 0.0);
-        self.terminal_reward = step.reward;
-        self.termination = step.termination;
-        self.truncated = step.truncated;
-    }
-
-    /// The episode so far.
-    pub fn finish(&self) -> EpisodeSummary {
-        EpisodeSummary {
-            score: self.score,
-            length: self.length,
-            fuel: self.fuel,
-            main_engine_steps: self.main_engine_steps,
-            side_engine_steps: self.side_engine_steps,
-            terminal_reward: self.terminal_reward,
-            termination: self.termination,
-            truncated: self.truncated,
-        }
-    }
-}
 
 /// A mean and a standard deviation (population, ddof = 0, as numpy's default).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -392,38 +302,11 @@ fn percentile_interval(values: &mut [f64]) -> (f64, f64) {
     (at(0.025), at(0.975))
 }
 
-/// Serialises a termination as "crashed", "out_of_bounds", "rested" or null.
-mod termination_name {
-    use lunarlab_env::Termination;
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
-
-    pub fn serialize<S: Serializer>(t: &Option<Termination>, s: S) -> Result<S::Ok, S::Error> {
-        t.map(|t| match t {
-            Termination::Crashed => "crashed",
-            Termination::OutOfBounds => "out_of_bounds",
-            Termination::Rested => "rested",
-        })
-        .serialize(s)
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Termination>, D::Error> {
-        let name: Option<String> = Option::deserialize(d)?;
-        name.map(|n| match n.as_str() {
-            "crashed" => Ok(Termination::Crashed),
-            "out_of_bounds" => Ok(Termination::OutOfBounds),
-            "rested" => Ok(Termination::Rested),
-            other => Err(serde::de::Error::custom(format!(
-                "unknown termination {other:?}"
-            ))),
-        })
-        .transpose()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use lunarlab_env::BaselinePolicy;
+    use lunarlab_env::Termination;
 
     #[test]
     fn iqm_drops_a_quarter_at_each_end() {

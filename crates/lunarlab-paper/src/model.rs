@@ -1,7 +1,8 @@
 //! What the report is made of: every experiment's [`Outcome`] gathered in a
 //! [`Reproduction`], and the paper's four [`Metric`]s aggregated across seeds.
 
-use lunarlab_eval::{across_seeds, Aggregate, EpisodeLog, Evaluation, PaperMetrics};
+use lunarlab_episode::EpisodeLog;
+use lunarlab_eval::{across_seeds, Aggregate, Evaluation, PaperMetrics};
 use lunarlab_plot::QSurface;
 use lunarlab_runs::{SeedResult, ValidationRow};
 use lunarlab_train::{Protocol, Run, RunConfig};

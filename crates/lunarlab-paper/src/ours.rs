@@ -6,7 +6,8 @@
 use std::path::Path;
 
 use lunarlab_env::Termination;
-use lunarlab_eval::{Aggregate, EpisodeSummary};
+use lunarlab_episode::EpisodeSummary;
+use lunarlab_eval::Aggregate;
 use lunarlab_plot::{learning_curves, Smoothing};
 use lunarlab_report::{Block, Cell, Claim, Section, Table, Verdict};
 use lunarlab_runs::ValidationRow;

@@ -6,7 +6,7 @@
 //!   run.toml            manifest: folder format, algorithm, seeds, lunarlab version, git commit, command
 //!   config.toml         the fully resolved configuration (`lunarlab_train::RunConfig`)
 //!   seed-0/
-//!     episodes.csv      per-episode training log (`lunarlab_eval::EpisodeLog` rows)
+//!     episodes.csv      per-episode training log (`lunarlab_episode::EpisodeLog` rows)
 //!     episodes.jsonl    the same, one JSON object per line
 //!     validation.csv    greedy validation checks during training, if any (and .jsonl)
 //!     best.safetensors  the best-validated network (DQN; tabular: best.bin)

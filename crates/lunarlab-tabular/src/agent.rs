@@ -30,7 +30,7 @@
 //!   `r_t` when it computes a target or a return, with the heuristic's weight
 //!   for the current episode; the log's `score` is the environment's own
 //!   return, unshaped.
-//! * **Seeds.** Training episode seeds come from `lunarlab_eval::EpisodeSeeds`,
+//! * **Seeds.** Training episode seeds come from `lunarlab_episode::EpisodeSeeds`,
 //!   the rule every trainer shares (numpy `integers(0, 2^32)` from the run
 //!   seed's second child stream; exploration draws from the first), so they
 //!   never meet the evaluation seeds (`2^40 + i`), and a checkpoint (which
@@ -40,7 +40,7 @@
 use ahash::AHashMap;
 use lunarlab_env::seeds::MAX_RUN_SEED;
 use lunarlab_env::{Action, Env, Observation, ACTIONS};
-use lunarlab_eval::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker};
+use lunarlab_episode::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker};
 use lunarlab_rng::Generator;
 use lunarlab_shaping::Shaping;
 

@@ -9,7 +9,7 @@
 use std::path::Path;
 
 use lunarlab_env::{ConfigError, LunarLanderConfig};
-use lunarlab_eval::check_shared_sections;
+use lunarlab_episode::check_shared_sections;
 use lunarlab_shaping::HeuristicConfig;
 use serde::{Deserialize, Serialize};
 

@@ -9,7 +9,7 @@
 //! * [`TabularConfig`]: every hyperparameter, from TOML, validated.
 //! * [`TabularLearner`]: one training episode at a time, over any
 //!   `lunarlab_env::Env` (Lunar Lander in any configuration, or the small
-//!   MDPs the tests solve exactly), logging a `lunarlab_eval::EpisodeLog`
+//!   MDPs the tests solve exactly), logging a `lunarlab_episode::EpisodeLog`
 //!   per episode, with bit-exact [`Checkpoint`]s.
 //! * [`AgentPolicy`]: the trained agent as a `lunarlab_env::Policy`, for the
 //!   paper's metrics at any evaluation epsilon.

@@ -6,9 +6,9 @@
 use lunarlab_env::seeds::{EVAL_SEED_BASE, MAX_RUN_SEED, VALIDATION_SEED_BASE};
 use std::path::{Path, PathBuf};
 
+use lunarlab_episode::{first_reached, EpisodeLog, TrailingMean};
 use lunarlab_eval::{
-    evaluate, evaluate_while, first_reached, EpisodeLog, EvalConfig, Evaluation, MetricsAcross,
-    PaperMetrics, TrailingMean,
+    evaluate, evaluate_while, EvalConfig, Evaluation, MetricsAcross, PaperMetrics,
 };
 use lunarlab_runs::{
     FileLock, Manifest, RunDir, SeedResult, ValidationRow, CONFIG, MANIFEST, RESULT, RUN_FORMAT,

@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use lunarlab_env::{Env, LunarLander, Observation, Policy, ACTIONS};
-use lunarlab_eval::EpisodeLog;
+use lunarlab_episode::EpisodeLog;
 use lunarlab_tabular::QFunction;
 
 use crate::{AgentConfig, TrainError};

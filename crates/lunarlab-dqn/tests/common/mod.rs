@@ -3,7 +3,7 @@
 
 use lunarlab_dqn::{DqnConfig, DqnLearner};
 use lunarlab_env::LunarLander;
-use lunarlab_eval::EpisodeLog;
+use lunarlab_episode::EpisodeLog;
 
 pub fn lander(config: &DqnConfig) -> LunarLander {
     LunarLander::new(config.env).unwrap()

@@ -5,7 +5,7 @@
 #![allow(dead_code)]
 
 use lunarlab_env::{Action, Env, EnvError, Observation, Step, ACTIONS};
-use lunarlab_eval::EpisodeLog;
+use lunarlab_episode::EpisodeLog;
 use lunarlab_rng::Generator;
 use lunarlab_tabular::TabularLearner;
 
