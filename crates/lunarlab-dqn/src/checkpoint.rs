@@ -30,14 +30,15 @@
 //! Files are written to `<path>.tmp`, synced, then renamed over `path`, so a
 //! crash leaves either the old file or the new one.
 
+mod encoding;
+
 use std::collections::{BTreeMap, HashMap};
-use std::fs;
 use std::path::Path;
 
 use lunarlab_env::Env;
 use lunarlab_eval::EpisodeSeeds;
 use lunarlab_rng::{Generator, Pcg64State};
-use safetensors::tensor::{Dtype, SafeTensors, TensorView};
+use safetensors::tensor::{Dtype, SafeTensors};
 use serde::{Deserialize, Serialize};
 
 use crate::agent::DqnAgent;
@@ -46,6 +47,9 @@ use crate::priority::SumTree;
 use crate::replay::{ReplayBuffer, ReplayParts};
 use crate::train::DqnLearner;
 use crate::{DqnConfig, DqnError, Head};
+use encoding::{
+    bad, checksum, f32s, le_bytes, parse_safetensors, read, serialize, u8s, write_atomic,
+};
 
 /// The `format` metadata value of a checkpoint.
 pub const CHECKPOINT_FORMAT: &str = "lunarlab-dqn-checkpoint";
@@ -187,135 +191,6 @@ impl RngState {
     }
 }
 
-fn bad(path: &Path, reason: impl Into<String>) -> DqnError {
-    DqnError::Checkpoint {
-        path: path.to_path_buf(),
-        reason: reason.into(),
-    }
-}
-
-fn fnv1a(hash: u64, bytes: &[u8]) -> u64 {
-    bytes.iter().fold(hash, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
-    })
-}
-
-fn checksum<'a>(tensors: impl Iterator<Item = &'a [u8]>) -> u64 {
-    tensors.fold(0xcbf2_9ce4_8422_2325, fnv1a)
-}
-
-/// Writes `bytes` to `path` atomically (through `lunarlab-io`), creating
-/// its folder if needed.
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DqnError> {
-    let io = |source| DqnError::Io {
-        action: "cannot write",
-        path: path.to_path_buf(),
-        source,
-    };
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        fs::create_dir_all(dir).map_err(io)?;
-    }
-    lunarlab_io::write_atomic(path, bytes).map_err(io)
-}
-
-fn serialize(
-    tensors: &BTreeMap<&str, (Dtype, Vec<usize>, &[u8])>,
-    metadata: HashMap<String, String>,
-) -> Vec<u8> {
-    let views = tensors.iter().map(|(name, (dtype, shape, data))| {
-        let view = TensorView::new(*dtype, shape.clone(), data).expect("shape matches data");
-        (name.to_string(), view)
-    });
-    let bytes =
-        safetensors::tensor::serialize(views, &Some(metadata)).expect("valid tensors serialise");
-    canonical_header(bytes)
-}
-
-/// Rewrites a safetensors file's JSON header with its keys sorted.
-///
-/// `safetensors` takes the metadata as a `HashMap`, whose iteration order
-/// changes from process to process, so the same weights would give
-/// different bytes; sorting the header (serde_json's map is ordered) makes
-/// the same state give the same file, bit for bit. The header stays padded
-/// with spaces to a multiple of 8 bytes, as the format requires.
-fn canonical_header(bytes: Vec<u8>) -> Vec<u8> {
-    let len = u64::from_le_bytes(bytes[..8].try_into().expect("an 8-byte length")) as usize;
-    let header: serde_json::Value =
-        serde_json::from_slice(&bytes[8..8 + len]).expect("safetensors writes JSON");
-    let mut json = serde_json::to_vec(&header).expect("JSON serialises");
-    while !json.len().is_multiple_of(8) {
-        json.push(b' ');
-    }
-    let mut out = Vec::with_capacity(8 + json.len() + bytes.len() - 8 - len);
-    out.extend_from_slice(&(json.len() as u64).to_le_bytes());
-    out.extend_from_slice(&json);
-    out.extend_from_slice(&bytes[8 + len..]);
-    out
-}
-
-/// Parses a safetensors file, saying "truncated or corrupt" when it is not one.
-fn parse_safetensors<'a>(path: &Path, bytes: &'a [u8]) -> Result<SafeTensors<'a>, DqnError> {
-    SafeTensors::deserialize(bytes).map_err(|e| {
-        bad(
-            path,
-            format!("not a complete safetensors file (truncated or corrupt?): {e}"),
-        )
-    })
-}
-
-fn read(path: &Path) -> Result<Vec<u8>, DqnError> {
-    fs::read(path).map_err(|source| DqnError::Io {
-        action: "cannot read",
-        path: path.to_path_buf(),
-        source,
-    })
-}
-
-fn f32s(path: &Path, st: &SafeTensors, name: &str, len: usize) -> Result<Vec<f32>, DqnError> {
-    let t = st
-        .tensor(name)
-        .map_err(|e| bad(path, format!("tensor {name}: {e}")))?;
-    if t.dtype() != Dtype::F32 || t.data().len() != len * 4 {
-        return Err(bad(
-            path,
-            format!(
-                "tensor {name} is {:?} {:?}, expected F32 with {len} values",
-                t.dtype(),
-                t.shape()
-            ),
-        ));
-    }
-    Ok(t.data()
-        .chunks_exact(4)
-        .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")))
-        .collect())
-}
-
-fn u8s(path: &Path, st: &SafeTensors, name: &str, len: usize) -> Result<Vec<u8>, DqnError> {
-    let t = st
-        .tensor(name)
-        .map_err(|e| bad(path, format!("tensor {name}: {e}")))?;
-    if t.dtype() != Dtype::U8 || t.data().len() != len {
-        return Err(bad(
-            path,
-            format!(
-                "tensor {name} is {:?} {:?}, expected U8 with {len} values",
-                t.dtype(),
-                t.shape()
-            ),
-        ));
-    }
-    Ok(t.data().to_vec())
-}
-
-fn le_bytes(values: &[f32]) -> Vec<u8> {
-    if cfg!(target_endian = "little") {
-        bytemuck::cast_slice(values).to_vec()
-    } else {
-        values.iter().flat_map(|v| v.to_le_bytes()).collect()
-    }
-}
-
 impl<E: Env> DqnLearner<E> {
     /// Writes a checkpoint of the whole run to `path` (atomically).
     pub fn save_checkpoint(&self, path: &Path) -> Result<(), DqnError> {
@@ -410,6 +285,9 @@ impl<E: Env> DqnLearner<E> {
         DqnLearner::resume_checked(path, Some(expected), env)
     }
 
+    /// Reads, checks and restores a checkpoint, in the order its parts
+    /// depend on each other: the file and its state, the networks and
+    /// Adam, the random streams, then the buffers of the assembled run.
     fn resume_checked(
         path: &Path,
         expected: Option<&DqnConfig>,
@@ -417,42 +295,131 @@ impl<E: Env> DqnLearner<E> {
     ) -> Result<DqnLearner<E>, DqnError> {
         let bytes = read(path)?;
         let st = parse_safetensors(path, &bytes)?;
-        let (_, meta) = SafeTensors::read_metadata(&bytes).map_err(|e| bad(path, e.to_string()))?;
-        let meta = meta.metadata().clone().unwrap_or_default();
-        let get = |k: &str| {
-            meta.get(k)
-                .ok_or_else(|| bad(path, format!("metadata has no `{k}`")))
+        let state = read_state(path, &bytes, &st)?;
+        state.check_config(path, expected)?;
+        let agent = restore_agent(path, &st, &state)?;
+        let streams = (
+            Generator::from_state(state.rng.parse(path)?),
+            EpisodeSeeds::from_state(state.episode_seeds.parse(path)?),
+        );
+        let n_step = state.config.n_step > 1;
+        let counts = (state.replay_len, state.replay_next);
+        let cap = state.config.replay_capacity;
+        let replay = restore_buffer(path, &st, ("replay", "replay"), cap, counts, n_step)?;
+
+        let mut trainer = DqnLearner::assemble(state.config, state.seed, agent, streams, env)?;
+        trainer.replay = replay;
+        trainer.restore_demos(path, &st, state.demos, n_step)?;
+        trainer.restore_priorities(path, &st, state.max_priority)?;
+        trainer.jumpstart_stage = state.jumpstart_stage;
+        trainer.episodes_done = state.episodes_done;
+        trainer.env_steps = state.env_steps;
+        trainer.updates = state.updates;
+        Ok(trainer)
+    }
+
+    /// Refills the demonstrations `assemble` made room for (with
+    /// `guide.demo_episodes > 0`) from the `demos.*` tensors.
+    fn restore_demos(
+        &mut self,
+        path: &Path,
+        st: &SafeTensors,
+        counts: Option<(usize, usize)>,
+        n_step: bool,
+    ) -> Result<(), DqnError> {
+        if let Some(demos) = &mut self.demos {
+            let counts = counts.ok_or_else(|| bad(path, "state has no `demos`"))?;
+            *demos = restore_buffer(
+                path,
+                st,
+                ("demos", "demonstration"),
+                demos.capacity(),
+                counts,
+                n_step,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Restores the sum tree and the largest priority under
+    /// `[prioritized]` from the `priorities` tensor (F64, one per slot).
+    fn restore_priorities(
+        &mut self,
+        path: &Path,
+        st: &SafeTensors,
+        max_priority: Option<f64>,
+    ) -> Result<(), DqnError> {
+        let cap = self.config.replay_capacity;
+        let Some(p) = &mut self.prioritized else {
+            return Ok(());
         };
-        if get("format")? != CHECKPOINT_FORMAT {
+        let t = st
+            .tensor("priorities")
+            .map_err(|e| bad(path, format!("tensor priorities: {e}")))?;
+        if t.dtype() != Dtype::F64 || t.data().len() != cap * 8 {
             return Err(bad(
                 path,
-                format!("format is `{}`, not a DQN checkpoint", get("format")?),
+                format!("tensor priorities is not F64 with {cap} values"),
             ));
         }
-        if get("version")? != &CHECKPOINT_VERSION.to_string() {
-            return Err(bad(
-                path,
-                format!(
-                    "format version {} (this build reads version {CHECKPOINT_VERSION})",
-                    get("version")?
-                ),
-            ));
-        }
-        let mut names: Vec<&String> = st.names();
-        names.sort();
-        let tensors: Vec<&[u8]> = names
-            .iter()
-            .map(|n| st.tensor(n).map(|t| t.data()))
-            .collect::<Result<_, _>>()
-            .map_err(|e| bad(path, e.to_string()))?;
-        if &format!("{:016x}", checksum(tensors.into_iter())) != get("checksum")? {
-            return Err(bad(path, "checksum mismatch: the file is corrupt"));
-        }
-        let state: State =
-            serde_json::from_str(get("state")?).map_err(|e| bad(path, format!("state: {e}")))?;
-        state.config.validate()?;
-        let sizes = state.config.layer_sizes();
-        if sizes != state.layer_sizes {
+        let leaves: Vec<f64> = t
+            .data()
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .collect();
+        p.tree = SumTree::from_priorities(&leaves);
+        p.max_priority = max_priority.ok_or_else(|| bad(path, "state has no `max_priority`"))?;
+        Ok(())
+    }
+}
+
+/// Checks that `bytes` are a DQN checkpoint of this build's version whose
+/// tensors match its checksum, then parses its state: a file from another
+/// tool or version, or a damaged one, is refused before anything is built
+/// from it.
+fn read_state(path: &Path, bytes: &[u8], st: &SafeTensors) -> Result<State, DqnError> {
+    let (_, meta) = SafeTensors::read_metadata(bytes).map_err(|e| bad(path, e.to_string()))?;
+    let meta = meta.metadata().clone().unwrap_or_default();
+    let get = |k: &str| {
+        meta.get(k)
+            .ok_or_else(|| bad(path, format!("metadata has no `{k}`")))
+    };
+    if get("format")? != CHECKPOINT_FORMAT {
+        return Err(bad(
+            path,
+            format!("format is `{}`, not a DQN checkpoint", get("format")?),
+        ));
+    }
+    if get("version")? != &CHECKPOINT_VERSION.to_string() {
+        return Err(bad(
+            path,
+            format!(
+                "format version {} (this build reads version {CHECKPOINT_VERSION})",
+                get("version")?
+            ),
+        ));
+    }
+    let mut names: Vec<&String> = st.names();
+    names.sort();
+    let tensors: Vec<&[u8]> = names
+        .iter()
+        .map(|n| st.tensor(n).map(|t| t.data()))
+        .collect::<Result<_, _>>()
+        .map_err(|e| bad(path, e.to_string()))?;
+    if &format!("{:016x}", checksum(tensors.into_iter())) != get("checksum")? {
+        return Err(bad(path, "checksum mismatch: the file is corrupt"));
+    }
+    serde_json::from_str(get("state")?).map_err(|e| bad(path, format!("state: {e}")))
+}
+
+impl State {
+    /// Checks the stored config is valid and agrees with the stored layer
+    /// sizes, and, when the caller expects one, that it is that config: a
+    /// run resumed with other settings would not be the run it claims.
+    fn check_config(&self, path: &Path, expected: Option<&DqnConfig>) -> Result<(), DqnError> {
+        self.config.validate()?;
+        let sizes = self.config.layer_sizes();
+        if sizes != self.layer_sizes {
             return Err(bad(path, "layer sizes disagree with the stored config"));
         }
         if let Some(expected) = expected {
@@ -464,74 +431,49 @@ impl<E: Env> DqnLearner<E> {
                     expected.layer_sizes()
                 )));
             }
-            if *expected != state.config {
+            if *expected != self.config {
                 return Err(bad(
                     path,
                     "it was written with another configuration than this run's",
                 ));
             }
         }
-
-        let mut online = Mlp::zeros(&sizes)?;
-        let n = online.params().len();
-        online
-            .params_mut()
-            .copy_from_slice(&f32s(path, &st, "online", n)?);
-        let mut agent = DqnAgent::from_network(&state.config, online);
-        agent
-            .target
-            .params_mut()
-            .copy_from_slice(&f32s(path, &st, "target", n)?);
-        agent.adam.m = f32s(path, &st, "adam.m", n)?;
-        agent.adam.v = f32s(path, &st, "adam.v", n)?;
-        agent.adam.t = state.adam_t;
-
-        let rng = Generator::from_state(state.rng.parse(path)?);
-        let episode_seeds = EpisodeSeeds::from_state(state.episode_seeds.parse(path)?);
-
-        let cap = state.config.replay_capacity;
-        let n_step = state.config.n_step > 1;
-        let parts = buffer_parts(path, &st, "replay", cap, n_step)?;
-        let replay = ReplayBuffer::from_parts(cap, state.replay_len, state.replay_next, parts)
-            .ok_or_else(|| bad(path, "replay buffer counters are inconsistent"))?;
-        let (demo_counts, max_priority) = (state.demos, state.max_priority);
-        let jumpstart_stage = state.jumpstart_stage;
-
-        let mut trainer =
-            DqnLearner::assemble(state.config, state.seed, agent, (rng, episode_seeds), env)?;
-        trainer.replay = replay;
-        if let Some(demos) = &mut trainer.demos {
-            let (len, next) = demo_counts.ok_or_else(|| bad(path, "state has no `demos`"))?;
-            let cap = demos.capacity();
-            let parts = buffer_parts(path, &st, "demos", cap, n_step)?;
-            *demos = ReplayBuffer::from_parts(cap, len, next, parts)
-                .ok_or_else(|| bad(path, "demonstration buffer counters are inconsistent"))?;
-        }
-        if let Some(p) = &mut trainer.prioritized {
-            let t = st
-                .tensor("priorities")
-                .map_err(|e| bad(path, format!("tensor priorities: {e}")))?;
-            if t.dtype() != Dtype::F64 || t.data().len() != cap * 8 {
-                return Err(bad(
-                    path,
-                    format!("tensor priorities is not F64 with {cap} values"),
-                ));
-            }
-            let leaves: Vec<f64> = t
-                .data()
-                .chunks_exact(8)
-                .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
-                .collect();
-            p.tree = SumTree::from_priorities(&leaves);
-            p.max_priority =
-                max_priority.ok_or_else(|| bad(path, "state has no `max_priority`"))?;
-        }
-        trainer.jumpstart_stage = jumpstart_stage;
-        trainer.episodes_done = state.episodes_done;
-        trainer.env_steps = state.env_steps;
-        trainer.updates = state.updates;
-        Ok(trainer)
+        Ok(())
     }
+}
+
+/// The agent as saved: online and target weights, Adam's moments and step.
+fn restore_agent(path: &Path, st: &SafeTensors, state: &State) -> Result<DqnAgent, DqnError> {
+    let mut online = Mlp::zeros(&state.layer_sizes)?;
+    let n = online.params().len();
+    online
+        .params_mut()
+        .copy_from_slice(&f32s(path, st, "online", n)?);
+    let mut agent = DqnAgent::from_network(&state.config, online);
+    agent
+        .target
+        .params_mut()
+        .copy_from_slice(&f32s(path, st, "target", n)?);
+    agent.adam.m = f32s(path, st, "adam.m", n)?;
+    agent.adam.v = f32s(path, st, "adam.v", n)?;
+    agent.adam.t = state.adam_t;
+    Ok(agent)
+}
+
+/// A buffer of `cap` slots from the columns under `prefix`, with its
+/// `(len, next)` counters; counters that do not fit the capacity mean a
+/// damaged state, reported as `what` buffer's.
+fn restore_buffer(
+    path: &Path,
+    st: &SafeTensors,
+    (prefix, what): (&str, &str),
+    cap: usize,
+    (len, next): (usize, usize),
+    steps: bool,
+) -> Result<ReplayBuffer, DqnError> {
+    let parts = buffer_parts(path, st, prefix, cap, steps)?;
+    ReplayBuffer::from_parts(cap, len, next, parts)
+        .ok_or_else(|| bad(path, format!("{what} buffer counters are inconsistent")))
 }
 
 /// The tensors of a weights file: the network's layers, with a dueling

@@ -395,8 +395,17 @@ impl DqnConfig {
         self.validate_extensions()
     }
 
-    /// Checks lunarlab's additions: `n_step`, `[prioritized]`, `[guide]`.
+    /// Checks lunarlab's additions: `n_step`, `[prioritized]`, `[guide]`,
+    /// in that order, so a config with several mistakes always reports the
+    /// same one first.
     fn validate_extensions(&self) -> Result<(), DqnError> {
+        self.validate_n_step()?;
+        self.validate_prioritized()?;
+        self.validate_guide()
+    }
+
+    /// `n_step`: short, and only on unshaped rewards.
+    fn validate_n_step(&self) -> Result<(), DqnError> {
         check(
             (1..=10).contains(&self.n_step),
             "n_step",
@@ -408,7 +417,12 @@ impl DqnConfig {
             "n_step",
             self.n_step,
             "1 when [heuristic] is on (the heuristic shapes one-step rewards)",
-        )?;
+        )
+    }
+
+    /// `[prioritized]`: the exponents, the annealing horizon and the floor
+    /// added to every priority.
+    fn validate_prioritized(&self) -> Result<(), DqnError> {
         let p = &self.prioritized;
         check(
             (0.0..=1.0).contains(&p.alpha),
@@ -433,7 +447,13 @@ impl DqnConfig {
             "prioritized.epsilon",
             p.epsilon,
             "in (0, 1]",
-        )?;
+        )
+    }
+
+    /// `[guide]`: demonstrations, the large-margin loss, guided exploration
+    /// and the jump-start curriculum, and a discrete environment for the
+    /// controller to fly.
+    fn validate_guide(&self) -> Result<(), DqnError> {
         let g = &self.guide;
         check(
             g.demo_episodes <= 1000,

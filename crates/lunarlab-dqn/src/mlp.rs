@@ -284,99 +284,69 @@ impl Mlp {
         grads: &mut [f32],
         pool: Option<&SpinPool>,
     ) {
-        let batch = ws.batch;
-        assert_eq!(d_output.len(), batch * self.outputs(), "d_output length");
+        assert_eq!(d_output.len(), ws.batch * self.outputs(), "d_output length");
         assert_eq!(grads.len(), self.params.len(), "grads length");
         let last = self.layers.len() - 1;
         ws.deltas[last][..d_output.len()].copy_from_slice(d_output);
         for l in (0..self.layers.len()).rev() {
-            let layer = self.layers[l];
-            let (lower, upper) = ws.deltas.split_at_mut(l);
-            let dz = &upper[0][..batch * layer.fan_out];
-            let a_prev = &ws.acts[l][..batch * layer.fan_in];
-            // dW = A_prev^T dZ
-            let (gw, gb) = grads[layer.w..layer.b + layer.fan_out].split_at_mut(layer.b - layer.w);
-            let weights = Gemm {
-                m: layer.fan_in,
-                k: batch,
-                n: layer.fan_out,
-                a: a_prev,
-                rsa: 1,
-                csa: layer.fan_in,
-                b: dz,
-                b_layout: BLayout::Rows,
-                epilogue: Epilogue::None,
-            };
-            let inputs = (l > 0).then(|| Gemm {
-                m: batch,
-                k: layer.fan_out,
-                n: layer.fan_in,
-                a: dz,
-                rsa: layer.fan_out,
-                csa: 1,
-                b: &self.params[layer.w..layer.b],
-                b_layout: BLayout::Transposed,
-                epilogue: Epilogue::Gate(a_prev),
-            });
-            let dz_prev = match l {
-                0 => None,
-                _ => Some(&mut lower[l - 1][..batch * layer.fan_in]),
-            };
-            let Some(pool) = pool.filter(|p| p.shares() > 1) else {
-                weights.run(gw);
-                bias_grad(gb, dz, layer.fan_out);
-                if let (Some(inputs), Some(dz_prev)) = (inputs, dz_prev) {
-                    inputs.run(dz_prev);
-                }
-                continue;
-            };
-            // Share s computes rows I_s of dW (all of the batch, in order)
-            // and rows R_s of dZ_prev (its own rows of the forward pass);
-            // share 0 also the bias gradient.
-            let shares = pool.shares();
-            let weight_rows = split_rows(gw, layer.fan_out, layer.fan_in, shares);
-            let input_rows = match dz_prev {
-                Some(dz_prev) => split_rows(dz_prev, layer.fan_in, batch, shares)
-                    .into_iter()
-                    .map(Some)
-                    .collect(),
-                None => (0..shares).map(|_| None).collect::<Vec<_>>(),
-            };
-            let mut gb = Some(gb);
-            let work: Vec<Mutex<_>> = weight_rows
-                .into_iter()
-                .zip(input_rows)
-                .enumerate()
-                .map(|(s, (w, i))| Mutex::new((w, i, if s == 0 { gb.take() } else { None })))
-                .collect();
-            crate::denormal::run_shares(pool, &|share| {
-                let Some(work) = work.get(share) else { return };
-                let mut work = work.lock().unwrap_or_else(|e| e.into_inner());
-                let ((w_rows, gw_part), input_part, gb) = &mut *work;
-                if w_rows.start < w_rows.end {
-                    Gemm {
-                        m: w_rows.len(),
-                        a: &a_prev[w_rows.start..],
-                        ..weights
-                    }
-                    .run(gw_part);
-                }
-                if let Some(gb) = gb {
-                    bias_grad(gb, dz, layer.fan_out);
-                }
-                if let (Some(inputs), Some((rows, dz_part))) = (inputs, input_part) {
-                    if rows.start < rows.end {
-                        let gate = &a_prev[rows.start * layer.fan_in..rows.end * layer.fan_in];
-                        Gemm {
-                            m: rows.len(),
-                            a: &dz[rows.start * layer.fan_out..rows.end * layer.fan_out],
-                            epilogue: Epilogue::Gate(gate),
-                            ..inputs
-                        }
-                        .run(dz_part);
-                    }
-                }
-            });
+            let step = self.layer_backward(l, ws, grads);
+            match pool.filter(|p| p.shares() > 1) {
+                Some(pool) => step.run_on(pool),
+                None => step.run(),
+            }
+        }
+    }
+
+    /// Layer `l`'s step of the backward pass: its two products over the
+    /// deltas of the layer above, and the slices they write.
+    fn layer_backward<'a>(
+        &'a self,
+        l: usize,
+        ws: &'a mut Workspace,
+        grads: &'a mut [f32],
+    ) -> LayerBackward<'a> {
+        let batch = ws.batch;
+        let layer = self.layers[l];
+        let (lower, upper) = ws.deltas.split_at_mut(l);
+        let dz = &upper[0][..batch * layer.fan_out];
+        let a_prev = &ws.acts[l][..batch * layer.fan_in];
+        let (gw, gb) = grads[layer.w..layer.b + layer.fan_out].split_at_mut(layer.b - layer.w);
+        let weights = Gemm {
+            m: layer.fan_in,
+            k: batch,
+            n: layer.fan_out,
+            a: a_prev,
+            rsa: 1,
+            csa: layer.fan_in,
+            b: dz,
+            b_layout: BLayout::Rows,
+            epilogue: Epilogue::None,
+        };
+        let inputs = (l > 0).then(|| Gemm {
+            m: batch,
+            k: layer.fan_out,
+            n: layer.fan_in,
+            a: dz,
+            rsa: layer.fan_out,
+            csa: 1,
+            b: &self.params[layer.w..layer.b],
+            b_layout: BLayout::Transposed,
+            epilogue: Epilogue::Gate(a_prev),
+        });
+        let dz_prev = match l {
+            0 => None,
+            _ => Some(&mut lower[l - 1][..batch * layer.fan_in]),
+        };
+        LayerBackward {
+            layer,
+            batch,
+            a_prev,
+            dz,
+            weights,
+            inputs,
+            gw,
+            gb,
+            dz_prev,
         }
     }
 
@@ -390,6 +360,101 @@ impl Mlp {
         }
         self.params.copy_from_slice(&other.params);
         Ok(())
+    }
+}
+
+/// One layer's share of [`Mlp::backward_on`], built by
+/// [`Mlp::layer_backward`]: kept as one value so the one-thread and the
+/// pooled paths run exactly the same products on the same slices.
+struct LayerBackward<'a> {
+    layer: Layer,
+    batch: usize,
+    /// The layer's input from the forward pass, `A_{l-1}`.
+    a_prev: &'a [f32],
+    /// dL/dZ of this layer.
+    dz: &'a [f32],
+    /// `dW = A_{l-1}^T dZ`, into `gw`.
+    weights: Gemm<'a>,
+    /// `dZ_{l-1} = (dZ W^T) * [A_{l-1} > 0]`, into `dz_prev`; none at the
+    /// first layer, whose input is the observation.
+    inputs: Option<Gemm<'a>>,
+    gw: &'a mut [f32],
+    gb: &'a mut [f32],
+    dz_prev: Option<&'a mut [f32]>,
+}
+
+impl LayerBackward<'_> {
+    /// The weight gradient, the bias gradient, then the delta below, on
+    /// this thread.
+    fn run(self) {
+        self.weights.run(self.gw);
+        bias_grad(self.gb, self.dz, self.layer.fan_out);
+        if let (Some(inputs), Some(dz_prev)) = (self.inputs, self.dz_prev) {
+            inputs.run(dz_prev);
+        }
+    }
+
+    /// The same products split across `pool`'s shares: share `s` computes
+    /// rows `I_s` of dW (all of the batch, in order) and rows `R_s` of
+    /// dZ_prev (its own rows of the forward pass); share 0 also the bias
+    /// gradient. Every output element is computed by one share with the
+    /// same operations as in [`LayerBackward::run`], so the bits match.
+    fn run_on(self, pool: &SpinPool) {
+        let LayerBackward {
+            layer,
+            batch,
+            a_prev,
+            dz,
+            weights,
+            inputs,
+            gw,
+            gb,
+            dz_prev,
+        } = self;
+        let shares = pool.shares();
+        let weight_rows = split_rows(gw, layer.fan_out, layer.fan_in, shares);
+        let input_rows = match dz_prev {
+            Some(dz_prev) => split_rows(dz_prev, layer.fan_in, batch, shares)
+                .into_iter()
+                .map(Some)
+                .collect(),
+            None => (0..shares).map(|_| None).collect::<Vec<_>>(),
+        };
+        let mut gb = Some(gb);
+        let work: Vec<Mutex<_>> = weight_rows
+            .into_iter()
+            .zip(input_rows)
+            .enumerate()
+            .map(|(s, (w, i))| Mutex::new((w, i, if s == 0 { gb.take() } else { None })))
+            .collect();
+        crate::denormal::run_shares(pool, &|share| {
+            let Some(work) = work.get(share) else { return };
+            let mut work = work.lock().unwrap_or_else(|e| e.into_inner());
+            let ((w_rows, gw_part), input_part, gb) = &mut *work;
+            if w_rows.start < w_rows.end {
+                Gemm {
+                    m: w_rows.len(),
+                    a: &a_prev[w_rows.start..],
+                    ..weights
+                }
+                .run(gw_part);
+            }
+            if let Some(gb) = gb {
+                bias_grad(gb, dz, layer.fan_out);
+            }
+            if let (Some(inputs), Some((rows, dz_part))) = (inputs, input_part) {
+                if rows.start < rows.end {
+                    let gate = &a_prev[rows.start * layer.fan_in..rows.end * layer.fan_in];
+                    Gemm {
+                        m: rows.len(),
+                        a: &dz[rows.start * layer.fan_out..rows.end * layer.fan_out],
+                        epilogue: Epilogue::Gate(gate),
+                        ..inputs
+                    }
+                    .run(dz_part);
+                }
+            }
+        });
     }
 }
 

@@ -183,22 +183,7 @@ impl<E: Env> DqnLearner<E> {
         let mut obs = self.env.reset(Some(start.seed));
         let mut tracker = EpisodeTracker::new();
         for t in 0.. {
-            // The controller flies the guided steps; after them,
-            // epsilon-greedy: one uniform draw, and a second for a random
-            // action (or, under guided exploration, first a draw for
-            // whether the controller picks it).
-            let action = if t < guided_steps {
-                controller(&obs)
-            } else if self.rng.random() < epsilon {
-                let follow = self.config.guide.explore_prob_at(self.env_steps);
-                if follow > 0.0 && self.rng.random() < follow {
-                    controller(&obs)
-                } else {
-                    self.rng.integers(0, 4) as u8
-                }
-            } else {
-                self.agent.greedy_action(&obs)
-            };
+            let action = self.choose_action(&obs, t < guided_steps, epsilon);
             let step = self.env.step(Action::Discrete(action))?;
             tracker.record(&step);
             shaped_return +=
@@ -211,17 +196,7 @@ impl<E: Env> DqnLearner<E> {
                 step.done(),
                 &mut self.emitted,
             );
-            for transition in self.emitted.drain(..) {
-                match (&mut self.demos, demo_episode) {
-                    (Some(demos), true) => demos.push(&transition),
-                    _ => {
-                        if let Some(p) = &mut self.prioritized {
-                            p.on_push(self.replay.write_index());
-                        }
-                        self.replay.push(&transition);
-                    }
-                }
-            }
+            self.store_emitted(demo_episode);
             self.env_steps += 1;
 
             let stored = self.replay.len() + self.demos.as_ref().map_or(0, ReplayBuffer::len);
@@ -248,6 +223,43 @@ impl<E: Env> DqnLearner<E> {
             updates: Some(self.updates),
             ..EpisodeLog::new(start, &summary, shaped_return, self.env_steps)
         })
+    }
+
+    /// The action at `obs`: the controller's on a guided step; after the
+    /// guided steps, epsilon-greedy: one uniform draw, and a second for a
+    /// random action (or, under guided exploration, first a draw for
+    /// whether the controller picks it). The draws are the run's random
+    /// stream, so their number and order are part of its bits.
+    fn choose_action(&mut self, obs: &Observation, guided: bool, epsilon: f64) -> u8 {
+        if guided {
+            controller(obs)
+        } else if self.rng.random() < epsilon {
+            let follow = self.config.guide.explore_prob_at(self.env_steps);
+            if follow > 0.0 && self.rng.random() < follow {
+                controller(obs)
+            } else {
+                self.rng.integers(0, 4) as u8
+            }
+        } else {
+            self.agent.greedy_action(obs)
+        }
+    }
+
+    /// Stores the transitions the n-step window completed: a demonstration
+    /// episode's into the demonstrations, any other's into the replay
+    /// buffer (with its slot's priority when replay is prioritized).
+    fn store_emitted(&mut self, demo_episode: bool) {
+        for transition in self.emitted.drain(..) {
+            match (&mut self.demos, demo_episode) {
+                (Some(demos), true) => demos.push(&transition),
+                _ => {
+                    if let Some(p) = &mut self.prioritized {
+                        p.on_push(self.replay.write_index());
+                    }
+                    self.replay.push(&transition);
+                }
+            }
+        }
     }
 
     /// Samples a batch, shapes its rewards with the current heuristic
