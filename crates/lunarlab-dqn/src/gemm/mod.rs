@@ -285,15 +285,9 @@ mod tests {
         }
     }
 
-    /// Every path this CPU runs against `matrixmultiply` (the portable
-    /// path, [`Gemm::run_portable`], and what every recorded run was
-    /// computed with), on every product of the network, whole and in two
-    /// row ranges: on an AVX-512 machine this runs the AVX2 kernels too.
-    #[test]
-    fn every_path_same_bits() {
-        let mut rng = Generator::from_seed(5);
-        // (m, k, n) of every product of the 8-256-128-64-4 network at batch
-        // 64 and 1024 (forward, dW, dA), plus odd sizes for the edges.
+    /// `(kind, m, k, n)` of every product of the 8-256-128-64-4 network at
+    /// batch 64, 1024 and 37 (forward, dW, dA), plus odd sizes for the edges.
+    fn product_shapes() -> Vec<(&'static str, usize, usize, usize)> {
         let mut shapes = Vec::new();
         let sizes = [8usize, 256, 128, 64, 4];
         for batch in [64usize, 1024, 37] {
@@ -310,7 +304,17 @@ mod tests {
         shapes.push(("forward", 11, 600, 23));
         shapes.push(("inputs", 17, 19, 9));
         shapes.push(("weights", 7, 530, 15));
-        for (kind, m, k, n) in shapes {
+        shapes
+    }
+
+    /// Every path this CPU runs against `matrixmultiply` (the portable
+    /// path, [`Gemm::run_portable`], and what every recorded run was
+    /// computed with), on every product of the network, whole and in two
+    /// row ranges: on an AVX-512 machine this runs the AVX2 kernels too.
+    #[test]
+    fn every_path_same_bits() {
+        let mut rng = Generator::from_seed(5);
+        for (kind, m, k, n) in product_shapes() {
             let a = random(&mut rng, m * k);
             let b = random(&mut rng, k * n);
             let bias = random(&mut rng, n);
