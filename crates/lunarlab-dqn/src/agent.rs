@@ -11,7 +11,8 @@
 //!    `lambda * mean_i [max_a (Q(x_i, a) + m [a != a_i]) - Q(x_i, a_i)]`,
 //!    its gradient, and backprop;
 //! 5. one Adam step on `theta`;
-//! 6. the soft update of `theta'` towards `theta`.
+//! 6. the soft update of `theta'` towards `theta` (or, with hard target
+//!    updates, none: the learner copies `theta` every N updates).
 
 use std::sync::{Arc, Mutex};
 
@@ -23,7 +24,7 @@ use crate::mlp::{Mlp, Workspace};
 use crate::optim::{soft_update_on, Adam};
 use crate::replay::Batch;
 use crate::target::{argmax, td_targets};
-use crate::{DqnConfig, DqnError, FlushDenormals, Head, TargetRule};
+use crate::{DqnConfig, DqnError, FlushDenormals, Head, ResetConfig, TargetRule};
 
 /// The smallest batch an update splits across two threads. Below it the
 /// second thread costs more than it saves: at batch 64 an update is about
@@ -58,6 +59,9 @@ pub struct DqnAgent {
     rule: TargetRule,
     head: Head,
     tau: f32,
+    /// Soft target updates after every step (`false`: hard ones, by
+    /// [`DqnAgent::sync_target`]).
+    soft_target: bool,
     flush_denormals: bool,
     pub(crate) online: Mlp,
     pub(crate) target: Mlp,
@@ -99,6 +103,7 @@ impl DqnAgent {
             rule: config.algorithm,
             head: config.head(),
             tau: config.tau as f32,
+            soft_target: config.target_update_every == 0,
             flush_denormals: config.flush_denormals,
             target: online.clone(),
             adam: Adam::new(n, config.learning_rate as f32),
@@ -231,13 +236,33 @@ impl DqnAgent {
         self.adam
             .step_on(self.online.params_mut(), &self.grads, pool);
         // 6. Soft update of the target network: theta' <- tau theta + (1 - tau) theta'.
-        soft_update_on(
-            self.target.params_mut(),
-            self.online.params(),
-            self.tau,
-            pool,
-        );
+        if self.soft_target {
+            soft_update_on(
+                self.target.params_mut(),
+                self.online.params(),
+                self.tau,
+                pool,
+            );
+        }
         stats
+    }
+
+    /// A hard target update: `theta' <- theta`.
+    pub fn sync_target(&mut self) {
+        self.target
+            .params_mut()
+            .copy_from_slice(self.online.params());
+    }
+
+    /// A reset (`[reset]`): a fresh initialisation drawn from `rng` given
+    /// to the online and target networks as `reset` says; Adam's moments
+    /// are kept.
+    pub fn reset(&mut self, reset: &ResetConfig, rng: &mut Generator) -> Result<(), DqnError> {
+        let fresh = Mlp::new(self.online.sizes(), rng)?;
+        let from = self.online.last_layers_offset(reset.layers);
+        crate::reset::apply(reset, self.online.params_mut(), fresh.params(), from);
+        crate::reset::apply(reset, self.target.params_mut(), fresh.params(), from);
+        Ok(())
     }
 
     /// Step 2 of an update: the forward passes, keeping their activations

@@ -7,7 +7,7 @@ use lunarlab_episode::check_shared_sections;
 use lunarlab_shaping::{HeuristicConfig, ShapingMode};
 use serde::{Deserialize, Serialize};
 
-use crate::{DqnError, Head, TargetRule};
+use crate::{DqnError, Head, ResetConfig, TargetRule};
 
 /// Every hyperparameter of a DQN run. `Default` is the paper's setup (its
 /// "Neural Network Setup" section and its base code); any subset can be
@@ -73,10 +73,39 @@ pub struct DqnConfig {
     /// paper). Every step the controller flies counts as an env step.
     #[serde(skip_serializing_if = "GuideConfig::is_off")]
     pub guide: GuideConfig,
+    /// Gradient steps each time an update is due (lunarlab's; the paper's
+    /// 1). The replay ratio, updates per env step, is
+    /// `gradient_steps / learn_every`.
+    #[serde(skip_serializing_if = "is_one_u32")]
+    pub gradient_steps: u32,
+    /// Env steps before the first update (lunarlab's; 0: as soon as a
+    /// batch's worth of transitions is stored, the paper's).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub learning_starts: u64,
+    /// Epsilon on a schedule of env steps (lunarlab's): linear from
+    /// `epsilon_start` to `epsilon_min` over this many env steps, then
+    /// flat. 0: the paper's `epsilon_decay` per episode.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub epsilon_decay_steps: u64,
+    /// Hard target updates (lunarlab's): `theta' <- theta` every this many
+    /// updates, instead of the soft update by `tau`. 0: soft (the paper's).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub target_update_every: u64,
+    /// Periodic resets of the network (lunarlab's; off in the paper).
+    #[serde(skip_serializing_if = "ResetConfig::is_off")]
+    pub reset: ResetConfig,
 }
 
 fn is_one(n: &u8) -> bool {
     *n == 1
+}
+
+fn is_one_u32(n: &u32) -> bool {
+    *n == 1
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 fn is_false(b: &bool) -> bool {
@@ -172,6 +201,12 @@ pub struct GuideConfig {
     /// Env steps by which the jump-start horizon has fallen to 0 whatever
     /// the checks say.
     pub jumpstart_decay_steps: u64,
+    /// Updates on the demonstrations alone, with the large-margin loss,
+    /// after the demonstration episodes and before the agent's first env
+    /// step (DQfD's pretraining; 0: none). They count as updates, not env
+    /// steps.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub pretrain_updates: u64,
 }
 
 impl Default for GuideConfig {
@@ -188,6 +223,7 @@ impl Default for GuideConfig {
             jumpstart_stages: 5,
             jumpstart_threshold: 100.0,
             jumpstart_decay_steps: 200_000,
+            pretrain_updates: 0,
         }
     }
 }
@@ -251,11 +287,16 @@ impl Default for DqnConfig {
             dueling: false,
             prioritized: PrioritizedConfig::default(),
             guide: GuideConfig::default(),
+            gradient_steps: 1,
+            learning_starts: 0,
+            epsilon_decay_steps: 0,
+            target_update_every: 0,
+            reset: ResetConfig::default(),
         }
     }
 }
 
-fn check(
+pub(crate) fn check(
     ok: bool,
     key: &str,
     value: impl std::fmt::Display,
@@ -318,6 +359,25 @@ impl DqnConfig {
     /// Epsilon of episode `episode` (0-based): `max(min, start * decay^episode)`.
     pub fn epsilon_at(&self, episode: u64) -> f64 {
         (self.epsilon_start * self.epsilon_decay.powf(episode as f64)).max(self.epsilon_min)
+    }
+
+    /// Epsilon at a step of episode `episode` after `env_steps` env steps:
+    /// [`DqnConfig::epsilon_at`] per episode, or, with
+    /// `epsilon_decay_steps`, linear in env steps to `epsilon_min`.
+    pub fn epsilon_now(&self, episode: u64, env_steps: u64) -> f64 {
+        if self.epsilon_decay_steps == 0 {
+            return self.epsilon_at(episode);
+        }
+        if env_steps >= self.epsilon_decay_steps {
+            return self.epsilon_min;
+        }
+        let progress = env_steps as f64 / self.epsilon_decay_steps as f64;
+        self.epsilon_start + (self.epsilon_min - self.epsilon_start) * progress
+    }
+
+    /// Updates per env step: `gradient_steps / learn_every`.
+    pub fn replay_ratio(&self) -> f64 {
+        f64::from(self.gradient_steps) / self.learn_every as f64
     }
 
     /// Checks every value; the error names the key and the allowed range.
@@ -401,16 +461,36 @@ impl DqnConfig {
     fn validate_extensions(&self) -> Result<(), DqnError> {
         self.validate_n_step()?;
         self.validate_prioritized()?;
-        self.validate_guide()
+        self.validate_guide()?;
+        self.validate_efficiency()
+    }
+
+    /// The data-efficiency options: the replay ratio, the learning start,
+    /// epsilon's step schedule, hard target updates and resets.
+    fn validate_efficiency(&self) -> Result<(), DqnError> {
+        check(
+            (1..=64).contains(&self.gradient_steps),
+            "gradient_steps",
+            self.gradient_steps,
+            "1 to 64 (the paper uses 1)",
+        )?;
+        for (key, steps) in [
+            ("learning_starts", self.learning_starts),
+            ("epsilon_decay_steps", self.epsilon_decay_steps),
+            ("target_update_every", self.target_update_every),
+        ] {
+            check(steps <= 100_000_000, key, steps, "0 to 100000000 (0: off)")?;
+        }
+        self.reset.validate(self.hidden.len() + 1)
     }
 
     /// `n_step`: short, and only on unshaped rewards.
     fn validate_n_step(&self) -> Result<(), DqnError> {
         check(
-            (1..=10).contains(&self.n_step),
+            (1..=20).contains(&self.n_step),
             "n_step",
             self.n_step,
-            "1 to 10 (the paper uses 1)",
+            "1 to 20 (the paper uses 1)",
         )?;
         check(
             self.n_step == 1 || self.heuristic.mode == ShapingMode::Off,
@@ -514,6 +594,18 @@ impl DqnConfig {
             "guide.jumpstart_threshold",
             g.jumpstart_threshold,
             "a finite score",
+        )?;
+        check(
+            g.pretrain_updates <= 10_000_000,
+            "guide.pretrain_updates",
+            g.pretrain_updates,
+            "0 to 10000000",
+        )?;
+        check(
+            g.pretrain_updates == 0 || g.demo_episodes > 0,
+            "guide.pretrain_updates",
+            g.pretrain_updates,
+            "0 unless guide.demo_episodes >= 1 (pretraining needs demonstrations)",
         )?;
         check(
             g.is_off() || !self.env.continuous,

@@ -22,7 +22,11 @@
 //! * lunarlab's options beyond the paper, each off by default so the
 //!   paper's rows keep their bits: n-step returns ([`NStep`]), a dueling
 //!   [`Head`], proportional prioritized replay ([`Prioritized`]), and
-//!   gymnasium's landing controller as a guide ([`GuideConfig`]).
+//!   gymnasium's landing controller as a guide ([`GuideConfig`]), and the
+//!   data-efficiency options: several gradient steps per update
+//!   (`gradient_steps`), a learning start, epsilon on an env-step
+//!   schedule, hard target updates, periodic resets ([`ResetConfig`]) and
+//!   pretraining on the demonstrations (`guide.pretrain_updates`).
 //! * The heuristic (`lunarlab-shaping`) is applied when targets are
 //!   computed, as the paper's equation does: the replay buffer keeps raw
 //!   rewards and each sampled batch is shaped with the weight of the
@@ -61,6 +65,7 @@ mod nstep;
 mod optim;
 mod priority;
 mod replay;
+mod reset;
 mod target;
 mod train;
 
@@ -76,5 +81,6 @@ pub use nstep::NStep;
 pub use optim::{soft_update, soft_update_on, Adam};
 pub use priority::{Prioritized, SumTree};
 pub use replay::{Batch, ReplayBuffer, Transition};
+pub use reset::{ResetConfig, ResetMode};
 pub use target::{argmax, td_targets, TargetRule};
 pub use train::DqnLearner;

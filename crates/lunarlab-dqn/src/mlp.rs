@@ -174,6 +174,13 @@ impl Mlp {
         &mut self.params
     }
 
+    /// Where the last `layers` layers' parameters start in [`Mlp::params`]
+    /// (they run to its end).
+    pub fn last_layers_offset(&self, layers: usize) -> usize {
+        let first = self.layers.len().saturating_sub(layers);
+        self.layers.get(first).map_or(self.params.len(), |l| l.w)
+    }
+
     /// Multiply-adds of one forward pass per input row.
     pub fn macs_per_row(&self) -> usize {
         self.layers.iter().map(|l| l.fan_in * l.fan_out).sum()

@@ -135,6 +135,11 @@ impl<E: Env> DqnLearner<E> {
         self.env_steps
     }
 
+    /// Updates taken (pretraining ones included).
+    pub fn updates(&self) -> u64 {
+        self.updates
+    }
+
     /// The controller's demonstrations, if `[guide]` has any.
     pub fn demos(&self) -> Option<&ReplayBuffer> {
         self.demos.as_ref()
@@ -164,25 +169,30 @@ impl<E: Env> DqnLearner<E> {
         }
     }
 
-    /// Plays one training episode, learning every `learn_every` steps.
+    /// Plays one training episode, learning every `learn_every` steps
+    /// (`gradient_steps` updates each time, once `learning_starts` env
+    /// steps are done); after the last demonstration episode, the
+    /// pretraining updates on the demonstrations, if any.
     pub fn train_episode(&mut self) -> Result<EpisodeLog, DqnError> {
         let episode = self.episodes_done;
         let start = EpisodeStart {
             episode,
             seed: self.episode_seeds.next_seed(),
-            epsilon: self.config.epsilon_at(episode),
+            epsilon: self.config.epsilon_now(episode, self.env_steps),
             heuristic_weight: self.shaping.weight_at(episode),
             learning_rate: self.config.learning_rate,
         };
-        let (epsilon, weight, gamma) = (start.epsilon, start.heuristic_weight, self.config.gamma);
-        let (mut loss_sum, mut q_sum, mut n_updates) = (0.0f64, 0.0f64, 0u64);
+        let (weight, gamma) = (start.heuristic_weight, self.config.gamma);
+        let guide = self.config.guide;
+        let mut stats = UpdateMeans::default();
         let mut shaped_return = 0.0;
 
-        let demo_episode = episode < u64::from(self.config.guide.demo_episodes);
+        let demo_episode = episode < u64::from(guide.demo_episodes);
         let guided_steps = self.guided_steps();
         let mut obs = self.env.reset(Some(start.seed));
         let mut tracker = EpisodeTracker::new();
         for t in 0.. {
+            let epsilon = self.config.epsilon_now(episode, self.env_steps);
             let action = self.choose_action(&obs, t < guided_steps, epsilon);
             let step = self.env.step(Action::Discrete(action))?;
             tracker.record(&step);
@@ -199,14 +209,11 @@ impl<E: Env> DqnLearner<E> {
             self.store_emitted(demo_episode);
             self.env_steps += 1;
 
-            let stored = self.replay.len() + self.demos.as_ref().map_or(0, ReplayBuffer::len);
-            if self.env_steps.is_multiple_of(self.config.learn_every)
-                && stored >= self.config.batch_size
-            {
-                let stats = self.learn(weight)?;
-                loss_sum += f64::from(stats.loss);
-                q_sum += f64::from(stats.mean_q);
-                n_updates += 1;
+            if self.update_due() {
+                for _ in 0..self.config.gradient_steps {
+                    stats.add(self.learn(weight)?);
+                    self.after_update()?;
+                }
             }
             if step.done() {
                 break;
@@ -214,15 +221,52 @@ impl<E: Env> DqnLearner<E> {
             obs = step.obs;
         }
 
+        if guide.pretrain_updates > 0 && episode + 1 == u64::from(guide.demo_episodes) {
+            self.pretrain(weight)?;
+        }
         let summary = tracker.finish();
         self.episodes_done += 1;
-        let mean = |sum: f64| (n_updates > 0).then(|| sum / n_updates as f64);
         Ok(EpisodeLog {
-            loss: mean(loss_sum),
-            mean_q: mean(q_sum),
+            loss: stats.mean(stats.loss),
+            mean_q: stats.mean(stats.q),
             updates: Some(self.updates),
             ..EpisodeLog::new(start, &summary, shaped_return, self.env_steps)
         })
+    }
+
+    /// Whether the step just taken is followed by updates: every
+    /// `learn_every` env steps, once a batch's worth of transitions is
+    /// stored and `learning_starts` env steps are done.
+    fn update_due(&self) -> bool {
+        let stored = self.replay.len() + self.demos.as_ref().map_or(0, ReplayBuffer::len);
+        self.env_steps.is_multiple_of(self.config.learn_every)
+            && stored >= self.config.batch_size
+            && self.env_steps >= self.config.learning_starts
+    }
+
+    /// What follows an update: a hard target update and a reset when due.
+    fn after_update(&mut self) -> Result<(), DqnError> {
+        let every = self.config.target_update_every;
+        if every > 0 && self.updates.is_multiple_of(every) {
+            self.agent.sync_target();
+        }
+        if self.config.reset.due(self.updates) {
+            self.agent.reset(&self.config.reset, &mut self.rng)?;
+        }
+        Ok(())
+    }
+
+    /// DQfD's pretraining: `guide.pretrain_updates` updates on the
+    /// demonstrations alone (the replay buffer is still empty), with the
+    /// large-margin loss, at the end of the last demonstration episode:
+    /// before the agent's first env step, and inside an episode, so that a
+    /// run of `episodes = demo_episodes` is the cloned policy alone.
+    fn pretrain(&mut self, weight: f64) -> Result<(), DqnError> {
+        for _ in 0..self.config.guide.pretrain_updates {
+            self.learn(weight)?;
+            self.after_update()?;
+        }
+        Ok(())
     }
 
     /// The action at `obs`: the controller's on a guided step; after the
@@ -333,6 +377,27 @@ impl<E: Env> DqnLearner<E> {
         }
         self.updates += 1;
         Ok(stats)
+    }
+}
+
+/// Sums of the loss and mean Q over an episode's updates.
+#[derive(Debug, Default)]
+struct UpdateMeans {
+    loss: f64,
+    q: f64,
+    count: u64,
+}
+
+impl UpdateMeans {
+    fn add(&mut self, stats: crate::UpdateStats) {
+        self.loss += f64::from(stats.loss);
+        self.q += f64::from(stats.mean_q);
+        self.count += 1;
+    }
+
+    /// `sum` over the updates, or none if there were none.
+    fn mean(&self, sum: f64) -> Option<f64> {
+        (self.count > 0).then(|| sum / self.count as f64)
     }
 }
 

@@ -22,6 +22,10 @@ struct State {
     /// unseeded first reset drew (`Some`), -1 once the generator was
     /// assigned, `None` before either.
     np_random_seed: Option<SeedRecord>,
+    /// `_public_state`'s dict for the current step, built on the first
+    /// read after a `reset` or `step` (each attribute a gymnasium user
+    /// reads, `env.lander.position.x` say, goes through it).
+    public: Option<Py<PyDict>>,
 }
 
 /// Where the generator came from, as gymnasium's `_np_random_seed` says.
@@ -88,6 +92,7 @@ impl Lander {
                 env,
                 renderer,
                 np_random_seed: None,
+                public: None,
             }),
             continuous,
             config,
@@ -121,6 +126,7 @@ impl Lander {
             None => {}
         }
         let obs = state.env.reset(seed);
+        state.public = None;
         if let Some(renderer) = &mut state.renderer {
             renderer.reset();
             frames::follow(renderer, &state.env);
@@ -143,6 +149,7 @@ impl Lander {
             .env
             .step(action)
             .map_err(|e| errors::env_error(py, e))?;
+        state.public = None;
         if let Some(renderer) = &mut state.renderer {
             frames::follow(renderer, &state.env);
         }
@@ -245,7 +252,11 @@ impl Lander {
     /// (vx, vy), omega)`) and `ground_contact`.
     #[pyo3(name = "_public_state")]
     fn public_state<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let Some(s) = self.state()?.env.public_state() else {
+        let mut state = self.state()?;
+        if let Some(dict) = &state.public {
+            return Ok(Some(dict.bind(py).clone()));
+        }
+        let Some(s) = state.env.public_state() else {
             return Ok(None);
         };
         let dict = PyDict::new(py);
@@ -272,6 +283,7 @@ impl Lander {
         let bodies = [body(s.lander), body(s.legs[0]), body(s.legs[1])];
         dict.set_item("bodies", bodies)?;
         dict.set_item("ground_contact", s.ground_contact)?;
+        state.public = Some(dict.clone().unbind());
         Ok(Some(dict))
     }
 

@@ -102,16 +102,23 @@ pub fn expected_cost(config: &RunConfig, eval_episodes: usize) -> f64 {
     let (per_step, greedy_step) = match &config.agent {
         AgentConfig::Tabular(_) => (TABULAR_STEP, TABULAR_STEP),
         AgentConfig::Dqn(c) => (
-            DQN_STEP + update_seconds(c.batch_size) / c.learn_every.max(1) as f64,
+            DQN_STEP + update_seconds(c.batch_size) * c.replay_ratio(),
             DQN_STEP,
         ),
     };
     let trained_episodes = steps / EPISODE_STEPS;
-    let checks = if config.validation.is_on() {
-        trained_episodes / config.validation.every as f64 * config.validation.episodes as f64
+    let v = &config.validation;
+    let by_episodes = if v.every > 0 {
+        trained_episodes / v.every as f64
     } else {
         0.0
     };
+    let by_steps = if v.every_steps > 0 {
+        steps / v.every_steps as f64
+    } else {
+        0.0
+    };
+    let checks = by_episodes.max(by_steps) * v.episodes as f64;
     let greedy = (checks + eval_episodes as f64) * EPISODE_STEPS * greedy_step;
     steps * per_step + greedy
 }

@@ -320,10 +320,14 @@ mod tests {
             let again = RunConfig::from_toml(&config.to_toml(), name).unwrap();
             assert_eq!(again, config, "{name}");
             // A deep preset says in its name what it trains; the strong
-            // baseline's (`dqn-strong*`, `dqn-guided`) are on the paper's
-            // Algorithm 2, the best rule under lunarlab's protocol.
+            // baseline's (`dqn-strong*`, `dqn-guided`, and the efficient
+            // ones built on them) are on the paper's Algorithm 2, the best
+            // rule under lunarlab's protocol.
             if let AgentConfig::Dqn(c) = &config.agent {
-                let strong = name.starts_with("dqn-strong") || *name == "dqn-guided";
+                let strong = name.starts_with("dqn-strong")
+                    || *name == "dqn-guided"
+                    || *name == "dqn-guided-efficient"
+                    || *name == "dqn-efficient";
                 let algorithm = ["double-dqn-paper", "double-dqn", "clipped-dqn", "dqn"]
                     .into_iter()
                     .find(|a| name.starts_with(a) || name.starts_with(&format!("fig2-{a}")))
@@ -337,6 +341,100 @@ mod tests {
                 assert_eq!(config.stop.rule, StopKind::Paper, "{name}");
             }
         }
+    }
+
+    fn with_protocol(name: &str, protocol: Protocol, sets: &[&str]) -> RunConfig {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        resolve(&Overrides {
+            preset: Some(name),
+            protocol,
+            sets: &sets,
+            ..Overrides::default()
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn a_preset_on_a_base_states_only_what_differs() {
+        let (AgentConfig::Dqn(strong), AgentConfig::Dqn(efficient)) = (
+            with_protocol("dqn-strong", Protocol::Paper, &[]).agent,
+            with_protocol("dqn-efficient", Protocol::Paper, &[]).agent,
+        ) else {
+            panic!("both are DQN presets")
+        };
+        assert_eq!((efficient.gradient_steps, efficient.learn_every), (4, 1));
+        let undo = DqnConfig {
+            gradient_steps: strong.gradient_steps,
+            learn_every: strong.learn_every,
+            learning_starts: strong.learning_starts,
+            epsilon_decay_steps: strong.epsilon_decay_steps,
+            tau: strong.tau,
+            ..efficient
+        };
+        assert_eq!(undo, strong);
+    }
+
+    #[test]
+    fn a_presets_own_protocol_values_go_over_the_protocol_file() {
+        let ours = with_protocol("dqn-efficient", Protocol::Lunarlab, &[]);
+        assert_eq!(
+            (ours.validation.every, ours.validation.every_steps),
+            (0, 2500)
+        );
+        assert_eq!(ours.stop.env_steps, 300_000);
+        // The protocol file's other keys still apply, and --set wins.
+        assert_eq!(ours.validation.episodes, 20);
+        let set = with_protocol(
+            "dqn-efficient",
+            Protocol::Lunarlab,
+            &["stop.env_steps=1000"],
+        );
+        assert_eq!(set.stop.env_steps, 1000);
+        // Under the paper's protocol they are dropped.
+        let paper = with_protocol("dqn-efficient", Protocol::Paper, &[]);
+        assert!(!paper.validation.is_on());
+        assert_eq!(paper.stop.rule, StopKind::Paper);
+    }
+
+    #[test]
+    fn checks_on_an_env_step_schedule_follow_each_multiple() {
+        let v = Validation {
+            every_steps: 2500,
+            ..Validation::default()
+        };
+        assert!(v.is_on());
+        // (episodes, env steps, last check's env steps) -> due.
+        for (episodes, steps, last, due) in [
+            (3, 2499, 0, false),
+            (4, 2500, 0, true),
+            (5, 2731, 0, true),
+            (6, 4999, 2731, false),
+            (7, 5210, 2731, true),
+            (8, 9000, 5210, true),
+        ] {
+            assert_eq!(
+                v.due(episodes, steps, last),
+                due,
+                "{episodes} {steps} {last}"
+            );
+        }
+        let both = Validation { every: 10, ..v };
+        assert!(both.due(20, 100, 0) && !both.due(21, 100, 0));
+        let err = RunConfig::from_toml(
+            "algorithm = \"dqn\"\n[validation]\nevery_steps = 1000000000\n",
+            "test",
+        )
+        .unwrap_err();
+        let mut text = err.to_string();
+        let mut source = std::error::Error::source(&err);
+        while let Some(inner) = source {
+            text += &format!(": {inner}");
+            source = inner.source();
+        }
+        assert!(
+            text.contains("validation.every_steps") && text.contains("100000000"),
+            "{text}"
+        );
     }
 
     #[test]

@@ -27,6 +27,61 @@ pub fn preset(name: &str) -> Result<(Family, &'static str), TrainError> {
         .ok_or_else(|| TrainError::UnknownPreset(name.to_string()))
 }
 
+/// The key of a preset's own values under a protocol:
+/// `[protocols.lunarlab]`, merged over `configs/protocols/`'s file.
+const PROTOCOLS_KEY: &str = "protocols";
+
+/// The key naming the preset a preset starts from (it then states only
+/// what differs).
+const BASE_KEY: &str = "base";
+
+fn bad_protocols(origin: &str, protocol: &str) -> TrainError {
+    TrainError::Toml {
+        origin: origin.to_string(),
+        message: format!(
+            "[{PROTOCOLS_KEY}{}] must be a table of keys, e.g. [protocols.lunarlab] with validation.every_steps = 2500",
+            if protocol.is_empty() { String::new() } else { format!(".{protocol}") }
+        ),
+    }
+}
+
+/// Preset `name` as a table: its `base` preset's table (recursively) with
+/// its own keys merged over it. `seen` holds the names on the way, so a
+/// circle of bases is an error, not a hang.
+fn preset_table(name: &str, seen: &mut Vec<String>) -> Result<(Family, Table), TrainError> {
+    let (family, text) = preset(name)?;
+    let origin = format!("preset {name}");
+    let mut own = parse_table(text, &origin)?;
+    seen.push(name.to_string());
+    let Some(base) = own.remove(BASE_KEY) else {
+        return Ok((family, own));
+    };
+    let Value::String(base) = base else {
+        return Err(TrainError::Toml {
+            origin,
+            message: format!("{BASE_KEY} must be a preset's name, e.g. base = \"dqn-strong\""),
+        });
+    };
+    if seen.contains(&base) {
+        return Err(TrainError::Toml {
+            origin,
+            message: format!(
+                "{BASE_KEY} = {base:?} makes a circle: {}",
+                seen.join(" -> ")
+            ),
+        });
+    }
+    let (base_family, mut table) = preset_table(&base, seen)?;
+    if base_family != family {
+        return Err(TrainError::Toml {
+            origin,
+            message: format!("{BASE_KEY} = {base:?} is a preset of the other family"),
+        });
+    }
+    merge(&mut table, own);
+    Ok((family, table))
+}
+
 /// A preset's leading comment, joined into one line.
 pub fn leading_comment(text: &str) -> String {
     let words: Vec<&str> = text
@@ -134,8 +189,8 @@ pub fn resolve(o: &Overrides) -> Result<RunConfig, TrainError> {
     let mut table = Table::new();
     let mut family = None;
     if let Some(name) = o.preset {
-        let (preset_family, text) = preset(name)?;
-        table = parse_table(text, &format!("preset {name}"))?;
+        let (preset_family, based) = preset_table(name, &mut Vec::new())?;
+        table = based;
         family = Some(preset_family);
     }
     if let Some(path) = o.file {
@@ -145,6 +200,18 @@ pub fn resolve(o: &Overrides) -> Result<RunConfig, TrainError> {
         })?;
         merge(&mut table, parse_table(&text, &path.display().to_string())?);
     }
+    // A preset's (or file's) own values under a protocol go over the
+    // protocol file's, so it can choose its check interval, budget or
+    // buffer; under other protocols they are dropped.
+    let own = match table.remove(PROTOCOLS_KEY) {
+        Some(Value::Table(mut by_protocol)) => match by_protocol.remove(o.protocol.name()) {
+            Some(Value::Table(own)) => Some(own),
+            Some(_) => return Err(bad_protocols(&origin, o.protocol.name())),
+            None => None,
+        },
+        Some(_) => return Err(bad_protocols(&origin, "")),
+        None => None,
+    };
     let protocol_family = match (o.algo, table.get("algorithm")) {
         (Some(algo), _) => Some(family_of(algo)?),
         (None, Some(Value::String(name))) => family_of(name).ok(),
@@ -153,6 +220,9 @@ pub fn resolve(o: &Overrides) -> Result<RunConfig, TrainError> {
     if let Some(text) = protocol_family.and_then(|f| o.protocol.overrides(f)) {
         let name = format!("configs/protocols/{}", o.protocol.name());
         merge(&mut table, parse_table(text, &name)?);
+    }
+    if let Some(own) = own {
+        merge(&mut table, own);
     }
     if let Some(algo) = o.algo {
         let algo_family = family_of(algo)?;

@@ -102,11 +102,11 @@ impl StopRule {
         if !(1..=1000).contains(&self.checks) {
             return range("stop.checks", self.checks.to_string(), "1 to 1000");
         }
-        if self.rule == StopKind::Validated && validation.every == 0 {
+        if self.rule == StopKind::Validated && !validation.is_on() {
             return range(
                 "stop.rule",
                 "\"validated\"".into(),
-                "\"validated\" only with validation.every >= 1",
+                "\"validated\" only with validation.every or validation.every_steps >= 1",
             );
         }
         Ok(())

@@ -27,6 +27,11 @@ pub struct Validation {
     /// paper's protocol).
     #[serde(default)]
     pub every: u64,
+    /// Env steps between two checks, counted at episode ends: a check
+    /// follows the episode that passes each multiple of it (0: off). With
+    /// `every` too, either is due.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub every_steps: u64,
     /// Greedy episodes per check; every check plays the same ones.
     #[serde(default = "default_validation_episodes")]
     pub episodes: usize,
@@ -142,6 +147,10 @@ impl Race {
     }
 }
 
+fn is_zero(n: &u64) -> bool {
+    *n == 0
+}
+
 fn default_validation_episodes() -> usize {
     10
 }
@@ -154,6 +163,7 @@ impl Default for Validation {
     fn default() -> Self {
         Validation {
             every: 0,
+            every_steps: 0,
             episodes: default_validation_episodes(),
             select: default_select(),
             race: None,
@@ -164,10 +174,27 @@ impl Default for Validation {
 impl Validation {
     /// Whether the run validates at all.
     pub fn is_on(&self) -> bool {
-        self.every > 0
+        self.every > 0 || self.every_steps > 0
+    }
+
+    /// Whether a check follows the episode that ended after `episodes`
+    /// episodes and `env_steps` env steps, the last check having been
+    /// taken at `last_check_steps` env steps (0 before any).
+    pub fn due(&self, episodes: u64, env_steps: u64, last_check_steps: u64) -> bool {
+        let by_episodes = self.every > 0 && episodes.is_multiple_of(self.every);
+        let by_steps = self.every_steps > 0
+            && env_steps / self.every_steps > last_check_steps / self.every_steps;
+        by_episodes || by_steps
     }
 
     pub(super) fn validate(&self) -> Result<(), TrainError> {
+        if self.every_steps > 100_000_000 {
+            return Err(TrainError::Range(ConfigError::new(
+                "validation.every_steps",
+                self.every_steps,
+                "0 to 100000000 (0: off)",
+            )));
+        }
         if !(1..=10_000).contains(&self.episodes) {
             return Err(TrainError::Range(ConfigError::new(
                 "validation.episodes",
@@ -179,7 +206,7 @@ impl Validation {
             return Err(TrainError::Range(ConfigError::new(
                 "validation.select",
                 "\"best-validated\"",
-                "\"best-validated\" only with validation.every >= 1",
+                "\"best-validated\" only with validation.every or validation.every_steps >= 1",
             )));
         }
         // A race without checks (every = 0) is allowed and does nothing, as

@@ -258,7 +258,8 @@ impl Run {
             // A check is always followed by a checkpoint, so a best policy
             // written by a check that a crash then loses is written again,
             // the same, when the resumed run reaches it.
-            let check_due = validation.is_on() && done.is_multiple_of(validation.every);
+            let last_check = state.checks.last().map_or(0, |c| c.env_steps);
+            let check_due = validation.due(done, state.trainer.env_steps(), last_check);
             if check_due {
                 self.validate(state)?;
                 if let Some(check) = state.checks.last() {
