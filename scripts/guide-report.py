@@ -3,6 +3,8 @@
 
     python3 scripts/guide-report.py sweep runs/strong-sweep   # validation only
     python3 scripts/guide-report.py bias value-bias.csv [--png OUT.png]  # the value_bias example's CSV
+    python3 scripts/guide-report.py efficient runs/efficient [--md OUT.md] [--png OUT.png] [--json OUT.json]
+        # "Learning to land in few steps": checks every 2,500 env steps
     python3 scripts/guide-report.py study runs/guide [--md OUT.md] [--png OUT.png] \
         [--from-report results/full/data lunarlab-dqn=dqn ...]
 
@@ -42,19 +44,19 @@ def steps_to(rows: list[tuple[int, float]], score: float) -> float:
     return next((float(s) for s, v in rows if v >= score), math.inf)
 
 
-def curve(rows: list[tuple[int, float]], budget: int) -> list[float]:
+def curve(rows: list[tuple[int, float]], budget: int, grid: int = GRID) -> list[float]:
     """The validation score on a grid of env steps: the last check at or
     before each grid point (the first check's score before it)."""
     out = []
-    for g in range(GRID, budget + 1, GRID):
+    for g in range(grid, budget + 1, grid):
         seen = [v for s, v in rows if s <= g]
         out.append(seen[-1] if seen else rows[0][1])
     return out
 
 
-def area(rows: list[tuple[int, float]], budget: int) -> float:
+def area(rows: list[tuple[int, float]], budget: int, grid: int = GRID) -> float:
     """Mean validation score over training (the area under the curve)."""
-    return statistics.fmean(curve(rows, budget))
+    return statistics.fmean(curve(rows, budget, grid))
 
 
 def bootstrap(values: list[float], stat=statistics.fmean) -> tuple[float, float, float]:
@@ -103,7 +105,7 @@ def sweep(root: Path) -> None:
         print(f"| {run.name} | {len(rows)} | {best:.1f} | {auc:.1f} | {fmt_steps(to200)} |")
 
 
-def study_rows(root: Path) -> dict[str, dict]:
+def study_rows(root: Path, grid: int = GRID) -> dict[str, dict]:
     rows = {}
     for run in sorted(p for p in root.iterdir() if (p / "run.toml").exists()):
         dirs = [d for d in seed_dirs(run) if (d / "result.json").exists()]
@@ -119,9 +121,9 @@ def study_rows(root: Path) -> dict[str, dict]:
         rows[run.name] = {
             "seeds": len(dirs),
             "budget": budget,
-            "curves": [curve(v, budget) for v in val],
+            "curves": [curve(v, budget, grid) for v in val],
             "to200": [steps_to(v, 200.0) for v in val],
-            "area": [area(v, budget) for v in val],
+            "area": [area(v, budget, grid) for v in val],
             "score": [r["evaluation"]["metrics"]["average_score"]["mean"] for r in results],
             "success": [r["evaluation"]["metrics"]["probability_of_success"]["mean"] for r in results],
             "bad": bad,
@@ -302,6 +304,106 @@ def bias(path: Path, png: Path | None) -> None:
     print(f"wrote {png}", file=sys.stderr)
 
 
+# The fewest env steps to an evaluation average of 200 published, and
+# where (heuristic-rl-anchors: DI-engine's docs, the SQL policy page's
+# table); drawn on the figure as marks, not as runs of ours.
+PUBLISHED = [
+    (83_016, "DI-engine DQN, no demonstrations (1 run)"),
+    (31_376, "DI-engine SQIL, expert demonstrations"),
+]
+
+# The row each efficient preset is judged against: its base in the guide
+# study, whose table (results/guide/README.md) gives the median env steps
+# to 200 across 10 seeds with a 95% interval (checks every 30 episodes).
+EFFICIENT_BASE = {"dqn-efficient": "dqn-strong", "dqn-guided-efficient": "dqn-strong-demos"}
+
+
+def guide_study_to200(readme: Path, row: str) -> tuple[float, float, float]:
+    """(median, low, high) env steps to 200 of `row` in the guide study's table."""
+    for line in readme.read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) > 2 and cells[0] == row and cells[1] == "10":
+            median, low, high = (float(v.rstrip("k]").lstrip("[")) * 1000
+                                 for v in cells[2].replace(",", "").split())
+            return median, low, high
+    sys.exit(f"{readme}: no row {row!r}")
+
+
+def efficient(root: Path, md: Path | None, png: Path | None, out_json: Path | None) -> None:
+    """The rows of "Learning to land in few steps", their verdicts against
+    the guide study's rows, and the figure over the first 150,000 steps."""
+    rows = study_rows(root, grid=2_500)
+    readme = Path(__file__).resolve().parent.parent / "results/guide/README.md"
+    lines = [
+        "| row | seeds | budget | env steps to 200 (median) | test score | success | crashes + hovers |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    data: dict[str, dict] = {}
+    for name, r in rows.items():
+        to200, score = bootstrap(r["to200"], median_inf), bootstrap(r["score"])
+        success, bad = bootstrap(r["success"]), bootstrap(r["bad"])
+        lines.append(
+            f"| {name} | {r['seeds']} | {r['budget'] // 1000}k | {fmt(to200, steps=True)} "
+            f"| {fmt(score)} | {fmt(success, digits=2)} | {fmt(bad, digits=3)} |"
+        )
+        data[name] = {"seeds": r["seeds"], "budget": r["budget"], "to200": r["to200"],
+                      "score": r["score"], "success": r["success"], "bad": r["bad"],
+                      "to200_median": list(to200), "score_mean": list(score)}
+    lines += ["", "| claim | verdict | evidence |", "| --- | --- | --- |"]
+    for name, base in EFFICIENT_BASE.items():
+        if name not in rows:
+            continue
+        ours, theirs = bootstrap(rows[name]["to200"], median_inf), guide_study_to200(readme, base)
+        verdict = "held" if ours[2] < theirs[1] else "weak" if ours[0] < theirs[0] else "not held"
+        seeds = rows[name]["seeds"]
+        note = "" if seeds >= 10 else f" (only {seeds} seeds: not a verdict)"
+        lines.append(f"| {name} reaches 200 in fewer env steps than {base} | {verdict}{note} "
+                     f"| {fmt(ours, steps=True)} against {fmt(theirs, steps=True)} |")
+        data[name]["against"] = {"row": base, "to200": list(theirs), "verdict": verdict}
+    text = "\n".join(lines)
+    print(text)
+    if md:
+        md.write_text(text + "\n")
+    if out_json:
+        out_json.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+    if png:
+        draw_efficient(rows, png)
+
+
+def draw_efficient(rows: dict[str, dict], png: Path) -> None:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib is not installed: no figure", file=sys.stderr)
+        return
+    fig, ax = plt.subplots(figsize=(9, 5.5))
+    for name, r in rows.items():
+        n = min(len(r["curves"][0]), 150_000 // 2_500)
+        grid = [2_500 * (i + 1) for i in range(n)]
+        cols = [c for c in zip(*r["curves"])][:n]
+        mean = [statistics.fmean(c) for c in cols]
+        low = [sorted(c)[max(0, len(c) // 4)] for c in cols]
+        high = [sorted(c)[min(len(c) - 1, (3 * len(c)) // 4)] for c in cols]
+        (line,) = ax.plot(grid, mean, label=f"{name} ({r['seeds']} seeds)")
+        ax.fill_between(grid, low, high, color=line.get_color(), alpha=0.15)
+    for steps, label in PUBLISHED:
+        ax.axvline(steps, color="black", lw=0.8, ls=":")
+        ax.text(steps, -280, " " + label, rotation=90, fontsize=7, va="bottom")
+    ax.axhline(200, color="grey", lw=0.8, ls="--")
+    ax.set_xlim(0, 150_000)
+    ax.set_xlabel("env steps (the controller's included)")
+    ax.set_ylabel("greedy validation score (20 episodes)")
+    ax.set_ylim(-300, 320)
+    ax.set_title("Learning to land in few steps: mean across seeds, band = quartiles")
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    print(f"wrote {png}", file=sys.stderr)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="what", required=True)
@@ -312,6 +414,11 @@ def main() -> None:
     t.add_argument("--md", type=Path)
     t.add_argument("--png", type=Path)
     t.add_argument("--from-report", nargs="+", metavar="DATA EXPERIMENT=ROW")
+    e = sub.add_parser("efficient")
+    e.add_argument("root", type=Path)
+    e.add_argument("--md", type=Path)
+    e.add_argument("--png", type=Path)
+    e.add_argument("--json", type=Path)
     b = sub.add_parser("bias")
     b.add_argument("csv", type=Path)
     b.add_argument("--png", type=Path)
@@ -320,6 +427,8 @@ def main() -> None:
         sweep(args.root)
     elif args.what == "bias":
         bias(args.csv, args.png)
+    elif args.what == "efficient":
+        efficient(args.root, args.md, args.png, args.json)
     else:
         extra = {}
         if args.from_report:

@@ -94,13 +94,19 @@ def side_by_side(
         consistent(o_env, obs_o)
         if t == max_steps:
             break
-        action = actions(t_env, obs_t, t)
+        # After contact only lunarlab's own consistency is checked, so
+        # gymnasium's env is no longer stepped (its physics differ there).
+        action = actions(o_env, obs_o, t) if in_contact else actions(t_env, obs_t, t)
         if action is None:
             break
-        obs_t, _, term_t, trunc_t, _ = theirs.step(action)
         obs_o, _, term_o, trunc_o, _ = ours.step(action)
+        if in_contact:
+            if term_o or trunc_o:
+                break
+            continue
+        obs_t, _, term_t, trunc_t, _ = theirs.step(action)
         if term_o or trunc_o or term_t or trunc_t:
-            if not in_contact and not (obs_t[6] or obs_t[7] or t_env.game_over):
+            if not (obs_t[6] or obs_t[7] or t_env.game_over):
                 assert public(o_env, wind) == public(t_env, wind), f"seed {seed} end"
             consistent(o_env, obs_o)
             break
