@@ -133,6 +133,9 @@ pub enum TrainError {
         /// Episodes in the checkpoint.
         episodes: usize,
     },
+    /// The pause hook's variable is not a number of episodes.
+    #[error("{var}={0:?}: expected a number of episodes from 1 (a testing hook: unset it to train without pausing)", var = crate::PAUSE_VAR)]
+    PauseVar(String),
     /// Training one episode failed.
     #[error("seed {seed}, episode {episode}")]
     Episode {

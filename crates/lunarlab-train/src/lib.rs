@@ -44,7 +44,7 @@ pub use error::TrainError;
 pub use run::{
     best_check, check_seeds, default_out, in_parallel, jobs_for, parse_seeds, threads_per_seed,
     Budget, Busy, Ended, Existing, Origin, Progress, Quiet, Run, RunEvaluation, RunSummary,
-    SeedMetrics, SeedProgress, Snapshot, Task, TrainOptions, EVALUATION,
+    SeedMetrics, SeedProgress, Snapshot, Task, TrainOptions, EVALUATION, PAUSE_VAR,
 };
 pub use schedule::{expected_cost, train_all};
 pub use trainer::{checkpoint_path, Trainer, CHECKPOINT_FILE};

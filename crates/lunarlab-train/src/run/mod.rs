@@ -6,10 +6,12 @@
 //! parallel, which `lunarlab train` and `lunarlab reproduce` both use.
 
 mod evaluation;
+mod pause;
 mod progress;
 mod seed;
 
 pub use evaluation::{RunEvaluation, RunSummary, SeedMetrics, EVALUATION};
+pub use pause::PAUSE_VAR;
 pub use progress::{
     in_parallel, jobs_for, threads_per_seed, Budget, Ended, Progress, Quiet, SeedProgress,
     Snapshot, Task, TrainOptions,

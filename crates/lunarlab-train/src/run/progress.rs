@@ -33,8 +33,9 @@ pub enum Budget {
 pub trait Progress: Sync {
     /// A display for one seed, labelled `label`, running to `budget`.
     fn seed(&self, label: &str, budget: Budget) -> Box<dyn SeedProgress>;
-    /// Tells, once, something about seed `label` that is not progress
-    /// (that it waits for another process); ignored unless shown.
+    /// Tells something about seed `label` that is not progress (once, that
+    /// it waits for another process; that it paused for a test); ignored
+    /// unless shown.
     fn note(&self, _label: &str, _message: &str) {}
 }
 

@@ -13,6 +13,7 @@ use crate::trainer::{checkpoint_path, CHECKPOINT_FILE};
 use crate::{Select, StopKind, TrainError, Trainer};
 
 use super::evaluation::evaluate_agent;
+use super::pause::Pause;
 use super::{
     Budget, Busy, Ended, Run, RunSummary, SeedProgress, Snapshot, Task, TrainOptions,
     VALIDATION_ROWS,
@@ -124,6 +125,7 @@ impl Run {
         options: &TrainOptions,
         threads: &dyn Fn() -> usize,
     ) -> Result<Ended, TrainError> {
+        let pause = Pause::of(label)?;
         let finished = |done: &SeedResult| done.evaluation.episodes.len() == options.eval_episodes;
         // A finished seed is read without the lock: nothing is written.
         if let Some(done) = self.result(seed).filter(finished) {
@@ -138,7 +140,7 @@ impl Run {
         }
         let mut state = self.resume_or_start(seed)?;
         let mut bar = options.progress.seed(label, self.bar_budget());
-        if !self.train_to_stop(&mut state, bar.as_mut(), options, threads)? {
+        if !self.train_to_stop(&mut state, bar.as_mut(), options, threads, &pause)? {
             return Ok(Ended::Interrupted);
         }
         let result = self.finish_seed(&mut state, options.eval_episodes)?;
@@ -217,13 +219,15 @@ impl Run {
     /// Trains episode after episode until the stop rule, validating every
     /// `validation.every` episodes and writing a checkpoint after each check
     /// and every `options.checkpoint_every` episodes. `false` if an
-    /// interrupt stopped it (a checkpoint was written).
+    /// interrupt stopped it (a checkpoint was written). After the episode
+    /// `pause` names it writes a checkpoint and waits for the interrupt.
     fn train_to_stop(
         &self,
         state: &mut SeedState,
         bar: &mut dyn SeedProgress,
         options: &TrainOptions,
         threads: &dyn Fn() -> usize,
+        pause: &Pause,
     ) -> Result<bool, TrainError> {
         let validation = self.config.validation;
         let mut mean_100 = TrailingMean::new(TO_200.0);
@@ -234,12 +238,7 @@ impl Run {
         }
         while !self.stop_reached(state, &stop_mean) {
             if (options.interrupted)() {
-                self.save(state)?;
-                bar.finish(&format!(
-                    "interrupted at episode {}, checkpoint written",
-                    state.trainer.episodes_done()
-                ));
-                return Ok(false);
+                return self.interrupt(state, bar);
             }
             let trainer = &mut state.trainer;
             trainer.set_threads(threads());
@@ -272,11 +271,27 @@ impl Run {
                 epsilon,
                 validation: state.checks.last().map(|c| c.score),
             });
-            if check_due || done.is_multiple_of(options.checkpoint_every.max(1)) {
+            let paused = pause.is_due(done);
+            if paused || check_due || done.is_multiple_of(options.checkpoint_every.max(1)) {
                 self.save(state)?;
+            }
+            if paused {
+                pause.wait(options);
+                return self.interrupt(state, bar);
             }
         }
         Ok(true)
+    }
+
+    /// Stops an interrupted seed: writes its checkpoint and ends its
+    /// display; `false`, as [`Run::train_to_stop`] returns then.
+    fn interrupt(&self, state: &SeedState, bar: &mut dyn SeedProgress) -> Result<bool, TrainError> {
+        self.save(state)?;
+        bar.finish(&format!(
+            "interrupted at episode {}, checkpoint written",
+            state.trainer.episodes_done()
+        ));
+        Ok(false)
     }
 
     /// Ends a trained seed: a last validation check if the last episode had
