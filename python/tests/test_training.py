@@ -83,21 +83,26 @@ def test_ctrl_c_checkpoints_and_resumes_bit_for_bit(tmp_path: Path) -> None:
         lunarlab.train("dqn", seeds=[0, 1], out={str(tmp_path / 'stopped')!r}, protocol="lunarlab",
                        config={case!r}, eval_episodes={EVAL_EPISODES}, progress=False)
     """)
-    child = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
+    # Every seed pauses after its episode 3 until the signal (a testing hook
+    # of lunarlab-train): training cannot end before it lands.
+    env = {**os.environ, "LUNARLAB_PAUSE_AFTER_EPISODES": "3"}
+    child = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True,
+                             env=env)
     log = tmp_path / "stopped" / "seed-0" / "episodes.jsonl"
-    deadline = time.monotonic() + 120
-    while not (log.is_file() and log.read_text().count("\n") >= 3):
+    deadline = time.monotonic() + 300
+    while not (log.is_file() and log.read_text().count("\n") == 3):
         assert child.poll() is None, child.stderr.read() if child.stderr else ""
-        assert time.monotonic() < deadline, "training did not start"
+        assert time.monotonic() < deadline, "training did not pause"
         time.sleep(0.02)
     child.send_signal(signal.SIGINT)
     _, stderr = child.communicate(timeout=120)
-    assert child.returncode != 0
+    assert child.returncode == -signal.SIGINT, stderr  # an uncaught KeyboardInterrupt
     assert "KeyboardInterrupt: training interrupted: checkpoints are in" in stderr, stderr
     assert "lunarlab.open_run(" in stderr
     stopped = lunarlab.open_run(tmp_path / "stopped")
     assert not stopped.finished
     assert (tmp_path / "stopped" / "seed-0" / "checkpoint.bin").is_file()
+    assert log.read_text().count("\n") == 3
 
     resumed = stopped.resume(eval_episodes=EVAL_EPISODES, progress=False)
     assert resumed.finished

@@ -7,12 +7,11 @@
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::Stdio;
-use std::time::{Duration, Instant};
 
 use lunarlab_io::FileLock;
 
 mod common;
-use common::{fails, lunarlab, ok};
+use common::{fails, lunarlab, ok, paused};
 
 fn text(path: &Path) -> &str {
     path.to_str().expect("UTF-8 temp path")
@@ -40,37 +39,34 @@ fn small_run(out: &Path) {
 fn a_seed_a_live_process_trains_is_refused_with_its_pid_and_a_killed_ones_lock_blocks_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
-    // A budget it never reaches here: it trains until it is killed.
-    let mut first = lunarlab()
-        .args([
+    // Paused after its first episode, it holds the seed until it is killed.
+    let first = paused(
+        &[
             "train",
             "--algo",
             "q-learning",
             "--set",
-            "episodes=100000000",
-        ])
-        .args(["--eval-episodes", "2", "--out", text(&out)])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+            "episodes=4",
+            "--eval-episodes",
+            "2",
+            "--out",
+            text(&out),
+        ],
+        1,
+    );
     let lock = out.join("seed-0/train.lock");
-    let named = format!("pid {}\n", first.id());
-    let start = Instant::now();
-    while !std::fs::read_to_string(&lock).is_ok_and(|t| t.starts_with(&named)) {
-        assert!(
-            start.elapsed() < Duration::from_secs(120),
-            "{} never named the first trainer",
-            lock.display()
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let named = format!("pid {}\n", first.child.id());
+    assert!(
+        std::fs::read_to_string(&lock).is_ok_and(|t| t.starts_with(&named)),
+        "{} does not name the paused trainer",
+        lock.display()
+    );
 
     let err = fails(&["train", "--resume", text(&out)]);
     let expected = format!(
         "error: seed 0 of {} is being trained by process {} on host ",
         out.display(),
-        first.id()
+        first.child.id()
     );
     assert!(err.starts_with(&expected), "{err}");
     assert!(
@@ -90,14 +86,14 @@ fn a_seed_a_live_process_trains_is_refused_with_its_pid_and_a_killed_ones_lock_b
     ]);
     assert!(
         err.contains(&format!("cannot replace {}", out.display()))
-            && err.contains(&format!("process {}", first.id())),
+            && err.contains(&format!("process {}", first.child.id())),
         "{err}"
     );
 
     // SIGKILL: the lock file still names the dead process, but the OS let
     // go of its lock, so the folder can be trained again.
-    first.kill().unwrap();
-    first.wait().unwrap();
+    first.signal("KILL");
+    first.finish();
     assert!(std::fs::read_to_string(&lock).unwrap().starts_with(&named));
     small_run(&out);
     assert!(out.join("seed-0/result.json").is_file());

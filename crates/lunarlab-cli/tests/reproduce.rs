@@ -282,33 +282,41 @@ fn unknown_reproduce_preset_is_a_clear_error() {
     );
 }
 
+/// Episodes after which the interrupted reproduction's seeds pause.
+const PAUSE: usize = 2;
+
 #[test]
 fn ctrl_c_stops_a_reproduction_with_checkpoints_and_the_command_to_resume() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("report");
+    // Every seed pauses after its episode 2 until the signal: the
+    // reproduction cannot end before it lands.
     let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("lunarlab"))
         .args(["reproduce", "--preset", "quick", "--jobs", "2", "--out"])
         .arg(&out)
+        .env("LUNARLAB_PAUSE_AFTER_EPISODES", PAUSE.to_string())
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
     // The longest seeds start first, whichever they are: wait for any
-    // checkpoint.
+    // paused one (its checkpoint written after its log of 2 episodes).
     let checkpoint = || {
         fs::read_dir(out.join("runs"))
             .ok()?
             .flatten()
             .find_map(|run| {
                 let checkpoint = run.path().join("seed-0/checkpoint.bin");
-                checkpoint.exists().then_some(checkpoint)
+                let log = fs::read_to_string(run.path().join("seed-0/episodes.jsonl"));
+                let paused = log.is_ok_and(|t| t.lines().count() == PAUSE);
+                (paused && checkpoint.exists()).then_some(checkpoint)
             })
     };
     let started = std::time::Instant::now();
     while checkpoint().is_none() {
         assert!(
-            started.elapsed() < std::time::Duration::from_secs(120),
-            "no checkpoint"
+            started.elapsed() < std::time::Duration::from_secs(300),
+            "no seed paused"
         );
         std::thread::sleep(std::time::Duration::from_millis(20));
     }

@@ -4,11 +4,9 @@
 //! as an uninterrupted run; bad input fails cleanly and touches nothing.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
 mod common;
-use common::{fails, lunarlab, ok};
+use common::{fails, lunarlab, ok, paused};
 
 fn path(dir: &Path, name: &str) -> String {
     dir.join(name).display().to_string()
@@ -117,21 +115,18 @@ fn every_algorithm_trains_and_its_run_can_be_evaluated_rendered_and_plotted() {
     );
 }
 
-fn wait_for(file: &Path, timeout: Duration) {
-    let start = Instant::now();
-    while !file.exists() {
-        assert!(
-            start.elapsed() < timeout,
-            "{} did not appear",
-            file.display()
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
 /// A seed's training log as written.
 fn log(run: &Path) -> String {
     std::fs::read_to_string(run.join("seed-0/episodes.csv")).unwrap()
+}
+
+/// The temporary files left in a seed folder.
+fn leftovers(seed_dir: &Path) -> Vec<String> {
+    std::fs::read_dir(seed_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect()
 }
 
 #[test]
@@ -153,42 +148,25 @@ fn ctrl_c_checkpoints_and_resume_matches_an_uninterrupted_run() {
     let whole = dir.path().join("whole");
     ok(&[&base[..], &["--out", &whole.display().to_string()]].concat());
 
+    // Paused after episode 21, it cannot finish before the signal lands.
     let cut = dir.path().join("cut");
-    let child = lunarlab()
-        .args(base)
-        .args(["--out", &cut.display().to_string()])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    wait_for(&cut.join("seed-0/checkpoint.bin"), Duration::from_secs(60));
-    std::thread::sleep(Duration::from_millis(100));
-    let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(kill.success());
-    let out = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    if out.status.success() {
-        // The run finished before the signal landed: nothing to resume.
-        assert!(cut.join("seed-0/result.json").exists());
-    } else {
-        assert_eq!(out.status.code(), Some(130), "{stderr}");
-        assert!(stderr.contains("lunarlab train --resume"), "{stderr}");
-        assert!(!cut.join("seed-0/result.json").exists());
-        ok(&["train", "--resume", &cut.display().to_string()]);
-    }
+    let child = paused(
+        &[&base[..], &["--out", &cut.display().to_string()]].concat(),
+        21,
+    );
+    child.signal("INT");
+    let (status, stderr) = child.finish();
+    assert_eq!(status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("lunarlab train --resume"), "{stderr}");
+    assert!(!cut.join("seed-0/result.json").exists());
+    assert_eq!(log(&cut).lines().count(), 1 + 21, "header and 21 episodes");
+    ok(&["train", "--resume", &cut.display().to_string()]);
     assert_eq!(
         std::fs::read(whole.join("seed-0/model.safetensors")).unwrap(),
         std::fs::read(cut.join("seed-0/model.safetensors")).unwrap(),
         "resumed weights differ from the uninterrupted run's"
     );
-    assert!(!std::fs::read_dir(cut.join("seed-0")).unwrap().any(|e| e
-        .unwrap()
-        .file_name()
-        .to_string_lossy()
-        .ends_with(".tmp")));
+    assert_eq!(leftovers(&cut.join("seed-0")), Vec::<String>::new());
     assert_eq!(log(&whole), log(&cut));
 }
 
@@ -210,21 +188,23 @@ fn a_crashed_tabular_run_resumes_from_its_checkpoint_bit_for_bit() {
     ok(&[&base[..], &["--out", &whole.display().to_string()]].concat());
 
     // SIGKILL: no handler runs, as in a power cut; only the atomic
-    // checkpoints and logs written so far survive.
+    // checkpoints and logs written so far survive. Paused after episode
+    // 730, it is killed there, never after it finished.
     let cut = dir.path().join("cut");
-    let mut child = lunarlab()
-        .args(base)
-        .args(["--out", &cut.display().to_string()])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    wait_for(&cut.join("seed-0/checkpoint.bin"), Duration::from_secs(60));
-    child.kill().unwrap();
-    child.wait().unwrap();
-    if !cut.join("seed-0/result.json").exists() {
-        ok(&["train", "--resume", &cut.display().to_string()]);
-    }
+    let child = paused(
+        &[&base[..], &["--out", &cut.display().to_string()]].concat(),
+        730,
+    );
+    child.signal("KILL");
+    let (status, _) = child.finish();
+    assert_eq!(status.code(), None, "killed by a signal");
+    assert!(!cut.join("seed-0/result.json").exists());
+    assert_eq!(
+        log(&cut).lines().count(),
+        1 + 730,
+        "header and 730 episodes"
+    );
+    ok(&["train", "--resume", &cut.display().to_string()]);
     for file in [
         "seed-0/checkpoint.bin",
         "seed-0/episodes.jsonl",
@@ -236,15 +216,7 @@ fn a_crashed_tabular_run_resumes_from_its_checkpoint_bit_for_bit() {
             "{file} differs after crash and resume"
         );
     }
-    let leftovers: Vec<_> = std::fs::read_dir(cut.join("seed-0"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".tmp"))
-        .collect();
-    assert!(
-        leftovers.is_empty() || leftovers.len() == 1,
-        "temporary files left: {leftovers:?}"
-    );
+    assert_eq!(leftovers(&cut.join("seed-0")), Vec::<String>::new());
 }
 
 #[test]
