@@ -54,14 +54,18 @@ SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
 # A requeued job waits cred_expire seconds before it may start again (120 by
-# default); the tests requeue tasks and need not wait that long.
-AuthInfo=cred_expire=10
+# default); the tests requeue tasks and need not wait that long (5 s: a
+# requeued task restarts 6 s later, 11 s with 10).
+AuthInfo=cred_expire=5
 ProctrackType=proctrack/linuxproc
 TaskPlugin=task/none
 SchedulerType=sched/backfill
-# Look at pending jobs every 2 s, not Slurm's 60: a requeued task becomes
-# eligible by the clock, and only this loop notices.
-SchedulerParameters=sched_interval=2,bf_interval=5
+# Look at pending jobs every second, not Slurm's 60: a requeued task becomes
+# eligible by the clock, and only this loop notices. batch_sched_delay=0
+# starts the next array task as soon as one ends (by default it waits for
+# the loop): an array of 20 tasks of 0.7 s, two at a time, takes 10.5 s
+# instead of 20.
+SchedulerParameters=sched_interval=1,bf_interval=1,batch_sched_delay=0
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
 StateSaveLocation=$dir/state

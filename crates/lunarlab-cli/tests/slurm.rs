@@ -101,7 +101,7 @@ fn tiny_reproduction_through_slurm_equals_the_local_one() {
         "--out",
         local.to_str().unwrap(),
     ]);
-    let through_slurm = [
+    let submit = [
         "reproduce",
         "--preset",
         "tiny",
@@ -109,9 +109,8 @@ fn tiny_reproduction_through_slurm_equals_the_local_one() {
         remote.to_str().unwrap(),
         "--backend",
         "slurm",
-        "--wait",
     ];
-    let stderr = ok(&through_slurm);
+    let stderr = ok(&[&submit[..], &["--wait"]].concat());
     assert!(stderr.contains("finishing job done"), "{stderr}");
     same_files(
         &local,
@@ -131,10 +130,17 @@ fn tiny_reproduction_through_slurm_equals_the_local_one() {
         stdout.contains(" 0 failed") && stdout.contains("finishing job done"),
         "{stdout}"
     );
-    // Submitting again reruns nothing: every task is done.
-    let again = ok(&through_slurm);
-    assert!(again.contains("tasks are done"), "{again}");
+    // Submitting again reruns nothing: every task is done. Its finishing
+    // job would only rebuild the same report: it is cancelled.
+    let again = ok(&submit);
+    let (_, finish) = again
+        .split_once("tasks are done; submitted job ")
+        .unwrap_or_else(|| panic!("{again}"));
+    slurm("scancel", &[finish.split_whitespace().next().unwrap()]);
 }
+
+/// Episodes after which the stopped tasks pause.
+const PAUSE: usize = 10;
 
 #[test]
 #[ignore = "needs the local Slurm cluster: bash tools/test-slurm.sh"]
@@ -146,29 +152,33 @@ fn tasks_stopped_mid_training_requeue_and_end_as_a_local_run() {
         "--algo",
         "dqn",
         "--set",
-        "episodes=300",
+        "episodes=30",
+        "--set",
+        "env.max_episode_steps=200",
         "--eval-episodes",
-        "5",
+        "3",
         "--seeds",
         "0,1",
     ];
     ok(&[&train[..], &["--out", local.to_str().unwrap()]].concat());
-    ok(&[
-        &train[..],
-        &[
-            "--out",
-            remote.to_str().unwrap(),
-            "--backend",
-            "slurm",
-            "--max-parallel",
-            "2",
-        ],
-    ]
-    .concat());
+    // The tasks inherit the hook that pauses each seed after its episode
+    // 10, with its checkpoint written, until it is stopped: the stop always
+    // lands mid-training. Resumed from episode 10, they never pause again.
+    let submitted = lunarlab()
+        .args(train)
+        .args(["--out", remote.to_str().unwrap(), "--backend", "slurm"])
+        .args(["--max-parallel", "2"])
+        .env("LUNARLAB_PAUSE_AFTER_EPISODES", PAUSE.to_string())
+        .output()
+        .unwrap();
+    assert!(
+        submitted.status.success(),
+        "{}",
+        String::from_utf8_lossy(&submitted.stderr)
+    );
     let job = array_job(&remote);
-    // Both tasks are past their first checkpoint (every 50 episodes).
-    until("both tasks to pass episode 60", || {
-        (0..2).all(|s| lines(&remote.join(format!("seed-{s}/episodes.jsonl"))) >= 60)
+    until("both tasks to pause", || {
+        (0..2).all(|s| lines(&remote.join(format!("seed-{s}/episodes.jsonl"))) == PAUSE)
     });
     // Seed 0: the signal a time limit gives; seed 1: an administrator's requeue.
     slurm(
