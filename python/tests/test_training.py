@@ -78,7 +78,11 @@ def test_train_writes_the_command_lines_run_folder(
 
 def test_ctrl_c_checkpoints_and_resumes_bit_for_bit(tmp_path: Path) -> None:
     case = {"stop": {"env_steps": 6000}, "validation": {"every": 3, "episodes": 2}}
+    # Python leaves SIGINT ignored if it started so (a background job of a
+    # script): the child asks for the KeyboardInterrupt whatever it inherits.
     script = textwrap.dedent(f"""
+        import signal
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         import lunarlab
         lunarlab.train("dqn", seeds=[0, 1], out={str(tmp_path / 'stopped')!r}, protocol="lunarlab",
                        config={case!r}, eval_episodes={EVAL_EPISODES}, progress=False)
