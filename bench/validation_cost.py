@@ -11,6 +11,7 @@ and touches no training state), so the difference is the checks alone.
 
     python3 bench/validation_cost.py            # both families, about 18 minutes
     python3 bench/validation_cost.py --runs 1 --dqn-steps 150000
+    python3 bench/validation_cost.py --dqn-preset dqn-efficient --dqn-steps 50000 --skip-tabular
 
 Run it while nothing else heavy runs: the machine has 2 cores.
 """
@@ -29,17 +30,19 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 BINARY = ROOT / "target" / "release" / "lunarlab"
 
-def cases(dqn_steps: int, tabular_episodes: int) -> list[tuple[str, str, list[str]]]:
+def cases(
+    dqn_preset: str, dqn_steps: int, tabular_episodes: int | None
+) -> list[tuple[str, str, list[str]]]:
     """(label, preset, the budget of one timed run)."""
-    return [
-        (f"DQN, {dqn_steps} env steps", "dqn", [f"stop.env_steps={dqn_steps}"]),
-        (
+    rows = [(f"{dqn_preset}, {dqn_steps} env steps", dqn_preset, [f"stop.env_steps={dqn_steps}"])]
+    if tabular_episodes:
+        rows.append((
             f"Q-learning (Table 1), {tabular_episodes} episodes",
             "table1-q-learning",
             [f"episodes={tabular_episodes}"],
-        ),
-    ]
-WITHOUT = ["validation.every=0", "validation.select=final"]
+        ))
+    return rows
+WITHOUT = ["validation.every=0", "validation.every_steps=0", "validation.select=final"]
 # Every check played in full (the schedule before racing), whatever the
 # protocol file says about racing.
 FULL = ["validation.race=false"]
@@ -62,9 +65,11 @@ def main() -> int:
     parser.add_argument(
         "--dqn-steps", type=int, default=500_000, help="DQN budget (the protocol's: 500000)"
     )
+    parser.add_argument("--dqn-preset", default="dqn", help="the DQN preset timed")
     parser.add_argument(
         "--tabular-episodes", type=int, default=5000, help="tabular budget (the paper's: 5000)"
     )
+    parser.add_argument("--skip-tabular", action="store_true", help="time the DQN preset only")
     args = parser.parse_args()
     subprocess.run(["cargo", "build", "--release", "-q", "-p", "lunarlab-cli"], cwd=ROOT, check=True)
     print(f"load average at start: {os.getloadavg()[0]:.2f}")
@@ -73,7 +78,8 @@ def main() -> int:
         "| protocol's validation / training | full checks / training |"
     )
     print("| --- | ---: | ---: | ---: | ---: | ---: |")
-    for label, preset, budget in cases(args.dqn_steps, args.tabular_episodes):
+    tabular = None if args.skip_tabular else args.tabular_episodes
+    for label, preset, budget in cases(args.dqn_preset, args.dqn_steps, tabular):
         protocol, full, without = [], [], []
         for _ in range(args.runs):
             protocol.append(timed_train(preset, budget))

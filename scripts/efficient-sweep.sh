@@ -47,6 +47,8 @@ case "$family" in
       "g-mw10-p20k|guide.margin_weight=10 guide.pretrain_updates=20000"
       "g-mw10-r2|guide.margin_weight=10 gradient_steps=2"
       "g-mw10-lr2.5e-4|guide.margin_weight=10 learning_rate=2.5e-4"
+      "g-mw10-p20k-lr2.5e-4|guide.margin_weight=10 guide.pretrain_updates=20000 learning_rate=2.5e-4"
+      "g-mw10-p20k-sp20k|guide.margin_weight=10 guide.pretrain_updates=20000 reset.every_updates=20000 reset.mode=shrink-perturb"
     )
     ;;
   *) echo "efficient-sweep.sh: unknown family $family (plain or guided)" >&2; exit 2 ;;

@@ -245,9 +245,16 @@ SWITCHES = {
         "dueling=true",
         "prioritized.enabled=true",
         "guide.demo_episodes=20",
+        "guide.pretrain_updates=1",
+        "gradient_steps=2",
+        "learning_starts=1",
+        "epsilon_decay_steps=1",
+        "target_update_every=1",
+        "reset.every_updates=1",
         "validation.race=true",
+        "validation.every_steps=1",
     ],
-    "q-learning": ["validation.race=true"],
+    "q-learning": ["validation.race=true", "validation.every_steps=1"],
 }
 
 
