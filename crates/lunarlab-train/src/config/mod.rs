@@ -369,6 +369,7 @@ mod tests {
             learning_starts: strong.learning_starts,
             epsilon_decay_steps: strong.epsilon_decay_steps,
             tau: strong.tau,
+            reset: strong.reset,
             ..efficient
         };
         assert_eq!(undo, strong);
