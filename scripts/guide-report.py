@@ -329,11 +329,28 @@ def guide_study_to200(readme: Path, row: str) -> tuple[float, float, float]:
     sys.exit(f"{readme}: no row {row!r}")
 
 
+def controller(data: Path) -> dict[str, float]:
+    """Gymnasium's landing controller on the held-out test episodes (reset
+    seeds from 2^40, the ones every seed's evaluation flies), as the full
+    report recorded it (`gym-heuristic` in evaluation-episodes.csv)."""
+    with open(data / "evaluation-episodes.csv", newline="") as f:
+        eps = [r for r in csv.DictReader(f) if r["agent"] == "gym-heuristic"]
+    return {
+        "episodes": len(eps),
+        "score": statistics.fmean(float(e["score"]) for e in eps),
+        "success": statistics.fmean(float(e["success"]) for e in eps),
+        "bad": statistics.fmean(e["outcome"] in BAD for e in eps),
+    }
+
+
 def efficient(root: Path, md: Path | None, png: Path | None, out_json: Path | None) -> None:
     """The rows of "Learning to land in few steps", their verdicts against
-    the guide study's rows, and the figure over the first 150,000 steps."""
+    the guide study's rows and the controller, and the figure over the
+    first 150,000 steps."""
     rows = study_rows(root, grid=2_500)
-    readme = Path(__file__).resolve().parent.parent / "results/guide/README.md"
+    results = Path(__file__).resolve().parent.parent / "results"
+    readme = results / "guide/README.md"
+    teacher = controller(results / "full/data")
     lines = [
         "| row | seeds | budget | env steps to 200 (median) | test score | success | crashes + hovers |",
         "| --- | --- | --- | --- | --- | --- | --- |",
@@ -360,6 +377,18 @@ def efficient(root: Path, md: Path | None, png: Path | None, out_json: Path | No
         lines.append(f"| {name} reaches 200 in fewer env steps than {base} | {verdict}{note} "
                      f"| {fmt(ours, steps=True)} against {fmt(theirs, steps=True)} |")
         data[name]["against"] = {"row": base, "to200": list(theirs), "verdict": verdict}
+    if "dqn-guided-efficient" in rows:
+        score = bootstrap(rows["dqn-guided-efficient"]["score"])
+        verdict = "held" if score[1] > teacher["score"] else "weak" if score[0] > teacher["score"] else "not held"
+        seeds = rows["dqn-guided-efficient"]["seeds"]
+        note = "" if seeds >= 10 else f" (only {seeds} seeds: not a verdict)"
+        lines.append(f"| dqn-guided-efficient beats its teacher (test score above the controller's "
+                     f"on the same episodes) | {verdict}{note} | {fmt(score)} against {teacher['score']:.1f} |")
+        data["dqn-guided-efficient"]["beats_teacher"] = verdict
+    lines += ["", f"The controller on the same {teacher['episodes']} held-out episodes: score "
+              f"{teacher['score']:.1f}, success {teacher['success']:.2f}, crashes + hovers "
+              f"{teacher['bad']:.3f} (results/full/data, `gym-heuristic`)."]
+    data["controller"] = teacher
     text = "\n".join(lines)
     print(text)
     if md:
