@@ -1,7 +1,7 @@
 //! Microseconds per DQN update (batch 64 and 1024) and per greedy action,
 //! on one thread, with the paper's network; prints one JSON object per line.
 //!
-//! `cargo run --release -p lunarlab-dqn --example bench_update -- [--ms 2000] [--no-ftz] [--rule dqn] [--batch 64] [--threads 2] [--updates N]`
+//! `cargo run --release -p lunarlab-dqn --example bench_update -- [--ms 2000] [--no-ftz] [--rule dqn] [--batch 64] [--threads 2] [--updates N] [--layer-norm]`
 //!
 //! `us` is thread CPU time per call (robust to other processes sharing the
 //! cores), `wall_us` wall-clock time; both medians over rounds. Each line
@@ -167,6 +167,7 @@ fn main() {
     };
     let ms: u64 = flag("--ms").map_or(2000, |s| s.parse().expect("--ms takes milliseconds"));
     let ftz = !args.iter().any(|a| a == "--no-ftz");
+    let layer_norm = args.iter().any(|a| a == "--layer-norm");
     let updates: Option<usize> =
         flag("--updates").map(|s| s.parse().expect("--updates takes a count"));
     let threads: usize =
@@ -191,6 +192,7 @@ fn main() {
             batch_size,
             flush_denormals: ftz,
             algorithm: rule,
+            layer_norm,
             ..DqnConfig::default()
         };
         let mut rng = Generator::from_seed(0);
@@ -236,7 +238,7 @@ fn main() {
         let flop = 4.0 * batch_size as f64 * macs * 2.0;
         let gflops = flop / us / 1e3;
         println!(
-            "{{\"what\":\"update\",\"batch\":{batch_size},\"threads\":{threads},\"rule\":\"{}\",\"ftz\":{ftz},\"path\":\"{path}\",\"cpu\":{:?},\"us\":{us:.1},\"wall_us\":{wall_us:.1},\"gflops\":{gflops:.1},\"peak_gflops\":{peak_gflops:.1},\"peak_simd\":\"{peak_simd}\",\"fraction_of_peak\":{:.3}}}",
+            "{{\"what\":\"update\",\"batch\":{batch_size},\"threads\":{threads},\"layer_norm\":{layer_norm},\"rule\":\"{}\",\"ftz\":{ftz},\"path\":\"{path}\",\"cpu\":{:?},\"us\":{us:.1},\"wall_us\":{wall_us:.1},\"gflops\":{gflops:.1},\"peak_gflops\":{peak_gflops:.1},\"peak_simd\":\"{peak_simd}\",\"fraction_of_peak\":{:.3}}}",
             rule.name(),
             cpu_name(),
             gflops / peak_gflops

@@ -90,7 +90,7 @@ impl DqnAgent {
     /// `nn.Linear` scheme), the target network a copy of it.
     pub fn new(config: &DqnConfig, rng: &mut Generator) -> Result<DqnAgent, DqnError> {
         config.validate()?;
-        let online = Mlp::new(&config.layer_sizes(), rng)?;
+        let online = Mlp::with_layer_norm(&config.layer_sizes(), config.layer_norm, rng)?;
         Ok(DqnAgent::from_network(config, online))
     }
 
@@ -258,7 +258,7 @@ impl DqnAgent {
     /// to the online and target networks as `reset` says; Adam's moments
     /// are kept.
     pub fn reset(&mut self, reset: &ResetConfig, rng: &mut Generator) -> Result<(), DqnError> {
-        let fresh = Mlp::new(self.online.sizes(), rng)?;
+        let fresh = Mlp::with_layer_norm(self.online.sizes(), self.online.layer_norm(), rng)?;
         let from = self.online.last_layers_offset(reset.layers);
         crate::reset::apply(reset, self.online.params_mut(), fresh.params(), from);
         crate::reset::apply(reset, self.target.params_mut(), fresh.params(), from);
@@ -457,7 +457,7 @@ mod tests {
     /// Runs `updates` updates on `threads` threads and returns everything
     /// an update writes: both networks and Adam's state.
     fn train(
-        (rule, dueling): (TargetRule, bool),
+        (rule, dueling, layer_norm): (TargetRule, bool, bool),
         batch_size: usize,
         threads: usize,
         updates: usize,
@@ -466,6 +466,7 @@ mod tests {
             algorithm: rule,
             batch_size,
             dueling,
+            layer_norm,
             ..DqnConfig::default()
         };
         let mut rng = Generator::from_seed(11);
@@ -519,10 +520,12 @@ mod tests {
     #[test]
     fn two_threads_give_the_same_bits_as_one() {
         for (rule, batch) in [
-            ((TargetRule::Dqn, false), 128),
-            ((TargetRule::DoubleDqn, false), 131),
-            ((TargetRule::ClippedDoubleQ, false), 300),
-            ((TargetRule::DoubleDqnPaper, true), 130),
+            ((TargetRule::Dqn, false, false), 128),
+            ((TargetRule::DoubleDqn, false, false), 131),
+            ((TargetRule::ClippedDoubleQ, false, false), 300),
+            ((TargetRule::DoubleDqnPaper, true, false), 130),
+            ((TargetRule::DoubleDqn, false, true), 131),
+            ((TargetRule::DoubleDqnPaper, true, true), 300),
         ] {
             let one = train(rule, batch, 1, 40);
             let two = train(rule, batch, 2, 40);

@@ -21,8 +21,13 @@
 //!
 //! A **weights file** holds one network as `layers.{i}.weight`
 //! (`[fan_in, fan_out]`) and `layers.{i}.bias`, with metadata `head` =
-//! `plain`. With a dueling head (metadata `head` = `dueling`) the last
-//! layer is stored as `value.weight` (`[fan_in, 1]`), `value.bias` (`[1]`),
+//! `plain`; with `layer_norm`, each hidden layer also has
+//! `layers.{i}.ln.weight` (`gamma`) and `layers.{i}.ln.bias` (`beta`),
+//! both `[fan_out]`, and computes
+//! `relu(gamma * (z - mean(z)) / sqrt(var(z) + 1e-5) + beta)` per row on
+//! `z = x @ weight + bias` (population variance over the layer's units).
+//! With a dueling head (metadata `head` = `dueling`) the last layer is
+//! stored as `value.weight` (`[fan_in, 1]`), `value.bias` (`[1]`),
 //! `advantage.weight` (`[fan_in, 4]`) and `advantage.bias` (`[4]`), and
 //! `Q = V + A - mean(A)`, with `V = h @ value.weight + value.bias` and
 //! `A = h @ advantage.weight + advantage.bias` on the last hidden layer `h`.
@@ -444,7 +449,7 @@ impl State {
 
 /// The agent as saved: online and target weights, Adam's moments and step.
 fn restore_agent(path: &Path, st: &SafeTensors, state: &State) -> Result<DqnAgent, DqnError> {
-    let mut online = Mlp::zeros(&state.layer_sizes)?;
+    let mut online = Mlp::zeros_with_layer_norm(&state.layer_sizes, state.config.layer_norm)?;
     let n = online.params().len();
     online
         .params_mut()
@@ -531,12 +536,14 @@ pub fn save_weights(net: &Mlp, head: Head, path: &Path) -> Result<(), DqnError> 
     write_atomic(path, &serialize(&map, metadata))
 }
 
-/// Loads a weights file into a network of `sizes` with `head`; refuses
-/// another shape or head.
+/// Loads a weights file into a network of `sizes` with `head`, layer
+/// normalised when the file has `layers.0.ln.weight`; refuses another shape
+/// or head.
 pub fn load_weights(path: &Path, sizes: &[usize], head: Head) -> Result<Mlp, DqnError> {
     let bytes = read(path)?;
     let st = parse_safetensors(path, &bytes)?;
-    let mut net = Mlp::zeros(sizes)?;
+    let layer_norm = st.tensor("layers.0.ln.weight").is_ok();
+    let mut net = Mlp::zeros_with_layer_norm(sizes, layer_norm)?;
     let wanted: Vec<(String, Vec<usize>)> = weight_tensors(&net, head)
         .into_iter()
         .map(|(n, s, _)| (n, s))

@@ -66,6 +66,12 @@ pub struct DqnConfig {
     /// `V` and four advantages `A`, and `Q(s, a) = V + A_a - mean(A)`.
     #[serde(skip_serializing_if = "is_false")]
     pub dueling: bool,
+    /// Layer normalisation in the hidden layers (RLPD, Ball et al. 2023;
+    /// lunarlab's): each computes `relu(LN(A W + b))`, `LN(z) = gamma *
+    /// (z - mean(z)) / sqrt(var(z) + 1e-5) + beta` per row, `gamma` and
+    /// `beta` learned (from 1 and 0). Needs hidden layers of 2 units or more.
+    #[serde(skip_serializing_if = "is_false")]
+    pub layer_norm: bool,
     /// Proportional prioritized replay (lunarlab's; off in the paper).
     #[serde(skip_serializing_if = "PrioritizedConfig::is_off")]
     pub prioritized: PrioritizedConfig,
@@ -285,6 +291,7 @@ impl Default for DqnConfig {
             env: LunarLanderConfig::default(),
             n_step: 1,
             dueling: false,
+            layer_norm: false,
             prioritized: PrioritizedConfig::default(),
             guide: GuideConfig::default(),
             gradient_steps: 1,
@@ -455,10 +462,16 @@ impl DqnConfig {
         self.validate_extensions()
     }
 
-    /// Checks lunarlab's additions: `n_step`, `[prioritized]`, `[guide]`,
-    /// in that order, so a config with several mistakes always reports the
+    /// Checks lunarlab's additions: `layer_norm`, `n_step`,
+    /// `[prioritized]`, `[guide]`, in that order, so a config with several mistakes always reports the
     /// same one first.
     fn validate_extensions(&self) -> Result<(), DqnError> {
+        check(
+            !self.layer_norm || self.hidden.iter().all(|&h| h >= 2),
+            "layer_norm",
+            self.layer_norm,
+            "false with a hidden layer of 1 unit (its normalisation is constant)",
+        )?;
         self.validate_n_step()?;
         self.validate_prioritized()?;
         self.validate_guide()?;
@@ -663,6 +676,19 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("decay"), "{err}");
+    }
+
+    #[test]
+    fn layer_norm_needs_two_units_per_hidden_layer() {
+        let err = DqnConfig::from_toml_str("layer_norm = true\nhidden = [64, 1]")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("layer_norm = true") && err.contains("1 unit"),
+            "{err}"
+        );
+        let on = DqnConfig::from_toml_str("layer_norm = true").unwrap();
+        assert!(on.layer_norm && on.to_toml().contains("layer_norm = true"));
     }
 
     #[test]

@@ -1,8 +1,9 @@
 //! A small fully connected network with ReLU, manual backprop, on `sgemm`.
 //!
 //! Parameters live in one flat `Vec<f32>` (for each layer: the weight matrix,
-//! `fan_in x fan_out` row-major, then the bias), so Adam, the soft update and
-//! checkpoints are single loops over one slice. Forward and backward write
+//! `fan_in x fan_out` row-major, then the bias, then, with layer
+//! normalisation on a hidden layer, its `gamma` and `beta`), so Adam, the
+//! soft update and checkpoints are single loops over one slice. Forward and backward write
 //! into a [`Workspace`] allocated once for the largest batch used, so an
 //! update allocates nothing.
 //!
@@ -10,13 +11,20 @@
 //! layer); backward is the textbook chain rule:
 //! `dW_l = A_{l-1}^T dZ_l`, `db_l = sum_rows dZ_l`,
 //! `dZ_{l-1} = (dZ_l W_l^T) * [A_{l-1} > 0]`.
+//!
+//! With layer normalisation (RLPD, Ball et al. 2023) each hidden layer
+//! computes `A_l = relu(gamma_l * Y_l + beta_l)`, `Y_l = (Z_l - mean) / sqrt(var + 1e-5)`
+//! per row over the layer's units (population variance, as PyTorch's
+//! `nn.LayerNorm`), on `Z_l = A_{l-1} W_l + b_l`. The normalisation is
+//! scalar code shared by every kernel path ([`norm_relu`],
+//! [`norm_backward`]), so every path keeps the same bits.
 
 use std::sync::Mutex;
 
 use lunarlab_pool::SpinPool;
 use lunarlab_rng::Generator;
 
-use crate::gemm::{few_rows, row_cut, BLayout, Epilogue, Gemm};
+use crate::gemm::{few_rows, relu, row_cut, BLayout, Epilogue, Gemm};
 use crate::{DqnError, KernelPath};
 
 /// Where one layer's weights and bias sit in the flat parameter vector.
@@ -28,6 +36,9 @@ struct Layer {
     w: usize,
     /// Offset of `b` (`fan_out` values).
     b: usize,
+    /// Offset of the layer normalisation's `gamma` (`fan_out` values, then
+    /// `beta`'s `fan_out`), on hidden layers of a layer-normalised network.
+    ln: Option<usize>,
 }
 
 /// A fully connected ReLU network: `sizes[0]` inputs, `sizes[last]` outputs.
@@ -35,6 +46,7 @@ struct Layer {
 pub struct Mlp {
     sizes: Vec<usize>,
     layers: Vec<Layer>,
+    layer_norm: bool,
     params: Vec<f32>,
 }
 
@@ -47,6 +59,11 @@ pub struct Workspace {
     acts: Vec<Vec<f32>>,
     /// `deltas[l]` is dL/dZ for layer `l + 1`'s pre-activation.
     deltas: Vec<Vec<f32>>,
+    /// `normed[l]` is layer `l + 1`'s normalised `Y` (hidden layers of a
+    /// layer-normalised network; empty until one runs on these buffers).
+    normed: Vec<Vec<f32>>,
+    /// `inv_std[l]` is layer `l + 1`'s `1 / sqrt(var + 1e-5)`, one per row.
+    inv_std: Vec<Vec<f32>>,
 }
 
 impl Workspace {
@@ -60,7 +77,22 @@ impl Workspace {
                 .iter()
                 .map(|&n| vec![0.0; n * capacity])
                 .collect(),
+            normed: Vec::new(),
+            inv_std: Vec::new(),
         }
+    }
+
+    /// Allocates the normalisation buffers of `net`'s hidden layers, once.
+    fn make_room_for_norms(&mut self, net: &Mlp) {
+        if !net.layer_norm || !self.normed.is_empty() {
+            return;
+        }
+        let hidden = &net.sizes[1..net.sizes.len() - 1];
+        self.normed = hidden
+            .iter()
+            .map(|&n| vec![0.0; n * self.capacity])
+            .collect();
+        self.inv_std = hidden.iter().map(|_| vec![0.0; self.capacity]).collect();
     }
 
     /// The largest batch these buffers hold.
@@ -83,6 +115,7 @@ impl Workspace {
             self.capacity
         );
         assert_eq!(input.len(), batch * net.inputs(), "input length");
+        self.make_room_for_norms(net);
         self.batch = batch;
         self.acts[0][..input.len()].copy_from_slice(input);
         // Tiny batches (acting) stay on one share: splitting costs more.
@@ -91,11 +124,28 @@ impl Workspace {
             .map(|s| RowsPart {
                 rows: row_cut(batch, s + 1, shares) - row_cut(batch, s, shares),
                 acts: Vec::with_capacity(self.acts.len()),
+                normed: Vec::new(),
+                inv_std: Vec::new(),
             })
             .collect();
         for (buf, &width) in self.acts.iter_mut().zip(net.sizes()) {
             for (part, (_, values)) in parts.iter_mut().zip(split_rows(buf, width, batch, shares)) {
                 part.acts.push(values);
+            }
+        }
+        if net.layer_norm {
+            let hidden = &net.sizes[1..];
+            for ((normed, inv_std), &width) in
+                self.normed.iter_mut().zip(&mut self.inv_std).zip(hidden)
+            {
+                let normed = split_rows(normed, width, batch, shares);
+                let inv_std = split_rows(inv_std, 1, batch, shares);
+                for (part, ((_, y), (_, s))) in
+                    parts.iter_mut().zip(normed.into_iter().zip(inv_std))
+                {
+                    part.normed.push(y);
+                    part.inv_std.push(s);
+                }
             }
         }
         parts
@@ -112,12 +162,26 @@ impl Mlp {
     /// A network with PyTorch's `nn.Linear` initialisation: every weight and
     /// bias drawn from `U(-1/sqrt(fan_in), 1/sqrt(fan_in))`.
     pub fn new(sizes: &[usize], rng: &mut Generator) -> Result<Mlp, DqnError> {
-        let mut mlp = Mlp::zeros(sizes)?;
+        Mlp::with_layer_norm(sizes, false, rng)
+    }
+
+    /// [`Mlp::new`], with layer normalisation in the hidden layers when
+    /// `layer_norm` is set (`gamma` 1, `beta` 0, as PyTorch's
+    /// `nn.LayerNorm`): the same random draws, so the same weights.
+    pub fn with_layer_norm(
+        sizes: &[usize],
+        layer_norm: bool,
+        rng: &mut Generator,
+    ) -> Result<Mlp, DqnError> {
+        let mut mlp = Mlp::zeros_with_layer_norm(sizes, layer_norm)?;
         for layer in mlp.layers.clone() {
             let bound = 1.0 / (layer.fan_in as f64).sqrt();
             let end = layer.b + layer.fan_out;
             for p in &mut mlp.params[layer.w..end] {
                 *p = rng.uniform(-bound, bound) as f32;
+            }
+            if let Some(ln) = layer.ln {
+                mlp.params[ln..ln + layer.fan_out].fill(1.0);
             }
         }
         Ok(mlp)
@@ -125,6 +189,12 @@ impl Mlp {
 
     /// A network of the given shape with every parameter zero.
     pub fn zeros(sizes: &[usize]) -> Result<Mlp, DqnError> {
+        Mlp::zeros_with_layer_norm(sizes, false)
+    }
+
+    /// [`Mlp::zeros`], with layer normalisation in the hidden layers when
+    /// `layer_norm` is set (its `gamma` and `beta` zero too).
+    pub fn zeros_with_layer_norm(sizes: &[usize], layer_norm: bool) -> Result<Mlp, DqnError> {
         if sizes.len() < 2 || sizes.contains(&0) {
             return Err(DqnError::Shape(format!(
                 "a network needs at least an input and an output size, all positive; got {sizes:?}"
@@ -132,21 +202,30 @@ impl Mlp {
         }
         let mut layers = Vec::with_capacity(sizes.len() - 1);
         let mut offset = 0;
-        for pair in sizes.windows(2) {
+        for (l, pair) in sizes.windows(2).enumerate() {
             let (fan_in, fan_out) = (pair[0], pair[1]);
+            let normed = layer_norm && l + 2 < sizes.len();
+            let end = offset + fan_in * fan_out + fan_out;
             layers.push(Layer {
                 fan_in,
                 fan_out,
                 w: offset,
                 b: offset + fan_in * fan_out,
+                ln: normed.then_some(end),
             });
-            offset += fan_in * fan_out + fan_out;
+            offset = if normed { end + 2 * fan_out } else { end };
         }
         Ok(Mlp {
             sizes: sizes.to_vec(),
             layers,
+            layer_norm,
             params: vec![0.0; offset],
         })
+    }
+
+    /// Whether the hidden layers are layer-normalised.
+    pub fn layer_norm(&self) -> bool {
+        self.layer_norm
     }
 
     /// Layer sizes, input first.
@@ -164,7 +243,8 @@ impl Mlp {
         *self.sizes.last().expect("at least two sizes")
     }
 
-    /// All parameters, flat (layer by layer: weights row-major, then bias).
+    /// All parameters, flat (layer by layer: weights row-major, then bias,
+    /// then a normalised layer's `gamma` and `beta`).
     pub fn params(&self) -> &[f32] {
         &self.params
     }
@@ -188,9 +268,11 @@ impl Mlp {
 
     /// `(name, shape, values)` of each tensor: `layers.{i}.weight` with shape
     /// `[fan_in, fan_out]` (the transpose of PyTorch's `nn.Linear.weight`)
-    /// and `layers.{i}.bias` with shape `[fan_out]`.
+    /// and `layers.{i}.bias` with shape `[fan_out]`; on a normalised
+    /// layer then `layers.{i}.ln.weight` (`gamma`) and `layers.{i}.ln.bias`
+    /// (`beta`), both `[fan_out]`. In [`Mlp::params`] order.
     pub fn tensors(&self) -> Vec<(String, Vec<usize>, &[f32])> {
-        let mut out = Vec::with_capacity(2 * self.layers.len());
+        let mut out = Vec::with_capacity(4 * self.layers.len());
         for (i, l) in self.layers.iter().enumerate() {
             out.push((
                 format!("layers.{i}.weight"),
@@ -202,6 +284,16 @@ impl Mlp {
                 vec![l.fan_out],
                 &self.params[l.b..l.b + l.fan_out],
             ));
+            if let Some(ln) = l.ln {
+                let n = l.fan_out;
+                for (what, at) in [("weight", ln), ("bias", ln + n)] {
+                    out.push((
+                        format!("layers.{i}.ln.{what}"),
+                        vec![n],
+                        &self.params[at..at + n],
+                    ));
+                }
+            }
         }
         out
     }
@@ -250,7 +342,8 @@ impl Mlp {
             let z = &mut after[0][..];
             let w = &self.params[layer.w..layer.b];
             let b = &self.params[layer.b..layer.b + layer.fan_out];
-            let epilogue = if l == last {
+            // A normalised layer's ReLU follows its normalisation.
+            let epilogue = if l == last || layer.ln.is_some() {
                 Epilogue::Bias(b)
             } else {
                 Epilogue::BiasRelu(b)
@@ -270,6 +363,12 @@ impl Mlp {
                     epilogue,
                 }
                 .run(z);
+            }
+            if let Some(ln) = layer.ln {
+                let n = layer.fan_out;
+                let (gamma, beta) = self.params[ln..ln + 2 * n].split_at(n);
+                let (normed, inv_std) = (&mut part.normed[l][..], &mut part.inv_std[l][..]);
+                norm_relu(z, n, (gamma, beta), normed, inv_std);
             }
         }
     }
@@ -296,6 +395,18 @@ impl Mlp {
         let last = self.layers.len() - 1;
         ws.deltas[last][..d_output.len()].copy_from_slice(d_output);
         for l in (0..self.layers.len()).rev() {
+            if let Some(ln) = self.layers[l].ln {
+                // On this thread, rows in order: the same bits on any pool.
+                let (n, batch) = (self.layers[l].fan_out, ws.batch);
+                let (d_gamma, d_beta) = grads[ln..ln + 2 * n].split_at_mut(n);
+                norm_backward(
+                    &mut ws.deltas[l][..batch * n],
+                    n,
+                    &self.params[ln..ln + n],
+                    (&ws.normed[l][..batch * n], &ws.inv_std[l][..batch]),
+                    (d_gamma, d_beta),
+                );
+            }
             let step = self.layer_backward(l, ws, grads);
             match pool.filter(|p| p.shares() > 1) {
                 Some(pool) => step.run_on(pool),
@@ -359,10 +470,10 @@ impl Mlp {
 
     /// Copies another network's parameters; errors if the shapes differ.
     pub fn copy_from(&mut self, other: &Mlp) -> Result<(), DqnError> {
-        if self.sizes != other.sizes {
+        if self.sizes != other.sizes || self.layer_norm != other.layer_norm {
             return Err(DqnError::Shape(format!(
-                "cannot copy a {:?} network into a {:?} one",
-                other.sizes, self.sizes
+                "cannot copy a {:?} network (layer_norm {}) into a {:?} one (layer_norm {})",
+                other.sizes, other.layer_norm, self.sizes, self.layer_norm
             )));
         }
         self.params.copy_from_slice(&other.params);
@@ -493,6 +604,110 @@ fn split_rows(
 pub(crate) struct RowsPart<'w> {
     rows: usize,
     acts: Vec<&'w mut [f32]>,
+    /// The rows of [`Workspace`]'s `normed` and `inv_std` (empty without
+    /// layer normalisation).
+    normed: Vec<&'w mut [f32]>,
+    inv_std: Vec<&'w mut [f32]>,
+}
+
+/// The `1e-5` under the square root of layer normalisation (PyTorch's).
+const LN_EPS: f32 = 1e-5;
+
+/// Layer normalisation then ReLU, row by row on `z` (`n` wide), in place:
+/// `z <- relu(gamma * y + beta)` with `y = (z - mean) * inv_std`,
+/// `inv_std = 1 / sqrt(var + 1e-5)` (population variance); keeps `y` in
+/// `normed` and `inv_std` per row for [`norm_backward`].
+fn norm_relu(
+    z: &mut [f32],
+    n: usize,
+    (gamma, beta): (&[f32], &[f32]),
+    normed: &mut [f32],
+    inv_std: &mut [f32],
+) {
+    let count = n as f32;
+    let rows = z.chunks_exact_mut(n).zip(normed.chunks_exact_mut(n));
+    for ((row, y), s) in rows.zip(inv_std.iter_mut()) {
+        let mean = lane_sum(row) / count;
+        y.iter_mut()
+            .zip(row.iter())
+            .for_each(|(y, &v)| *y = v - mean);
+        *s = 1.0 / (lane_dot(y, y) / count + LN_EPS).sqrt();
+        for (j, (v, y)) in row.iter_mut().zip(y.iter_mut()).enumerate() {
+            *y *= *s;
+            *v = relu(gamma[j] * *y + beta[j]);
+        }
+    }
+}
+
+/// The backward pass of layer normalisation over a batch: `d` (`n` wide)
+/// holds dL/d(gamma y + beta) and becomes dL/dz,
+/// `inv_std * (dy - mean(dy) - y * mean(dy * y))` with `dy = d * gamma`;
+/// `d_gamma = sum_rows d * y` and `d_beta = sum_rows d`, the first row
+/// copied and the others added in order (as the bias gradient).
+fn norm_backward(
+    d: &mut [f32],
+    n: usize,
+    gamma: &[f32],
+    (normed, inv_std): (&[f32], &[f32]),
+    (d_gamma, d_beta): (&mut [f32], &mut [f32]),
+) {
+    let count = n as f32;
+    let rows = d.chunks_exact_mut(n).zip(normed.chunks_exact(n));
+    for (r, ((d, y), &s)) in rows.zip(inv_std).enumerate() {
+        let grads = d_gamma.iter_mut().zip(d_beta.iter_mut());
+        if r == 0 {
+            for ((g, b), (&d, &y)) in grads.zip(d.iter().zip(y)) {
+                (*g, *b) = (d * y, d);
+            }
+        } else {
+            for ((g, b), (&d, &y)) in grads.zip(d.iter().zip(y)) {
+                (*g, *b) = (*g + d * y, *b + d);
+            }
+        }
+        d.iter_mut().zip(gamma).for_each(|(d, &g)| *d *= g);
+        let (mean, mean_y) = (lane_sum(d) / count, lane_dot(d, y) / count);
+        for (d, &y) in d.iter_mut().zip(y) {
+            *d = s * (*d - mean - y * mean_y);
+        }
+    }
+}
+
+/// Partial sums of [`lane_sum`] and [`lane_dot`].
+const LANES: usize = 8;
+
+/// `sum_j a[j]`: element `j` added into partial sum `j % 8`, in order, the
+/// partial sums then added pairwise. A fixed order (the same bits on every
+/// path and thread) with short dependency chains.
+fn lane_sum(a: &[f32]) -> f32 {
+    let mut acc = [0.0f32; LANES];
+    let chunks = a.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    for c in chunks {
+        acc.iter_mut().zip(c).for_each(|(s, &x)| *s += x);
+    }
+    acc.iter_mut().zip(rest).for_each(|(s, &x)| *s += x);
+    fold_lanes(acc)
+}
+
+/// `sum_j a[j] * b[j]`, in the order of [`lane_sum`].
+fn lane_dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut acc = [0.0f32; LANES];
+    let (ca, cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for l in 0..LANES {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    for (l, (&x, &y)) in ra.iter().zip(rb).enumerate() {
+        acc[l] += x * y;
+    }
+    fold_lanes(acc)
+}
+
+/// The partial sums added pairwise: `((0 + 1) + (2 + 3)) + ((4 + 5) + (6 + 7))`.
+fn fold_lanes(a: [f32; LANES]) -> f32 {
+    ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
 }
 
 /// `db = ` the column sums of `dz` (`fan_out` wide), row by row in order.
@@ -599,6 +814,186 @@ mod tests {
 
         let worst = worst_gradient_error(&net, &grads, |n| loss(n, &x, batch, &g, &mut ws));
         assert!(worst < 2e-3, "worst relative gradient error {worst}");
+    }
+
+    /// A layer-normalised network with `gamma` and `beta` moved off 1 and 0.
+    fn normed_net(sizes: &[usize], rng: &mut Generator) -> Mlp {
+        let mut net = Mlp::with_layer_norm(sizes, true, rng).unwrap();
+        for l in net.layers.clone() {
+            if let Some(ln) = l.ln {
+                for (k, p) in net.params[ln..ln + 2 * l.fan_out].iter_mut().enumerate() {
+                    *p += rng.uniform(-0.5, 0.5) as f32 * if k < l.fan_out { 1.0 } else { 0.5 };
+                }
+            }
+        }
+        net
+    }
+
+    #[test]
+    fn layer_norm_gradient_matches_finite_differences() {
+        let sizes = [5, 7, 6, 3];
+        let mut rng = Generator::from_seed(3);
+        let net = normed_net(&sizes, &mut rng);
+        assert_eq!(
+            net.params().len(),
+            5 * 7 + 7 * 3 + 7 * 6 + 6 * 3 + 6 * 3 + 3
+        );
+        let batch = 4;
+        let x: Vec<f32> = (0..batch * 5)
+            .map(|_| rng.uniform(-2.0, 2.0) as f32)
+            .collect();
+        let g: Vec<f32> = (0..batch * 3)
+            .map(|_| rng.uniform(-1.0, 1.0) as f32)
+            .collect();
+        let mut ws = Workspace::new(&sizes, batch);
+        let out = net.forward(&x, batch, &mut ws).to_vec();
+        let d_out: Vec<f32> = out.iter().zip(&g).map(|(&o, &gi)| gi + o).collect();
+        let mut grads = vec![0.0; net.params().len()];
+        net.backward(&d_out, &mut ws, &mut grads);
+
+        let worst = worst_gradient_error(&net, &grads, |n| loss(n, &x, batch, &g, &mut ws));
+        assert!(worst < 2e-3, "worst relative gradient error {worst}");
+    }
+
+    #[test]
+    fn layer_norm_forward_matches_naive_loops() {
+        let sizes = [3, 4, 2];
+        let mut rng = Generator::from_seed(9);
+        let net = normed_net(&sizes, &mut rng);
+        let x = [0.5f32, -1.0, 2.0, 1.5, 0.25, -0.75];
+        let mut ws = Workspace::new(&sizes, 2);
+        let out = net.forward(&x, 2, &mut ws).to_vec();
+        let p: Vec<f64> = net.params().iter().map(|&v| f64::from(v)).collect();
+        let (gamma, beta, w2, b2) = (16, 20, 24, 32);
+        for r in 0..2 {
+            let z: Vec<f64> = (0..4)
+                .map(|j| {
+                    p[12 + j]
+                        + (0..3)
+                            .map(|i| f64::from(x[r * 3 + i]) * p[i * 4 + j])
+                            .sum::<f64>()
+                })
+                .collect();
+            let mean = z.iter().sum::<f64>() / 4.0;
+            let var = z.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 4.0;
+            let h: Vec<f64> = (0..4)
+                .map(|j| {
+                    (p[gamma + j] * (z[j] - mean) / (var + 1e-5).sqrt() + p[beta + j]).max(0.0)
+                })
+                .collect();
+            for k in 0..2 {
+                let q = p[b2 + k] + (0..4).map(|j| h[j] * p[w2 + j * 2 + k]).sum::<f64>();
+                assert!(
+                    (q - f64::from(out[r * 2 + k])).abs() < 1e-5,
+                    "{q} vs {}",
+                    out[r * 2 + k]
+                );
+            }
+        }
+    }
+
+    /// The products under layer normalisation on every path this CPU runs,
+    /// then the normalisation (forward and backward), against the portable
+    /// path, whole and in two row ranges (as on two threads).
+    #[test]
+    fn layer_norm_every_path_same_bits() {
+        let mut rng = Generator::from_seed(21);
+        for (m, k, n) in [
+            (64, 8, 256),
+            (64, 256, 128),
+            (37, 128, 64),
+            (1024, 64, 33),
+            (3, 7, 9),
+        ] {
+            let a = values(&mut rng, m * k);
+            let w = values(&mut rng, k * n);
+            let (bias, gamma, beta) = (
+                values(&mut rng, n),
+                values(&mut rng, n),
+                values(&mut rng, n),
+            );
+            let d_above = values(&mut rng, m * n);
+            let run = |path: KernelPath, rows: std::ops::Range<usize>| {
+                let m = rows.len();
+                let mut z = vec![f32::NAN; m * n];
+                Gemm {
+                    m,
+                    k,
+                    n,
+                    a: &a[rows.start * k..],
+                    rsa: k,
+                    csa: 1,
+                    b: &w,
+                    b_layout: BLayout::Rows,
+                    epilogue: Epilogue::Bias(&bias),
+                }
+                .run_on(path, &mut z);
+                let (mut y, mut s) = (vec![f32::NAN; m * n], vec![f32::NAN; m]);
+                norm_relu(&mut z, n, (&gamma, &beta), &mut y, &mut s);
+                let mut d = d_above[rows.start * n..rows.end * n].to_vec();
+                let (mut dg, mut db) = (vec![f32::NAN; n], vec![f32::NAN; n]);
+                norm_backward(&mut d, n, &gamma, (&y, &s), (&mut dg, &mut db));
+                [z, y, s, d, dg, db]
+            };
+            let want = run(KernelPath::Portable, 0..m);
+            let cut = row_cut(m, 1, 2);
+            for path in KernelPath::available() {
+                let got = run(path, 0..m);
+                for (g, w) in got.iter().zip(&want) {
+                    assert_eq!(bits(g), bits(w), "{path}: m={m} k={k} n={n}");
+                }
+                if cut == 0 || cut == m {
+                    continue;
+                }
+                let (top, bottom) = (run(path, 0..cut), run(path, cut..m));
+                for part in 0..4 {
+                    let joined = [&top[part][..], &bottom[part][..]].concat();
+                    assert_eq!(
+                        bits(&joined),
+                        bits(&want[part]),
+                        "{path}: m={m} in two row ranges"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn layer_norm_tensors_follow_the_parameters() {
+        let net = Mlp::zeros_with_layer_norm(&[8, 6, 5, 4], true).unwrap();
+        let names: Vec<(String, Vec<usize>)> =
+            net.tensors().into_iter().map(|(n, s, _)| (n, s)).collect();
+        let want = [
+            ("layers.0.weight", vec![8, 6]),
+            ("layers.0.bias", vec![6]),
+            ("layers.0.ln.weight", vec![6]),
+            ("layers.0.ln.bias", vec![6]),
+            ("layers.1.weight", vec![6, 5]),
+            ("layers.1.bias", vec![5]),
+            ("layers.1.ln.weight", vec![5]),
+            ("layers.1.ln.bias", vec![5]),
+            ("layers.2.weight", vec![5, 4]),
+            ("layers.2.bias", vec![4]),
+        ];
+        assert_eq!(names, want.map(|(n, s)| (n.to_string(), s)));
+        let total: usize = net.tensors().iter().map(|(_, _, v)| v.len()).sum();
+        assert_eq!(total, net.params().len());
+        let mut rng = Generator::from_seed(1);
+        let plain = Mlp::new(&[8, 6, 5, 4], &mut rng).unwrap();
+        let mut rng = Generator::from_seed(1);
+        let normed = Mlp::with_layer_norm(&[8, 6, 5, 4], true, &mut rng).unwrap();
+        for ((_, _, p), (name, _, q)) in plain
+            .tensors()
+            .iter()
+            .zip(normed.tensors().iter().filter(|t| !t.0.contains(".ln.")))
+        {
+            assert_eq!(
+                p, q,
+                "{name}: the same draws as without layer normalisation"
+            );
+        }
+        assert!(normed.tensors()[2].2.iter().all(|&g| g == 1.0));
+        assert!(normed.tensors()[3].2.iter().all(|&b| b == 0.0));
     }
 
     #[test]

@@ -75,6 +75,99 @@ fn every_option_resumes_bit_identically() {
     assert!(whole_log.iter().all(|l| l.loss.is_some_and(f64::is_finite)));
 }
 
+/// Every option and layer normalisation, on two hidden layers.
+fn layer_normed() -> DqnConfig {
+    DqnConfig {
+        hidden: vec![16, 12],
+        layer_norm: true,
+        ..everything_on()
+    }
+}
+
+#[test]
+fn layer_norm_resumes_bit_identically() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.ckpt");
+    let config = layer_normed();
+    let mut whole = trainer(&config, 4);
+    let whole_log = train_to(&mut whole, 6);
+    let mut first = trainer(&config, 4);
+    let mut log = train_to(&mut first, 3);
+    first.save_checkpoint(&path).unwrap();
+    drop(first);
+    let mut resumed = DqnLearner::resume_expecting(&path, &config, lander(&config)).unwrap();
+    assert!(resumed.agent().online().layer_norm());
+    log.extend(train_to(&mut resumed, 6));
+    assert_eq!(log, whole_log);
+    assert_same_state(&resumed, &whole);
+    assert!(whole_log.iter().all(|l| l.loss.is_some_and(f64::is_finite)));
+}
+
+/// Exported layer-normalised weights, read back tensor by tensor and run
+/// as the documentation says, give the agent's own action values.
+#[test]
+fn layer_norm_weights_export_as_documented() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = DqnConfig {
+        episodes: 1,
+        dueling: false,
+        ..layer_normed()
+    };
+    let mut t = trainer(&config, 2);
+    train_to(&mut t, 1);
+    let path = dir.path().join("model.safetensors");
+    let mut agent = t.agent().clone();
+    save_weights(agent.online(), Head::Plain, &path).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let st = safetensors::SafeTensors::deserialize(&bytes).unwrap();
+    let tensor = |name: &str| -> Vec<f64> {
+        let t = st.tensor(name).unwrap();
+        t.data()
+            .chunks_exact(4)
+            .map(|c| f64::from(f32::from_le_bytes(c.try_into().unwrap())))
+            .collect()
+    };
+    assert_eq!(st.tensor("layers.1.ln.weight").unwrap().shape(), [12]);
+    assert_eq!(st.len(), 10, "no ln tensors on the output layer");
+    let obs = [0.1f32, 1.2, -0.3, -0.4, 0.05, 0.0, 0.0, 0.0];
+    let mut h: Vec<f64> = obs.iter().map(|&v| f64::from(v)).collect();
+    for (i, width) in [16, 12, 4].into_iter().enumerate() {
+        let (w, b) = (
+            tensor(&format!("layers.{i}.weight")),
+            tensor(&format!("layers.{i}.bias")),
+        );
+        let z: Vec<f64> = (0..width)
+            .map(|j| {
+                b[j] + h
+                    .iter()
+                    .enumerate()
+                    .map(|(k, x)| x * w[k * width + j])
+                    .sum::<f64>()
+            })
+            .collect();
+        h = if i < 2 {
+            let (g, beta) = (
+                tensor(&format!("layers.{i}.ln.weight")),
+                tensor(&format!("layers.{i}.ln.bias")),
+            );
+            let mean = z.iter().sum::<f64>() / width as f64;
+            let var = z.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / width as f64;
+            (0..width)
+                .map(|j| (g[j] * (z[j] - mean) / (var + 1e-5).sqrt() + beta[j]).max(0.0))
+                .collect()
+        } else {
+            z
+        };
+    }
+    let q = agent.q_values(&obs);
+    for k in 0..4 {
+        assert!((h[k] - f64::from(q[k])).abs() < 1e-4, "{q:?} vs {h:?}");
+    }
+    let back = load_weights(&path, &config.layer_sizes(), Head::Plain).unwrap();
+    assert!(back.layer_norm());
+    assert_eq!(back.params(), agent.online().params());
+}
+
 #[test]
 fn demonstration_episodes_are_the_controllers_and_count_as_env_steps() {
     let config = everything_on();
@@ -267,12 +360,19 @@ fn bad_values_name_the_key_the_value_and_the_range() {
 #[test]
 fn options_off_leave_the_written_configuration_as_it_was() {
     let toml = DqnConfig::default().to_toml();
-    for key in ["n_step =", "dueling =", "[prioritized]", "[guide]"] {
+    for key in [
+        "n_step =",
+        "dueling =",
+        "layer_norm =",
+        "[prioritized]",
+        "[guide]",
+    ] {
         assert!(
             !toml.lines().any(|l| l.starts_with(key)),
             "{key} in\n{toml}"
         );
     }
-    let on = everything_on();
-    assert_eq!(DqnConfig::from_toml_str(&on.to_toml()).unwrap(), on);
+    for on in [everything_on(), layer_normed()] {
+        assert_eq!(DqnConfig::from_toml_str(&on.to_toml()).unwrap(), on);
+    }
 }

@@ -193,7 +193,17 @@ impl<E: Env + Send> Trainer for lunarlab_dqn::DqnLearner<E> {
     fn load_policy(&mut self, path: &Path) -> Result<(), TrainError> {
         let sizes = self.agent().online().sizes().to_vec();
         let head = self.agent().head();
-        *self.agent_mut().online_mut() = lunarlab_dqn::load_weights(path, &sizes, head)?;
+        let net = lunarlab_dqn::load_weights(path, &sizes, head)?;
+        let layer_norm = self.agent().online().layer_norm();
+        if net.layer_norm() != layer_norm {
+            return Err(lunarlab_dqn::DqnError::Shape(format!(
+                "{}: layer_norm {}, this run's network has layer_norm {layer_norm}",
+                path.display(),
+                net.layer_norm()
+            ))
+            .into());
+        }
+        *self.agent_mut().online_mut() = net;
         Ok(())
     }
 }
