@@ -243,6 +243,7 @@ SWITCHES = {
     "dqn": [
         "n_step=3",
         "dueling=true",
+        "layer_norm=true",
         "prioritized.enabled=true",
         "guide.demo_episodes=20",
         "validation.race=true",

@@ -41,6 +41,9 @@ def runs(lunarlab_bin: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[s
             lunarlab_bin, root / "guided", "double-dqn-paper", 6, "0",
             "--preset", "dqn-guided", "--set", "guide.demo_episodes=2",
         ),
+        "layer-norm": train(
+            lunarlab_bin, root / "ln", "dqn", 4, "0", "--set", "layer_norm=true",
+        ),
     }
 
 
@@ -97,6 +100,30 @@ def read_safetensors(path: Path) -> tuple[dict[str, np.ndarray], dict[str, str]]
     return tensors, meta
 
 
+def hidden_layers(t: dict[str, np.ndarray], batch: np.ndarray, layers: int) -> np.ndarray:
+    """The hidden layers as docs/training.md writes them, with layer
+    normalisation where the file has its tensors."""
+    h = batch.astype(np.float64)
+    for i in range(layers):
+        z = h @ t[f"layers.{i}.weight"] + t[f"layers.{i}.bias"]
+        if f"layers.{i}.ln.weight" in t:
+            z = (z - z.mean(axis=1, keepdims=True)) / np.sqrt(z.var(axis=1, keepdims=True) + 1e-5)
+            z = t[f"layers.{i}.ln.weight"] * z + t[f"layers.{i}.ln.bias"]
+        h = np.maximum(z, 0.0)
+    return h
+
+
+def test_a_layer_normed_model_reads_with_a_plain_numpy_forward_pass(runs: dict[str, Path]) -> None:
+    seed_dir = runs["layer-norm"] / "seed-0"
+    t, _ = read_safetensors(seed_dir / "model.safetensors")
+    assert [t[f"layers.{i}.ln.bias"].shape for i in range(3)] == [(256,), (128,), (64,)]
+    assert "layers.3.ln.weight" not in t
+    batch = np.stack([gym.make("LunarLander-v3").reset(seed=s)[0] for s in range(5)])
+    q = hidden_layers(t, batch, 3) @ t["layers.3.weight"] + t["layers.3.bias"]
+    policy = lunarlab.load_policy(seed_dir)
+    np.testing.assert_allclose(policy.q_values(batch), q, rtol=1e-4, atol=1e-4)
+
+
 def test_a_dueling_model_reads_with_a_plain_numpy_forward_pass(runs: dict[str, Path]) -> None:
     """The layout the README documents: the trunk's layers, then
     Q = V + A - mean(A) from the value and advantage tensors."""
@@ -105,9 +132,7 @@ def test_a_dueling_model_reads_with_a_plain_numpy_forward_pass(runs: dict[str, P
     assert meta["head"] == "dueling"
     assert t["value.weight"].shape == (64, 1) and t["advantage.weight"].shape == (64, 4)
     batch = np.stack([gym.make("LunarLander-v3").reset(seed=s)[0] for s in range(5)])
-    h = batch.astype(np.float64)
-    for i in range(3):
-        h = np.maximum(h @ t[f"layers.{i}.weight"] + t[f"layers.{i}.bias"], 0.0)
+    h = hidden_layers(t, batch, 3)
     v = h @ t["value.weight"] + t["value.bias"]
     a = h @ t["advantage.weight"] + t["advantage.bias"]
     q = v + a - a.mean(axis=1, keepdims=True)
