@@ -3,9 +3,9 @@
 //! Parameters live in one flat `Vec<f32>` (for each layer: the weight matrix,
 //! `fan_in x fan_out` row-major, then the bias, then, with layer
 //! normalisation on a hidden layer, its `gamma` and `beta`), so Adam, the
-//! soft update and checkpoints are single loops over one slice. Forward and backward write
-//! into a [`Workspace`] allocated once for the largest batch used, so an
-//! update allocates nothing.
+//! soft update and checkpoints are single loops over one slice. Forward and
+//! backward write into a [`Workspace`] allocated once for the largest batch
+//! used, so an update allocates nothing.
 //!
 //! Layer `l` computes `A_l = relu(A_{l-1} W_l + b_l)` (no ReLU on the last
 //! layer); backward is the textbook chain rule:
@@ -13,11 +13,12 @@
 //! `dZ_{l-1} = (dZ_l W_l^T) * [A_{l-1} > 0]`.
 //!
 //! With layer normalisation (RLPD, Ball et al. 2023) each hidden layer
-//! computes `A_l = relu(gamma_l * Y_l + beta_l)`, `Y_l = (Z_l - mean) / sqrt(var + 1e-5)`
-//! per row over the layer's units (population variance, as PyTorch's
-//! `nn.LayerNorm`), on `Z_l = A_{l-1} W_l + b_l`. The normalisation is
-//! scalar code shared by every kernel path ([`norm_relu`],
-//! [`norm_backward`]), so every path keeps the same bits.
+//! computes `A_l = relu(gamma_l * Y_l + beta_l)` on `Z_l = A_{l-1} W_l + b_l`,
+//! `Y_l = (Z_l - mean) / sqrt(var + 1e-5)` per row over the layer's units
+//! (population variance, as PyTorch's `nn.LayerNorm`); backward turns the
+//! gated delta into dL/dZ_l through the normalisation before `dW_l` and
+//! `db_l`. The normalisation is scalar code shared by every kernel path
+//! ([`norm_relu`], [`norm_backward`]), so every path keeps the same bits.
 
 use std::sync::Mutex;
 
@@ -382,7 +383,8 @@ impl Mlp {
     /// [`Mlp::backward`] on `pool`'s threads: at each layer one thread
     /// computes the weight and bias gradients while another propagates the
     /// delta to the layer below (the first layer's weight gradient is split
-    /// across them); the same bits.
+    /// across them); a normalised layer's normalisation runs first, on this
+    /// thread. The same bits.
     pub fn backward_on(
         &self,
         d_output: &[f32],
@@ -470,10 +472,16 @@ impl Mlp {
 
     /// Copies another network's parameters; errors if the shapes differ.
     pub fn copy_from(&mut self, other: &Mlp) -> Result<(), DqnError> {
-        if self.sizes != other.sizes || self.layer_norm != other.layer_norm {
+        if self.sizes != other.sizes {
             return Err(DqnError::Shape(format!(
-                "cannot copy a {:?} network (layer_norm {}) into a {:?} one (layer_norm {})",
-                other.sizes, other.layer_norm, self.sizes, self.layer_norm
+                "cannot copy a {:?} network into a {:?} one",
+                other.sizes, self.sizes
+            )));
+        }
+        if self.layer_norm != other.layer_norm {
+            return Err(DqnError::Shape(format!(
+                "cannot copy a network with layer_norm {} into one with layer_norm {}",
+                other.layer_norm, self.layer_norm
             )));
         }
         self.params.copy_from_slice(&other.params);
