@@ -320,7 +320,7 @@ fn dueling_weights_export_as_documented() {
 fn bad_values_name_the_key_the_value_and_the_range() {
     for (text, key, value) in [
         ("n_step = 0", "n_step", "0"),
-        ("n_step = 11", "n_step", "11"),
+        ("n_step = 21", "n_step", "21"),
         (
             "n_step = 3\n[heuristic]\nmode = \"vanishing\"",
             "n_step",
