@@ -235,7 +235,11 @@ def study(root: Path, md: Path | None, png: Path | None, extra: dict[str, dict])
         draw(rows, png)
 
 
-def draw(rows: dict[str, dict], png: Path) -> None:
+def draw(rows: dict[str, dict], png: Path, grid: int = GRID, until: int | None = None,
+         title: str = "Guidance from the landing controller",
+         marks: list[tuple[int, str]] = ()) -> None:
+    """Each row's validation curve on its grid (up to `until` env steps),
+    mean across seeds with a quartile band, and vertical `marks`."""
     try:
         import matplotlib
 
@@ -246,18 +250,24 @@ def draw(rows: dict[str, dict], png: Path) -> None:
         return
     fig, ax = plt.subplots(figsize=(9, 5.5))
     for name, r in rows.items():
-        grid = [GRID * (i + 1) for i in range(len(r["curves"][0]))]
-        cols = list(zip(*r["curves"]))
+        n = len(r["curves"][0]) if until is None else min(len(r["curves"][0]), until // grid)
+        steps = [grid * (i + 1) for i in range(n)]
+        cols = list(zip(*r["curves"]))[:n]
         mean = [statistics.fmean(c) for c in cols]
         low = [sorted(c)[max(0, len(c) // 4)] for c in cols]
         high = [sorted(c)[min(len(c) - 1, (3 * len(c)) // 4)] for c in cols]
-        (line,) = ax.plot(grid, mean, label=f"{name} ({r['seeds']} seeds)")
-        ax.fill_between(grid, low, high, color=line.get_color(), alpha=0.15)
+        (line,) = ax.plot(steps, mean, label=f"{name} ({r['seeds']} seeds)")
+        ax.fill_between(steps, low, high, color=line.get_color(), alpha=0.15)
+    for at, label in marks:
+        ax.axvline(at, color="black", lw=0.8, ls=":")
+        ax.text(at, -280, " " + label, rotation=90, fontsize=7, va="bottom")
     ax.axhline(200, color="grey", lw=0.8, ls="--")
+    if until is not None:
+        ax.set_xlim(0, until)
     ax.set_xlabel("env steps (guide steps included)")
     ax.set_ylabel("greedy validation score (20 episodes)")
     ax.set_ylim(-300, 320)
-    ax.set_title("Guidance from the landing controller: mean across seeds, band = quartiles")
+    ax.set_title(f"{title}: mean across seeds, band = quartiles")
     ax.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
     fig.savefig(png, dpi=110)
@@ -396,41 +406,8 @@ def efficient(root: Path, md: Path | None, png: Path | None, out_json: Path | No
     if out_json:
         out_json.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
     if png:
-        draw_efficient(rows, png)
-
-
-def draw_efficient(rows: dict[str, dict], png: Path) -> None:
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print("matplotlib is not installed: no figure", file=sys.stderr)
-        return
-    fig, ax = plt.subplots(figsize=(9, 5.5))
-    for name, r in rows.items():
-        n = min(len(r["curves"][0]), 150_000 // 2_500)
-        grid = [2_500 * (i + 1) for i in range(n)]
-        cols = [c for c in zip(*r["curves"])][:n]
-        mean = [statistics.fmean(c) for c in cols]
-        low = [sorted(c)[max(0, len(c) // 4)] for c in cols]
-        high = [sorted(c)[min(len(c) - 1, (3 * len(c)) // 4)] for c in cols]
-        (line,) = ax.plot(grid, mean, label=f"{name} ({r['seeds']} seeds)")
-        ax.fill_between(grid, low, high, color=line.get_color(), alpha=0.15)
-    for steps, label in PUBLISHED:
-        ax.axvline(steps, color="black", lw=0.8, ls=":")
-        ax.text(steps, -280, " " + label, rotation=90, fontsize=7, va="bottom")
-    ax.axhline(200, color="grey", lw=0.8, ls="--")
-    ax.set_xlim(0, 150_000)
-    ax.set_xlabel("env steps (the controller's included)")
-    ax.set_ylabel("greedy validation score (20 episodes)")
-    ax.set_ylim(-300, 320)
-    ax.set_title("Learning to land in few steps: mean across seeds, band = quartiles")
-    ax.legend(fontsize=8, loc="lower right")
-    fig.tight_layout()
-    fig.savefig(png, dpi=110)
-    print(f"wrote {png}", file=sys.stderr)
+        draw(rows, png, grid=2_500, until=150_000, title="Learning to land in few steps",
+             marks=PUBLISHED)
 
 
 def main() -> None:

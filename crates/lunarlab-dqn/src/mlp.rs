@@ -807,6 +807,12 @@ mod tests {
         let sizes = [5, 7, 6, 3];
         let mut rng = Generator::from_seed(3);
         let net = Mlp::new(&sizes, &mut rng).unwrap();
+        assert_gradient_matches_finite_differences(&net, &mut rng);
+    }
+
+    /// Backprop of the test loss on a random batch of 4 rows against
+    /// finite differences, for a network of 5 inputs and 3 outputs.
+    fn assert_gradient_matches_finite_differences(net: &Mlp, rng: &mut Generator) {
         let batch = 4;
         let x: Vec<f32> = (0..batch * 5)
             .map(|_| rng.uniform(-2.0, 2.0) as f32)
@@ -814,13 +820,13 @@ mod tests {
         let g: Vec<f32> = (0..batch * 3)
             .map(|_| rng.uniform(-1.0, 1.0) as f32)
             .collect();
-        let mut ws = Workspace::new(&sizes, batch);
+        let mut ws = Workspace::new(net.sizes(), batch);
         let out = net.forward(&x, batch, &mut ws).to_vec();
         let d_out: Vec<f32> = out.iter().zip(&g).map(|(&o, &gi)| gi + o).collect();
         let mut grads = vec![0.0; net.params().len()];
         net.backward(&d_out, &mut ws, &mut grads);
 
-        let worst = worst_gradient_error(&net, &grads, |n| loss(n, &x, batch, &g, &mut ws));
+        let worst = worst_gradient_error(net, &grads, |n| loss(n, &x, batch, &g, &mut ws));
         assert!(worst < 2e-3, "worst relative gradient error {worst}");
     }
 
@@ -846,21 +852,7 @@ mod tests {
             net.params().len(),
             5 * 7 + 7 * 3 + 7 * 6 + 6 * 3 + 6 * 3 + 3
         );
-        let batch = 4;
-        let x: Vec<f32> = (0..batch * 5)
-            .map(|_| rng.uniform(-2.0, 2.0) as f32)
-            .collect();
-        let g: Vec<f32> = (0..batch * 3)
-            .map(|_| rng.uniform(-1.0, 1.0) as f32)
-            .collect();
-        let mut ws = Workspace::new(&sizes, batch);
-        let out = net.forward(&x, batch, &mut ws).to_vec();
-        let d_out: Vec<f32> = out.iter().zip(&g).map(|(&o, &gi)| gi + o).collect();
-        let mut grads = vec![0.0; net.params().len()];
-        net.backward(&d_out, &mut ws, &mut grads);
-
-        let worst = worst_gradient_error(&net, &grads, |n| loss(n, &x, batch, &g, &mut ws));
-        assert!(worst < 2e-3, "worst relative gradient error {worst}");
+        assert_gradient_matches_finite_differences(&net, &mut rng);
     }
 
     #[test]
