@@ -395,7 +395,7 @@ impl UpdateMeans {
         self.count += 1;
     }
 
-    /// `sum` over the updates, or none if there were none.
+    /// The mean of `sum` over the updates, or none if there were none.
     fn mean(&self, sum: f64) -> Option<f64> {
         (self.count > 0).then(|| sum / self.count as f64)
     }
