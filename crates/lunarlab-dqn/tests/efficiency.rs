@@ -6,7 +6,7 @@
 use lunarlab_dqn::{DqnConfig, GuideConfig, ResetConfig, ResetMode};
 
 mod common;
-use common::{assert_same_state, lander, trainer};
+use common::{refusal, trainer};
 
 /// Every efficiency option on, on a network small enough for a test.
 fn efficient() -> DqnConfig {
@@ -124,24 +124,8 @@ fn a_last_layer_reset_keeps_the_first_layers_and_resets_both_networks() {
 
 #[test]
 fn every_efficiency_option_resumes_bit_identically() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("run.ckpt");
-    let config = efficient();
-    let mut whole = trainer(&config, 4);
-    let whole_log = common::train_to(&mut whole, 6, |_| {});
+    let (whole, _) = common::assert_resumes_bit_identically(&efficient(), 6, &[1, 3], |_| {});
     assert!(whole.updates() > 40, "a reset happened");
-    for cut in [1, 3] {
-        let mut first = trainer(&config, 4);
-        let mut log = common::train_to(&mut first, cut, |_| {});
-        first.save_checkpoint(&path).unwrap();
-        drop(first);
-        let mut resumed =
-            lunarlab_dqn::DqnLearner::resume_expecting(&path, &config, lander(&config)).unwrap();
-        log.extend(common::train_to(&mut resumed, 6, |_| {}));
-        assert_eq!(log, whole_log, "cut at {cut}");
-        assert_same_state(&resumed, &whole);
-        assert_eq!(resumed.updates(), whole.updates());
-    }
 }
 
 #[test]
@@ -168,12 +152,10 @@ fn bad_values_are_refused_with_the_key_the_value_and_the_range() {
             "demo_episodes >= 1",
         ),
     ] {
-        let err = DqnConfig::from_toml_str(toml).unwrap_err().to_string();
+        let err = refusal(toml);
         assert!(err.contains(key) && err.contains(range), "{toml}: {err}");
     }
-    let err = DqnConfig::from_toml_str("[reset]\nevery_updates = 10\nlayers = 0")
-        .unwrap_err()
-        .to_string();
+    let err = refusal("[reset]\nevery_updates = 10\nlayers = 0");
     assert!(err.contains("reset.layers") && err.contains('0'), "{err}");
 }
 

@@ -9,7 +9,7 @@ use lunarlab_env::{heuristic_action, Action, Env, LunarLander, Policy};
 use lunarlab_episode::EpisodeLog;
 
 mod common;
-use common::{assert_same_state, lander, trainer};
+use common::{refusal, trainer};
 
 /// Every option on, on a network small enough for a test.
 fn everything_on() -> DqnConfig {
@@ -44,35 +44,23 @@ fn everything_on() -> DqnConfig {
     }
 }
 
-/// Trains to `episodes`, telling the trainer of a passed check after
-/// episode 3 (the jump-start curriculum's input).
+/// Tells the trainer of a passed check after episode 3 (the jump-start
+/// curriculum's input).
+fn after(t: &mut DqnLearner<LunarLander>) {
+    if t.episodes_done() == 3 {
+        t.validated(0.0);
+    }
+}
+
+/// Trains to `episodes`, calling [`after`] after each episode.
 fn train_to(t: &mut DqnLearner<LunarLander>, episodes: u64) -> Vec<EpisodeLog> {
-    common::train_to(t, episodes, |t| {
-        if t.episodes_done() == 3 {
-            t.validated(0.0);
-        }
-    })
+    common::train_to(t, episodes, after)
 }
 
 #[test]
 fn every_option_resumes_bit_identically() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("run.ckpt");
-    let config = everything_on();
-    let mut whole = trainer(&config, 4);
-    let whole_log = train_to(&mut whole, 6);
-
-    for cut in [2, 4] {
-        let mut first = trainer(&config, 4);
-        let mut log = train_to(&mut first, cut);
-        first.save_checkpoint(&path).unwrap();
-        drop(first);
-        let mut resumed = DqnLearner::resume_expecting(&path, &config, lander(&config)).unwrap();
-        log.extend(train_to(&mut resumed, 6));
-        assert_eq!(log, whole_log, "cut at {cut}");
-        assert_same_state(&resumed, &whole);
-    }
-    assert!(whole_log.iter().all(|l| l.loss.is_some_and(f64::is_finite)));
+    let (_, log) = common::assert_resumes_bit_identically(&everything_on(), 6, &[2, 4], after);
+    assert!(log.iter().all(|l| l.loss.is_some_and(f64::is_finite)));
 }
 
 /// Every option and layer normalisation, on two hidden layers.
@@ -86,21 +74,9 @@ fn layer_normed() -> DqnConfig {
 
 #[test]
 fn layer_norm_resumes_bit_identically() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("run.ckpt");
-    let config = layer_normed();
-    let mut whole = trainer(&config, 4);
-    let whole_log = train_to(&mut whole, 6);
-    let mut first = trainer(&config, 4);
-    let mut log = train_to(&mut first, 3);
-    first.save_checkpoint(&path).unwrap();
-    drop(first);
-    let mut resumed = DqnLearner::resume_expecting(&path, &config, lander(&config)).unwrap();
-    assert!(resumed.agent().online().layer_norm());
-    log.extend(train_to(&mut resumed, 6));
-    assert_eq!(log, whole_log);
-    assert_same_state(&resumed, &whole);
-    assert!(whole_log.iter().all(|l| l.loss.is_some_and(f64::is_finite)));
+    let (whole, log) = common::assert_resumes_bit_identically(&layer_normed(), 6, &[3], after);
+    assert!(whole.agent().online().layer_norm());
+    assert!(log.iter().all(|l| l.loss.is_some_and(f64::is_finite)));
 }
 
 /// Exported layer-normalised weights, read back tensor by tensor and run
@@ -345,15 +321,13 @@ fn bad_values_name_the_key_the_value_and_the_range() {
             "0",
         ),
     ] {
-        let err = DqnConfig::from_toml_str(text).unwrap_err().to_string();
+        let err = refusal(text);
         assert!(
             err.contains(&format!("{key} = {value}")) && err.contains("allowed"),
             "{text:?}: {err}"
         );
     }
-    let err = DqnConfig::from_toml_str("[guide]\ndemo_episode = 3")
-        .unwrap_err()
-        .to_string();
+    let err = refusal("[guide]\ndemo_episode = 3");
     assert!(err.contains("demo_episode"), "{err}");
 }
 

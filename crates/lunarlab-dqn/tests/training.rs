@@ -11,7 +11,7 @@ use lunarlab_rng::Generator;
 use lunarlab_shaping::{HeuristicConfig, ShapingMode};
 
 mod common;
-use common::{assert_same_state, lander, trainer};
+use common::{assert_same_state, lander, refusal, trainer};
 
 fn onehot(i: usize) -> [f32; 8] {
     let mut o = [0.0; 8];
@@ -239,13 +239,9 @@ fn the_agent_trains_in_the_configured_environment() {
     let (w, c) = (row(&windy), row(&calm));
     assert!(w.length <= 50 && c.length <= 50);
     assert_ne!(w.score, c.score, "wind changes the episode");
-    let err = DqnConfig::from_toml_str("[env]\ncontinuous = true")
-        .unwrap_err()
-        .to_string();
+    let err = refusal("[env]\ncontinuous = true");
     assert!(err.contains("env.continuous"), "{err}");
-    let err = DqnConfig::from_toml_str("[env]\ngravity = 2.0")
-        .unwrap_err()
-        .to_string();
+    let err = refusal("[env]\ngravity = 2.0");
     assert!(err.contains("env.gravity") && err.contains('2'), "{err}");
 }
 
