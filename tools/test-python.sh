@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The Python half of the test suite: builds and installs the `lunarlab`
-# package with `pip install .` (maturin, `wheel-test` profile) into the virtualenv
+# package with `pip install .` (maturin, the dev profile) into the virtualenv
 # .venv-test beside gymnasium[box2d] from PyPI, then runs pytest on
 # python/tests, which compares lunarlab against gymnasium itself.
 #
@@ -14,8 +14,10 @@ if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
 fi
 "$venv/bin/python" -m pip install --quiet -r tools/requirements-python-test.txt
-# The `wheel-test` profile (Cargo.toml): the wheel's code, built sooner.
-"$venv/bin/python" -m pip install --quiet --config-settings=build-args="--profile wheel-test" .
+# The dev profile, as `cargo test --workspace` builds it: the extension reuses
+# that build, and Rust computes the same bits in every profile (it neither
+# reassociates nor fuses floating point by itself).
+"$venv/bin/python" -m pip install --quiet --config-settings=build-args="--profile dev" .
 export LUNARLAB_BIN="${LUNARLAB_BIN:-$PWD/target/debug/lunarlab}"
 if [ ! -x "$LUNARLAB_BIN" ]; then
   cargo build --quiet -p lunarlab-cli

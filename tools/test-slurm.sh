@@ -7,4 +7,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 eval "$(bash tools/slurm-local.sh start)"
-cargo test --quiet -p lunarlab-cli --test slurm -- --ignored --test-threads=1 "$@"
+# `--workspace`, as in `cargo test --workspace`, so that the features and
+# the build are the same and nothing is rebuilt.
+cargo test --quiet --workspace --test slurm -- --ignored --test-threads=1 "$@"

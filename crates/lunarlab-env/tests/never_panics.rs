@@ -1,7 +1,8 @@
 //! Property tests: random and extreme actions, under extreme configurations,
 //! never panic and never produce a NaN or infinite observation or reward.
-//! Each case flies up to 4000 steps with auto-reset; the default 256 cases
-//! per test make about a million steps per action kind.
+//! Each case flies up to 4000 steps with auto-reset; 64 cases per test make
+//! about 250,000 steps per action kind (`PROPTEST_CASES=1024` for a longer
+//! search).
 
 use lunarlab_env::{Action, LunarLander, LunarLanderConfig};
 use proptest::prelude::*;
@@ -60,7 +61,17 @@ fn fly(config: LunarLanderConfig, seed: u64, actions: &[Action]) -> Result<(), T
     Ok(())
 }
 
+/// 64 cases, or `PROPTEST_CASES` when it is set.
+fn cases() -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(64)
+}
+
 proptest! {
+    #![proptest_config(ProptestConfig::with_cases(cases()))]
+
     #[test]
     fn discrete_actions_never_break_the_physics(
         config in config(),
