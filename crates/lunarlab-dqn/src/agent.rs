@@ -8,8 +8,8 @@
 //!    `n` is 1 but for n-step rows);
 //! 4. loss `mean_i w_i (Q(x_i, a_i; theta) - y_i)^2` (`w_i` = 1 but under
 //!    prioritized replay), plus, on demonstration rows, DQfD's large margin
-//!    `lambda * mean_i [max_a (Q(x_i, a) + m [a != a_i]) - Q(x_i, a_i)]`,
-//!    its gradient, and backprop;
+//!    `lambda * mean_i [max_a (Q(x_i, a) + m [a != a_i]) - Q(x_i, a_i)]`
+//!    (both in [`crate::losses`]), its gradient, and backprop;
 //! 5. one Adam step on `theta`;
 //! 6. the soft update of `theta'` towards `theta` (or, with hard target
 //!    updates, none: the learner copies `theta` every N updates).
@@ -20,6 +20,7 @@ use lunarlab_env::{Action, Observation, Policy, ACTIONS};
 use lunarlab_pool::SpinPool;
 use lunarlab_rng::Generator;
 
+use crate::losses::{large_margin_loss, td_loss, LargeMargin};
 use crate::mlp::{Mlp, Workspace};
 use crate::optim::{soft_update_on, Adam};
 use crate::replay::Batch;
@@ -41,15 +42,6 @@ pub struct UpdateStats {
     pub loss: f32,
     /// Mean `Q(x, a; theta)` over the batch, before the step.
     pub mean_q: f32,
-}
-
-/// DQfD's large-margin loss on a batch's demonstration rows.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LargeMargin {
-    /// The margin `m` added to every action but the demonstrator's.
-    pub margin: f32,
-    /// The loss's weight `lambda`.
-    pub weight: f32,
 }
 
 /// The learner: online network `theta`, target network `theta'`, Adam, and
@@ -220,7 +212,7 @@ impl DqnAgent {
             "batch {b} larger than the agent's buffers"
         );
         // 1. The batch `(x, a, r, x', terminated)`, sampled by the caller
-        //    (`Trainer::learn`, its rewards already shaped).
+        //    (`DqnLearner::learn`, its rewards already shaped).
         // 2. Forward passes: Q(x, .; theta), Q(x', .; theta') and, if the
         //    rule needs it, Q(x', .; theta).
         self.forward_passes(batch);
@@ -318,39 +310,19 @@ impl DqnAgent {
     }
 
     /// Step 4 of an update, up to the backward pass: `Q(x, a; theta)`, the
-    /// weighted MSE loss and dLoss/dQ (nonzero only at `a`), then the large
-    /// margin on demonstration rows, and the gradient at the network's
-    /// outputs in `d_out`.
+    /// TD loss and, on demonstration rows, the large margin
+    /// ([`crate::losses`]), and their gradient at the network's outputs in
+    /// `d_out`.
     fn loss_and_grad(&mut self, batch: &Batch, margin: Option<LargeMargin>) -> UpdateStats {
         let b = batch.len();
         let head = self.head;
         head.q_values(self.ws_train.output(), b, &mut self.q_train);
         let q = &self.q_train[..b * ACTIONS];
         let d_q = &mut self.d_q[..b * ACTIONS];
-        d_q.fill(0.0);
-        let (mut loss, mut sum_q) = (0.0f64, 0.0f64);
-        for i in 0..b {
-            let k = i * ACTIONS + batch.actions[i] as usize;
-            let diff = q[k] - self.targets[i];
-            let w = batch.weights[i];
-            self.td_errors[i] = diff;
-            loss += f64::from(w) * f64::from(diff) * f64::from(diff);
-            sum_q += f64::from(q[k]);
-            d_q[k] = 2.0 * diff * w / b as f32;
-        }
-        if let Some(LargeMargin { margin, weight }) = margin.filter(|m| m.weight > 0.0) {
-            for i in (0..b).filter(|&i| batch.demo[i]) {
-                let row = &q[i * ACTIONS..(i + 1) * ACTIONS];
-                let expert = batch.actions[i] as usize;
-                let margined: [f32; ACTIONS] =
-                    std::array::from_fn(|a| row[a] + if a == expert { 0.0 } else { margin });
-                let best = argmax(&margined);
-                loss += f64::from(weight) * f64::from(margined[best] - row[expert]);
-                if best != expert {
-                    d_q[i * ACTIONS + best] += weight / b as f32;
-                    d_q[i * ACTIONS + expert] -= weight / b as f32;
-                }
-            }
+        let targets = &self.targets[..b];
+        let (mut loss, sum_q) = td_loss(q, targets, batch, &mut self.td_errors[..b], d_q);
+        if let Some(margin) = margin {
+            loss = large_margin_loss(q, batch, margin, d_q, loss);
         }
         head.output_grad(d_q, b, &mut self.d_out[..b * head.outputs()]);
         UpdateStats {

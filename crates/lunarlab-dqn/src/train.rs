@@ -10,7 +10,8 @@ use lunarlab_episode::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker};
 use lunarlab_rng::Generator;
 use lunarlab_shaping::{HeuristicValue, Shaping, ShapingMode};
 
-use crate::agent::{DqnAgent, LargeMargin};
+use crate::agent::DqnAgent;
+use crate::losses::LargeMargin;
 use crate::nstep::NStep;
 use crate::priority::Prioritized;
 use crate::replay::{Batch, ReplayBuffer, Transition};
