@@ -5,13 +5,13 @@
 //! exploration, jump-start).
 
 use lunarlab_env::seeds::MAX_RUN_SEED;
-use lunarlab_env::{heuristic_action, Action, Env, Observation};
+use lunarlab_env::{Action, Env, Observation};
 use lunarlab_episode::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker};
 use lunarlab_rng::Generator;
 use lunarlab_shaping::{HeuristicValue, Shaping, ShapingMode};
 
 use crate::agent::DqnAgent;
-use crate::losses::LargeMargin;
+use crate::guide::controller;
 use crate::nstep::NStep;
 use crate::priority::Prioritized;
 use crate::replay::{Batch, ReplayBuffer, Transition};
@@ -149,25 +149,23 @@ impl<E: Env> DqnLearner<E> {
     /// Steps the controller flies at the start of the next episode
     /// (jump-start; every step of a demonstration episode).
     pub fn guided_steps(&self) -> u32 {
+        let max_steps = self.config.env.max_episode_steps;
+        let (stage, env_steps) = (self.jumpstart_stage, self.env_steps);
         let guide = &self.config.guide;
-        if self.episodes_done < u64::from(guide.demo_episodes) {
-            self.config.env.max_episode_steps
-        } else {
-            guide.jumpstart_at(self.jumpstart_stage, self.env_steps)
-        }
+        guide.guided_steps(self.episodes_done, stage, env_steps, max_steps)
+    }
+
+    /// The greedy validation score that changes this run, if any: the
+    /// jump-start curriculum's threshold, when jump-start is on.
+    pub fn validation_target(&self) -> Option<f64> {
+        self.config.guide.jumpstart_target()
     }
 
     /// Tells the trainer a greedy validation check scored `score`: the
     /// jump-start curriculum moves one stage on when it reaches the
     /// threshold.
     pub fn validated(&mut self, score: f64) {
-        let guide = &self.config.guide;
-        if guide.jumpstart_steps > 0
-            && score >= guide.jumpstart_threshold
-            && self.jumpstart_stage < guide.jumpstart_stages
-        {
-            self.jumpstart_stage += 1;
-        }
+        self.jumpstart_stage = self.config.guide.stage_after(self.jumpstart_stage, score);
     }
 
     /// Plays one training episode, learning every `learn_every` steps
@@ -358,10 +356,7 @@ impl<E: Env> DqnLearner<E> {
             }
         }
         let discount = self.shaping.discount(self.config.gamma, weight);
-        let margin = (from_demos > 0).then(|| LargeMargin {
-            margin: guide.margin as f32,
-            weight: guide.margin_weight_at(self.env_steps) as f32,
-        });
+        let margin = (from_demos > 0).then(|| guide.large_margin_at(self.env_steps));
         let stats = self.agent.update_with(&self.batch, discount as f32, margin);
         if let Some(p) = &mut self.prioritized {
             for row in from_demos..b {
@@ -399,13 +394,5 @@ impl UpdateMeans {
     /// The mean of `sum` over the updates, or none if there were none.
     fn mean(&self, sum: f64) -> Option<f64> {
         (self.count > 0).then(|| sum / self.count as f64)
-    }
-}
-
-/// Gymnasium's landing controller's discrete action.
-fn controller(obs: &Observation) -> u8 {
-    match heuristic_action(obs, false) {
-        Action::Discrete(a) => a,
-        Action::Continuous(_) => unreachable!("asked for a discrete action"),
     }
 }
