@@ -50,6 +50,7 @@ use crate::agent::DqnAgent;
 use crate::mlp::Mlp;
 use crate::priority::SumTree;
 use crate::replay::{ReplayBuffer, ReplayParts};
+use crate::sampler::Sampler;
 use crate::train::DqnLearner;
 use crate::{DqnConfig, DqnError, Head};
 use encoding::{
@@ -164,6 +165,74 @@ fn buffer_parts(
     })
 }
 
+/// The sampler's tensors: the replay buffer's columns, the
+/// demonstrations' when `[guide]` has any, and `priorities` under
+/// `[prioritized]`.
+fn sampler_blobs(sampler: &Sampler, steps: bool) -> Vec<(String, Dtype, Vec<usize>, Vec<u8>)> {
+    let mut blobs = buffer_blobs("replay", &sampler.replay, steps);
+    if let Some(demos) = &sampler.demos {
+        blobs.extend(buffer_blobs("demos", demos, steps));
+    }
+    if let Some(p) = &sampler.prioritized {
+        let leaves = p.tree.priorities();
+        let bytes = leaves.iter().flat_map(|v| v.to_le_bytes()).collect();
+        blobs.push((
+            "priorities".to_string(),
+            Dtype::F64,
+            vec![leaves.len()],
+            bytes,
+        ));
+    }
+    blobs
+}
+
+/// Refills the buffers of a fresh `sampler` (made for `state.config`) from
+/// the tensors [`sampler_blobs`] wrote: the replay buffer, the
+/// demonstrations if it has room for them, the priorities under
+/// `[prioritized]`.
+fn restore_sampler(
+    path: &Path,
+    st: &SafeTensors,
+    state: &State,
+    sampler: &mut Sampler,
+) -> Result<(), DqnError> {
+    let n_step = state.config.n_step > 1;
+    let counts = (state.replay_len, state.replay_next);
+    let cap = state.config.replay_capacity;
+    sampler.replay = restore_buffer(path, st, ("replay", "replay"), cap, counts, n_step)?;
+    if let Some(demos) = &mut sampler.demos {
+        let counts = state
+            .demos
+            .ok_or_else(|| bad(path, "state has no `demos`"))?;
+        let cap = demos.capacity();
+        *demos = restore_buffer(path, st, ("demos", "demonstration"), cap, counts, n_step)?;
+    }
+    if let Some(p) = &mut sampler.prioritized {
+        p.tree = SumTree::from_priorities(&priorities(path, st, cap)?);
+        p.max_priority = state
+            .max_priority
+            .ok_or_else(|| bad(path, "state has no `max_priority`"))?;
+    }
+    Ok(())
+}
+
+/// The `priorities` tensor: F64, one per replay slot.
+fn priorities(path: &Path, st: &SafeTensors, cap: usize) -> Result<Vec<f64>, DqnError> {
+    let t = st
+        .tensor("priorities")
+        .map_err(|e| bad(path, format!("tensor priorities: {e}")))?;
+    if t.dtype() != Dtype::F64 || t.data().len() != cap * 8 {
+        return Err(bad(
+            path,
+            format!("tensor priorities is not F64 with {cap} values"),
+        ));
+    }
+    Ok(t.data()
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+        .collect())
+}
+
 /// A PCG64 state, its 128-bit words as hex strings (u128 does not fit JSON
 /// numbers).
 #[derive(Serialize, Deserialize)]
@@ -209,10 +278,14 @@ impl<E: Env> DqnLearner<E> {
             adam_t: self.agent.adam.t,
             rng: RngState::of(self.rng.state()),
             episode_seeds: RngState::of(self.episode_seeds.state()),
-            replay_len: self.replay.len(),
-            replay_next: self.replay.write_index(),
-            demos: self.demos.as_ref().map(|d| (d.len(), d.write_index())),
-            max_priority: self.prioritized.as_ref().map(|p| p.max_priority),
+            replay_len: self.sampler.replay.len(),
+            replay_next: self.sampler.replay.write_index(),
+            demos: self
+                .sampler
+                .demos
+                .as_ref()
+                .map(|d| (d.len(), d.write_index())),
+            max_priority: self.sampler.prioritized.as_ref().map(|p| p.max_priority),
             jumpstart_stage: self.jumpstart_stage,
         };
         let n = self.agent.online.params().len();
@@ -243,20 +316,7 @@ impl<E: Env> DqnLearner<E> {
                 le_bytes(&self.agent.adam.v),
             ),
         ];
-        blobs.extend(buffer_blobs("replay", &self.replay, n_step));
-        if let Some(demos) = &self.demos {
-            blobs.extend(buffer_blobs("demos", demos, n_step));
-        }
-        if let Some(p) = &self.prioritized {
-            let leaves = p.tree.priorities();
-            let bytes = leaves.iter().flat_map(|v| v.to_le_bytes()).collect();
-            blobs.push((
-                "priorities".to_string(),
-                Dtype::F64,
-                vec![leaves.len()],
-                bytes,
-            ));
-        }
+        blobs.extend(sampler_blobs(&self.sampler, n_step));
         let tensors: BTreeMap<&str, (Dtype, Vec<usize>, &[u8])> = blobs
             .iter()
             .map(|(name, dtype, shape, bytes)| (name.as_str(), (*dtype, shape.clone(), &bytes[..])))
@@ -307,74 +367,14 @@ impl<E: Env> DqnLearner<E> {
             Generator::from_state(state.rng.parse(path)?),
             EpisodeSeeds::from_state(state.episode_seeds.parse(path)?),
         );
-        let n_step = state.config.n_step > 1;
-        let counts = (state.replay_len, state.replay_next);
-        let cap = state.config.replay_capacity;
-        let replay = restore_buffer(path, &st, ("replay", "replay"), cap, counts, n_step)?;
-
-        let mut trainer = DqnLearner::assemble(state.config, state.seed, agent, streams, env)?;
-        trainer.replay = replay;
-        trainer.restore_demos(path, &st, state.demos, n_step)?;
-        trainer.restore_priorities(path, &st, state.max_priority)?;
+        let config = state.config.clone();
+        let mut trainer = DqnLearner::assemble(config, state.seed, agent, streams, env)?;
+        restore_sampler(path, &st, &state, &mut trainer.sampler)?;
         trainer.jumpstart_stage = state.jumpstart_stage;
         trainer.episodes_done = state.episodes_done;
         trainer.env_steps = state.env_steps;
         trainer.updates = state.updates;
         Ok(trainer)
-    }
-
-    /// Refills the demonstrations `assemble` made room for (with
-    /// `guide.demo_episodes > 0`) from the `demos.*` tensors.
-    fn restore_demos(
-        &mut self,
-        path: &Path,
-        st: &SafeTensors,
-        counts: Option<(usize, usize)>,
-        n_step: bool,
-    ) -> Result<(), DqnError> {
-        if let Some(demos) = &mut self.demos {
-            let counts = counts.ok_or_else(|| bad(path, "state has no `demos`"))?;
-            *demos = restore_buffer(
-                path,
-                st,
-                ("demos", "demonstration"),
-                demos.capacity(),
-                counts,
-                n_step,
-            )?;
-        }
-        Ok(())
-    }
-
-    /// Restores the sum tree and the largest priority under
-    /// `[prioritized]` from the `priorities` tensor (F64, one per slot).
-    fn restore_priorities(
-        &mut self,
-        path: &Path,
-        st: &SafeTensors,
-        max_priority: Option<f64>,
-    ) -> Result<(), DqnError> {
-        let cap = self.config.replay_capacity;
-        let Some(p) = &mut self.prioritized else {
-            return Ok(());
-        };
-        let t = st
-            .tensor("priorities")
-            .map_err(|e| bad(path, format!("tensor priorities: {e}")))?;
-        if t.dtype() != Dtype::F64 || t.data().len() != cap * 8 {
-            return Err(bad(
-                path,
-                format!("tensor priorities is not F64 with {cap} values"),
-            ));
-        }
-        let leaves: Vec<f64> = t
-            .data()
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
-            .collect();
-        p.tree = SumTree::from_priorities(&leaves);
-        p.max_priority = max_priority.ok_or_else(|| bad(path, "state has no `max_priority`"))?;
-        Ok(())
     }
 }
 

@@ -68,6 +68,7 @@ mod optim;
 mod priority;
 mod replay;
 mod reset;
+mod sampler;
 mod target;
 mod train;
 

@@ -1,8 +1,11 @@
 //! [`DqnLearner`]: the training loop of the paper's Algorithms 1-3, one loop
-//! for every target rule, read top to bottom in [`DqnLearner::train_episode`],
-//! with lunarlab's options on it: n-step returns, prioritized replay, and
-//! the landing controller as a guide (`[guide]`: demonstrations, guided
-//! exploration, jump-start).
+//! for every target rule, read top to bottom in [`DqnLearner::train_episode`];
+//! each update (`DqnLearner::learn`) samples a batch, shapes it, takes a
+//! gradient step and feeds the TD errors back. lunarlab's options each have
+//! a file of their own: n-step returns (`nstep.rs`), the batch's sources
+//! (`sampler.rs`: replay, demonstrations, prioritized replay), the losses
+//! (`losses.rs`: TD and large margin) and the landing controller as a guide
+//! (`guide.rs`: its schedules, guided exploration, jump-start).
 
 use lunarlab_env::seeds::MAX_RUN_SEED;
 use lunarlab_env::{Action, Env, Observation};
@@ -13,11 +16,12 @@ use lunarlab_shaping::{HeuristicValue, Shaping, ShapingMode};
 use crate::agent::DqnAgent;
 use crate::guide::controller;
 use crate::nstep::NStep;
-use crate::priority::Prioritized;
 use crate::replay::{Batch, ReplayBuffer, Transition};
-use crate::{DqnConfig, DqnError};
+use crate::sampler::Sampler;
+use crate::{DqnConfig, DqnError, UpdateStats};
 
-/// A DQN training run: environment, agent, replay buffer and random streams.
+/// A DQN training run: environment, agent, replay (with its sampler) and
+/// random streams.
 ///
 /// It trains one episode at a time; how many, and when to stop, is the
 /// caller's (`lunarlab-train`'s run loop).
@@ -27,15 +31,10 @@ pub struct DqnLearner<E> {
     env: E,
     shaping: Shaping,
     pub(crate) agent: DqnAgent,
-    pub(crate) replay: ReplayBuffer,
-    /// The controller's demonstrations, never overwritten (`[guide]`).
-    pub(crate) demos: Option<ReplayBuffer>,
-    /// Priorities of `replay`'s slots (`[prioritized]`).
-    pub(crate) prioritized: Option<Prioritized>,
+    /// The replay buffer, the demonstrations and the priorities.
+    pub(crate) sampler: Sampler,
     /// Passed stages of the jump-start curriculum.
     pub(crate) jumpstart_stage: u32,
-    /// The replay slot of each batch row (prioritized replay).
-    slots: Vec<usize>,
     nstep: NStep,
     emitted: Vec<Transition>,
     pub(crate) rng: Generator,
@@ -74,18 +73,10 @@ impl<E: Env> DqnLearner<E> {
         if config.heuristic.mode == ShapingMode::Hurl {
             shaping = shaping.with_value(HeuristicValue::fit(config.env, config.gamma)?);
         }
-        let guide = &config.guide;
-        let demo_slots = guide.demo_episodes as usize * config.env.max_episode_steps as usize;
-        let p = &config.prioritized;
         Ok(DqnLearner {
             shaping,
-            replay: ReplayBuffer::new(config.replay_capacity),
-            demos: (demo_slots > 0).then(|| ReplayBuffer::new(demo_slots)),
-            prioritized: p
-                .enabled
-                .then(|| Prioritized::new(config.replay_capacity, p.alpha, p.epsilon)),
+            sampler: Sampler::new(&config),
             jumpstart_stage: 0,
-            slots: vec![0; config.batch_size],
             nstep: NStep::new(config.n_step, config.gamma),
             emitted: Vec::with_capacity(usize::from(config.n_step)),
             batch: Batch::with_size(config.batch_size),
@@ -123,7 +114,7 @@ impl<E: Env> DqnLearner<E> {
 
     /// The replay buffer.
     pub fn replay(&self) -> &ReplayBuffer {
-        &self.replay
+        &self.sampler.replay
     }
 
     /// Episodes completed.
@@ -143,7 +134,7 @@ impl<E: Env> DqnLearner<E> {
 
     /// The controller's demonstrations, if `[guide]` has any.
     pub fn demos(&self) -> Option<&ReplayBuffer> {
-        self.demos.as_ref()
+        self.sampler.demos.as_ref()
     }
 
     /// Steps the controller flies at the start of the next episode
@@ -205,7 +196,9 @@ impl<E: Env> DqnLearner<E> {
                 step.done(),
                 &mut self.emitted,
             );
-            self.store_emitted(demo_episode);
+            for transition in self.emitted.drain(..) {
+                self.sampler.store(&transition, demo_episode);
+            }
             self.env_steps += 1;
 
             if self.update_due() {
@@ -237,9 +230,8 @@ impl<E: Env> DqnLearner<E> {
     /// `learn_every` env steps, once a batch's worth of transitions is
     /// stored and `learning_starts` env steps are done.
     fn update_due(&self) -> bool {
-        let stored = self.replay.len() + self.demos.as_ref().map_or(0, ReplayBuffer::len);
         self.env_steps.is_multiple_of(self.config.learn_every)
-            && stored >= self.config.batch_size
+            && self.sampler.len() >= self.config.batch_size
             && self.env_steps >= self.config.learning_starts
     }
 
@@ -288,81 +280,19 @@ impl<E: Env> DqnLearner<E> {
         }
     }
 
-    /// Stores the transitions the n-step window completed: a demonstration
-    /// episode's into the demonstrations, any other's into the replay
-    /// buffer (with its slot's priority when replay is prioritized).
-    fn store_emitted(&mut self, demo_episode: bool) {
-        for transition in self.emitted.drain(..) {
-            match (&mut self.demos, demo_episode) {
-                (Some(demos), true) => demos.push(&transition),
-                _ => {
-                    if let Some(p) = &mut self.prioritized {
-                        p.on_push(self.replay.write_index());
-                    }
-                    self.replay.push(&transition);
-                }
-            }
-        }
-    }
-
-    /// Samples a batch, shapes its rewards with the current heuristic
-    /// weight (and, for HuRL, its discount), and takes one gradient step; a
-    /// NaN or infinite loss is an error.
-    fn learn(&mut self, weight: f64) -> Result<crate::UpdateStats, DqnError> {
-        let b = self.batch.len();
-        let guide = self.config.guide;
-        // Rows [0, from_demos) are demonstrations, the rest the agent's own.
-        let from_demos = match &self.demos {
-            Some(demos) if !demos.is_empty() => {
-                if self.replay.is_empty() {
-                    b
-                } else {
-                    (guide.demo_ratio_at(self.env_steps) * b as f64).round() as usize
-                }
-            }
-            _ => 0,
-        };
-        if let Some(demos) = self.demos.as_ref().filter(|_| from_demos > 0) {
-            demos.sample_rows(&mut self.rng, &mut self.batch, 0..from_demos, true);
-        }
-        if from_demos < b {
-            match &self.prioritized {
-                Some(p) => p.sample_rows(
-                    &self.replay,
-                    &mut self.rng,
-                    &mut self.batch,
-                    from_demos..b,
-                    self.config.prioritized.beta_at(self.env_steps),
-                    &mut self.slots,
-                ),
-                None => {
-                    self.replay
-                        .sample_rows(&mut self.rng, &mut self.batch, from_demos..b, false)
-                }
-            }
-        }
-        if self.shaping.is_on() {
-            let gamma = self.config.gamma;
-            for i in 0..self.batch.len() {
-                let shaped = self.shaping.shape(
-                    f64::from(self.batch.rewards[i]),
-                    &self.batch.obs(i),
-                    &self.batch.next_obs(i),
-                    self.batch.terminated[i] != 0.0,
-                    gamma,
-                    weight,
-                );
-                self.batch.rewards[i] = shaped as f32;
-            }
-        }
+    /// One update: samples a batch, shapes its rewards with the current
+    /// heuristic weight (and, for HuRL, its discount), takes one gradient
+    /// step (with the large margin on demonstration rows), and feeds the
+    /// TD errors back to the sampler; a NaN or infinite loss is an error.
+    fn learn(&mut self, weight: f64) -> Result<UpdateStats, DqnError> {
+        let from_demos = self
+            .sampler
+            .sample(&mut self.rng, &mut self.batch, self.env_steps);
+        shape(&self.shaping, &mut self.batch, self.config.gamma, weight);
         let discount = self.shaping.discount(self.config.gamma, weight);
-        let margin = (from_demos > 0).then(|| guide.large_margin_at(self.env_steps));
+        let margin = (from_demos > 0).then(|| self.config.guide.large_margin_at(self.env_steps));
         let stats = self.agent.update_with(&self.batch, discount as f32, margin);
-        if let Some(p) = &mut self.prioritized {
-            for row in from_demos..b {
-                p.update(self.slots[row], self.agent.td_errors()[row]);
-            }
-        }
+        self.sampler.feedback(self.agent.td_errors());
         if !stats.loss.is_finite() {
             return Err(DqnError::NonFiniteLoss {
                 loss: stats.loss,
@@ -376,6 +306,25 @@ impl<E: Env> DqnLearner<E> {
     }
 }
 
+/// Shapes `batch`'s rewards in place with the heuristic at `weight`, if
+/// one is on.
+fn shape(shaping: &Shaping, batch: &mut Batch, gamma: f64, weight: f64) {
+    if !shaping.is_on() {
+        return;
+    }
+    for i in 0..batch.len() {
+        let shaped = shaping.shape(
+            f64::from(batch.rewards[i]),
+            &batch.obs(i),
+            &batch.next_obs(i),
+            batch.terminated[i] != 0.0,
+            gamma,
+            weight,
+        );
+        batch.rewards[i] = shaped as f32;
+    }
+}
+
 /// Sums of the loss and mean Q over an episode's updates.
 #[derive(Debug, Default)]
 struct UpdateMeans {
@@ -385,7 +334,7 @@ struct UpdateMeans {
 }
 
 impl UpdateMeans {
-    fn add(&mut self, stats: crate::UpdateStats) {
+    fn add(&mut self, stats: UpdateStats) {
         self.loss += f64::from(stats.loss);
         self.q += f64::from(stats.mean_q);
         self.count += 1;
