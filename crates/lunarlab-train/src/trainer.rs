@@ -47,6 +47,12 @@ pub trait Trainer: Send {
     /// Hears the score of a greedy validation check (a DQN agent's
     /// jump-start curriculum moves on it; others ignore it).
     fn validated(&mut self, _score: f64) {}
+    /// The validation score that changes the learner when a check reaches
+    /// it (a DQN agent's jump-start threshold), if any: racing checks play
+    /// on while they can still reach it ([`crate::RunConfig::race_target`]).
+    fn validation_target(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// The checkpoint file of a seed folder.
@@ -134,6 +140,10 @@ impl<E: Env + Send> Trainer for lunarlab_dqn::DqnLearner<E> {
 
     fn validated(&mut self, score: f64) {
         lunarlab_dqn::DqnLearner::validated(self, score);
+    }
+
+    fn validation_target(&self) -> Option<f64> {
+        lunarlab_dqn::DqnLearner::validation_target(self)
     }
 
     fn episodes_done(&self) -> u64 {

@@ -171,20 +171,19 @@ impl RunConfig {
     /// The score a racing check must still plausibly reach to play on,
     /// when the best full check so far scored `best`: the best itself, or
     /// a lower score that changes the run when a check reaches it (the
-    /// validated stop rule's threshold, a jump-start guide's stage
-    /// threshold), so that racing never hides a check that would stop
-    /// training or move the curriculum on. The report's "env steps to 200"
-    /// needs no such floor: until a check reaches 200, the best is below
-    /// 200, and afterwards later checks no longer change it.
-    pub fn race_target(&self, best: f64) -> f64 {
+    /// validated stop rule's threshold, and `learner_target`, the score the
+    /// learner itself reacts to, [`crate::Trainer::validation_target`]), so
+    /// that racing never hides a check that would stop training or change
+    /// the learner. The report's "env steps to 200" needs no such floor:
+    /// until a check reaches 200, the best is below 200, and afterwards
+    /// later checks no longer change it.
+    pub fn race_target(&self, best: f64, learner_target: Option<f64>) -> f64 {
         let mut target = best;
         if self.stop.rule == StopKind::Validated {
             target = target.min(self.stop.threshold);
         }
-        if let AgentConfig::Dqn(c) = &self.agent {
-            if c.guide.jumpstart_steps > 0 {
-                target = target.min(c.guide.jumpstart_threshold);
-            }
+        if let Some(learner_target) = learner_target {
+            target = target.min(learner_target);
         }
         target
     }

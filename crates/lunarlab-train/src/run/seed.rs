@@ -403,10 +403,12 @@ impl Run {
             seed_base: VALIDATION_SEED_BASE,
             env: self.config.agent.env(),
         };
-        let race = validation
-            .race
-            .zip(best_check(checks))
-            .map(|(race, best)| (race, self.config.race_target(best.score)));
+        let race = validation.race.zip(best_check(checks)).map(|(race, best)| {
+            let target = self
+                .config
+                .race_target(best.score, trainer.validation_target());
+            (race, target)
+        });
         let mut scores = Vec::with_capacity(validation.episodes);
         let played = evaluate_while(trainer.policy(0.0).as_mut(), &eval, |episodes| {
             let Some((race, target)) = race else {
