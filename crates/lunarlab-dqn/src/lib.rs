@@ -17,12 +17,17 @@
 //! * [`DqnLearner`]: the training loop (one episode, top to bottom, in
 //!   [`DqnLearner::train_episode`]) over any `lunarlab_env::Env`, a
 //!   `lunarlab_episode::EpisodeLog` per episode, atomic versioned checkpoints
-//!   that resume bit for bit. Budgets, stop rules, run folders and seeds in
-//!   parallel are `lunarlab-train`'s.
+//!   that resume bit for bit. Each update samples a batch (`sampler.rs`:
+//!   the replay buffer, the demonstrations, the priorities), shapes it,
+//!   takes a gradient step ([`DqnAgent`], with the losses of `losses.rs`)
+//!   and feeds the TD errors back to the sampler. Budgets, stop rules, run
+//!   folders and seeds in parallel are `lunarlab-train`'s.
 //! * lunarlab's options beyond the paper, each off by default so the
-//!   paper's rows keep their bits: n-step returns ([`NStep`]), a dueling
-//!   [`Head`], proportional prioritized replay ([`Prioritized`]), and
-//!   gymnasium's landing controller as a guide ([`GuideConfig`]), and the
+//!   paper's rows keep their bits, each in a file of its own: n-step
+//!   returns ([`NStep`]), a dueling [`Head`], proportional prioritized
+//!   replay ([`Prioritized`]), DQfD's large margin ([`LargeMargin`]),
+//!   gymnasium's landing controller as a guide ([`GuideConfig`], `guide.rs`:
+//!   its schedules, guided exploration, the jump-start curriculum), and the
 //!   data-efficiency options: several gradient steps per update
 //!   (`gradient_steps`), a learning start, epsilon on an env-step
 //!   schedule, hard target updates, periodic resets ([`ResetConfig`]) and
