@@ -5,6 +5,9 @@
     python3 scripts/guide-report.py bias value-bias.csv [--png OUT.png]  # the value_bias example's CSV
     python3 scripts/guide-report.py efficient runs/efficient [--md OUT.md] [--png OUT.png] [--json OUT.json]
         # "Learning to land in few steps": checks every 2,500 env steps
+    python3 scripts/guide-report.py fade runs/fade [--md OUT.md] [--png OUT.png] [--json OUT.json]
+        # the fall when the demonstrations fade: each row's across-seed mean
+        # of the latest full check, on a 2,500-step grid
     python3 scripts/guide-report.py study runs/guide [--md OUT.md] [--png OUT.png] \
         [--from-report results/full/data lunarlab-dqn=dqn ...]
 
@@ -37,6 +40,72 @@ def checks(seed_dir: Path) -> list[tuple[int, float]]:
     """(env_steps, validation score) of every greedy check, in order."""
     with open(seed_dir / "validation.csv", newline="") as f:
         return [(int(r["env_steps"]), float(r["score"])) for r in csv.DictReader(f)]
+
+
+def full_checks(seed_dir: Path) -> list[tuple[int, float]]:
+    """(env_steps, score) of the full checks only: a raced check (`played`
+    below the check's episodes) is left out, since its score is the mean of
+    the few episodes it played."""
+    with open(seed_dir / "validation.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    return [(int(r["env_steps"]), float(r["score"])) for r in rows if not r.get("played")]
+
+
+def latest_on_grid(rows: list[tuple[int, float]], budget: int, grid: int) -> list[float]:
+    """The latest check's score at each grid point (NaN before the first)."""
+    out = []
+    for g in range(grid, budget + 1, grid):
+        seen = [v for s, v in rows if s <= g]
+        out.append(seen[-1] if seen else math.nan)
+    return out
+
+
+def fall(means: list[float], grid: int) -> dict:
+    """Where the across-seed mean curve first reaches 200, and its lowest
+    point after that (the "no fall" goal: never below 170)."""
+    first = next((i for i, m in enumerate(means) if m >= 200.0), None)
+    if first is None:
+        return {"reaches_200_at": None, "lowest_after": None, "lowest_at": None}
+    low = min(range(first, len(means)), key=lambda i: means[i])
+    return {"reaches_200_at": grid * (first + 1), "lowest_after": means[low],
+            "lowest_at": grid * (low + 1)}
+
+
+def fade(root: Path, md: Path | None, png: Path | None, out_json: Path | None,
+         grid: int = 2_500) -> None:
+    """Each row's across-seed mean of its seeds' latest full checks on a
+    grid, the fall after it first reaches 200, and the figure."""
+    lines = [
+        "| row | seeds | budget | mean first reaches 200 | lowest mean after that (at) | mean of the last 20,000 steps |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    data, drawn = {}, {}
+    for run in sorted(p for p in root.iterdir() if (p / "run.toml").exists()):
+        dirs = seed_dirs(run)
+        if not dirs:
+            continue
+        budget = budget_of(run)
+        per_seed = [latest_on_grid(full_checks(d), budget, grid) for d in dirs]
+        cols = list(zip(*per_seed))
+        means = [statistics.fmean(c) if not any(math.isnan(v) for v in c) else math.nan for c in cols]
+        f = fall([m if not math.isnan(m) else -math.inf for m in means], grid)
+        tail = [m for m in means[-(20_000 // grid):] if not math.isnan(m)]
+        end = statistics.fmean(tail) if tail else math.nan
+        at = "never" if f["reaches_200_at"] is None else f"{f['reaches_200_at'] / 1000:g}k"
+        low = "-" if f["lowest_after"] is None else f"{f['lowest_after']:.1f} ({f['lowest_at'] / 1000:g}k)"
+        lines.append(f"| {run.name} | {len(dirs)} | {budget // 1000}k | {at} | {low} | {end:.1f} |")
+        data[run.name] = {"seeds": len(dirs), "budget": budget, "grid": grid, "mean": means, **f,
+                          "last_20k_mean": end}
+        drawn[run.name] = {"seeds": len(dirs),
+                           "curves": [[v if not math.isnan(v) else -300.0 for v in c] for c in per_seed]}
+    text = "\n".join(lines)
+    print(text)
+    if md:
+        md.write_text(text + "\n")
+    if out_json:
+        out_json.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+    if png:
+        draw(drawn, png, grid=grid, title="When the demonstrations fade")
 
 
 def steps_to(rows: list[tuple[int, float]], score: float) -> float:
@@ -425,6 +494,11 @@ def main() -> None:
     e.add_argument("--md", type=Path)
     e.add_argument("--png", type=Path)
     e.add_argument("--json", type=Path)
+    f = sub.add_parser("fade")
+    f.add_argument("root", type=Path)
+    f.add_argument("--md", type=Path)
+    f.add_argument("--png", type=Path)
+    f.add_argument("--json", type=Path)
     b = sub.add_parser("bias")
     b.add_argument("csv", type=Path)
     b.add_argument("--png", type=Path)
@@ -433,6 +507,8 @@ def main() -> None:
         sweep(args.root)
     elif args.what == "bias":
         bias(args.csv, args.png)
+    elif args.what == "fade":
+        fade(args.root, args.md, args.png, args.json)
     elif args.what == "efficient":
         efficient(args.root, args.md, args.png, args.json)
     else:

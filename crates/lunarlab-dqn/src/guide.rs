@@ -19,7 +19,8 @@ use crate::DqnError;
 ///   `demo_ratio` of its rows from it, falling linearly to 0 at
 ///   `demo_decay_steps` env steps, with DQfD's large-margin loss
 ///   `max_a [Q(s, a) + margin [a != a_E]] - Q(s, a_E)` on those rows,
-///   weighted by `margin_weight` on the same schedule.
+///   weighted by `margin_weight` on the same schedule (or, with
+///   `margin_decay_steps`, one of its own).
 /// * Guided exploration (pi-reuse): an exploration step takes the
 ///   controller's action with probability `explore_prob`, falling linearly
 ///   to 0 at `explore_decay_steps`, else a random action.
@@ -41,6 +42,11 @@ pub struct GuideConfig {
     pub margin: f64,
     /// The large-margin loss's weight at the start (0: no margin loss).
     pub margin_weight: f64,
+    /// Env steps at which the margin's weight reaches 0 (0: at
+    /// `demo_decay_steps`, with the share). The margin applies to
+    /// demonstration rows only, so it ends with the share at the latest.
+    #[serde(skip_serializing_if = "crate::config::is_zero")]
+    pub margin_decay_steps: u64,
     /// Probability that an exploration step follows the controller, at the start.
     pub explore_prob: f64,
     /// Env steps at which that probability reaches 0.
@@ -70,6 +76,7 @@ impl Default for GuideConfig {
             demo_decay_steps: 100_000,
             margin: 0.8,
             margin_weight: 1.0,
+            margin_decay_steps: 0,
             explore_prob: 0.0,
             explore_decay_steps: 100_000,
             jumpstart_steps: 0,
@@ -99,7 +106,11 @@ impl GuideConfig {
 
     /// The large-margin loss's weight after `env_steps` env steps.
     pub fn margin_weight_at(&self, env_steps: u64) -> f64 {
-        linear_to_zero(self.margin_weight, env_steps, self.demo_decay_steps)
+        let over = match self.margin_decay_steps {
+            0 => self.demo_decay_steps,
+            own => own,
+        };
+        linear_to_zero(self.margin_weight, env_steps, over)
     }
 
     /// The large-margin loss after `env_steps` env steps.
@@ -201,6 +212,12 @@ impl GuideConfig {
             "guide.margin_weight",
             self.margin_weight,
             "in [0, 10]",
+        )?;
+        check(
+            self.margin_decay_steps <= 100_000_000,
+            "guide.margin_decay_steps",
+            self.margin_decay_steps,
+            "0 (the share's schedule) to 100000000",
         )?;
         check(
             (0.0..=1.0).contains(&self.explore_prob),

@@ -215,6 +215,31 @@ fn the_jumpstart_horizon_falls_to_zero_on_its_deadline_without_checks() {
     assert_eq!(g.demo_ratio_at(200_000), 0.0);
 }
 
+#[test]
+fn the_margin_fades_on_its_own_schedule_when_it_has_one() {
+    let g = GuideConfig {
+        margin_weight: 2.0,
+        demo_decay_steps: 1_000,
+        ..GuideConfig::default()
+    };
+    // 0: the share's schedule.
+    assert_eq!(g.margin_weight_at(500), 1.0);
+    assert_eq!(g.margin_weight_at(1_000), 0.0);
+    let own = GuideConfig {
+        margin_decay_steps: 4_000,
+        ..g
+    };
+    assert_eq!(own.margin_weight_at(1_000), 1.5);
+    assert_eq!(own.margin_weight_at(4_000), 0.0);
+    assert_eq!(own.demo_ratio_at(500), 0.25);
+    let refused = refusal("[guide]\nmargin_decay_steps = 100000001\n");
+    assert!(
+        refused.contains("guide.margin_decay_steps = 100000001")
+            && refused.contains("0 (the share's schedule) to 100000000"),
+        "{refused}"
+    );
+}
+
 /// The exported dueling weights, read back tensor by tensor and combined
 /// as the documentation says (`Q = V + A - mean(A)`), give the agent's own
 /// action values: what a plain numpy forward pass computes.
