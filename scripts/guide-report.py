@@ -71,33 +71,48 @@ def fall(means: list[float], grid: int) -> dict:
             "lowest_at": grid * (low + 1)}
 
 
+def window_means(rows: list[tuple[int, float]], budget: int, width: int) -> list[float]:
+    """The mean full-check score in each window of `width` env steps (NaN
+    in a window without a check)."""
+    out = []
+    for a in range(0, budget, width):
+        inside = [v for s, v in rows if a < s <= a + width]
+        out.append(statistics.fmean(inside) if inside else math.nan)
+    return out
+
+
 def fade(root: Path, md: Path | None, png: Path | None, out_json: Path | None,
-         grid: int = 2_500) -> None:
-    """Each row's across-seed mean of its seeds' latest full checks on a
-    grid, the fall after it first reaches 200, and the figure."""
+         grid: int = 2_500, width: int = 25_000) -> None:
+    """Each row's mean full-check score per window of `width` env steps
+    (a seed's mean in the window, then the mean across seeds with its
+    interval), its across-seed mean of the latest full check on a grid
+    (the "no fall" goal's curve: where it first reaches 200 and its lowest
+    point after that), and the figure."""
+    runs = [p for p in sorted(root.iterdir()) if (p / "run.toml").exists() and seed_dirs(p)]
+    budget = max(budget_of(r) for r in runs)
+    heads = [f"{a // 1000}k-{(a + width) // 1000}k" for a in range(0, budget, width)]
     lines = [
-        "| row | seeds | budget | mean first reaches 200 | lowest mean after that (at) | mean of the last 20,000 steps |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| row | seeds | " + " | ".join(heads) + " | grid mean first 200 | lowest after (at) |",
+        "| --- | --- | " + " | ".join("---" for _ in heads) + " | --- | --- |",
     ]
-    data, drawn = {}, {}
-    for run in sorted(p for p in root.iterdir() if (p / "run.toml").exists()):
+    data = {}
+    for run in runs:
         dirs = seed_dirs(run)
-        if not dirs:
-            continue
-        budget = budget_of(run)
-        per_seed = [latest_on_grid(full_checks(d), budget, grid) for d in dirs]
-        cols = list(zip(*per_seed))
-        means = [statistics.fmean(c) if not any(math.isnan(v) for v in c) else math.nan for c in cols]
+        full = [full_checks(d) for d in dirs]
+        per_seed = [latest_on_grid(f, budget, grid) for f in full]
+        means = [statistics.fmean(c) if not any(math.isnan(v) for v in c) else math.nan
+                 for c in zip(*per_seed)]
         f = fall([m if not math.isnan(m) else -math.inf for m in means], grid)
-        tail = [m for m in means[-(20_000 // grid):] if not math.isnan(m)]
-        end = statistics.fmean(tail) if tail else math.nan
+        windows = []
+        for col in zip(*(window_means(r, budget, width) for r in full)):
+            vals = [v for v in col if not math.isnan(v)]
+            windows.append(bootstrap(vals) if len(vals) == len(col) else None)
+        cells = [fmt(w) if w else "-" for w in windows]
         at = "never" if f["reaches_200_at"] is None else f"{f['reaches_200_at'] / 1000:g}k"
         low = "-" if f["lowest_after"] is None else f"{f['lowest_after']:.1f} ({f['lowest_at'] / 1000:g}k)"
-        lines.append(f"| {run.name} | {len(dirs)} | {budget // 1000}k | {at} | {low} | {end:.1f} |")
-        data[run.name] = {"seeds": len(dirs), "budget": budget, "grid": grid, "mean": means, **f,
-                          "last_20k_mean": end}
-        drawn[run.name] = {"seeds": len(dirs),
-                           "curves": [[v if not math.isnan(v) else -300.0 for v in c] for c in per_seed]}
+        lines.append(f"| {run.name} | {len(dirs)} | " + " | ".join(cells) + f" | {at} | {low} |")
+        data[run.name] = {"seeds": len(dirs), "budget": budget, "grid": grid, "grid_mean": means, **f,
+                          "window": width, "windows": [list(w) if w else None for w in windows]}
     text = "\n".join(lines)
     print(text)
     if md:
@@ -105,7 +120,37 @@ def fade(root: Path, md: Path | None, png: Path | None, out_json: Path | None,
     if out_json:
         out_json.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
     if png:
-        draw(drawn, png, grid=grid, title="When the demonstrations fade")
+        draw_windows(data, png)
+
+
+def draw_windows(data: dict[str, dict], png: Path) -> None:
+    """Each row's mean full-check score per window, with its 95% interval
+    across seeds as a band."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib is not installed: no figure", file=sys.stderr)
+        return
+    fig, ax = plt.subplots(figsize=(9, 5))
+    for name, r in data.items():
+        width = r["window"]
+        points = [(width * (i + 0.5), w) for i, w in enumerate(r["windows"]) if w]
+        xs = [x for x, _ in points]
+        (line,) = ax.plot(xs, [w[0] for _, w in points], marker="o", label=f"{name} ({r['seeds']} seeds)")
+        ax.fill_between(xs, [w[1] for _, w in points], [w[2] for _, w in points],
+                        color=line.get_color(), alpha=0.12)
+    ax.axhline(200, color="grey", lw=0.8, ls="--")
+    ax.set_xlabel("env steps (guide steps included), window centre")
+    ax.set_ylabel("mean full-check validation score in the window")
+    ax.set_ylim(-300, 300)
+    ax.set_title("When the demonstrations fade: mean across seeds, band = 95% interval")
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    print(f"wrote {png}", file=sys.stderr)
 
 
 def steps_to(rows: list[tuple[int, float]], score: float) -> float:

@@ -247,6 +247,7 @@ SWITCHES = {
         "prioritized.enabled=true",
         "guide.demo_episodes=20",
         "guide.pretrain_updates=1",
+        "guide.margin_decay_steps=1",
         "gradient_steps=2",
         "learning_starts=1",
         "epsilon_decay_steps=1",
