@@ -9,29 +9,16 @@ use lunarlab_plot::QSurface;
 use lunarlab_train::in_parallel;
 
 use crate::groups::{EPSILON_OF, Q_SURFACE_OF};
-use crate::reproduce::{timed, Setup, StageTime};
 use crate::{Outcome, PaperError, EPSILONS};
 
-/// Gymnasium's heuristic controller on the held-out episodes, timed as a
-/// stage.
-pub(crate) fn gym_heuristic(
-    setup: &Setup,
-    times: &mut Vec<StageTime>,
-) -> Result<Evaluation, PaperError> {
-    let gym = timed(
-        times,
-        ("gymnasium heuristic", 1),
-        setup.hooks.on_stage,
-        || {
-            let eval = EvalConfig {
-                episodes: setup.plan.eval_episodes,
-                seed_base: EVAL_SEED_BASE,
-                env: LunarLanderConfig::default(),
-            };
-            evaluate(&mut BaselinePolicy::heuristic(false), &eval)
-        },
-    )?;
-    Ok(gym)
+/// Gymnasium's heuristic controller on `episodes` held-out episodes.
+pub(crate) fn gym_heuristic(episodes: usize) -> Result<Evaluation, PaperError> {
+    let eval = EvalConfig {
+        episodes,
+        seed_base: EVAL_SEED_BASE,
+        env: LunarLanderConfig::default(),
+    };
+    Ok(evaluate(&mut BaselinePolicy::heuristic(false), &eval)?)
 }
 
 /// The outcome of experiment `id`, or an error naming it.
@@ -42,18 +29,14 @@ fn outcome_of<'a>(outcomes: &'a [Outcome], id: &str) -> Result<&'a Outcome, Pape
         .ok_or_else(|| PaperError::Incomplete(format!("no runs of {id}")))
 }
 
-/// The epsilon table's evaluations of [`EPSILON_OF`], timed as a stage.
+/// The epsilon table's evaluations of [`EPSILON_OF`] on `episodes`
+/// held-out episodes, `jobs` seeds at once.
 pub(crate) fn epsilon_table(
-    setup: &Setup,
     outcomes: &[Outcome],
-    times: &mut Vec<StageTime>,
+    episodes: usize,
+    jobs: usize,
 ) -> Result<Vec<(f64, Vec<Evaluation>)>, PaperError> {
-    let q_learning = outcome_of(outcomes, EPSILON_OF)?;
-    let plan = &setup.plan;
-    let runs = plan.seeds as usize * 2;
-    timed(times, ("epsilon table", runs), setup.hooks.on_stage, || {
-        epsilon_evaluations(q_learning, plan.eval_episodes, setup.jobs)
-    })
+    epsilon_evaluations(outcome_of(outcomes, EPSILON_OF)?, episodes, jobs)
 }
 
 /// The Q-surface of [`Q_SURFACE_OF`]'s seed 0 on the paper's grid.

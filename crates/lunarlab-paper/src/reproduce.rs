@@ -421,9 +421,26 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
     }
     let results = results.into_iter().map(|r| r.expect("every seed trained"));
     let outcomes = outcomes(&planned, &runs, results)?;
-    let gym = gym_heuristic(setup, times)?;
+    let reproduction = evaluated(setup, outcomes, times)?;
+    Ok(Trained::Done(Box::new(reproduction)))
+}
+
+/// The reproduction of the trained `outcomes`, with the evaluations only
+/// the report needs, each timed as a stage appended to `times`.
+fn evaluated(
+    setup: &Setup,
+    outcomes: Vec<Outcome>,
+    times: &mut Vec<StageTime>,
+) -> Result<Reproduction, PaperError> {
+    let (episodes, on_stage) = (setup.plan.eval_episodes, setup.hooks.on_stage);
+    let gym = timed(times, ("gymnasium heuristic", 1), on_stage, || {
+        gym_heuristic(episodes)
+    })?;
     let (epsilon, q_surface) = if setup.protocols.contains(&Protocol::Paper) {
-        let epsilon = epsilon_table(setup, &outcomes, times)?;
+        let runs = setup.plan.seeds as usize * 2;
+        let epsilon = timed(times, ("epsilon table", runs), on_stage, || {
+            epsilon_table(&outcomes, episodes, setup.jobs)
+        })?;
         (epsilon, Some(q_surface(&outcomes)?))
     } else {
         (Vec::new(), None)
@@ -432,7 +449,7 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
         preset: setup.preset.to_string(),
         plan_text: setup.plan_text.to_string(),
         description: leading_comment(setup.plan_text),
-        plan: plan.clone(),
+        plan: setup.plan.clone(),
         seeds_override: setup.seeds_override,
         protocols: setup.protocols.clone(),
         machine: setup.machine.clone(),
@@ -443,7 +460,7 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
         q_surface,
     };
     reproduction.check()?;
-    Ok(Trained::Done(Box::new(reproduction)))
+    Ok(reproduction)
 }
 
 /// How long each stage that trained any seed took, in training order.
