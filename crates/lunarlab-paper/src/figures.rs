@@ -5,16 +5,16 @@ use lunarlab_env::seeds::EVAL_SEED_BASE;
 use std::path::Path;
 
 use lunarlab_env::{BaselinePolicy, Episode, LunarLanderConfig, Pilot, Policy};
-use lunarlab_plot::{learning_curves, q_surface_heatmaps, Series, Smoothing};
+use lunarlab_plot::{learning_curves, q_surface_heatmaps, Smoothing};
 use lunarlab_render::Targets;
 use lunarlab_train::{Protocol, Run};
 
+use crate::files::write_file;
 use crate::groups::{ids_of, FIGURE_2, POTENTIAL, TABLE_1};
-use crate::model::{Outcome, Reproduction};
+use crate::model::{labelled_series, Outcome, Reproduction};
 use crate::ours;
 use crate::plan::experiment_by_id;
 use crate::tables::seed_list;
-use crate::write::write_file;
 use crate::PaperError;
 
 /// Where the Q-surface picture goes, relative to the report.
@@ -132,24 +132,6 @@ pub fn draw_charts(r: &Reproduction, out: &Path) -> Result<(), PaperError> {
         write_file(out, Q_SURFACE_CSV, surface.to_csv().as_bytes())?;
     }
     ours::draw_charts(r, out)
-}
-
-/// One chart series per experiment of `ids`, labelled as the experiment,
-/// its runs' values as `runs` takes them from the outcome.
-pub(crate) fn labelled_series(
-    r: &Reproduction,
-    ids: &[&str],
-    runs: impl Fn(&Outcome) -> Vec<Vec<f64>>,
-) -> Vec<Series> {
-    ids.iter()
-        .map(|id| {
-            let o = r.outcome(id);
-            Series {
-                label: o.experiment.label.to_string(),
-                runs: runs(o),
-            }
-        })
-        .collect()
 }
 
 /// Draws learning curves of `ids` into `out/file`.

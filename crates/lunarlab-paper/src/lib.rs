@@ -12,17 +12,21 @@
 //! What the report is made of is in `model`, which experiments make which
 //! table in `groups`; the report's sections are built in `report` (its
 //! tables in `tables`, the claims checked in `claims`, lunarlab's protocol
-//! in `ours`), its figures drawn in `figures`, its raw data laid out in
-//! `data` and everything written in `write`.
+//! in `ours`, all of the blocks in `blocks`), its figures drawn in
+//! `figures`, its raw data laid out in `data`, the evaluations beyond each
+//! run's own made in `evaluations`, and everything written in `write` (each
+//! file by `files`).
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+mod blocks;
 mod claims;
 mod data;
 mod error;
 mod evaluations;
 mod figures;
+mod files;
 mod groups;
 mod model;
 mod ours;

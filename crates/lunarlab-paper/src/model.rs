@@ -3,7 +3,7 @@
 
 use lunarlab_episode::EpisodeLog;
 use lunarlab_eval::{across_seeds, Aggregate, Evaluation, PaperMetrics};
-use lunarlab_plot::QSurface;
+use lunarlab_plot::{QSurface, Series};
 use lunarlab_runs::{SeedResult, ValidationRow};
 use lunarlab_train::{Protocol, Run, RunConfig};
 
@@ -229,4 +229,22 @@ pub(crate) fn across<'a>(
 ) -> Aggregate {
     let values: Vec<f64> = evaluations.map(|e| metric.of(&e.metrics)).collect();
     agg(&values)
+}
+
+/// One chart series per experiment of `ids`, labelled as the experiment,
+/// its runs' values as `runs` takes them from the outcome.
+pub(crate) fn labelled_series(
+    r: &Reproduction,
+    ids: &[&str],
+    runs: impl Fn(&Outcome) -> Vec<Vec<f64>>,
+) -> Vec<Series> {
+    ids.iter()
+        .map(|id| {
+            let o = r.outcome(id);
+            Series {
+                label: o.experiment.label.to_string(),
+                runs: runs(o),
+            }
+        })
+        .collect()
 }

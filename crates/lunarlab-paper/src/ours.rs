@@ -12,10 +12,9 @@ use lunarlab_plot::{learning_curves, Smoothing};
 use lunarlab_report::{Block, Cell, Claim, Section, Table, Verdict};
 use lunarlab_runs::ValidationRow;
 
+use crate::blocks::{figure, paragraph, section};
 use crate::claims;
-use crate::figures::labelled_series;
-use crate::model::{across, agg, Metric, Outcome, Reproduction};
-use crate::report::{figure, paragraph, section};
+use crate::model::{across, agg, labelled_series, Metric, Outcome, Reproduction};
 use crate::tables::{columns, mean_cell, number, seed_list, text};
 use crate::PaperError;
 

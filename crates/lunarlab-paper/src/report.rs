@@ -5,6 +5,7 @@
 use lunarlab_report::{Block, Figure, Report, Section};
 use lunarlab_train::Protocol;
 
+use crate::blocks::{figure, paragraph, section};
 use crate::claims;
 use crate::figures::{curve_figures, flights, Q_SURFACE_PNG, STRIP_EVERY};
 use crate::groups::TABLE_1;
@@ -14,26 +15,6 @@ use crate::tables::{
     epsilon_table, figure_2_table, iqm_table, sample_efficiency, table_1, table_1_beyond,
     tile_table,
 };
-
-pub(crate) fn figure(path: &str, caption: String) -> Block {
-    Block::Figure(Figure {
-        path: path.into(),
-        caption,
-        link: None,
-    })
-}
-
-pub(crate) fn paragraph(text: impl Into<String>) -> Block {
-    Block::Paragraph(text.into())
-}
-
-pub(crate) fn section(id: &str, title: &str, blocks: Vec<Block>) -> Section {
-    Section {
-        id: id.into(),
-        title: title.into(),
-        blocks,
-    }
-}
 
 /// The plan as TOML, after `--seeds`.
 fn plan_toml(r: &Reproduction) -> String {

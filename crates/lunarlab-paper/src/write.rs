@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use lunarlab_report::{html, markdown};
 
 use crate::data::{evaluation_csv, summary_csv, training_csv, validation_csv};
+use crate::files::write_file;
 use crate::model::Reproduction;
 use crate::report::build;
 use crate::{ours, sweep, PaperError};
@@ -18,16 +19,6 @@ fn gzip(bytes: &[u8]) -> Vec<u8> {
     let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
     encoder.write_all(bytes).expect("writing to memory");
     encoder.finish().expect("writing to memory")
-}
-
-/// Writes `bytes` to `out/name` atomically.
-pub(crate) fn write_file(out: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf, PaperError> {
-    let path = out.join(name);
-    lunarlab_io::write_atomic(&path, bytes).map_err(|source| PaperError::Write {
-        path: path.clone(),
-        source,
-    })?;
-    Ok(path)
 }
 
 /// Writes `index.html`, `README.md`, `results.json` and the CSVs into

@@ -13,9 +13,9 @@ use super::{
     area, draw_validation_curves, failures, first, has, metric_over, percent, step_budget,
     steps_to_200, verdict, GRID_STEPS,
 };
+use crate::blocks::{figure, paragraph, section};
 use crate::claims;
 use crate::model::{agg, Metric, Reproduction};
-use crate::report::{figure, paragraph, section};
 use crate::tables::{columns, mean_cell, number, text};
 use crate::PaperError;
 
