@@ -2,11 +2,12 @@
 
 use std::path::Path;
 
-use lunarlab_env::{ConfigError, LunarLanderConfig};
+use lunarlab_env::LunarLanderConfig;
 use lunarlab_episode::check_shared_sections;
 use lunarlab_shaping::{HeuristicConfig, ShapingMode};
 use serde::{Deserialize, Serialize};
 
+use crate::keys::{check, is_zero};
 use crate::{DqnError, GuideConfig, Head, ResetConfig, TargetRule};
 
 /// Every hyperparameter of a DQN run. `Default` is the paper's setup (its
@@ -110,10 +111,6 @@ fn is_one_u32(n: &u32) -> bool {
     *n == 1
 }
 
-pub(crate) fn is_zero(n: &u64) -> bool {
-    *n == 0
-}
-
 fn is_false(b: &bool) -> bool {
     !*b
 }
@@ -192,19 +189,6 @@ impl Default for DqnConfig {
             target_update_every: 0,
             reset: ResetConfig::default(),
         }
-    }
-}
-
-pub(crate) fn check(
-    ok: bool,
-    key: &str,
-    value: impl std::fmt::Display,
-    allowed: &'static str,
-) -> Result<(), DqnError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(DqnError::Config(ConfigError::new(key, value, allowed)))
     }
 }
 

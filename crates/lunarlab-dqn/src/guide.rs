@@ -6,7 +6,7 @@
 use lunarlab_env::{heuristic_action, Action, Observation};
 use serde::{Deserialize, Serialize};
 
-use crate::config::check;
+use crate::keys::check;
 use crate::losses::LargeMargin;
 use crate::DqnError;
 
@@ -45,7 +45,7 @@ pub struct GuideConfig {
     /// Env steps at which the margin's weight reaches 0 (0: at
     /// `demo_decay_steps`, with the share). The margin applies to
     /// demonstration rows only, so it ends with the share at the latest.
-    #[serde(skip_serializing_if = "crate::config::is_zero")]
+    #[serde(skip_serializing_if = "crate::keys::is_zero")]
     pub margin_decay_steps: u64,
     /// Probability that an exploration step follows the controller, at the start.
     pub explore_prob: f64,
@@ -64,7 +64,7 @@ pub struct GuideConfig {
     /// after the demonstration episodes and before the agent's first env
     /// step (DQfD's pretraining; 0: none). They count as updates, not env
     /// steps.
-    #[serde(skip_serializing_if = "crate::config::is_zero")]
+    #[serde(skip_serializing_if = "crate::keys::is_zero")]
     pub pretrain_updates: u64,
 }
 

@@ -66,6 +66,7 @@ mod gemm;
 mod guide;
 mod head;
 mod kernels;
+mod keys;
 mod losses;
 mod mlp;
 mod nstep;

@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::check;
+use crate::keys::check;
 use crate::DqnError;
 
 /// What a reset does to the weights.

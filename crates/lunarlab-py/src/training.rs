@@ -404,7 +404,7 @@ pub(crate) fn train_error(py: Python<'_>, err: TrainError) -> PyErr {
     let message = errors::chain(&err);
     match &err {
         TrainError::UnknownPreset(_)
-        | TrainError::UnknownAlgorithm(_)
+        | TrainError::UnknownAlgorithm { .. }
         | TrainError::NoAlgorithm(_)
         | TrainError::PresetFamily { .. }
         | TrainError::Toml { .. }

@@ -13,8 +13,13 @@ pub enum TrainError {
     #[error("unknown preset {0:?}; `lunarlab presets` lists them")]
     UnknownPreset(String),
     /// No algorithm has this name.
-    #[error("unknown algorithm {name}; choose one of {}", crate::config::algorithm_names(), name = .0)]
-    UnknownAlgorithm(String),
+    #[error("unknown algorithm {name}; choose one of {choices}")]
+    UnknownAlgorithm {
+        /// The name given.
+        name: String,
+        /// The algorithms there are.
+        choices: String,
+    },
     /// The configuration does not say which algorithm to train.
     #[error("{0} names no algorithm: give --algo NAME, or --preset NAME (`lunarlab presets` lists them)")]
     NoAlgorithm(String),
@@ -134,8 +139,13 @@ pub enum TrainError {
         episodes: usize,
     },
     /// The pause hook's variable is not a number of episodes.
-    #[error("{var}={0:?}: expected a number of episodes from 1 (a testing hook: unset it to train without pausing)", var = crate::PAUSE_VAR)]
-    PauseVar(String),
+    #[error("{var}={value:?}: expected a number of episodes from 1 (a testing hook: unset it to train without pausing)")]
+    PauseVar {
+        /// The variable.
+        var: &'static str,
+        /// Its value.
+        value: String,
+    },
     /// Training one episode failed.
     #[error("seed {seed}, episode {episode}")]
     Episode {

@@ -33,7 +33,6 @@
 mod config;
 mod error;
 mod run;
-mod schedule;
 mod trainer;
 
 pub use config::{
@@ -46,5 +45,5 @@ pub use run::{
     Budget, Busy, Ended, Existing, Origin, Progress, Quiet, Run, RunEvaluation, RunSummary,
     SeedMetrics, SeedProgress, Snapshot, Task, TrainOptions, EVALUATION, PAUSE_VAR,
 };
-pub use schedule::{expected_cost, train_all};
+pub use run::{expected_cost, train_all};
 pub use trainer::{checkpoint_path, Trainer, CHECKPOINT_FILE};

@@ -562,24 +562,6 @@ fn report(root: &Path, workspace: &Path) -> Vec<(Vec<String>, String)> {
         .collect()
 }
 
-/// Circles left for later in crates being changed elsewhere (issue 30),
-/// each as its modules' files: allowed while exactly these, an error once
-/// gone (so the entry is removed with the circle).
-const KNOWN: &[&[&str]] = &[
-    &[
-        "crates/lunarlab-dqn/src/config.rs",
-        "crates/lunarlab-dqn/src/guide.rs",
-        "crates/lunarlab-dqn/src/reset.rs",
-    ],
-    &[
-        "crates/lunarlab-train/src/config/mod.rs",
-        "crates/lunarlab-train/src/error.rs",
-        "crates/lunarlab-train/src/run/mod.rs",
-        "crates/lunarlab-train/src/schedule.rs",
-        "crates/lunarlab-train/src/trainer.rs",
-    ],
-];
-
 #[test]
 fn no_crate_has_an_import_circle() {
     let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -588,26 +570,12 @@ fn no_crate_has_an_import_circle() {
     assert!(roots.len() > 10, "found only {} crate roots", roots.len());
     let found: Vec<(Vec<String>, String)> =
         roots.iter().flat_map(|r| report(r, &workspace)).collect();
-    let (known, new): (Vec<_>, Vec<_>) = found.iter().partition(|(files, _)| {
-        KNOWN.contains(&&files.iter().map(String::as_str).collect::<Vec<_>>()[..])
-    });
-    known
-        .iter()
-        .for_each(|(_, text)| eprintln!("known, left for later: {text}"));
-    let texts: Vec<&str> = new.iter().map(|(_, text)| text.as_str()).collect();
+    let texts: Vec<&str> = found.iter().map(|(_, text)| text.as_str()).collect();
     assert!(
         texts.is_empty(),
         "{} import circles:\n{}",
         texts.len(),
         texts.join("\n")
-    );
-    let gone: Vec<&&[&str]> = KNOWN
-        .iter()
-        .filter(|k| !known.iter().any(|(files, _)| files == *k))
-        .collect();
-    assert!(
-        gone.is_empty(),
-        "circles in KNOWN no longer found; remove them: {gone:?}"
     );
 }
 

@@ -80,7 +80,15 @@ pub fn family_of(algorithm: &str) -> Result<Family, TrainError> {
         .iter()
         .find(|(name, _)| *name == algorithm)
         .map(|&(_, family)| family)
-        .ok_or_else(|| TrainError::UnknownAlgorithm(algorithm.to_string()))
+        .ok_or_else(|| unknown_algorithm(algorithm))
+}
+
+/// The error for an algorithm no family has, with the names there are.
+fn unknown_algorithm(name: &str) -> TrainError {
+    TrainError::UnknownAlgorithm {
+        name: name.to_string(),
+        choices: algorithm_names(),
+    }
 }
 
 /// One agent's hyperparameters, as its crate defines and validates them.
@@ -199,7 +207,7 @@ impl RunConfig {
             Some(other) => {
                 return Err(TrainError::Invalid {
                     origin: origin.to_string(),
-                    source: Box::new(TrainError::UnknownAlgorithm(other.to_string())),
+                    source: Box::new(unknown_algorithm(&other.to_string())),
                 });
             }
             None => return Err(TrainError::NoAlgorithm(origin.to_string())),

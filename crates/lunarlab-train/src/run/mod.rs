@@ -8,6 +8,7 @@
 mod evaluation;
 mod pause;
 mod progress;
+mod schedule;
 mod seed;
 
 pub use evaluation::{RunEvaluation, RunSummary, SeedMetrics, EVALUATION};
@@ -16,6 +17,7 @@ pub use progress::{
     in_parallel, jobs_for, threads_per_seed, Budget, Ended, Progress, Quiet, SeedProgress,
     Snapshot, Task, TrainOptions,
 };
+pub use schedule::{expected_cost, train_all};
 pub use seed::best_check;
 
 use lunarlab_env::seeds::MAX_RUN_SEED;

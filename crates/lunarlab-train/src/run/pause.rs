@@ -31,7 +31,10 @@ impl<'a> Pause<'a> {
                 after: *after,
                 label,
             }),
-            Err(value) => Err(TrainError::PauseVar(value.clone())),
+            Err(value) => Err(TrainError::PauseVar {
+                var: PAUSE_VAR,
+                value: value.clone(),
+            }),
         }
     }
 
@@ -81,7 +84,11 @@ mod tests {
                 "{bad:?}"
             );
         }
-        let message = TrainError::PauseVar("ten".into()).to_string();
+        let message = TrainError::PauseVar {
+            var: PAUSE_VAR,
+            value: "ten".into(),
+        }
+        .to_string();
         assert!(
             message.starts_with("LUNARLAB_PAUSE_AFTER_EPISODES=\"ten\""),
             "{message}"

@@ -9,7 +9,7 @@ use std::sync::Mutex;
 
 use lunarlab_runs::SeedResult;
 
-use crate::run::{threads_per_seed, Ended, Task, TrainOptions};
+use super::{threads_per_seed, Ended, Task, TrainOptions};
 use crate::{AgentConfig, RunConfig, StopKind, TrainError};
 
 /// Trains every task, `jobs` at a time, starting them in the tasks' order,
