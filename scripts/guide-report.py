@@ -467,6 +467,24 @@ def controller(data: Path) -> dict[str, float]:
     }
 
 
+def replay_ratio(run: Path) -> float:
+    """Updates per env step: `gradient_steps / learn_every` of the run's
+    configuration."""
+    import tomllib
+
+    config = tomllib.loads((run / "config.toml").read_text())
+    return config.get("gradient_steps", 1) / config.get("learn_every", 1)
+
+
+def no_fall(run: Path, budget: int, grid: int = 2_500) -> dict:
+    """The "no fall" goal's measure: the across-seed mean of each seed's
+    latest full check on a grid, its first 200 and its lowest point after."""
+    per_seed = [latest_on_grid(full_checks(d), budget, grid) for d in seed_dirs(run)]
+    means = [statistics.fmean(c) if not any(math.isnan(v) for v in c) else -math.inf
+             for c in zip(*per_seed)]
+    return fall(means, grid)
+
+
 def efficient(root: Path, md: Path | None, png: Path | None, out_json: Path | None) -> None:
     """The rows of "Learning to land in few steps", their verdicts against
     the guide study's rows and the controller, and the figure over the
@@ -476,20 +494,25 @@ def efficient(root: Path, md: Path | None, png: Path | None, out_json: Path | No
     readme = results / "guide/README.md"
     teacher = controller(results / "full/data")
     lines = [
-        "| row | seeds | budget | env steps to 200 (median) | test score | success | crashes + hovers |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
+        "| row | seeds | budget | updates per env step | env steps to 200 (median) | test score "
+        "| success | crashes + hovers | lowest grid mean after 200 (at) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     data: dict[str, dict] = {}
     for name, r in rows.items():
         to200, score = bootstrap(r["to200"], median_inf), bootstrap(r["score"])
         success, bad = bootstrap(r["success"]), bootstrap(r["bad"])
+        ratio = replay_ratio(root / name)
+        low = no_fall(root / name, r["budget"])
+        low_text = "-" if low["lowest_after"] is None else f"{low['lowest_after']:.1f} ({low['lowest_at'] / 1000:g}k)"
         lines.append(
-            f"| {name} | {r['seeds']} | {r['budget'] // 1000}k | {fmt(to200, steps=True)} "
-            f"| {fmt(score)} | {fmt(success, digits=2)} | {fmt(bad, digits=3)} |"
+            f"| {name} | {r['seeds']} | {r['budget'] // 1000}k | {ratio:g} | {fmt(to200, steps=True)} "
+            f"| {fmt(score)} | {fmt(success, digits=2)} | {fmt(bad, digits=3)} | {low_text} |"
         )
         data[name] = {"seeds": r["seeds"], "budget": r["budget"], "to200": r["to200"],
                       "score": r["score"], "success": r["success"], "bad": r["bad"],
-                      "to200_median": list(to200), "score_mean": list(score)}
+                      "to200_median": list(to200), "score_mean": list(score),
+                      "updates_per_env_step": ratio, "no_fall": low}
     lines += ["", "| claim | verdict | evidence |", "| --- | --- | --- |"]
     for name, base in EFFICIENT_BASE.items():
         if name not in rows:
