@@ -7,7 +7,8 @@
         # "Learning to land in few steps": checks every 2,500 env steps
     python3 scripts/guide-report.py fade runs/fade [--md OUT.md] [--png OUT.png] [--json OUT.json]
         # the fall when the demonstrations fade: each row's across-seed mean
-        # of the latest full check, on a 2,500-step grid
+        # of the latest full check, on a 2,500-step grid (--all-checks:
+        # raced checks too)
     python3 scripts/guide-report.py study runs/guide [--md OUT.md] [--png OUT.png] \
         [--from-report results/full/data lunarlab-dqn=dqn ...]
 
@@ -82,7 +83,7 @@ def window_means(rows: list[tuple[int, float]], budget: int, width: int) -> list
 
 
 def fade(root: Path, md: Path | None, png: Path | None, out_json: Path | None,
-         grid: int = 2_500, width: int = 25_000) -> None:
+         all_checks: bool = False, grid: int = 2_500, width: int = 25_000) -> None:
     """Each row's mean full-check score per window of `width` env steps
     (a seed's mean in the window, then the mean across seeds with its
     interval), its across-seed mean of the latest full check on a grid
@@ -98,7 +99,7 @@ def fade(root: Path, md: Path | None, png: Path | None, out_json: Path | None,
     data = {}
     for run in runs:
         dirs = seed_dirs(run)
-        full = [full_checks(d) for d in dirs]
+        full = [(checks if all_checks else full_checks)(d) for d in dirs]
         per_seed = [latest_on_grid(f, budget, grid) for f in full]
         means = [statistics.fmean(c) if not any(math.isnan(v) for v in c) else math.nan
                  for c in zip(*per_seed)]
@@ -567,6 +568,8 @@ def main() -> None:
     f.add_argument("--md", type=Path)
     f.add_argument("--png", type=Path)
     f.add_argument("--json", type=Path)
+    f.add_argument("--all-checks", action="store_true",
+                   help="raced checks too (their score: the mean of the episodes they played)")
     b = sub.add_parser("bias")
     b.add_argument("csv", type=Path)
     b.add_argument("--png", type=Path)
@@ -576,7 +579,7 @@ def main() -> None:
     elif args.what == "bias":
         bias(args.csv, args.png)
     elif args.what == "fade":
-        fade(args.root, args.md, args.png, args.json)
+        fade(args.root, args.md, args.png, args.json, args.all_checks)
     elif args.what == "efficient":
         efficient(args.root, args.md, args.png, args.json)
     else:
