@@ -43,6 +43,37 @@ def checks(seed_dir: Path) -> list[tuple[int, float]]:
         return [(int(r["env_steps"]), float(r["score"])) for r in csv.DictReader(f)]
 
 
+def emit(lines: list[str], md: Path | None, out_json: Path | None = None,
+         data: dict | None = None) -> None:
+    """Prints the table's lines, and writes them to `md` and `data` to
+    `out_json` when given."""
+    text = "\n".join(lines)
+    print(text)
+    if md:
+        md.write_text(text + "\n")
+    if out_json:
+        out_json.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+
+
+def pyplot():
+    """matplotlib's pyplot on the Agg backend, or None (and a note) if
+    matplotlib is not installed."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib is not installed: no figure", file=sys.stderr)
+        return None
+    return plt
+
+
+def save_figure(fig, png: Path) -> None:
+    fig.savefig(png, dpi=110)
+    print(f"wrote {png}", file=sys.stderr)
+
+
 def full_checks(seed_dir: Path) -> list[tuple[int, float]]:
     """(env_steps, score) of the full checks only: a raced check (`played`
     below the check's episodes) is left out, since its score is the mean of
@@ -90,6 +121,8 @@ def fade(root: Path, md: Path | None, png: Path | None, out_json: Path | None,
     (the "no fall" goal's curve: where it first reaches 200 and its lowest
     point after that), and the figure."""
     runs = [p for p in sorted(root.iterdir()) if (p / "run.toml").exists() and seed_dirs(p)]
+    if not runs:
+        sys.exit(f"guide-report.py fade: no run folders with seed-N/validation.csv in {root}")
     budget = max(budget_of(r) for r in runs)
     heads = [f"{a // 1000}k-{(a + width) // 1000}k" for a in range(0, budget, width)]
     lines = [
@@ -114,12 +147,7 @@ def fade(root: Path, md: Path | None, png: Path | None, out_json: Path | None,
         lines.append(f"| {run.name} | {len(dirs)} | " + " | ".join(cells) + f" | {at} | {low} |")
         data[run.name] = {"seeds": len(dirs), "budget": budget, "grid": grid, "grid_mean": means, **f,
                           "window": width, "windows": [list(w) if w else None for w in windows]}
-    text = "\n".join(lines)
-    print(text)
-    if md:
-        md.write_text(text + "\n")
-    if out_json:
-        out_json.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+    emit(lines, md, out_json, data)
     if png:
         draw_windows(data, png)
 
@@ -127,13 +155,8 @@ def fade(root: Path, md: Path | None, png: Path | None, out_json: Path | None,
 def draw_windows(data: dict[str, dict], png: Path) -> None:
     """Each row's mean full-check score per window, with its 95% interval
     across seeds as a band."""
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print("matplotlib is not installed: no figure", file=sys.stderr)
+    plt = pyplot()
+    if plt is None:
         return
     fig, ax = plt.subplots(figsize=(9, 5))
     for name, r in data.items():
@@ -150,8 +173,7 @@ def draw_windows(data: dict[str, dict], png: Path) -> None:
     ax.set_title("When the demonstrations fade: mean across seeds, band = 95% interval")
     ax.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
-    fig.savefig(png, dpi=110)
-    print(f"wrote {png}", file=sys.stderr)
+    save_figure(fig, png)
 
 
 def steps_to(rows: list[tuple[int, float]], score: float) -> float:
@@ -342,10 +364,7 @@ def study(root: Path, md: Path | None, png: Path | None, extra: dict[str, dict])
             seeds = min(rows[name]["seeds"], rows[base]["seeds"])
             note = "" if seeds >= 10 else f" (only {seeds} seeds: not a verdict)"
             lines.append(f"| {name} {claim} {base} | {verdict}{note} | {evidence} |")
-    text = "\n".join(lines)
-    print(text)
-    if md:
-        md.write_text(text + "\n")
+    emit(lines, md)
     if png:
         draw(rows, png)
 
@@ -355,13 +374,8 @@ def draw(rows: dict[str, dict], png: Path, grid: int = GRID, until: int | None =
          marks: list[tuple[int, str]] = ()) -> None:
     """Each row's validation curve on its grid (up to `until` env steps),
     mean across seeds with a quartile band, and vertical `marks`."""
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print("matplotlib is not installed: no figure", file=sys.stderr)
+    plt = pyplot()
+    if plt is None:
         return
     fig, ax = plt.subplots(figsize=(9, 5.5))
     for name, r in rows.items():
@@ -385,8 +399,7 @@ def draw(rows: dict[str, dict], png: Path, grid: int = GRID, until: int | None =
     ax.set_title(f"{title}: mean across seeds, band = quartiles")
     ax.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
-    fig.savefig(png, dpi=110)
-    print(f"wrote {png}", file=sys.stderr)
+    save_figure(fig, png)
 
 
 def bias(path: Path, png: Path | None) -> None:
@@ -407,13 +420,8 @@ def bias(path: Path, png: Path | None) -> None:
         print(f"| {rule} | " + " | ".join(cells) + " |")
     if not png:
         return
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print("matplotlib is not installed: no figure", file=sys.stderr)
+    plt = pyplot()
+    if plt is None:
         return
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for rule, per in table.items():
@@ -425,8 +433,7 @@ def bias(path: Path, png: Path | None) -> None:
     ax.set_title("Value-estimation bias of each target rule (greedy episodes, mean across seeds)")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(png, dpi=110)
-    print(f"wrote {png}", file=sys.stderr)
+    save_figure(fig, png)
 
 
 # The fewest env steps to an evaluation average of 200 published, and
@@ -537,12 +544,7 @@ def efficient(root: Path, md: Path | None, png: Path | None, out_json: Path | No
               f"{teacher['score']:.1f}, success {teacher['success']:.2f}, crashes + hovers "
               f"{teacher['bad']:.3f} (results/full/data, `gym-heuristic`)."]
     data["controller"] = teacher
-    text = "\n".join(lines)
-    print(text)
-    if md:
-        md.write_text(text + "\n")
-    if out_json:
-        out_json.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+    emit(lines, md, out_json, data)
     if png:
         draw(rows, png, grid=2_500, until=150_000, title="Learning to land in few steps",
              marks=PUBLISHED)
