@@ -35,15 +35,13 @@
 //! Files are written to `<path>.tmp`, synced, then renamed over `path`, so a
 //! crash leaves either the old file or the new one.
 
-mod encoding;
-
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 use lunarlab_env::Env;
 use lunarlab_episode::EpisodeSeeds;
 use lunarlab_nn::Mlp;
-use lunarlab_rng::{Generator, Pcg64State};
+use lunarlab_rng::Generator;
 use safetensors::tensor::{Dtype, SafeTensors};
 use serde::{Deserialize, Serialize};
 
@@ -53,9 +51,32 @@ use crate::replay::{ReplayBuffer, ReplayParts};
 use crate::sampler::Sampler;
 use crate::train::DqnLearner;
 use crate::{DqnConfig, DqnError, Head};
-use encoding::{
-    bad, checksum, f32s, le_bytes, parse_safetensors, read, serialize, u8s, write_atomic,
-};
+use lunarlab_nn::tensor_file::{self, le_bytes, RngState};
+
+/// A checkpoint error naming the file, so a refused resume says which one.
+fn bad(path: &Path, reason: impl Into<String>) -> DqnError {
+    lunarlab_nn::tensor_file::bad(path, reason).into()
+}
+
+fn read(path: &Path) -> Result<Vec<u8>, DqnError> {
+    Ok(lunarlab_nn::tensor_file::read(path)?)
+}
+
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DqnError> {
+    Ok(lunarlab_nn::tensor_file::write_atomic(path, bytes)?)
+}
+
+fn parse_safetensors<'a>(path: &Path, bytes: &'a [u8]) -> Result<SafeTensors<'a>, DqnError> {
+    Ok(lunarlab_nn::tensor_file::parse_safetensors(path, bytes)?)
+}
+
+fn f32s(path: &Path, st: &SafeTensors, name: &str, len: usize) -> Result<Vec<f32>, DqnError> {
+    Ok(lunarlab_nn::tensor_file::f32s(path, st, name, len)?)
+}
+
+fn u8s(path: &Path, st: &SafeTensors, name: &str, len: usize) -> Result<Vec<u8>, DqnError> {
+    Ok(lunarlab_nn::tensor_file::u8s(path, st, name, len)?)
+}
 
 /// The `format` metadata value of a checkpoint.
 pub const CHECKPOINT_FORMAT: &str = "lunarlab-dqn-checkpoint";
@@ -233,38 +254,6 @@ fn priorities(path: &Path, st: &SafeTensors, cap: usize) -> Result<Vec<f64>, Dqn
         .collect())
 }
 
-/// A PCG64 state, its 128-bit words as hex strings (u128 does not fit JSON
-/// numbers).
-#[derive(Serialize, Deserialize)]
-struct RngState {
-    state: String,
-    inc: String,
-    has_uint32: bool,
-    uinteger: u32,
-}
-
-impl RngState {
-    fn of(state: Pcg64State) -> RngState {
-        RngState {
-            state: format!("{:x}", state.state),
-            inc: format!("{:x}", state.inc),
-            has_uint32: state.has_uint32,
-            uinteger: state.uinteger,
-        }
-    }
-
-    fn parse(&self, path: &Path) -> Result<Pcg64State, DqnError> {
-        let word =
-            |s: &str| u128::from_str_radix(s, 16).map_err(|e| bad(path, format!("rng state: {e}")));
-        Ok(Pcg64State {
-            state: word(&self.state)?,
-            inc: word(&self.inc)?,
-            has_uint32: self.has_uint32,
-            uinteger: self.uinteger,
-        })
-    }
-}
-
 impl<E: Env> DqnLearner<E> {
     /// Writes a checkpoint of the whole run to `path` (atomically).
     pub fn save_checkpoint(&self, path: &Path) -> Result<(), DqnError> {
@@ -317,21 +306,9 @@ impl<E: Env> DqnLearner<E> {
             ),
         ];
         blobs.extend(sampler_blobs(&self.sampler, n_step));
-        let tensors: BTreeMap<&str, (Dtype, Vec<usize>, &[u8])> = blobs
-            .iter()
-            .map(|(name, dtype, shape, bytes)| (name.as_str(), (*dtype, shape.clone(), &bytes[..])))
-            .collect();
-        let sum = checksum(tensors.values().map(|(_, _, d)| *d));
-        let metadata = HashMap::from([
-            ("format".to_string(), CHECKPOINT_FORMAT.to_string()),
-            ("version".to_string(), CHECKPOINT_VERSION.to_string()),
-            ("checksum".to_string(), format!("{sum:016x}")),
-            (
-                "state".to_string(),
-                serde_json::to_string(&state).expect("state serialises"),
-            ),
-        ]);
-        write_atomic(path, &serialize(&tensors, metadata))
+        let state = serde_json::to_string(&state).expect("state serialises");
+        let format = (CHECKPOINT_FORMAT, CHECKPOINT_VERSION);
+        Ok(tensor_file::write_checkpoint(path, format, &blobs, state)?)
     }
 
     /// Continues a run from a checkpoint written by
@@ -359,8 +336,7 @@ impl<E: Env> DqnLearner<E> {
         env: E,
     ) -> Result<DqnLearner<E>, DqnError> {
         let bytes = read(path)?;
-        let st = parse_safetensors(path, &bytes)?;
-        let state = read_state(path, &bytes, &st)?;
+        let (st, state) = read_state(path, &bytes)?;
         state.check_config(path, expected)?;
         let agent = restore_agent(path, &st, &state)?;
         let streams = (
@@ -378,43 +354,13 @@ impl<E: Env> DqnLearner<E> {
     }
 }
 
-/// Checks that `bytes` are a DQN checkpoint of this build's version whose
-/// tensors match its checksum, then parses its state: a file from another
-/// tool or version, or a damaged one, is refused before anything is built
-/// from it.
-fn read_state(path: &Path, bytes: &[u8], st: &SafeTensors) -> Result<State, DqnError> {
-    let (_, meta) = SafeTensors::read_metadata(bytes).map_err(|e| bad(path, e.to_string()))?;
-    let meta = meta.metadata().clone().unwrap_or_default();
-    let get = |k: &str| {
-        meta.get(k)
-            .ok_or_else(|| bad(path, format!("metadata has no `{k}`")))
-    };
-    if get("format")? != CHECKPOINT_FORMAT {
-        return Err(bad(
-            path,
-            format!("format is `{}`, not a DQN checkpoint", get("format")?),
-        ));
-    }
-    if get("version")? != &CHECKPOINT_VERSION.to_string() {
-        return Err(bad(
-            path,
-            format!(
-                "format version {} (this build reads version {CHECKPOINT_VERSION})",
-                get("version")?
-            ),
-        ));
-    }
-    let mut names: Vec<&String> = st.names();
-    names.sort();
-    let tensors: Vec<&[u8]> = names
-        .iter()
-        .map(|n| st.tensor(n).map(|t| t.data()))
-        .collect::<Result<_, _>>()
-        .map_err(|e| bad(path, e.to_string()))?;
-    if &format!("{:016x}", checksum(tensors.into_iter())) != get("checksum")? {
-        return Err(bad(path, "checksum mismatch: the file is corrupt"));
-    }
-    serde_json::from_str(get("state")?).map_err(|e| bad(path, format!("state: {e}")))
+/// The checkpoint's tensors and state, once [`tensor_file::read_checkpoint`]
+/// has checked its format, version and checksum.
+fn read_state<'a>(path: &Path, bytes: &'a [u8]) -> Result<(SafeTensors<'a>, State), DqnError> {
+    let format = (CHECKPOINT_FORMAT, "a DQN checkpoint", CHECKPOINT_VERSION);
+    let (st, state) = tensor_file::read_checkpoint(path, bytes, format)?;
+    let state = serde_json::from_str(&state).map_err(|e| bad(path, format!("state: {e}")))?;
+    Ok((st, state))
 }
 
 impl State {
@@ -533,7 +479,7 @@ pub fn save_weights(net: &Mlp, head: Head, path: &Path) -> Result<(), DqnError> 
     if head == Head::Dueling {
         metadata.insert("head".to_string(), "dueling".to_string());
     }
-    write_atomic(path, &serialize(&map, metadata))
+    write_atomic(path, &tensor_file::serialize(&map, metadata))
 }
 
 /// Loads a weights file into a network of `sizes` with `head`, layer

@@ -334,7 +334,7 @@ impl DqnConfig {
             self.episodes,
             "1 to 1000000",
         )?;
-        check_shared_sections(&self.heuristic, &self.env).map_err(DqnError::Config)?;
+        check_shared_sections(&self.heuristic, &self.env, false).map_err(DqnError::Config)?;
         self.validate_extensions()
     }
 

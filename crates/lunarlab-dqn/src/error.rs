@@ -25,8 +25,9 @@ pub enum DqnError {
     /// A network of the wrong shape was given or loaded.
     #[error("network shape mismatch: {0}")]
     Shape(String),
-    /// The network code refused: a network of the wrong shape, or a
-    /// `LUNARLAB_KERNELS` this build or CPU cannot run.
+    /// The network code refused: a network of the wrong shape, a
+    /// `LUNARLAB_KERNELS` this build or CPU cannot run, or a checkpoint or
+    /// weights file that is unreadable, corrupt or does not fit this run.
     #[error(transparent)]
     Nn(#[from] NnError),
     /// The loss became NaN or infinite; training stopped.
@@ -43,15 +44,6 @@ pub enum DqnError {
         episode: u64,
         /// Environment steps taken so far.
         env_step: u64,
-    },
-    /// A checkpoint or weights file is unreadable, truncated, corrupt, of
-    /// another format version, or does not fit this run.
-    #[error("bad checkpoint {path}: {reason}")]
-    Checkpoint {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong with it.
-        reason: String,
     },
     /// A file could not be read or written.
     #[error("{action} {path}")]

@@ -1,15 +1,17 @@
 //! The sections every agent's configuration shares, `[heuristic]` and
-//! `[env]`, checked once for both families.
+//! `[env]`, checked once for every family.
 
 use lunarlab_env::{ConfigError, EnvError, LunarLanderConfig};
 use lunarlab_shaping::HeuristicConfig;
 
 /// Checks an agent's `[heuristic]` and `[env]`: every value in range, and
-/// discrete actions (the agents choose among four). The error's key is
-/// dotted (`heuristic.decay`, `env.gravity`).
+/// the kind of action the agent takes (`continuous_actions`: gymnasium's
+/// Box, else the four discrete actions). The error's key is dotted
+/// (`heuristic.decay`, `env.gravity`).
 pub fn check_shared_sections(
     heuristic: &HeuristicConfig,
     env: &LunarLanderConfig,
+    continuous_actions: bool,
 ) -> Result<(), ConfigError> {
     heuristic
         .validate()
@@ -18,12 +20,12 @@ pub fn check_shared_sections(
         EnvError::Config(e) => e.in_table("env"),
         other => ConfigError::new("env", other, "gymnasium's ranges"),
     })?;
-    if env.continuous {
-        return Err(ConfigError::new(
-            "env.continuous",
-            true,
-            "false (the agents choose among the four discrete actions)",
-        ));
+    if env.continuous != continuous_actions {
+        let allowed = match continuous_actions {
+            true => "true (the agent's actions are gymnasium's Box(-1, 1, (2,)))",
+            false => "false (the agents choose among the four discrete actions)",
+        };
+        return Err(ConfigError::new("env.continuous", env.continuous, allowed));
     }
     Ok(())
 }

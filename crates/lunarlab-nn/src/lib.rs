@@ -16,8 +16,10 @@
 //!   the CPU runs against it.
 //! * [`FlushDenormals`]: flush-to-zero while the network computes, and
 //!   [`run_shares`], which carries it onto a pool's threads.
+//! * [`tensor_file`]: safetensors files written canonically and
+//!   atomically, read back with every tensor checked.
 //! * [`NnError`]: a network of the wrong shape, a kernel path this CPU
-//!   cannot run.
+//!   cannot run, a file that cannot be used.
 //!
 //! ```
 //! use lunarlab_nn::{Adam, Mlp, Workspace};
@@ -45,6 +47,7 @@ mod gemm;
 mod kernels;
 mod mlp;
 mod optim;
+pub mod tensor_file;
 
 pub use denormal::{run_shares, FlushDenormals};
 pub use error::NnError;

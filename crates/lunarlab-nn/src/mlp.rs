@@ -420,6 +420,67 @@ impl Mlp {
         }
     }
 
+    /// The gradient of the last [`Mlp::forward`]'s loss with respect to its
+    /// input: given dL/d(output) (`batch x outputs`), writes dL/d(input)
+    /// (`batch x inputs`) into `d_input`, without the parameters'
+    /// gradients. How an actor learns through a critic: the critic's
+    /// gradient with respect to the action it was given. Rows are split
+    /// across `pool`'s shares at every layer, each row computed by one
+    /// share with the same operations, so the bits are the same on any pool.
+    pub fn backward_input_on(
+        &self,
+        d_output: &[f32],
+        ws: &mut Workspace,
+        d_input: &mut [f32],
+        pool: Option<&SpinPool>,
+    ) {
+        let batch = ws.batch;
+        assert_eq!(d_output.len(), batch * self.outputs(), "d_output length");
+        assert_eq!(d_input.len(), batch * self.inputs(), "d_input length");
+        let last = self.layers.len() - 1;
+        ws.deltas[last][..d_output.len()].copy_from_slice(d_output);
+        for l in (0..self.layers.len()).rev() {
+            let layer = self.layers[l];
+            if let Some(ln) = layer.ln {
+                // The parameters' share of the normalisation's gradient is
+                // not wanted here: it goes to a scratch buffer.
+                let n = layer.fan_out;
+                let mut scratch = vec![0.0; 2 * n];
+                let (d_gamma, d_beta) = scratch.split_at_mut(n);
+                norm_backward(
+                    &mut ws.deltas[l][..batch * n],
+                    n,
+                    &self.params[ln..ln + n],
+                    (&ws.normed[l][..batch * n], &ws.inv_std[l][..batch]),
+                    (d_gamma, d_beta),
+                );
+            }
+            let (lower, upper) = ws.deltas.split_at_mut(l);
+            let dz = &upper[0][..batch * layer.fan_out];
+            let a_prev = &ws.acts[l][..batch * layer.fan_in];
+            let out: &mut [f32] = match l {
+                0 => d_input,
+                _ => &mut lower[l - 1][..batch * layer.fan_in],
+            };
+            let product = Gemm {
+                m: batch,
+                k: layer.fan_out,
+                n: layer.fan_in,
+                a: dz,
+                rsa: layer.fan_out,
+                csa: 1,
+                b: &self.params[layer.w..layer.b],
+                b_layout: BLayout::Transposed,
+                // Below the first layer is the input itself, not a ReLU.
+                epilogue: match l {
+                    0 => Epilogue::None,
+                    _ => Epilogue::Gate(a_prev),
+                },
+            };
+            run_rows(product, layer.fan_in, out, pool);
+        }
+    }
+
     /// Layer `l`'s step of the backward pass: its two products over the
     /// deltas of the layer above, and the slices they write.
     fn layer_backward<'a>(
@@ -585,6 +646,38 @@ impl LayerBackward<'_> {
             }
         });
     }
+}
+
+/// `product` (`m` rows of `width` values into `out`) with its rows split
+/// across `pool`'s shares at [`row_cut`]: each row is computed by one share
+/// with the operations one thread would use.
+fn run_rows(product: Gemm, width: usize, out: &mut [f32], pool: Option<&SpinPool>) {
+    let Some(pool) = pool.filter(|p| p.shares() > 1) else {
+        product.run(out);
+        return;
+    };
+    let parts: Vec<Mutex<_>> = split_rows(out, width, product.m, pool.shares())
+        .into_iter()
+        .map(Mutex::new)
+        .collect();
+    crate::denormal::run_shares(pool, &|share| {
+        let Some(part) = parts.get(share) else { return };
+        let mut part = part.lock().unwrap_or_else(|e| e.into_inner());
+        let (rows, out) = &mut *part;
+        if rows.start < rows.end {
+            let epilogue = match product.epilogue {
+                Epilogue::Gate(g) => Epilogue::Gate(&g[rows.start * width..rows.end * width]),
+                other => other,
+            };
+            Gemm {
+                m: rows.len(),
+                a: &product.a[rows.start * product.rsa..],
+                epilogue,
+                ..product
+            }
+            .run(out);
+        }
+    });
 }
 
 /// Up to this many rows, the forward pass skips [`Gemm`] (whose packing of

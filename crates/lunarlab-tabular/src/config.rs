@@ -220,6 +220,6 @@ impl TabularConfig {
                 "off, vanishing or potential (HuRL changes the discount of a deep agent's targets)",
             ));
         }
-        check_shared_sections(&self.heuristic, &self.env).map_err(TabularError::Config)
+        check_shared_sections(&self.heuristic, &self.env, false).map_err(TabularError::Config)
     }
 }
