@@ -12,7 +12,7 @@ fn main() {
     let manifest = std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR");
     let configs = Path::new(&manifest).join("../../configs");
     let mut presets = Vec::new();
-    for family in ["tabular", "dqn"] {
+    for family in ["tabular", "dqn", "continuous"] {
         let dir = configs.join(family);
         println!("cargo:rerun-if-changed={}", dir.display());
         let Ok(entries) = std::fs::read_dir(&dir) else {

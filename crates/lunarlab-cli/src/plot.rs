@@ -82,9 +82,9 @@ pub fn plot(args: &PlotArgs) -> Result<()> {
 pub fn qsurface(args: &QSurfaceArgs) -> Result<()> {
     let run = Run::open(&args.run)?;
     let agent = run.load_seed(args.run_seed)?;
-    let surface = QSurface::paper_grid(|x, y| {
-        agent.q_values(&[x as f32, y as f32, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-    });
+    let algorithm = run.config().agent.algorithm();
+    let surface =
+        QSurface::paper_grid(lunarlab_train::action_values_at(agent.as_ref(), algorithm)?);
     let manifest = run.manifest();
     let title = format!(
         "Q(x, y, 0, 0, 0, 0, 0, 0; a): {} (heuristic {}), seed {}",

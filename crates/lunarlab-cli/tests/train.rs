@@ -518,18 +518,28 @@ fn a_run_folder_of_the_old_format_is_refused_with_the_command_that_retrains_it()
 
 /// Every kernel path this CPU runs trains the same bits (forced with
 /// `LUNARLAB_KERNELS`; on an AVX-512 machine this runs the AVX2 and the
-/// portable paths too), on the paper's DQN and on lunarlab's options that
+/// portable paths too), on the paper's DQN, on lunarlab's options that
 /// have kernels of their own to cross (dueling, two update threads from batch
-/// 128). A path the CPU lacks is refused with a message saying so.
+/// 128) and on SAC and TD3 (their gradients into the action, two threads).
+/// A path the CPU lacks is refused with a message saying so.
 #[test]
 fn every_kernel_path_trains_the_same_bits() {
     let dir = tempfile::tempdir().unwrap();
-    let cases: [(&str, &[&str]); 2] = [
+    let continuous: &[&str] = &[
+        "episodes=6",
+        "hidden=[64, 64]",
+        "batch_size=128",
+        "learning_starts=200",
+    ];
+    let cases: [(&str, &[&str]); 4] = [
         ("dqn", &["episodes=3"]),
         (
             "double-dqn",
             &["episodes=4", "batch_size=128", "dueling=true", "n_step=3"],
         ),
+        // The squashing, log-probabilities and noise too (libm's functions).
+        ("sac", continuous),
+        ("td3", continuous),
     ];
     for (algo, sets) in cases {
         let mut trained: Vec<(String, Vec<u8>, Vec<u8>)> = Vec::new();

@@ -41,10 +41,11 @@ pub(crate) fn epsilon_table(
 
 /// The Q-surface of [`Q_SURFACE_OF`]'s seed 0 on the paper's grid.
 pub(crate) fn q_surface(outcomes: &[Outcome]) -> Result<QSurface, PaperError> {
-    let agent = outcome_of(outcomes, Q_SURFACE_OF)?.run.load_seed(0)?;
-    Ok(QSurface::paper_grid(|x, y| {
-        agent.q_values(&[x as f32, y as f32, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-    }))
+    let outcome = outcome_of(outcomes, Q_SURFACE_OF)?;
+    let agent = outcome.run.load_seed(0)?;
+    let algorithm = outcome.run.config().agent.algorithm();
+    let values = lunarlab_train::action_values_at(agent.as_ref(), algorithm)?;
+    Ok(QSurface::paper_grid(values))
 }
 
 /// The epsilon table: the Q-learning agents evaluated acting with each of

@@ -22,8 +22,10 @@ pub struct Policy {
 
 #[pymethods]
 impl Policy {
-    /// Greedy actions: an `int` for one observation (8,), an int64 array
-    /// (N,) for a batch (N, 8).
+    /// Greedy actions. A discrete agent: an `int` for one observation
+    /// (8,), an int64 array (N,) for a batch (N, 8). A continuous agent
+    /// (SAC, TD3): a float32 array (2,) in gymnasium's Box(-1, 1, (2,)),
+    /// or (N, 2) for a batch.
     fn __call__<'py>(
         &self,
         py: Python<'py>,
@@ -32,11 +34,27 @@ impl Policy {
         let (batch, single) = observations(py, obs)?;
         let trainer = self.trainer.lock().map_err(|_| poisoned())?;
         let mut policy = trainer.policy(0.0);
-        let actions: Vec<i64> = batch
+        let actions: Vec<lunarlab_env::Action> = batch.iter().map(|o| policy.act(o)).collect();
+        if self.run.config().agent.env().continuous {
+            let values: Vec<f32> = actions
+                .iter()
+                .flat_map(|a| match a {
+                    // The f32 actions the actor computed, widened for the env.
+                    lunarlab_env::Action::Continuous(v) => v.map(|x| x as f32),
+                    lunarlab_env::Action::Discrete(_) => [f32::NAN; 2],
+                })
+                .collect();
+            let array = PyArray1::from_vec(py, values);
+            if single {
+                return Ok(array.into_any());
+            }
+            return Ok(array.reshape([batch.len(), 2])?.into_any());
+        }
+        let actions: Vec<i64> = actions
             .iter()
-            .map(|o| match policy.act(o) {
-                lunarlab_env::Action::Discrete(a) => i64::from(a),
-                lunarlab_env::Action::Continuous(_) => unreachable!("agents act discretely"),
+            .map(|a| match a {
+                lunarlab_env::Action::Discrete(a) => i64::from(*a),
+                lunarlab_env::Action::Continuous(_) => -1,
             })
             .collect();
         if single {
@@ -45,7 +63,8 @@ impl Policy {
         Ok(PyArray1::from_vec(py, actions).into_any())
     }
 
-    /// Q-values: float64 (4,) for one observation, (N, 4) for a batch.
+    /// Q-values: float64 (4,) for one observation, (N, 4) for a batch; a
+    /// `ValueError` for a continuous agent, which has none per action.
     fn q_values<'py>(
         &self,
         py: Python<'py>,
@@ -53,7 +72,15 @@ impl Policy {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (batch, single) = observations(py, obs)?;
         let trainer = self.trainer.lock().map_err(|_| poisoned())?;
-        let values: Vec<f64> = batch.iter().flat_map(|o| trainer.q_values(o)).collect();
+        let algorithm = self.run.config().agent.algorithm();
+        let no_values = || {
+            errors::value_error(lunarlab_train::TrainError::NoActionValues(algorithm).to_string())
+        };
+        let values: Vec<f64> = batch
+            .iter()
+            .map(|o| trainer.q_values(o).ok_or_else(no_values))
+            .collect::<PyResult<Vec<_>>>()?
+            .concat();
         let array = PyArray1::from_vec(py, values);
         if single {
             return Ok(array.into_any());

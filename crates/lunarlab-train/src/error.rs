@@ -71,9 +71,12 @@ pub enum TrainError {
     SeedTwice(u64),
     /// Exploration asked of an agent that only acts greedily.
     #[error(
-        "--epsilon {0}: DQN agents are evaluated greedily; epsilon applies to the tabular agents"
+        "--epsilon {0}: the deep and continuous agents are evaluated greedily; epsilon applies to the tabular agents"
     )]
     GreedyOnly(f64),
+    /// Per-action values asked of an agent of continuous actions.
+    #[error("{0} acts in a continuous action space: it has a critic of (s, a), not one value per discrete action (Q-value surfaces are for the tabular and DQN agents)")]
+    NoActionValues(&'static str),
     /// A run seed is out of range.
     #[error("run seed {0} is out of range: run seeds must be below 2^32")]
     SeedRange(u64),
@@ -178,6 +181,12 @@ pub enum TrainError {
     /// The DQN crate's error.
     #[error(transparent)]
     Dqn(#[from] lunarlab_dqn::DqnError),
+    /// The continuous agents' crate's error.
+    #[error(transparent)]
+    Continuous(#[from] lunarlab_ac::AcError),
+    /// The network code's error (a weights file that cannot be used).
+    #[error(transparent)]
+    Nn(#[from] lunarlab_nn::NnError),
     /// The environment's error.
     #[error(transparent)]
     Env(#[from] lunarlab_env::EnvError),

@@ -5,8 +5,8 @@
 //! * [`RunConfig`]: a run's configuration, parsed once into typed values
 //!   ([`AgentConfig`] and [`StopRule`]) by [`resolve`] from a preset, a file
 //!   and overrides, in one vocabulary for both families;
-//! * [`Trainer`]: what both families implement (one episode, checkpoints,
-//!   the greedy policy, Q-values);
+//! * [`Trainer`]: what every family implements (one episode, checkpoints,
+//!   the greedy policy, a discrete agent's Q-values);
 //! * [`Run`]: a run folder with its configuration, and [`Run::train_seed`],
 //!   the one loop that trains a seed to its end, checkpoints, resumes bit
 //!   for bit and evaluates on held-out episodes; [`Run::train`] trains all
@@ -46,4 +46,4 @@ pub use run::{
     SeedMetrics, SeedProgress, Snapshot, Task, TrainOptions, EVALUATION, PAUSE_VAR,
 };
 pub use run::{expected_cost, train_all};
-pub use trainer::{checkpoint_path, Trainer, CHECKPOINT_FILE};
+pub use trainer::{action_values_at, checkpoint_path, Trainer, CHECKPOINT_FILE};

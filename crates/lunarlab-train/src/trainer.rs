@@ -1,5 +1,6 @@
-//! [`Trainer`]: what every agent family offers the run loop, and the two
-//! implementations, thin shims over `lunarlab-tabular` and `lunarlab-dqn`.
+//! [`Trainer`]: what every agent family offers the run loop, and the three
+//! implementations, thin shims over `lunarlab-tabular`, `lunarlab-dqn` and
+//! `lunarlab-ac`.
 //! Everything that runs, evaluates, draws or reports an agent goes through
 //! this interface, so none of it matches on the family.
 
@@ -29,11 +30,15 @@ pub trait Trainer: Send {
     /// (DQN: `model.safetensors`); `None` for a family whose checkpoint is
     /// its model (tabular: the table is nearly all of it).
     fn model_file(&self) -> Option<&'static str>;
-    /// The agent acting epsilon-greedily (greedily at 0) with exploration
-    /// drawn from its own stream.
+    /// The agent acting greedily at `epsilon` 0: discrete actions for the
+    /// tabular and DQN families, gymnasium's `Box(-1, 1, (2,))` for the
+    /// continuous one. A tabular agent explores epsilon-greedily from its
+    /// own stream at `epsilon` > 0; the others act greedily whatever it says.
     fn policy(&self, epsilon: f64) -> Box<dyn Policy + '_>;
-    /// The agent's action values at `obs` (for Q-value surfaces).
-    fn q_values(&self, obs: &Observation) -> [f64; ACTIONS];
+    /// The agent's value of each discrete action at `obs` (for Q-value
+    /// surfaces); `None` for an agent of continuous actions, which has a
+    /// critic of `(s, a)` instead.
+    fn q_values(&self, obs: &Observation) -> Option<[f64; ACTIONS]>;
     /// The file, in a seed folder, that holds the best-validated policy.
     fn best_file(&self) -> &'static str;
     /// Writes what the greedy policy needs (DQN: the online network;
@@ -53,6 +58,20 @@ pub trait Trainer: Send {
     fn validation_target(&self) -> Option<f64> {
         None
     }
+}
+
+/// `values(x, y)`: the agent's value of each discrete action at `(x, y)`
+/// with the other six state variables at 0 (the paper's Q-value surface),
+/// or the error for an agent of continuous actions. `algorithm` names it.
+pub fn action_values_at<'a>(
+    agent: &'a dyn Trainer,
+    algorithm: &'static str,
+) -> Result<impl Fn(f64, f64) -> [f64; ACTIONS] + 'a, TrainError> {
+    let at = |x: f64, y: f64| [x as f32, y as f32, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    agent
+        .q_values(&at(0.0, 0.0))
+        .ok_or(TrainError::NoActionValues(algorithm))?;
+    Ok(move |x, y| agent.q_values(&at(x, y)).unwrap_or([f64::NAN; ACTIONS]))
 }
 
 /// The checkpoint file of a seed folder.
@@ -105,8 +124,8 @@ impl<E: Env + Send> Trainer for lunarlab_tabular::TabularLearner<E> {
         ))
     }
 
-    fn q_values(&self, obs: &Observation) -> [f64; ACTIONS] {
-        self.q().values(obs)
+    fn q_values(&self, obs: &Observation) -> Option<[f64; ACTIONS]> {
+        Some(self.q().values(obs))
     }
 
     fn best_file(&self) -> &'static str {
@@ -178,13 +197,13 @@ impl<E: Env + Send> Trainer for lunarlab_dqn::DqnLearner<E> {
         Box::new(self.agent().greedy_policy())
     }
 
-    fn q_values(&self, obs: &Observation) -> [f64; ACTIONS] {
+    fn q_values(&self, obs: &Observation) -> Option<[f64; ACTIONS]> {
         let net = self.agent().online();
         let mut workspace = lunarlab_dqn::Workspace::new(net.sizes(), 1);
         let out = net.forward(obs, 1, &mut workspace);
         let mut q = [0.0f32; ACTIONS];
         self.agent().head().q_values(out, 1, &mut q);
-        q.map(f64::from)
+        Some(q.map(f64::from))
     }
 
     fn best_file(&self) -> &'static str {
@@ -218,6 +237,85 @@ impl<E: Env + Send> Trainer for lunarlab_dqn::DqnLearner<E> {
     }
 }
 
+impl<E: Env + Send> Trainer for lunarlab_ac::AcLearner<E> {
+    fn train_episode(&mut self) -> Result<EpisodeLog, TrainError> {
+        Ok(lunarlab_ac::AcLearner::train_episode(self)?)
+    }
+
+    fn set_threads(&mut self, threads: usize) {
+        self.agent_mut().set_threads(threads);
+    }
+
+    fn episodes_done(&self) -> u64 {
+        lunarlab_ac::AcLearner::episodes_done(self)
+    }
+
+    fn env_steps(&self) -> u64 {
+        lunarlab_ac::AcLearner::env_steps(self)
+    }
+
+    fn save_checkpoint(&self, path: &Path) -> Result<(), TrainError> {
+        Ok(lunarlab_ac::AcLearner::save_checkpoint(self, path)?)
+    }
+
+    fn save_model(&self, dir: &Path) -> Result<(), TrainError> {
+        self.save_policy(&dir.join(MODEL_FILE))
+    }
+
+    fn model_file(&self) -> Option<&'static str> {
+        Some(MODEL_FILE)
+    }
+
+    /// The actor's greedy action, `tanh` of its mean, whatever `epsilon` says.
+    fn policy(&self, _epsilon: f64) -> Box<dyn Policy + '_> {
+        Box::new(GreedyActor::new(self.agent().actor()))
+    }
+
+    fn q_values(&self, _obs: &Observation) -> Option<[f64; ACTIONS]> {
+        None
+    }
+
+    fn best_file(&self) -> &'static str {
+        "best.safetensors"
+    }
+
+    fn save_policy(&self, path: &Path) -> Result<(), TrainError> {
+        let algorithm = self.config().algorithm;
+        Ok(lunarlab_ac::save_actor(
+            self.agent().actor(),
+            algorithm,
+            path,
+        )?)
+    }
+
+    fn load_policy(&mut self, path: &Path) -> Result<(), TrainError> {
+        let actor = lunarlab_ac::load_actor(path, &self.config().actor_sizes())?;
+        Ok(self.agent_mut().set_actor(&actor)?)
+    }
+}
+
+/// A continuous agent's actor acting greedily, with its own workspace so
+/// that acting needs no mutable access to the learner.
+struct GreedyActor<'a> {
+    actor: &'a lunarlab_nn::Mlp,
+    workspace: lunarlab_nn::Workspace,
+}
+
+impl<'a> GreedyActor<'a> {
+    fn new(actor: &'a lunarlab_nn::Mlp) -> GreedyActor<'a> {
+        let workspace = lunarlab_nn::Workspace::new(actor.sizes(), 1);
+        GreedyActor { actor, workspace }
+    }
+}
+
+impl Policy for GreedyActor<'_> {
+    fn act(&mut self, obs: &Observation) -> lunarlab_env::Action {
+        let mut action = [0.0f32; lunarlab_ac::ACTION_DIM];
+        lunarlab_ac::greedy_actions(self.actor, obs, 1, &mut self.workspace, &mut action);
+        lunarlab_env::Action::Continuous(action.map(f64::from))
+    }
+}
+
 impl AgentConfig {
     /// A fresh agent with run seed `seed`, in a Lunar Lander of this
     /// configuration's environment.
@@ -228,6 +326,9 @@ impl AgentConfig {
                 Box::new(lunarlab_tabular::TabularLearner::new(c.clone(), seed, env)?)
             }
             AgentConfig::Dqn(c) => Box::new(lunarlab_dqn::DqnLearner::new(c.clone(), seed, env)?),
+            AgentConfig::Continuous(c) => {
+                Box::new(lunarlab_ac::AcLearner::new(c.clone(), seed, env)?)
+            }
         })
     }
 
@@ -246,6 +347,9 @@ impl AgentConfig {
             AgentConfig::Dqn(expected) => Box::new(lunarlab_dqn::DqnLearner::resume_expecting(
                 path, expected, env,
             )?),
+            AgentConfig::Continuous(expected) => Box::new(
+                lunarlab_ac::AcLearner::resume_expecting(path, expected, env)?,
+            ),
         })
     }
 }

@@ -13,6 +13,7 @@ mod resolve;
 mod stop;
 mod validation;
 
+use lunarlab_ac::AcConfig;
 use lunarlab_dqn::DqnConfig;
 use lunarlab_env::LunarLanderConfig;
 use lunarlab_shaping::HeuristicConfig;
@@ -38,6 +39,8 @@ pub enum Family {
     Tabular,
     /// DQN, Double DQN, Clipped Double Q (`lunarlab-dqn`).
     Dqn,
+    /// SAC and TD3 on continuous actions (`lunarlab-ac`).
+    Continuous,
 }
 
 impl Family {
@@ -46,13 +49,14 @@ impl Family {
         match self {
             Family::Tabular => "tabular",
             Family::Dqn => "dqn",
+            Family::Continuous => "continuous",
         }
     }
 }
 
 /// Every algorithm, as `--algo` and the configuration's `algorithm` name
 /// it, and its family.
-pub const ALGORITHMS: [(&str, Family); 8] = [
+pub const ALGORITHMS: [(&str, Family); 10] = [
     ("q-learning", Family::Tabular),
     ("sarsa", Family::Tabular),
     ("mc-first-visit", Family::Tabular),
@@ -61,6 +65,8 @@ pub const ALGORITHMS: [(&str, Family); 8] = [
     ("double-dqn", Family::Dqn),
     ("double-dqn-paper", Family::Dqn),
     ("clipped-dqn", Family::Dqn),
+    ("sac", Family::Continuous),
+    ("td3", Family::Continuous),
 ];
 
 /// Every algorithm name, for messages.
@@ -98,6 +104,8 @@ pub enum AgentConfig {
     Tabular(TabularConfig),
     /// A deep Q agent.
     Dqn(DqnConfig),
+    /// A continuous-action actor-critic agent.
+    Continuous(AcConfig),
 }
 
 impl AgentConfig {
@@ -106,6 +114,7 @@ impl AgentConfig {
         match self {
             AgentConfig::Tabular(_) => Family::Tabular,
             AgentConfig::Dqn(_) => Family::Dqn,
+            AgentConfig::Continuous(_) => Family::Continuous,
         }
     }
 
@@ -120,6 +129,7 @@ impl AgentConfig {
                 Algorithm::McEveryVisit => "mc-every-visit",
             },
             AgentConfig::Dqn(c) => c.algorithm.name(),
+            AgentConfig::Continuous(c) => c.algorithm.name(),
         }
     }
 
@@ -128,6 +138,7 @@ impl AgentConfig {
         match self {
             AgentConfig::Tabular(c) => c.episodes,
             AgentConfig::Dqn(c) => c.episodes,
+            AgentConfig::Continuous(c) => c.episodes,
         }
     }
 
@@ -136,6 +147,7 @@ impl AgentConfig {
         match self {
             AgentConfig::Tabular(c) => &c.heuristic,
             AgentConfig::Dqn(c) => &c.heuristic,
+            AgentConfig::Continuous(c) => &c.heuristic,
         }
     }
 
@@ -149,6 +161,7 @@ impl AgentConfig {
         match self {
             AgentConfig::Tabular(c) => c.env,
             AgentConfig::Dqn(c) => c.env,
+            AgentConfig::Continuous(c) => c.env,
         }
     }
 
@@ -156,6 +169,7 @@ impl AgentConfig {
         let value = match self {
             AgentConfig::Tabular(c) => Value::try_from(c),
             AgentConfig::Dqn(c) => Value::try_from(c),
+            AgentConfig::Continuous(c) => Value::try_from(c),
         };
         match value.expect("agent configurations serialise to TOML") {
             Value::Table(table) => table,
@@ -256,6 +270,9 @@ impl RunConfig {
                 .map_err(|e| in_origin(e.into()))?,
             Family::Dqn => DqnConfig::from_toml_str(&text)
                 .map(AgentConfig::Dqn)
+                .map_err(|e| in_origin(e.into()))?,
+            Family::Continuous => AcConfig::from_toml_str(&text)
+                .map(AgentConfig::Continuous)
                 .map_err(|e| in_origin(e.into()))?,
         };
         Ok(RunConfig {

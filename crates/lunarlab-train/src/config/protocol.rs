@@ -43,9 +43,12 @@ impl Protocol {
             (Protocol::Paper, _) => None,
             (Protocol::Lunarlab, Family::Dqn) => Some(LUNARLAB_DQN),
             (Protocol::Lunarlab, Family::Tabular) => Some(LUNARLAB_TABULAR),
+            (Protocol::Lunarlab, Family::Continuous) => Some(LUNARLAB_CONTINUOUS),
         }
     }
 }
 
 const LUNARLAB_DQN: &str = include_str!("../../../../configs/protocols/lunarlab-dqn.toml");
 const LUNARLAB_TABULAR: &str = include_str!("../../../../configs/protocols/lunarlab-tabular.toml");
+const LUNARLAB_CONTINUOUS: &str =
+    include_str!("../../../../configs/protocols/lunarlab-continuous.toml");

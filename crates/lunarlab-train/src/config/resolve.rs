@@ -17,10 +17,10 @@ pub fn preset(name: &str) -> Result<(Family, &'static str), TrainError> {
         .iter()
         .find(|(_, preset, _)| *preset == name)
         .map(|&(family, _, text)| {
-            let family = if family == "tabular" {
-                Family::Tabular
-            } else {
-                Family::Dqn
+            let family = match family {
+                "tabular" => Family::Tabular,
+                "dqn" => Family::Dqn,
+                _ => Family::Continuous,
             };
             (family, text)
         })

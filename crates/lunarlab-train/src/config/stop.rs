@@ -70,6 +70,8 @@ impl StopRule {
             rule: match family {
                 Family::Tabular => StopKind::Budget,
                 Family::Dqn => StopKind::Paper,
+                // The paper has no continuous agents: their budget.
+                Family::Continuous => StopKind::Budget,
             },
             threshold: default_threshold(),
             window: default_window(),

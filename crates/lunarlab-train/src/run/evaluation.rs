@@ -84,7 +84,7 @@ impl Run {
         seed_base: u64,
         epsilon: f64,
     ) -> Result<Evaluation, TrainError> {
-        if epsilon != 0.0 && self.config.agent.family() == crate::Family::Dqn {
+        if epsilon != 0.0 && self.config.agent.family() != crate::Family::Tabular {
             return Err(TrainError::GreedyOnly(epsilon));
         }
         let agent = self.load_seed(seed)?;

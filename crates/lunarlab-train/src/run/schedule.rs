@@ -85,6 +85,19 @@ fn update_seconds(batch: usize) -> f64 {
     30e-6 + 6.2e-6 * batch as f64
 }
 
+/// One SAC or TD3 update of `c` on one thread: its multiply-adds (each
+/// critic's forward and backward, their targets' forward, the critics'
+/// forward and backward to the action for the actor, the actor's forward
+/// at `s` and `s'` and its backward) at the rate a 2-core VM's one core
+/// sustains on these sizes.
+fn continuous_update_seconds(c: &lunarlab_ac::AcConfig) -> f64 {
+    const MACS_PER_SECOND: f64 = 20e9;
+    let macs = |sizes: &[usize]| sizes.windows(2).map(|w| (w[0] * w[1]) as f64).sum::<f64>();
+    let (critic, actor) = (macs(&c.critic_sizes()), macs(&c.actor_sizes()));
+    let per_row = critic * (2.0 * 3.0 + 2.0 + 2.0 * 3.0) + actor * 4.0;
+    per_row * c.batch_size as f64 / MACS_PER_SECOND
+}
+
 /// What a seed of `config` is expected to cost, in seconds on one core: a
 /// static model of its budget (env steps, or episodes of [`EPISODE_STEPS`]
 /// steps, whichever ends it first) times the cost of an env step of its
@@ -103,6 +116,10 @@ pub fn expected_cost(config: &RunConfig, eval_episodes: usize) -> f64 {
         AgentConfig::Tabular(_) => (TABULAR_STEP, TABULAR_STEP),
         AgentConfig::Dqn(c) => (
             DQN_STEP + update_seconds(c.batch_size) * c.replay_ratio(),
+            DQN_STEP,
+        ),
+        AgentConfig::Continuous(c) => (
+            DQN_STEP + continuous_update_seconds(c) * c.replay_ratio(),
             DQN_STEP,
         ),
     };

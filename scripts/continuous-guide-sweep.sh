@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Issue 29, item 4: how `sac-guided` uses the continuous landing controller,
+# chosen on validation episodes of training seeds 100 and up only (never the
+# report's seeds 0..9 or its test episodes). Each variant changes the
+# preset's [guide] in one way; every check is full (no racing), every 2,500
+# env steps, on a shortened budget (the first 60,000 env steps, where the
+# teacher's effect and any collapse after it show).
+#
+#   bash scripts/continuous-guide-sweep.sh [OUT] [VARIANT ...]
+#   python3 scripts/guide-report.py fade OUT --md OUT/sweep.md --png OUT/sweep.png
+#
+# BUDGET (default 60000), SEEDS (default 100..102) and PRESET (default
+# sac-guided) change the runs. A variant already in OUT resumes (or is kept,
+# if finished).
+set -euo pipefail
+out=${1:-runs/continuous-guide}
+shift || true
+bin=${LUNARLAB:-target/release/lunarlab}
+budget=${BUDGET:-60000}
+seeds=${SEEDS:-100..102}
+preset=${PRESET:-sac-guided}
+only=" $* "
+
+variants=(
+  # The preset: 5 demonstration episodes, 2,000 pretraining updates, a
+  # quarter of each batch from them and a Q-filtered cloning weight of 0.4,
+  # both fading over 100,000 env steps.
+  "preset|"
+  # A teacher that stays longer and weighs more: half of each batch, weight
+  # 1, both fading over 300,000 env steps.
+  "strong-slow|guide.bc_weight=1.0 guide.bc_decay_steps=300000 guide.demo_share=0.5 guide.demo_decay_steps=300000"
+  # No pretraining: the agent learns from its first step with the teacher's
+  # rows and cloning term in its batches.
+  "no-pretrain|guide.pretrain_updates=0"
+  # Cloning everywhere, not only where the critic prefers the teacher.
+  "no-filter|guide.q_filter=false"
+)
+
+for v in "${variants[@]}"; do
+  name=${v%%|*}
+  if [ "$only" != "  " ] && [[ "$only" != *" $name "* ]]; then continue; fi
+  sets=(--set "stop.env_steps=$budget" --set validation.every=0 --set validation.every_steps=2500
+    --set validation.race=false)
+  for kv in ${v#*|}; do sets+=(--set "$kv"); done
+  if [ -f "$out/$name/summary.json" ]; then
+    continue
+  elif [ -d "$out/$name" ]; then
+    "$bin" train --resume "$out/$name" --jobs 2
+  else
+    "$bin" train --preset "$preset" --protocol lunarlab --seeds "$seeds" --jobs 2 \
+      --eval-episodes 10 "${sets[@]}" --out "$out/$name"
+  fi
+done
