@@ -44,6 +44,13 @@ def runs(lunarlab_bin: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[s
         "layer-norm": train(
             lunarlab_bin, root / "ln", "dqn", 4, "0", "--set", "layer_norm=true",
         ),
+        **{
+            algo: train(
+                lunarlab_bin, root / algo, algo, 6, "0", "--set", "hidden=[32, 32]",
+                "--set", "batch_size=64", "--set", "learning_starts=300",
+            )
+            for algo in ("sac", "td3")
+        },
     }
 
 
@@ -63,7 +70,7 @@ def replay_evaluation(policy: lunarlab.Policy, seed_dir: Path) -> None:
         assert score == pytest.approx(episode["score"], rel=1e-12, abs=1e-9)
 
 
-@pytest.mark.parametrize("algo", ["dqn", "q-learning", "double-dqn-paper"])
+@pytest.mark.parametrize("algo", ["dqn", "q-learning", "double-dqn-paper", "sac", "td3"])
 def test_greedy_actions_replay_lunarlabs_own_evaluation(runs: dict[str, Path], algo: str) -> None:
     policy = lunarlab.load_policy(runs[algo] / "seed-0")
     assert (policy.algorithm, policy.seed, policy.heuristic) == (algo, 0, "off")
@@ -189,3 +196,26 @@ def test_a_result_without_checksums_still_loads(runs: dict[str, Path], tmp_path:
     result_path.write_text('{"seed": 0, "episodes": ')
     with pytest.raises(ValueError, match="result.json is not a valid JSON file"):
         lunarlab.load_policy(run)
+
+
+@pytest.mark.parametrize("algo", ["sac", "td3"])
+def test_a_continuous_actor_reads_with_a_plain_numpy_forward_pass(
+    runs: dict[str, Path], algo: str
+) -> None:
+    """The layout docs/training.md documents: ReLU layers, then tanh of the
+    first two outputs (SAC's mean; TD3's action), in gymnasium's Box."""
+    seed_dir = runs[algo] / "seed-0"
+    t, meta = read_safetensors(seed_dir / "model.safetensors")
+    assert meta["format"] == "lunarlab-ac-actor" and meta["algorithm"] == algo
+    assert t["layers.2.weight"].shape == (32, 4 if algo == "sac" else 2)
+    batch = np.stack([gym.make("LunarLanderContinuous-v3").reset(seed=s)[0] for s in range(5)])
+    h = hidden_layers(t, batch, 2)
+    expected = np.tanh((h @ t["layers.2.weight"] + t["layers.2.bias"])[:, :2])
+    policy = lunarlab.load_policy(seed_dir)
+    actions = policy(batch)
+    assert actions.shape == (5, 2) and actions.dtype == np.float32
+    assert gym.spaces.Box(-1, 1, (2,)).contains(actions[0])
+    np.testing.assert_allclose(actions, expected, rtol=1e-5, atol=1e-5)
+    assert np.array_equal(policy(batch[0]), actions[0])
+    with pytest.raises(ValueError, match="continuous action space"):
+        policy.q_values(batch)

@@ -24,9 +24,10 @@ from conftest import assert_same_folders
 
 EVAL_EPISODES = 3
 
-# A tabular and a DQN preset, each with budgets cut to a few seconds of the
-# debug command line; the DQN one validates (lunarlab's protocol) so that
-# the validation table and best-validated weights are compared too.
+# A tabular, a DQN and a continuous preset, each with budgets cut to a few
+# seconds of the debug command line; the DQN and continuous ones validate
+# (lunarlab's protocol) so that the validation table and best-validated
+# weights are compared too.
 CASES: dict[str, dict[str, Any]] = {
     "tabular": {
         "preset": "table1-q-learning",
@@ -37,6 +38,16 @@ CASES: dict[str, dict[str, Any]] = {
         "preset": "dqn",
         "protocol": "lunarlab",
         "config": {"stop": {"env_steps": 1500}, "validation": {"every": 3, "episodes": 2}},
+    },
+    # The continuous family, guided by the controller, on small networks.
+    "continuous": {
+        "preset": "sac-guided",
+        "protocol": "lunarlab",
+        "config": {
+            "hidden": [32, 32], "batch_size": 64,
+            "guide": {"demo_episodes": 1, "pretrain_updates": 20},
+            "stop": {"env_steps": 1500}, "validation": {"every_steps": 500, "episodes": 2},
+        },
     },
 }
 

@@ -139,6 +139,50 @@ fn tiny_reproduction_through_slurm_equals_the_local_one() {
     slurm("scancel", &[finish.split_whitespace().next().unwrap()]);
 }
 
+/// A continuous agent's seeds as Slurm tasks train the local run's bits.
+#[test]
+#[ignore = "needs the local Slurm cluster: bash tools/test-slurm.sh"]
+fn a_continuous_run_through_slurm_equals_the_local_one() {
+    let (_keep, root) = temp();
+    let (local, remote) = (root.join("local"), root.join("slurm"));
+    let train = [
+        "train",
+        "--algo",
+        "sac",
+        "--set",
+        "episodes=6",
+        "--set",
+        "hidden=[32, 32]",
+        "--set",
+        "batch_size=64",
+        "--set",
+        "learning_starts=300",
+        "--eval-episodes",
+        "2",
+        "--seeds",
+        "0,1",
+    ];
+    ok(&[&train[..], &["--out", local.to_str().unwrap()]].concat());
+    ok(&[
+        &train[..],
+        &["--out", remote.to_str().unwrap(), "--backend", "slurm"],
+    ]
+    .concat());
+    let stderr = ok(&["status", remote.to_str().unwrap(), "--wait"]);
+    assert!(stderr.contains("2 done"), "{stderr}");
+    same_files(
+        &local,
+        &remote,
+        &[
+            "summary.json",
+            "seed-0/result.json",
+            "seed-1/episodes.csv",
+            "seed-0/checkpoint.bin",
+            "seed-1/model.safetensors",
+        ],
+    );
+}
+
 /// Episodes after which the stopped tasks pause.
 const PAUSE: usize = 10;
 
