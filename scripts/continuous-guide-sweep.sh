@@ -3,20 +3,20 @@
 # chosen on validation episodes of training seeds 100 and up only (never the
 # report's seeds 0..9 or its test episodes). Each variant changes the
 # preset's [guide] in one way; every check is full (no racing), every 2,500
-# env steps, on a shortened budget (the first 60,000 env steps, where the
+# env steps, on a shortened budget (the first 25,000 env steps, where the
 # teacher's effect and any collapse after it show).
 #
 #   bash scripts/continuous-guide-sweep.sh [OUT] [VARIANT ...]
 #   python3 scripts/guide-report.py fade OUT --md OUT/sweep.md --png OUT/sweep.png
 #
-# BUDGET (default 60000), SEEDS (default 100..102) and PRESET (default
+# BUDGET (default 25000), SEEDS (default 100..102) and PRESET (default
 # sac-guided) change the runs. A variant already in OUT resumes (or is kept,
 # if finished).
 set -euo pipefail
 out=${1:-runs/continuous-guide}
 shift || true
 bin=${LUNARLAB:-target/release/lunarlab}
-budget=${BUDGET:-60000}
+budget=${BUDGET:-25000}
 seeds=${SEEDS:-100..102}
 preset=${PRESET:-sac-guided}
 only=" $* "
@@ -24,11 +24,16 @@ only=" $* "
 variants=(
   # The preset: 5 demonstration episodes, 2,000 pretraining updates, a
   # quarter of each batch from them and a Q-filtered cloning weight of 0.4,
-  # both fading over 100,000 env steps.
+  # both fading over 100,000 env steps, SAC's entropy coefficient from 1.
   "preset|"
   # A teacher that stays longer and weighs more: half of each batch, weight
   # 1, both fading over 300,000 env steps.
   "strong-slow|guide.bc_weight=1.0 guide.bc_decay_steps=300000 guide.demo_share=0.5 guide.demo_decay_steps=300000"
+  # The entropy coefficient from 0.05 instead of 1: a cloned policy is not
+  # pushed at once toward the widest actions.
+  "low-alpha|sac.alpha_init=0.05"
+  # Both.
+  "strong-slow-low-alpha|guide.bc_weight=1.0 guide.bc_decay_steps=300000 guide.demo_share=0.5 guide.demo_decay_steps=300000 sac.alpha_init=0.05"
   # No pretraining: the agent learns from its first step with the teacher's
   # rows and cloning term in its batches.
   "no-pretrain|guide.pretrain_updates=0"

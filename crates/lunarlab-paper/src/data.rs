@@ -85,6 +85,9 @@ pub(super) fn evaluation_csv(r: &Reproduction) -> String {
         }
     }
     evaluation_rows(&mut out, "gym-heuristic", "", 0.0, &r.gym);
+    if let Some(continuous) = &r.gym_continuous {
+        evaluation_rows(&mut out, "gym-heuristic-continuous", "", 0.0, continuous);
+    }
     out
 }
 

@@ -11,14 +11,18 @@ use lunarlab_train::in_parallel;
 use crate::groups::{EPSILON_OF, Q_SURFACE_OF};
 use crate::{Outcome, PaperError, EPSILONS};
 
-/// Gymnasium's heuristic controller on `episodes` held-out episodes.
-pub(crate) fn gym_heuristic(episodes: usize) -> Result<Evaluation, PaperError> {
+/// Gymnasium's heuristic controller on `episodes` held-out episodes, of
+/// the discrete lander or (`continuous`) the continuous one.
+pub(crate) fn gym_heuristic(episodes: usize, continuous: bool) -> Result<Evaluation, PaperError> {
     let eval = EvalConfig {
         episodes,
         seed_base: EVAL_SEED_BASE,
-        env: LunarLanderConfig::default(),
+        env: LunarLanderConfig {
+            continuous,
+            ..LunarLanderConfig::default()
+        },
     };
-    Ok(evaluate(&mut BaselinePolicy::heuristic(false), &eval)?)
+    Ok(evaluate(&mut BaselinePolicy::heuristic(continuous), &eval)?)
 }
 
 /// The outcome of experiment `id`, or an error naming it.

@@ -102,6 +102,9 @@ pub struct Reproduction {
     pub epsilon: Vec<(f64, Vec<Evaluation>)>,
     /// Gymnasium's heuristic controller on the held-out episodes.
     pub gym: Evaluation,
+    /// Its continuous form on the same episodes, when continuous agents
+    /// were trained (their teacher).
+    pub gym_continuous: Option<Evaluation>,
     /// Heuristic DQN's Q-surface, seed 0 (the paper's protocol only).
     pub q_surface: Option<QSurface>,
 }

@@ -18,9 +18,11 @@ use crate::model::{across, agg, labelled_series, Metric, Outcome, Reproduction};
 use crate::tables::{columns, mean_cell, number, seed_list, text};
 use crate::PaperError;
 
+mod continuous;
 mod efficient;
 mod guidance;
 mod headline;
+mod study;
 mod swept;
 
 use headline::headline;
@@ -480,14 +482,16 @@ pub(super) fn sections(r: &Reproduction) -> Vec<Section> {
         ));
     }
     sections.extend(guidance::section_of(r));
-    sections.extend(efficient::section_of(r));
+    sections.extend(study::section_of(&efficient::FEW_STEPS, r));
+    sections.extend(study::section_of(&continuous::CONTINUOUS, r));
     sections
 }
 
 /// Draws the learning-speed figure and the guidance section's.
 pub(super) fn draw_charts(r: &Reproduction, out: &Path) -> Result<(), PaperError> {
     guidance::draw(r, out)?;
-    efficient::draw(r, out)?;
+    study::draw(&efficient::FEW_STEPS, r, out)?;
+    study::draw(&continuous::CONTINUOUS, r, out)?;
     let ids: Vec<&str> = SPEED.iter().copied().filter(|id| has(r, id)).collect();
     if ids.is_empty() {
         return Ok(());

@@ -95,6 +95,13 @@ pub struct LunarlabPlan {
     /// presets.
     #[serde(default)]
     pub efficient_sets: Vec<String>,
+    /// Training seeds of each row of "Continuous control" (0..continuous_seeds;
+    /// 0, the default, trains none of them).
+    #[serde(default)]
+    pub continuous_seeds: u64,
+    /// `--set` overrides for those rows (a shorter budget in quick).
+    #[serde(default)]
+    pub continuous_sets: Vec<String>,
     /// If given, only these experiments of lunarlab's part are trained (the
     /// quick preset's short form of it); every id must be one of them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -143,6 +150,9 @@ impl Plan {
             if l.efficient_seeds > 0 {
                 l.efficient_seeds = n;
             }
+            if l.continuous_seeds > 0 {
+                l.continuous_seeds = n;
+            }
         }
         if plan.eval_episodes == 0 || (plan.paper && (plan.seeds == 0 || plan.figure2_seeds == 0)) {
             return Err(PaperError::Plan {
@@ -173,15 +183,14 @@ impl Plan {
             }
         }
         if let Some(l) = &plan.lunarlab {
-            if (l.seeds == 0 && l.sweep_seeds == 0 && l.efficient_seeds == 0)
-                || l.verdict_seeds < l.seeds
-            {
+            let trains = [l.seeds, l.sweep_seeds, l.efficient_seeds, l.continuous_seeds];
+            if trains.iter().all(|&n| n == 0) || l.verdict_seeds < l.seeds {
                 return Err(PaperError::Plan {
                     origin: origin.to_string(),
                     message: format!(
-                        "[lunarlab]: seeds = {}, sweep_seeds = {} and efficient_seeds = {}: one of them must be \
-                         at least 1, and verdict_seeds ({}) at least seeds",
-                        l.seeds, l.sweep_seeds, l.efficient_seeds, l.verdict_seeds
+                        "[lunarlab]: seeds = {}, sweep_seeds = {}, efficient_seeds = {} and continuous_seeds = {}: \
+                         one of them must be at least 1, and verdict_seeds ({}) at least seeds",
+                        l.seeds, l.sweep_seeds, l.efficient_seeds, l.continuous_seeds, l.verdict_seeds
                     ),
                 });
             }
@@ -200,6 +209,7 @@ impl Plan {
             Stage::LunarlabTabular => lunarlab.map_or(none, |l| &l.tabular_sets),
             Stage::Sweep => lunarlab.map_or(none, |l| &l.sweep_sets),
             Stage::Efficient => lunarlab.map_or(none, |l| &l.efficient_sets),
+            Stage::Continuous => lunarlab.map_or(none, |l| &l.continuous_sets),
             Stage::LunarlabDeep => lunarlab.map_or(none, |l| &l.deep_sets),
             Stage::Ablation => &self.deep_sets,
         }
@@ -222,6 +232,7 @@ impl Plan {
                 (SWEEP_SEED_BASE..SWEEP_SEED_BASE + n).collect()
             }
             Stage::Efficient => (0..lunarlab.map_or(0, |l| l.efficient_seeds)).collect(),
+            Stage::Continuous => (0..lunarlab.map_or(0, |l| l.continuous_seeds)).collect(),
             Stage::LunarlabTabular | Stage::LunarlabDeep | Stage::Ablation => {
                 let n = lunarlab.map_or(0, |l| {
                     if experiment.verdict {
@@ -270,6 +281,9 @@ pub enum Stage {
     /// lunarlab's protocol: learning to land in few env steps, the
     /// data-efficient presets against their baselines checked as often.
     Efficient,
+    /// lunarlab's protocol: SAC and TD3 on continuous actions, and SAC
+    /// guided by the continuous controller.
+    Continuous,
     /// The ablation's runs under the paper's protocol with one of lunarlab's
     /// changes (they belong to lunarlab's part of the report).
     Ablation,
@@ -286,13 +300,14 @@ impl Stage {
             Stage::Sweep => "lunarlab protocol: heuristic sweep",
             Stage::LunarlabDeep => "lunarlab protocol: deep agents",
             Stage::Efficient => "lunarlab protocol: learning to land in few steps",
+            Stage::Continuous => "lunarlab protocol: continuous control",
             Stage::Ablation => "lunarlab protocol: ablation under the paper's stop",
         }
     }
 
     /// Every stage, in the order they train (the sweep before the rows
     /// whose constants it chose).
-    pub const ALL: [Stage; 8] = [
+    pub const ALL: [Stage; 9] = [
         Stage::Tabular,
         Stage::Deep,
         Stage::Figure2,
@@ -300,6 +315,7 @@ impl Stage {
         Stage::Sweep,
         Stage::LunarlabDeep,
         Stage::Efficient,
+        Stage::Continuous,
         Stage::Ablation,
     ];
 
@@ -387,6 +403,11 @@ const fn efficient(preset: &'static str, label: &'static str) -> Experiment {
     row(preset, label, Stage::Efficient)
 }
 
+/// A row of "Continuous control" ([`Stage::Continuous`]).
+const fn continuous(preset: &'static str, label: &'static str) -> Experiment {
+    row(preset, label, Stage::Continuous)
+}
+
 /// A configuration of the heuristic sweep ([`Stage::Sweep`]).
 const fn sweep_run(preset: &'static str, label: &'static str) -> Experiment {
     row(preset, label, Stage::Sweep)
@@ -454,7 +475,7 @@ macro_rules! sweep {
 /// Everything the reproduction trains, in the order it trains and reports
 /// them. The epsilon table evaluates `table1-q-learning` again, so it needs
 /// no runs of its own.
-pub const EXPERIMENTS: [Experiment; 67] = [
+pub const EXPERIMENTS: [Experiment; 70] = [
     tabular("table1-q-learning", "Q Learning"),
     tabular("table1-sarsa", "SARSA"),
     tabular("table1-monte-carlo", "Monte Carlo"),
@@ -584,6 +605,9 @@ pub const EXPERIMENTS: [Experiment; 67] = [
     )
     .named("efficient-dqn-cloned")
     .with_sets(&["episodes=10"]),
+    continuous("sac", "sac").named("continuous-sac"),
+    continuous("td3", "td3").named("continuous-td3"),
+    continuous("sac-guided", "sac-guided").named("continuous-sac-guided"),
     lunarlab_deep("dqn", "DQN, buffer 10^4")
         .named("lunarlab-dqn-replay-1e4")
         .with_sets(&["replay_capacity=10000"]),

@@ -462,8 +462,17 @@ fn evaluated(
 ) -> Result<Reproduction, PaperError> {
     let (episodes, on_stage) = (setup.plan.eval_episodes, setup.hooks.on_stage);
     let gym = timed(times, ("gymnasium heuristic", 1), on_stage, || {
-        gym_heuristic(episodes)
+        gym_heuristic(episodes, false)
     })?;
+    let continuous = crate::plan::EXPERIMENTS
+        .iter()
+        .any(|e| e.stage == crate::Stage::Continuous && !setup.plan.seeds_of(e).is_empty());
+    let gym_continuous = match continuous {
+        true => Some(timed(times, ("continuous heuristic", 1), on_stage, || {
+            gym_heuristic(episodes, true)
+        })?),
+        false => None,
+    };
     let (epsilon, q_surface) = if setup.protocols.contains(&Protocol::Paper) {
         let runs = setup.plan.seeds as usize * 2;
         let epsilon = timed(times, ("epsilon table", runs), on_stage, || {
@@ -485,6 +494,7 @@ fn evaluated(
         outcomes,
         epsilon,
         gym,
+        gym_continuous,
         q_surface,
     };
     reproduction.check()?;

@@ -94,6 +94,7 @@ mod tests {
             outcomes: Vec::new(),
             epsilon: Vec::new(),
             gym: nothing,
+            gym_continuous: None,
             q_surface: None,
         };
         let dir = std::env::temp_dir().join("lunarlab-paper-incomplete-test");
