@@ -1134,6 +1134,51 @@ mod tests {
         }
     }
 
+    /// The gradient with respect to the input (how an actor learns
+    /// through a critic) against central differences, with and without
+    /// layer normalisation, and the same bits on a pool of two threads.
+    #[test]
+    fn input_gradient_matches_finite_differences_and_any_pool() {
+        let mut rng = Generator::from_seed(11);
+        let batch = 160;
+        let plain = Mlp::new(&[5, 24, 16, 3], &mut rng).unwrap();
+        let normed = normed_net(&[5, 24, 16, 3], &mut rng);
+        let pool = SpinPool::new("test", 1);
+        for net in [plain, normed] {
+            let x: Vec<f32> = (0..batch * 5)
+                .map(|_| rng.uniform(-2.0, 2.0) as f32)
+                .collect();
+            let g: Vec<f32> = (0..batch * 3)
+                .map(|_| rng.uniform(-1.0, 1.0) as f32)
+                .collect();
+            let mut ws = Workspace::new(net.sizes(), batch);
+            let mut d_input = vec![0.0; batch * 5];
+            net.forward(&x, batch, &mut ws);
+            net.backward_input_on(&g, &mut ws, &mut d_input, None);
+            let mut pooled = vec![0.0; batch * 5];
+            net.forward_on(&x, batch, &mut ws, Some(&pool));
+            net.backward_input_on(&g, &mut ws, &mut pooled, Some(&pool));
+            assert_eq!(bits(&d_input), bits(&pooled), "two threads, other bits");
+            // L = sum g * out; its derivative in a few inputs of rows 0 and 7.
+            let loss = |x: &[f32], ws: &mut Workspace| -> f64 {
+                let out = net.forward(x, batch, ws);
+                out.iter()
+                    .zip(&g)
+                    .map(|(&o, &gi)| f64::from(o) * f64::from(gi))
+                    .sum()
+            };
+            for k in [0, 3, 7 * 5 + 1, 7 * 5 + 4] {
+                let h = 1e-2f32;
+                let (mut plus, mut minus) = (x.clone(), x.clone());
+                plus[k] += h;
+                minus[k] -= h;
+                let numeric = (loss(&plus, &mut ws) - loss(&minus, &mut ws)) / (2.0 * f64::from(h));
+                let err = (numeric - f64::from(d_input[k])).abs() / (1.0 + numeric.abs());
+                assert!(err < 2e-3, "input {k}: {numeric} vs {}", d_input[k]);
+            }
+        }
+    }
+
     #[test]
     fn rejects_degenerate_shapes() {
         assert!(Mlp::zeros(&[8]).is_err());

@@ -183,7 +183,12 @@ impl Plan {
             }
         }
         if let Some(l) = &plan.lunarlab {
-            let trains = [l.seeds, l.sweep_seeds, l.efficient_seeds, l.continuous_seeds];
+            let trains = [
+                l.seeds,
+                l.sweep_seeds,
+                l.efficient_seeds,
+                l.continuous_seeds,
+            ];
             if trains.iter().all(|&n| n == 0) || l.verdict_seeds < l.seeds {
                 return Err(PaperError::Plan {
                     origin: origin.to_string(),
