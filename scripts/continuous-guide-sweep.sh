@@ -39,6 +39,12 @@ variants=(
   "no-pretrain|guide.pretrain_updates=0"
   # Cloning everywhere, not only where the critic prefers the teacher.
   "no-filter|guide.q_filter=false"
+  # The controller's action proposed beside the agent's at every step, the
+  # critics taking the one they value more, the proposals fading over
+  # 100,000 env steps (IBRL's proposals, Hu et al. 2023).
+  "propose|guide.propose=1.0 guide.propose_decay_steps=100000"
+  # Proposals alone: no demonstration buffer, no cloning, no pretraining.
+  "propose-only|guide.propose=1.0 guide.propose_decay_steps=100000 guide.demo_episodes=0 guide.demo_share=0 guide.bc_weight=0 guide.q_filter=false guide.pretrain_updates=0"
 )
 
 for v in "${variants[@]}"; do

@@ -198,6 +198,25 @@ impl AcAgent {
         }
     }
 
+    /// Whether the critics value `candidate` above `own` at `obs` (each
+    /// action's value the smaller of the two critics').
+    pub fn prefers(
+        &mut self,
+        obs: &Observation,
+        candidate: &[f32; ACTION_DIM],
+        own: &[f32; ACTION_DIM],
+    ) -> bool {
+        let _ftz = FlushDenormals::new(self.flush_denormals);
+        let mut input = [0.0f32; 2 * CRITIC_IN];
+        for (row, action) in input.chunks_exact_mut(CRITIC_IN).zip([candidate, own]) {
+            row[..obs.len()].copy_from_slice(obs);
+            row[obs.len()..].copy_from_slice(action);
+        }
+        let mut values = [0.0f32; 2];
+        self.critics.online_min(&input, 2, &mut values, None);
+        values[0] > values[1]
+    }
+
     /// The action the agent takes at `obs`: greedily, or while training
     /// (SAC: a sample of its policy; TD3: its action plus Gaussian noise of
     /// `noise`, clipped to [-1, 1]).

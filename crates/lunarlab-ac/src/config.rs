@@ -108,6 +108,13 @@ pub struct GuideConfig {
     /// Updates on the demonstrations alone after the last demonstration
     /// episode, before the agent's first env step.
     pub pretrain_updates: u64,
+    /// Probability at env step 0 that the controller's action is proposed
+    /// beside the agent's while it trains; the critics then choose the one
+    /// they value more (min of the two), as IBRL's actor proposals do (Hu
+    /// et al. 2023), here with the controller as the proposer.
+    pub propose: f64,
+    /// Env steps over which that probability falls linearly to 0 (0: never).
+    pub propose_decay_steps: u64,
 }
 
 impl Default for GuideConfig {
@@ -120,6 +127,8 @@ impl Default for GuideConfig {
             bc_decay_steps: 0,
             q_filter: false,
             pretrain_updates: 0,
+            propose: 0.0,
+            propose_decay_steps: 0,
         }
     }
 }
@@ -142,6 +151,12 @@ impl GuideConfig {
     /// The behaviour-cloning weight after `env_steps` env steps.
     pub fn bc_weight_at(&self, env_steps: u64) -> f64 {
         fading(self.bc_weight, self.bc_decay_steps, env_steps)
+    }
+
+    /// The probability that the controller's action is proposed after
+    /// `env_steps` env steps.
+    pub fn propose_at(&self, env_steps: u64) -> f64 {
+        fading(self.propose, self.propose_decay_steps, env_steps)
     }
 
     /// Whether the controller flies episode `episode` (0-based).
@@ -334,10 +349,10 @@ impl AcConfig {
             "1 to 10000000",
         )?;
         check(
-            (1..=8192).contains(&self.batch_size),
+            (2..=8192).contains(&self.batch_size),
             "batch_size",
             self.batch_size,
-            "1 to 8192",
+            "2 to 8192",
         )?;
         check(
             (0.0..1.0).contains(&self.gamma),
@@ -430,6 +445,12 @@ impl AcConfig {
             "guide.demo_episodes",
             guide.demo_episodes,
             "0 unless demo_share, bc_weight or pretrain_updates uses the demonstrations",
+        )?;
+        check(
+            (0.0..=1.0).contains(&guide.propose),
+            "guide.propose",
+            guide.propose,
+            "0 to 1",
         )?;
         check(
             !guide.q_filter || guide.bc_weight > 0.0,

@@ -195,7 +195,9 @@ impl<E: Env> AcLearner<E> {
 
     /// The action at `obs`: the controller's in a demonstration episode;
     /// uniform in [-1, 1]^2 for the first `learning_starts` env steps; then
-    /// the agent's, exploring. Rounded to f32, as the buffer stores it.
+    /// the agent's, exploring, or (`guide.propose`) the controller's when
+    /// it is proposed and the critics value it more. Rounded to f32, as the
+    /// buffer stores it.
     fn choose_action(&mut self, obs: &Observation, demo_episode: bool) -> [f32; ACTION_DIM] {
         if demo_episode {
             return match heuristic_action(obs, true) {
@@ -207,7 +209,18 @@ impl<E: Env> AcLearner<E> {
             return [0; ACTION_DIM].map(|_| self.rng.uniform(-1.0, 1.0) as f32);
         }
         let noise = self.config.td3.action_noise;
-        self.agent.act(obs, Some((&mut self.rng, noise)))
+        let own = self.agent.act(obs, Some((&mut self.rng, noise)));
+        let propose = self.config.guide.propose_at(self.env_steps);
+        if propose > 0.0 && self.rng.random() < propose {
+            let teacher = match heuristic_action(obs, true) {
+                Action::Continuous(a) => a.map(|v| v.clamp(-1.0, 1.0) as f32),
+                Action::Discrete(_) => unreachable!("the continuous controller"),
+            };
+            if self.agent.prefers(obs, &teacher, &own) {
+                return teacher;
+            }
+        }
+        own
     }
 
     /// Whether the step just taken is followed by a round of updates: past
@@ -331,7 +344,7 @@ mod tests {
         AcConfig::from_toml_str(&text).unwrap()
     }
 
-    const GUIDED: &str = "[guide]\ndemo_episodes = 1\ndemo_share = 0.5\ndemo_decay_steps = 2000\nbc_weight = 0.4\nbc_decay_steps = 2000\nq_filter = true\npretrain_updates = 20\n";
+    const GUIDED: &str = "[guide]\ndemo_episodes = 1\ndemo_share = 0.5\ndemo_decay_steps = 2000\nbc_weight = 0.4\nbc_decay_steps = 2000\nq_filter = true\npretrain_updates = 20\npropose = 0.5\npropose_decay_steps = 2000\n";
 
     fn learner(config: &AcConfig, threads: usize) -> AcLearner<LunarLander> {
         let mut learner =
