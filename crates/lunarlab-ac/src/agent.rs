@@ -11,7 +11,7 @@ use lunarlab_rng::Generator;
 
 use crate::critics::{TwinCritics, CRITIC_IN};
 use crate::math::{normals, tanh};
-use crate::policy::{greedy_actions, squashed_sample};
+use crate::policy::{behaviour_cloning, greedy_actions, squashed_sample};
 use crate::{AcConfig, AcError, Algorithm, Td3Config, ACTION_DIM};
 
 /// From this many rows an update splits its rows across the pool's
@@ -58,6 +58,9 @@ pub(crate) struct Scratch {
     pub target_q: Vec<f32>,
     pub demo_q: Vec<f32>,
     pub d_action: Vec<f32>,
+    /// The actor's outputs at `s`, and the critics' value of its action.
+    pub actor_out: Vec<f32>,
+    pub q_pi: Vec<f32>,
     pub d_out: Vec<f32>,
     pub grads: Vec<f32>,
     pub keep: Vec<bool>,
@@ -80,6 +83,8 @@ impl Scratch {
             target_q: vec![0.0; batch],
             demo_q: vec![0.0; batch],
             d_action: vec![0.0; batch * ACTION_DIM],
+            actor_out: vec![0.0; batch * outs],
+            q_pi: vec![0.0; batch],
             d_out: vec![0.0; batch * outs],
             grads: vec![0.0; actor.params().len()],
             keep: vec![false; batch],
@@ -196,6 +201,40 @@ impl AcAgent {
             Algorithm::Sac => self.sac_update(batch, step, rng, pool),
             Algorithm::Td3 => self.td3_update(batch, step, rng, pool),
         }
+    }
+
+    /// Adds the behaviour-cloning term over the batch's demonstration rows
+    /// to the actor's gradient (`scratch.d_out`, on `scratch.actor_out`),
+    /// with the Q-filter when asked: a row is cloned only where the critics
+    /// value the teacher's action above the actor's (`scratch.q_pi`).
+    /// Returns the term's loss.
+    pub(crate) fn clone_teacher(
+        &mut self,
+        batch: &crate::Batch,
+        step: Step,
+        pool: Option<&SpinPool>,
+    ) -> f32 {
+        let d = batch.demos;
+        if step.bc_weight == 0.0 || d == 0 {
+            return 0.0;
+        }
+        let (b, stride) = (batch.len(), self.actor.outputs());
+        let s = &mut self.scratch;
+        let keep = &mut s.keep[..d];
+        keep.fill(true);
+        if step.q_filter {
+            let teacher_input = &batch.obs_actions[..d * CRITIC_IN];
+            self.critics
+                .online_min(teacher_input, d, &mut s.demo_q, pool);
+            for (k, (&teacher, &own)) in keep.iter_mut().zip(s.demo_q.iter().zip(&s.q_pi)) {
+                *k = teacher > own;
+            }
+        }
+        let teacher: Vec<f32> = (0..d).flat_map(|r| batch.action(r).to_vec()).collect();
+        // TD3+BC's scale: the critic's mean magnitude over the batch.
+        let mean_abs_q = s.q_pi[..b].iter().map(|q| f64::from(q.abs())).sum::<f64>() / b as f64;
+        let weight = step.bc_weight * mean_abs_q as f32;
+        behaviour_cloning(&s.actor_out, stride, &teacher, keep, weight, &mut s.d_out)
     }
 
     /// Whether the critics value `candidate` above `own` at `obs` (each
