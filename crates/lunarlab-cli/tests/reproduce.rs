@@ -34,7 +34,7 @@ const FLOWN: [&str; 17] = [
 ];
 
 /// (section id, captions of its tables with their row counts).
-const TABLES: [(&str, &str, usize); 14] = [
+const TABLES: [(&str, &str, usize); 15] = [
     ("table-1", "Table 1: evaluation results", 10),
     ("table-1", "Table 1, extended", 4),
     ("seeds", "rliable style", 15),
@@ -48,6 +48,7 @@ const TABLES: [(&str, &str, usize); 14] = [
     ("epsilon", "different epsilon", 3),
     ("figure-2", "Figure 2's runs", 2),
     ("few-steps", "Learning to land in few steps", 6),
+    ("continuous", "Continuous control", 4),
     ("claims", "", 0),
 ];
 
@@ -139,6 +140,8 @@ fn tiny_reproduction_writes_every_table_figure_and_file() {
         "deep agents (batch 64)",
         "Figure 2 (batch 1024)",
         "lunarlab protocol: learning to land in few steps",
+        "lunarlab protocol: continuous control",
+        "continuous heuristic",
         "epsilon table",
         "report",
     ] {
@@ -158,6 +161,7 @@ fn tiny_reproduction_writes_every_table_figure_and_file() {
         "figures/qsurface-heuristic-dqn.png",
         "figures/validation-dqn.png",
         "figures/validation-few-steps.png",
+        "figures/validation-continuous.png",
     ] {
         assert_png(&out.join(file));
     }
@@ -166,7 +170,15 @@ fn tiny_reproduction_writes_every_table_figure_and_file() {
         assert_gif(&out.join(format!("gifs/{id}.gif")));
     }
 
-    // The report as data: every table has its rows, every cell a number.
+    let shown = assert_tables_and_claims(&out);
+    assert_documents(&out, shown);
+    assert_raw_data(&out);
+    assert_rebuilt_the_same(&out);
+}
+
+/// The report as data: every table has its rows, every cell a number;
+/// Table 1's DQN score is the one the raw held-out episodes give (returned).
+fn assert_tables_and_claims(out: &Path) -> f64 {
     let report: Value =
         serde_json::from_str(&fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
     let found = tables(&report);
@@ -216,8 +228,11 @@ fn tiny_reproduction_writes_every_table_figure_and_file() {
     let recomputed = mean_score_from_csv(&csv, "dqn");
     assert!((shown - recomputed).abs() < 1e-9, "{shown} vs {recomputed}");
     assert_eq!(dqn_row[3]["Measured"]["paper"].as_f64(), Some(198.84));
+    shown
+}
 
-    // The same numbers in both documents.
+/// The same numbers in both documents, no NaN, the figures embedded.
+fn assert_documents(out: &Path, shown: f64) {
     let readme = fs::read_to_string(out.join("README.md")).unwrap();
     let html = fs::read_to_string(out.join("index.html")).unwrap();
     let formatted = format!("{shown:.2}");
@@ -239,8 +254,11 @@ fn tiny_reproduction_writes_every_table_figure_and_file() {
     }
     assert!(html.matches("data:image/png;base64,").count() >= 6 + FLOWN.len());
     assert!(html.contains("gifs/dqn-heuristic.gif"));
+}
 
-    // The raw data: a line per training episode of every seed.
+/// The raw data: a line per training episode of every seed, every check,
+/// every table cell.
+fn assert_raw_data(out: &Path) {
     let mut training = String::new();
     let gz = fs::File::open(out.join("data/training-episodes.csv.gz")).unwrap();
     std::io::Read::read_to_string(&mut flate2::read::GzDecoder::new(gz), &mut training).unwrap();
@@ -251,20 +269,22 @@ fn tiny_reproduction_writes_every_table_figure_and_file() {
     let summary = fs::read_to_string(out.join("data/summary.csv")).unwrap();
     assert!(summary.lines().count() > 9 * 4);
     assert!(out.join("timings.json").exists());
+}
 
-    // Again: the runs are reused and the page is rebuilt the same, bit for
-    // bit; the times of the run that trained stay.
+/// Again: the runs are reused and the page is rebuilt the same, bit for
+/// bit; the times of the run that trained stay. Another budget into the
+/// same folder is refused, naming the way out.
+fn assert_rebuilt_the_same(out: &Path) {
     let before = fs::read(out.join("index.html")).unwrap();
     let timings = fs::read(out.join("timings.json")).unwrap();
-    let (_, stderr) = run_tiny(&out);
+    let (_, stderr) = run_tiny(out);
     assert!(!stderr.contains("done: 4 episodes"), "retrained: {stderr}");
     assert_eq!(fs::read(out.join("index.html")).unwrap(), before);
     assert_eq!(fs::read(out.join("timings.json")).unwrap(), timings);
 
-    // Another budget into the same folder is refused, naming the way out.
     let refused = lunarlab()
         .args(["reproduce", "--preset", "quick", "--out"])
-        .arg(&out)
+        .arg(out)
         .output()
         .unwrap();
     assert!(!refused.status.success());

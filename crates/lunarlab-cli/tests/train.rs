@@ -60,25 +60,30 @@ fn every_algorithm_trains_and_its_run_can_be_evaluated_rendered_and_plotted() {
     }
     assert!(dir.path().join("dqn/seed-0/model.safetensors").is_file());
 
-    let eval = ok(&["eval", &path(dir.path(), "dqn"), "--episodes", "3"]);
-    let err = fails(&["eval", &path(dir.path(), "dqn"), "--epsilon", "0.05"]);
+    every_run_reads_back(dir.path());
+}
+
+/// `eval`, `render`, `plot` and `qsurface` on the runs the test trained.
+fn every_run_reads_back(dir: &Path) {
+    let eval = ok(&["eval", &path(dir, "dqn"), "--episodes", "3"]);
+    let err = fails(&["eval", &path(dir, "dqn"), "--epsilon", "0.05"]);
     assert!(err.contains("greedily"), "{err}");
     assert!(eval.contains("across seeds, average score"), "{eval}");
-    assert!(dir.path().join("dqn/eval.json").is_file());
+    assert!(dir.join("dqn/eval.json").is_file());
     ok(&[
         "eval",
-        &path(dir.path(), "q-learning"),
+        &path(dir, "q-learning"),
         "--episodes",
         "2",
         "--epsilon",
         "0.05",
     ]);
 
-    let gif = path(dir.path(), "agent.gif");
-    let strip = path(dir.path(), "agent.png");
+    let gif = path(dir, "agent.gif");
+    let strip = path(dir, "agent.png");
     ok(&[
         "render",
-        &path(dir.path(), "sarsa"),
+        &path(dir, "sarsa"),
         "--run-seed",
         "1",
         "--gif",
@@ -88,27 +93,20 @@ fn every_algorithm_trains_and_its_run_can_be_evaluated_rendered_and_plotted() {
     ]);
     assert!(std::fs::read(&gif).unwrap().starts_with(b"GIF89a"));
 
-    let curves = path(dir.path(), "curves.png");
+    let curves = path(dir, "curves.png");
     ok(&[
         "plot",
-        &path(dir.path(), "dqn"),
-        &path(dir.path(), "q-learning"),
+        &path(dir, "dqn"),
+        &path(dir, "q-learning"),
         "--out",
         &curves,
         "--window",
         "2",
     ]);
     assert!(std::fs::read(&curves).unwrap().starts_with(b"\x89PNG"));
-    let q = path(dir.path(), "q.png");
-    let q_csv = path(dir.path(), "q.csv");
-    ok(&[
-        "qsurface",
-        &path(dir.path(), "dqn"),
-        "--out",
-        &q,
-        "--csv",
-        &q_csv,
-    ]);
+    let q = path(dir, "q.png");
+    let q_csv = path(dir, "q.csv");
+    ok(&["qsurface", &path(dir, "dqn"), "--out", &q, "--csv", &q_csv]);
     assert_eq!(
         std::fs::read_to_string(&q_csv).unwrap().lines().count(),
         1 + 21 * 21
@@ -245,10 +243,9 @@ fn resume_refuses_a_checkpoint_of_another_configuration() {
     assert!(err.contains("another configuration"), "{err}");
 }
 
-#[test]
-fn bad_input_fails_cleanly_and_leaves_files_alone() {
-    let dir = tempfile::tempdir().unwrap();
-    let run = dir.path().join("run");
+/// A tiny finished run to refuse things against.
+fn tiny_run(dir: &Path) -> (PathBuf, String) {
+    let run = dir.join("run");
     let run_s = run.display().to_string();
     ok(&[
         "train",
@@ -261,80 +258,22 @@ fn bad_input_fails_cleanly_and_leaves_files_alone() {
         "--out",
         &run_s,
     ]);
-    let manifest = std::fs::read(run.join("run.toml")).unwrap();
+    (run, run_s)
+}
 
-    let err = fails(&[
-        "train",
-        "--algo",
-        "q-learning",
-        "--set",
-        "episodes=3",
-        "--out",
-        &run_s,
-    ]);
+#[test]
+fn an_existing_run_or_folder_is_refused_without_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let (run, run_s) = tiny_run(dir.path());
+    let manifest = std::fs::read(run.join("run.toml")).unwrap();
+    let again = ["train", "--algo", "q-learning", "--set", "episodes=3"];
+    let err = fails(&[&again[..], &["--out", &run_s]].concat());
     assert!(err.contains("--force"), "{err}");
     assert_eq!(
         std::fs::read(run.join("run.toml")).unwrap(),
         manifest,
         "refusing must not touch the run"
     );
-
-    let err = fails(&[
-        "train",
-        "--preset",
-        "no-such-preset",
-        "--out",
-        &path(dir.path(), "x"),
-    ]);
-    assert!(
-        err.contains("unknown preset") && err.contains("lunarlab presets"),
-        "{err}"
-    );
-    let err = fails(&[
-        "train",
-        "--algo",
-        "dqn",
-        "--set",
-        "learning_rat=0.1",
-        "--out",
-        &path(dir.path(), "y"),
-    ]);
-    assert!(err.contains("learning_rat"), "{err}");
-    let err = fails(&[
-        "train",
-        "--algo",
-        "dqn",
-        "--set",
-        "learning_rate=5",
-        "--out",
-        &path(dir.path(), "z"),
-    ]);
-    assert!(err.contains("learning_rate"), "{err}");
-    let err = fails(&[
-        "train",
-        "--algo",
-        "dqn",
-        "--set",
-        "nokey",
-        "--out",
-        &path(dir.path(), "w"),
-    ]);
-    assert!(err.contains("key=value"), "{err}");
-    let err = fails(&[
-        "train",
-        "--algo",
-        "warp-drive",
-        "--out",
-        &path(dir.path(), "v"),
-    ]);
-    assert!(err.contains("warp-drive"), "{err}");
-    for name in ["x", "y", "z", "w", "v"] {
-        assert!(
-            !dir.path().join(name).exists(),
-            "a refused run left {name} behind"
-        );
-    }
-
     // A folder that is not a run is never deleted without --force.
     let other = dir.path().join("notes");
     std::fs::create_dir_all(&other).unwrap();
@@ -354,34 +293,47 @@ fn bad_input_fails_cleanly_and_leaves_files_alone() {
         std::fs::read_to_string(other.join("keep.txt")).unwrap(),
         "mine"
     );
-    let err = fails(&[
-        "train",
-        "--algo",
-        "sarsa",
-        "--seeds",
-        "3,3",
-        "--out",
-        &path(dir.path(), "u"),
-    ]);
-    assert!(err.contains("twice"), "{err}");
-    let err = fails(&[
-        "train",
-        "--algo",
-        "sarsa",
-        "--seeds",
-        "0..99999999999",
-        "--out",
-        &path(dir.path(), "u"),
-    ]);
-    assert!(err.contains("2^32"), "{err}");
-    assert!(!dir.path().join("u").exists());
+}
 
+#[test]
+fn bad_configurations_and_seeds_are_refused_before_any_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: [(&[&str], &[&str]); 8] = [
+        (
+            &["--preset", "no-such-preset"],
+            &["unknown preset", "lunarlab presets"],
+        ),
+        (
+            &["--algo", "dqn", "--set", "learning_rat=0.1"],
+            &["learning_rat"],
+        ),
+        (
+            &["--algo", "dqn", "--set", "learning_rate=5"],
+            &["learning_rate"],
+        ),
+        (&["--algo", "dqn", "--set", "nokey"], &["key=value"]),
+        (&["--algo", "warp-drive"], &["warp-drive"]),
+        (&["--algo", "sarsa", "--seeds", "3,3"], &["twice"]),
+        (&["--algo", "sarsa", "--seeds", "0..99999999999"], &["2^32"]),
+        (&["--algo", "sarsa", "--set", "episodes=0"], &["episodes"]),
+    ];
+    for (k, (args, wanted)) in cases.iter().enumerate() {
+        let out = path(dir.path(), &format!("refused-{k}"));
+        let err = fails(&[&["train"][..], args, &["--out", &out]].concat());
+        assert!(wanted.iter().all(|w| err.contains(w)), "{args:?}: {err}");
+        assert!(!Path::new(&out).exists(), "{args:?} left {out} behind");
+    }
+}
+
+#[test]
+fn a_missing_run_or_a_damaged_checkpoint_is_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let (run, run_s) = tiny_run(dir.path());
     let err = fails(&["eval", &path(dir.path(), "missing-run")]);
     assert!(
         err.contains("missing-run") && err.contains("run.toml"),
         "{err}"
     );
-
     let checkpoint = run.join("seed-0/checkpoint.bin");
     let bytes = std::fs::read(&checkpoint).unwrap();
     std::fs::write(&checkpoint, &bytes[..bytes.len() / 2]).unwrap();

@@ -291,6 +291,10 @@ impl LunarLander {
 
     /// Gymnasium's `LunarLander.step`, without the TimeLimit. The action has
     /// been checked and an episode exists.
+    #[allow(
+        clippy::too_many_lines,
+        reason = "gymnasium's step in its order, checked line by line against it"
+    )]
     fn advance(&mut self, action: Action) -> Step {
         let config = self.config;
         let rng = self.rng.as_mut().expect("reset seeds the stream");

@@ -119,6 +119,10 @@ fn vec2(x: f64, y: f64) -> b2::Vec2 {
 impl Physics {
     /// Builds the world as `LunarLander.reset` does, applying the initial
     /// random force `initial_force` (two draws in [-1000, 1000)).
+    #[allow(
+        clippy::too_many_lines,
+        reason = "gymnasium's reset in its order: the bodies are created in the order that fixes their bits"
+    )]
     pub fn build(gravity: f64, terrain: &Terrain, initial_force: (f64, f64)) -> Physics {
         let mut world = World::new(&vec2(0.0, gravity));
 

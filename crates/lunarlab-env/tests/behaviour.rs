@@ -170,77 +170,22 @@ fn step_before_reset_is_an_error() {
 #[test]
 fn configs_out_of_gymnasiums_ranges_are_refused_with_the_field_named() {
     let base = LunarLanderConfig::default();
+    let with = |f: &dyn Fn(&mut LunarLanderConfig)| {
+        let mut c = base;
+        f(&mut c);
+        c
+    };
     let cases = [
-        (
-            "gravity",
-            LunarLanderConfig {
-                gravity: -12.0,
-                ..base
-            },
-        ),
-        (
-            "gravity",
-            LunarLanderConfig {
-                gravity: 0.0,
-                ..base
-            },
-        ),
-        (
-            "gravity",
-            LunarLanderConfig {
-                gravity: 3.0,
-                ..base
-            },
-        ),
-        (
-            "gravity",
-            LunarLanderConfig {
-                gravity: f64::NAN,
-                ..base
-            },
-        ),
-        (
-            "wind_power",
-            LunarLanderConfig {
-                wind_power: 20.5,
-                ..base
-            },
-        ),
-        (
-            "wind_power",
-            LunarLanderConfig {
-                wind_power: -1.0,
-                ..base
-            },
-        ),
-        (
-            "wind_power",
-            LunarLanderConfig {
-                wind_power: f64::INFINITY,
-                ..base
-            },
-        ),
-        (
-            "turbulence_power",
-            LunarLanderConfig {
-                turbulence_power: 2.1,
-                ..base
-            },
-        ),
-        (
-            "turbulence_power",
-            LunarLanderConfig {
-                turbulence_power: f64::NAN,
-                ..base
-            },
-        ),
-        (
-            "max_episode_steps",
-            LunarLanderConfig {
-                max_episode_steps: 0,
-                ..base
-            },
-        ),
+        ("gravity", with(&|c| c.gravity = -12.0)),
+        ("gravity", with(&|c| c.gravity = 0.0)),
+        ("gravity", with(&|c| c.gravity = 3.0)),
+        ("gravity", with(&|c| c.gravity = f64::NAN)),
+        ("wind_power", with(&|c| c.wind_power = 20.5)),
+        ("wind_power", with(&|c| c.wind_power = -1.0)),
+        ("wind_power", with(&|c| c.wind_power = f64::INFINITY)),
+        ("turbulence_power", with(&|c| c.turbulence_power = 2.1)),
+        ("turbulence_power", with(&|c| c.turbulence_power = f64::NAN)),
+        ("max_episode_steps", with(&|c| c.max_episode_steps = 0)),
     ];
     for (field, config) in cases {
         let err = LunarLander::new(config)

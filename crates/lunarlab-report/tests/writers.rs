@@ -30,8 +30,9 @@ fn measured(value: f64, interval: Option<(f64, f64)>, paper: Option<f64>) -> Cel
     })
 }
 
-fn report() -> Report {
-    let table = Table {
+/// A table with text, measured, number, NaN and empty cells.
+fn table() -> Table {
+    Table {
         caption: "Returns by agent".into(),
         basis: "5 seeds, 100 episodes each, bootstrap 95% CI".into(),
         columns: vec!["Agent".into(), "Return".into(), "Steps".into()],
@@ -59,7 +60,34 @@ fn report() -> Report {
             ],
         ],
         notes: vec!["IQM across seeds.".into()],
-    };
+    }
+}
+
+/// A claim of each verdict.
+fn claims() -> Vec<Claim> {
+    vec![
+        Claim {
+            claim: "Shaping helps".into(),
+            source: "Results".into(),
+            verdict: Verdict::Held,
+            evidence: "210 vs 150".into(),
+        },
+        Claim {
+            claim: "DQN is faster".into(),
+            source: "Discussion".into(),
+            verdict: Verdict::Weak,
+            evidence: "intervals overlap".into(),
+        },
+        Claim {
+            claim: "Q-learning lands".into(),
+            source: "Abstract".into(),
+            verdict: Verdict::NotHeld,
+            evidence: "-95 < 200".into(),
+        },
+    ]
+}
+
+fn report() -> Report {
     Report {
         title: "Lunar Lander reproduction".into(),
         facts: vec!["preset: smoke".into(), "seeds: 0-4".into()],
@@ -69,7 +97,7 @@ fn report() -> Report {
                 title: "Overview".into(),
                 blocks: vec![
                     Block::Paragraph("Plain <b>text</b> & \"quotes\" 'too'.".into()),
-                    Block::Table(table),
+                    Block::Table(table()),
                 ],
             },
             Section {
@@ -98,26 +126,7 @@ fn report() -> Report {
             Section {
                 id: "claims".into(),
                 title: "Claims".into(),
-                blocks: vec![Block::Claims(vec![
-                    Claim {
-                        claim: "Shaping helps".into(),
-                        source: "Results".into(),
-                        verdict: Verdict::Held,
-                        evidence: "210 vs 150".into(),
-                    },
-                    Claim {
-                        claim: "DQN is faster".into(),
-                        source: "Discussion".into(),
-                        verdict: Verdict::Weak,
-                        evidence: "intervals overlap".into(),
-                    },
-                    Claim {
-                        claim: "Q-learning lands".into(),
-                        source: "Abstract".into(),
-                        verdict: Verdict::NotHeld,
-                        evidence: "-95 < 200".into(),
-                    },
-                ])],
+                blocks: vec![Block::Claims(claims())],
             },
         ],
     }

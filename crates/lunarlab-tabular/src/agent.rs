@@ -155,6 +155,10 @@ impl<E: Env> TabularLearner<E> {
     }
 
     /// Plays one training episode and learns from it.
+    #[allow(
+        clippy::too_many_lines,
+        reason = "one episode of each of the paper's four update rules, read in the order they act"
+    )]
     pub fn train_episode(&mut self) -> Result<EpisodeLog, TabularError> {
         let episode = self.episodes_completed;
         let algorithm = self.config.algorithm;
