@@ -193,6 +193,24 @@ impl<E: Env> AcLearner<E> {
         })
     }
 
+    /// One more update exactly as training takes them after an env step (a
+    /// batch from the buffers; this env step's learning rate, guidance and
+    /// the next episode's heuristic weight), without the env step: how
+    /// `examples/bench_train.rs` times the update alone. It moves the agent
+    /// and the random stream on as training would.
+    ///
+    /// # Panics
+    ///
+    /// If both buffers are empty (no env step taken yet).
+    pub fn update_once(&mut self) -> Result<UpdateStats, AcError> {
+        let stored = self.replay.len() + self.demos.as_ref().map_or(0, ReplayBuffer::len);
+        assert!(
+            stored > 0,
+            "update_once before any env step: nothing to sample"
+        );
+        self.learn(self.shaping.weight_at(self.episodes_done))
+    }
+
     /// The action at `obs`: the controller's in a demonstration episode;
     /// uniform in [-1, 1]^2 for the first `learning_starts` env steps; then
     /// the agent's, exploring. Rounded to f32, as the buffer stores it.

@@ -82,8 +82,8 @@ impl AcAgent {
             pool,
         );
         let mut actor_loss = 0.0f64;
-        for r in 0..b {
-            actor_loss += f64::from(alpha * s.log_probs[r] - q_pi[r]) / b as f64;
+        for (&log_prob, &q) in s.log_probs[..b].iter().zip(q_pi) {
+            actor_loss += f64::from(alpha * log_prob - q) / b as f64;
         }
         let mean_abs_q = q_pi.iter().map(|q| f64::from(q.abs())).sum::<f64>() / b as f64;
         let q_pi_demos: Vec<f32> = q_pi[..batch.demos].to_vec();

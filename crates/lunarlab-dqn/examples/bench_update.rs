@@ -7,8 +7,9 @@
 //! cores), `wall_us` wall-clock time; both medians over rounds. Each line
 //! names the kernel path it ran (`LUNARLAB_KERNELS` forces one) and the
 //! CPU, and compares GFLOP/s with one core's FMA peak measured here by a
-//! plain FMA loop (the clock `/proc/cpuinfo` reports is the nominal one in
-//! VMs, and the vector width is the CPU's, not an assumption).
+//! plain FMA loop (`lunarlab_nn::fma_peak`: the clock `/proc/cpuinfo`
+//! reports is the nominal one in VMs, and the vector width is the CPU's,
+//! not an assumption).
 //!
 //! The update is online forward on x, target forward on x', targets, MSE,
 //! backward, Adam and soft update: about `4 * batch * 43.3k * 2` FLOP.
@@ -66,93 +67,6 @@ fn cpu_name() -> String {
         .unwrap_or_else(|| "unknown CPU".into())
 }
 
-/// One core's FMA peak in GFLOP/s, with the widest vectors the CPU has:
-/// 12 independent chains of vector FMAs (enough to hide the latency on
-/// both FMA units), best of 5 timings.
-fn measured_peak_gflops() -> (f64, &'static str) {
-    let (per_call, simd): (fn(u64) -> f32, _) = if KernelPath::Avx512.supported() {
-        (fma_loop_avx512, "avx512")
-    } else if KernelPath::Avx2.supported() {
-        (fma_loop_avx2, "avx2")
-    } else {
-        (fma_loop_scalar, "scalar")
-    };
-    let lanes = match simd {
-        "avx512" => 16.0,
-        "avx2" => 8.0,
-        _ => 1.0,
-    };
-    let iterations = 2_000_000u64;
-    let mut best = f64::MAX;
-    for _ in 0..5 {
-        let t = Instant::now();
-        std::hint::black_box(per_call(std::hint::black_box(iterations)));
-        best = best.min(t.elapsed().as_secs_f64());
-    }
-    let flop = iterations as f64 * 12.0 * lanes * 2.0;
-    (flop / best / 1e9, simd)
-}
-
-fn fma_loop_avx512(iterations: u64) -> f32 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx512f")]
-        fn run(iterations: u64) -> f32 {
-            use std::arch::x86_64::*;
-            let (x, y) = (_mm512_set1_ps(0.999_999), _mm512_set1_ps(1e-7));
-            let mut acc = [_mm512_set1_ps(1.0); 12];
-            for _ in 0..iterations {
-                for a in &mut acc {
-                    *a = _mm512_fmadd_ps(*a, x, y);
-                }
-            }
-            acc.iter().map(|a| _mm512_reduce_add_ps(*a)).sum()
-        }
-        // SAFETY: called only when the CPU has AVX-512F.
-        unsafe { run(iterations) }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    fma_loop_scalar(iterations)
-}
-
-fn fma_loop_avx2(iterations: u64) -> f32 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx2,fma")]
-        fn run(iterations: u64) -> f32 {
-            use std::arch::x86_64::*;
-            let (x, y) = (_mm256_set1_ps(0.999_999), _mm256_set1_ps(1e-7));
-            let mut acc = [_mm256_set1_ps(1.0); 12];
-            for _ in 0..iterations {
-                for a in &mut acc {
-                    *a = _mm256_fmadd_ps(*a, x, y);
-                }
-            }
-            let mut out = [0.0f32; 8];
-            let sum = acc
-                .iter()
-                .fold(_mm256_setzero_ps(), |s, a| _mm256_add_ps(s, *a));
-            // SAFETY: out holds 8 values.
-            unsafe { _mm256_storeu_ps(out.as_mut_ptr(), sum) };
-            out.iter().sum()
-        }
-        // SAFETY: called only when the CPU has AVX2 and FMA.
-        unsafe { run(iterations) }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    fma_loop_scalar(iterations)
-}
-
-fn fma_loop_scalar(iterations: u64) -> f32 {
-    let mut acc = [1.0f32; 12];
-    for _ in 0..iterations {
-        for a in &mut acc {
-            *a = a.mul_add(0.999_999, 1e-7);
-        }
-    }
-    acc.iter().sum()
-}
-
 fn main() {
     if let Err(e) = KernelPath::requested() {
         eprintln!("error: {e}");
@@ -182,7 +96,10 @@ fn main() {
         }
     };
     let path = KernelPath::selected();
-    let (peak_gflops, peak_simd) = measured_peak_gflops();
+    let lunarlab_nn::FmaPeak {
+        gflops: peak_gflops,
+        simd: peak_simd,
+    } = lunarlab_nn::fma_peak();
     let batches: Vec<usize> = match flag("--batch") {
         Some(b) => vec![b.parse().expect("--batch takes a batch size")],
         None => vec![64, 1024],

@@ -18,6 +18,8 @@
 //!   [`run_shares`], which carries it onto a pool's threads.
 //! * [`tensor_file`]: safetensors files written canonically and
 //!   atomically, read back with every tensor checked.
+//! * [`fma_peak`]: one core's measured FMA peak, which the benchmarks
+//!   report their update's GFLOP/s against.
 //! * [`NnError`]: a network of the wrong shape, a kernel path this CPU
 //!   cannot run, a file that cannot be used.
 //!
@@ -47,6 +49,7 @@ mod gemm;
 mod kernels;
 mod mlp;
 mod optim;
+mod peak;
 pub mod tensor_file;
 
 pub use denormal::{run_shares, FlushDenormals};
@@ -54,3 +57,4 @@ pub use error::NnError;
 pub use kernels::{KernelPath, KERNELS_VAR};
 pub use mlp::{worst_gradient_error, Mlp, RowsPart, Workspace};
 pub use optim::{soft_update, soft_update_on, Adam};
+pub use peak::{fma_peak, FmaPeak};
