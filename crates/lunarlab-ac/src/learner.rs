@@ -193,6 +193,21 @@ impl<E: Env> AcLearner<E> {
         })
     }
 
+    /// One more update exactly as training takes them after an env step (a
+    /// batch from the buffers; this env step's learning rate, guidance and
+    /// the next episode's heuristic weight), without the env step: how
+    /// `examples/bench_train_ac.rs` times the update alone. It moves the
+    /// agent and the random stream on as training would; `None` before any
+    /// env step, when there is nothing to sample.
+    pub fn update_once(&mut self) -> Result<Option<UpdateStats>, AcError> {
+        let stored = self.replay.len() + self.demos.as_ref().map_or(0, ReplayBuffer::len);
+        if stored == 0 {
+            return Ok(None);
+        }
+        self.learn(self.shaping.weight_at(self.episodes_done))
+            .map(Some)
+    }
+
     /// The action at `obs`: the controller's in a demonstration episode;
     /// uniform in [-1, 1]^2 for the first `learning_starts` env steps; then
     /// the agent's, exploring, or (`guide.propose`) the controller's when
@@ -200,10 +215,7 @@ impl<E: Env> AcLearner<E> {
     /// buffer stores it.
     fn choose_action(&mut self, obs: &Observation, demo_episode: bool) -> [f32; ACTION_DIM] {
         if demo_episode {
-            return match heuristic_action(obs, true) {
-                Action::Continuous(a) => a.map(|v| v.clamp(-1.0, 1.0) as f32),
-                Action::Discrete(_) => unreachable!("the continuous controller"),
-            };
+            return controller(obs);
         }
         if self.env_steps < self.config.learning_starts {
             return [0; ACTION_DIM].map(|_| self.rng.uniform(-1.0, 1.0) as f32);
@@ -212,10 +224,7 @@ impl<E: Env> AcLearner<E> {
         let own = self.agent.act(obs, Some((&mut self.rng, noise)));
         let propose = self.config.guide.propose_at(self.env_steps);
         if propose > 0.0 && self.rng.random() < propose {
-            let teacher = match heuristic_action(obs, true) {
-                Action::Continuous(a) => a.map(|v| v.clamp(-1.0, 1.0) as f32),
-                Action::Discrete(_) => unreachable!("the continuous controller"),
-            };
+            let teacher = controller(obs);
             if self.agent.prefers(obs, &teacher, &own) {
                 return teacher;
             }
@@ -286,6 +295,15 @@ impl<E: Env> AcLearner<E> {
         self.replay
             .sample_into(&mut self.rng, &mut self.batch, demo_rows, size - demo_rows);
         self.batch.demos = demo_rows;
+    }
+}
+
+/// The continuous landing controller's action at `obs`, in [-1, 1]^2 and
+/// rounded to f32 as the buffer stores it.
+fn controller(obs: &Observation) -> [f32; ACTION_DIM] {
+    match heuristic_action(obs, true) {
+        Action::Continuous(a) => a.map(|v| v.clamp(-1.0, 1.0) as f32),
+        Action::Discrete(_) => unreachable!("heuristic_action(_, true) is continuous"),
     }
 }
 

@@ -7,8 +7,9 @@
 //! cores), `wall_us` wall-clock time; both medians over rounds. Each line
 //! names the kernel path it ran (`LUNARLAB_KERNELS` forces one) and the
 //! CPU, and compares GFLOP/s with one core's FMA peak measured here by a
-//! plain FMA loop (the clock `/proc/cpuinfo` reports is the nominal one in
-//! VMs, and the vector width is the CPU's, not an assumption).
+//! plain FMA loop (`lunarlab_nn::fma_peak`: the clock `/proc/cpuinfo`
+//! reports is the nominal one in VMs, and the vector width is the CPU's,
+//! not an assumption).
 //!
 //! The update is online forward on x, target forward on x', targets, MSE,
 //! backward, Adam and soft update: about `4 * batch * 43.3k * 2` FLOP.
@@ -66,91 +67,39 @@ fn cpu_name() -> String {
         .unwrap_or_else(|| "unknown CPU".into())
 }
 
-/// One core's FMA peak in GFLOP/s, with the widest vectors the CPU has:
-/// 12 independent chains of vector FMAs (enough to hide the latency on
-/// both FMA units), best of 5 timings.
-fn measured_peak_gflops() -> (f64, &'static str) {
-    let (per_call, simd): (fn(u64) -> f32, _) = if KernelPath::Avx512.supported() {
-        (fma_loop_avx512, "avx512")
-    } else if KernelPath::Avx2.supported() {
-        (fma_loop_avx2, "avx2")
-    } else {
-        (fma_loop_scalar, "scalar")
-    };
-    let lanes = match simd {
-        "avx512" => 16.0,
-        "avx2" => 8.0,
-        _ => 1.0,
-    };
-    let iterations = 2_000_000u64;
-    let mut best = f64::MAX;
-    for _ in 0..5 {
-        let t = Instant::now();
-        std::hint::black_box(per_call(std::hint::black_box(iterations)));
-        best = best.min(t.elapsed().as_secs_f64());
+/// A replay buffer of 10,000 random transitions.
+fn filled_buffer(rng: &mut Generator) -> ReplayBuffer {
+    let mut buf = ReplayBuffer::new(10_000);
+    for _ in 0..10_000 {
+        let mut obs = [0.0f32; 8];
+        let mut next = [0.0f32; 8];
+        for i in 0..8 {
+            obs[i] = rng.uniform(-1.0, 1.0) as f32;
+            next[i] = obs[i] + rng.uniform(-0.05, 0.05) as f32;
+        }
+        buf.push(&Transition {
+            obs,
+            action: rng.integers(0, 4) as u8,
+            reward: rng.uniform(-2.0, 2.0) as f32,
+            next_obs: next,
+            terminated: rng.random() < 0.01,
+            steps: 1,
+        });
     }
-    let flop = iterations as f64 * 12.0 * lanes * 2.0;
-    (flop / best / 1e9, simd)
+    buf
 }
 
-fn fma_loop_avx512(iterations: u64) -> f32 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx512f")]
-        fn run(iterations: u64) -> f32 {
-            use std::arch::x86_64::*;
-            let (x, y) = (_mm512_set1_ps(0.999_999), _mm512_set1_ps(1e-7));
-            let mut acc = [_mm512_set1_ps(1.0); 12];
-            for _ in 0..iterations {
-                for a in &mut acc {
-                    *a = _mm512_fmadd_ps(*a, x, y);
-                }
-            }
-            acc.iter().map(|a| _mm512_reduce_add_ps(*a)).sum()
-        }
-        // SAFETY: called only when the CPU has AVX-512F.
-        unsafe { run(iterations) }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    fma_loop_scalar(iterations)
-}
-
-fn fma_loop_avx2(iterations: u64) -> f32 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "avx2,fma")]
-        fn run(iterations: u64) -> f32 {
-            use std::arch::x86_64::*;
-            let (x, y) = (_mm256_set1_ps(0.999_999), _mm256_set1_ps(1e-7));
-            let mut acc = [_mm256_set1_ps(1.0); 12];
-            for _ in 0..iterations {
-                for a in &mut acc {
-                    *a = _mm256_fmadd_ps(*a, x, y);
-                }
-            }
-            let mut out = [0.0f32; 8];
-            let sum = acc
-                .iter()
-                .fold(_mm256_setzero_ps(), |s, a| _mm256_add_ps(s, *a));
-            // SAFETY: out holds 8 values.
-            unsafe { _mm256_storeu_ps(out.as_mut_ptr(), sum) };
-            out.iter().sum()
-        }
-        // SAFETY: called only when the CPU has AVX2 and FMA.
-        unsafe { run(iterations) }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    fma_loop_scalar(iterations)
-}
-
-fn fma_loop_scalar(iterations: u64) -> f32 {
-    let mut acc = [1.0f32; 12];
-    for _ in 0..iterations {
-        for a in &mut acc {
-            *a = a.mul_add(0.999_999, 1e-7);
+/// The target rule `--rule` names (DQN by default).
+fn rule_of(name: Option<&str>) -> TargetRule {
+    match name {
+        None | Some("dqn") => TargetRule::Dqn,
+        Some("double-dqn") => TargetRule::DoubleDqn,
+        Some("clipped-dqn" | "clipped-double-q") => TargetRule::ClippedDoubleQ,
+        Some(other) => {
+            eprintln!("error: unknown --rule {other}; choose dqn, double-dqn or clipped-dqn");
+            std::process::exit(2);
         }
     }
-    acc.iter().sum()
 }
 
 fn main() {
@@ -172,17 +121,12 @@ fn main() {
         flag("--updates").map(|s| s.parse().expect("--updates takes a count"));
     let threads: usize =
         flag("--threads").map_or(1, |s| s.parse().expect("--threads takes 1 or 2"));
-    let rule = match flag("--rule").as_deref() {
-        None | Some("dqn") => TargetRule::Dqn,
-        Some("double-dqn") => TargetRule::DoubleDqn,
-        Some("clipped-dqn" | "clipped-double-q") => TargetRule::ClippedDoubleQ,
-        Some(other) => {
-            eprintln!("error: unknown --rule {other}; choose dqn, double-dqn or clipped-dqn");
-            std::process::exit(2);
-        }
-    };
+    let rule = rule_of(flag("--rule").as_deref());
     let path = KernelPath::selected();
-    let (peak_gflops, peak_simd) = measured_peak_gflops();
+    let lunarlab_nn::FmaPeak {
+        gflops: peak_gflops,
+        simd: peak_simd,
+    } = lunarlab_nn::fma_peak();
     let batches: Vec<usize> = match flag("--batch") {
         Some(b) => vec![b.parse().expect("--batch takes a batch size")],
         None => vec![64, 1024],
@@ -198,23 +142,7 @@ fn main() {
         let mut rng = Generator::from_seed(0);
         let mut agent = DqnAgent::new(&config, &mut rng).unwrap();
         agent.set_threads(threads);
-        let mut buf = ReplayBuffer::new(10_000);
-        for _ in 0..10_000 {
-            let mut obs = [0.0f32; 8];
-            let mut next = [0.0f32; 8];
-            for i in 0..8 {
-                obs[i] = rng.uniform(-1.0, 1.0) as f32;
-                next[i] = obs[i] + rng.uniform(-0.05, 0.05) as f32;
-            }
-            buf.push(&Transition {
-                obs,
-                action: rng.integers(0, 4) as u8,
-                reward: rng.uniform(-2.0, 2.0) as f32,
-                next_obs: next,
-                terminated: rng.random() < 0.01,
-                steps: 1,
-            });
-        }
+        let buf = filled_buffer(&mut rng);
         let mut batch = Batch::with_size(batch_size);
         // Warm up into a realistic regime (Adam moments small, some subnormal).
         for _ in 0..300 {
