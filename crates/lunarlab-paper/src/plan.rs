@@ -96,11 +96,12 @@ pub struct LunarlabPlan {
     #[serde(default)]
     pub efficient_sets: Vec<String>,
     /// Training seeds of each row of "Continuous control" (0..continuous_seeds;
-    /// 0, the default, trains none of them).
-    #[serde(default)]
+    /// 0, the default, trains none of them; left out of a plan's text
+    /// then, as before these rows existed).
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub continuous_seeds: u64,
     /// `--set` overrides for those rows (a shorter budget in quick).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub continuous_sets: Vec<String>,
     /// If given, only these experiments of lunarlab's part are trained (the
     /// quick preset's short form of it); every id must be one of them.
@@ -123,6 +124,10 @@ fn yes() -> bool {
 
 fn is_yes(value: &bool) -> bool {
     *value
+}
+
+fn is_zero(value: &u64) -> bool {
+    *value == 0
 }
 
 impl Plan {
