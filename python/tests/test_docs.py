@@ -228,12 +228,16 @@ def assert_same(docs: dict[str, Any], truth: dict[str, Any], what: str) -> None:
     assert not wrong, f"{what}: documented defaults (docs, code) differ: {wrong}"
 
 
-@pytest.mark.parametrize("algo, family", [("dqn", "dqn"), ("q-learning", "tabular")])
+@pytest.mark.parametrize(
+    "algo, family", [("dqn", "dqn"), ("q-learning", "tabular"), ("sac", "continuous")]
+)
 def test_configuration_documents_every_key_and_default(
     tmp_path: Path, algo: str, family: str
 ) -> None:
     shared, own = documented("shared"), documented(family)
-    assert not set(shared) & set(own), f"keys both shared and {family}: {set(shared) & set(own)}"
+    # The continuous family's own table gives env.continuous its default.
+    both = set(shared) & set(own) - ({"env.continuous"} if family == "continuous" else set())
+    assert not both, f"keys both shared and {family}: {both}"
     assert_same({**shared, **own}, resolved(tmp_path, algo, []), f"--algo {algo}")
 
 
