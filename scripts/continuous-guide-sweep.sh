@@ -37,6 +37,9 @@ variants=(
   # No pretraining: the agent learns from its first step with the teacher's
   # rows and cloning term in its batches.
   "no-pretrain|guide.pretrain_updates=0"
+  # The stronger, slower teacher without pretraining (RLPD's start: the
+  # demonstrations only as data from the first update on).
+  "strong-slow-no-pretrain|guide.bc_weight=1.0 guide.bc_decay_steps=300000 guide.demo_share=0.5 guide.demo_decay_steps=300000 guide.pretrain_updates=0"
   # Cloning everywhere, not only where the critic prefers the teacher.
   "no-filter|guide.q_filter=false"
   # The controller's action proposed beside the agent's at every step, the
