@@ -728,6 +728,41 @@ mod tests {
     }
 
     #[test]
+    fn the_continuous_rows_are_a_preset_of_their_own_on_their_presets_budgets() {
+        let (continuous, _) = named_plan("continuous", None).unwrap();
+        let (full, _) = named_plan("full", None).unwrap();
+        let budgets = [
+            ("continuous-sac", 500_000),
+            ("continuous-td3", 300_000),
+            ("continuous-sac-guided", 300_000),
+        ];
+        for e in &EXPERIMENTS {
+            let seeds = continuous.seeds_of(e);
+            match budgets.iter().find(|(id, _)| *id == e.id) {
+                Some(&(_, budget)) => {
+                    assert_eq!(e.stage, Stage::Continuous);
+                    assert_eq!(seeds, (0..10).collect::<Vec<u64>>(), "{}", e.id);
+                    assert!(full.seeds_of(e).is_empty(), "{}", e.id);
+                    let config = config_of(&continuous, e).unwrap();
+                    assert_eq!(config.stop.env_steps, budget, "{}", e.id);
+                    assert_eq!(config.validation.every_steps, 2500, "{}", e.id);
+                }
+                None => assert!(seeds.is_empty(), "{}", e.id),
+            }
+        }
+        // --seeds replaces its seeds; quick trains the guided row alone, short.
+        let (fewer, _) = named_plan("continuous", Some(3)).unwrap();
+        let guided = experiment_by_id("continuous-sac-guided");
+        assert_eq!(fewer.seeds_of(guided), vec![0, 1, 2]);
+        let (quick, _) = named_plan("quick", None).unwrap();
+        assert_eq!(quick.seeds_of(guided), vec![0]);
+        assert_eq!(config_of(&quick, guided).unwrap().stop.env_steps, 10_000);
+        assert!(quick
+            .seeds_of(experiment_by_id("continuous-sac"))
+            .is_empty());
+    }
+
+    #[test]
     fn the_few_steps_rows_are_a_preset_of_their_own_checked_as_the_presets_say() {
         let (efficient, _) = named_plan("efficient", None).unwrap();
         assert_eq!(efficient.protocols(), vec![Protocol::Lunarlab]);
