@@ -8,7 +8,8 @@
     python3 scripts/guide-report.py fade runs/fade [--md OUT.md] [--png OUT.png] [--json OUT.json]
         # the fall when the demonstrations fade: each row's across-seed mean
         # of the latest full check, on a 2,500-step grid (--all-checks:
-        # raced checks too)
+        # raced checks too; --window N: the table's windows, default 25,000
+        # env steps; scripts/continuous-guide-sweep.sh's runs use 5,000)
     python3 scripts/guide-report.py study runs/guide [--md OUT.md] [--png OUT.png] \
         [--from-report results/full/data lunarlab-dqn=dqn ...]
 
@@ -572,6 +573,8 @@ def main() -> None:
     f.add_argument("--json", type=Path)
     f.add_argument("--all-checks", action="store_true",
                    help="raced checks too (their score: the mean of the episodes they played)")
+    f.add_argument("--window", type=int, default=25_000,
+                   help="env steps per window of the table (default 25000)")
     b = sub.add_parser("bias")
     b.add_argument("csv", type=Path)
     b.add_argument("--png", type=Path)
@@ -581,7 +584,7 @@ def main() -> None:
     elif args.what == "bias":
         bias(args.csv, args.png)
     elif args.what == "fade":
-        fade(args.root, args.md, args.png, args.json, args.all_checks)
+        fade(args.root, args.md, args.png, args.json, args.all_checks, width=args.window)
     elif args.what == "efficient":
         efficient(args.root, args.md, args.png, args.json)
     else:
