@@ -123,7 +123,7 @@ impl AcAgent {
         let actor = Mlp::new(&config.actor_sizes(), rng)?;
         let lr = config.learning_rate as f32;
         let critics = TwinCritics::new(&config.critic_sizes(), config.batch_size, lr, rng)?;
-        let log_alpha = (config.sac.alpha_init as f32).ln();
+        let log_alpha = crate::math::ln(config.sac.alpha_init as f32);
         Ok(AcAgent::assemble(config, actor, critics, log_alpha))
     }
 
