@@ -50,18 +50,11 @@ variants=(
   "propose-only|guide.propose=1.0 guide.propose_decay_steps=100000 guide.demo_episodes=0 guide.demo_share=0 guide.bc_weight=0 guide.q_filter=false guide.pretrain_updates=0"
 )
 
-for v in "${variants[@]}"; do
-  name=${v%%|*}
-  if [ "$only" != "  " ] && [[ "$only" != *" $name "* ]]; then continue; fi
-  sets=(--set "stop.env_steps=$budget" --set validation.every=0 --set validation.every_steps=2500
-    --set validation.race=false)
-  for kv in ${v#*|}; do sets+=(--set "$kv"); done
-  if [ -f "$out/$name/summary.json" ]; then
-    continue
-  elif [ -d "$out/$name" ]; then
-    "$bin" train --resume "$out/$name" --jobs 2
-  else
-    "$bin" train --preset "$preset" --protocol lunarlab --seeds "$seeds" --jobs 2 \
-      --eval-episodes 10 "${sets[@]}" --out "$out/$name"
-  fi
-done
+source "$(dirname "$0")/_variants.sh"
+# The guidance the variants start from, as sac-guided was first written
+# (the preset now holds the chosen variant), so that the sweep's runs stay
+# the same whatever the preset says.
+first=(guide.demo_episodes=5 guide.demo_share=0.25 guide.demo_decay_steps=100000 guide.bc_weight=0.4
+  guide.bc_decay_steps=100000 guide.q_filter=true guide.pretrain_updates=2000 sac.alpha_init=1.0)
+train_variants "$bin" "$preset" "$seeds" "$out" "$only" "${variants[@]}" -- \
+  "stop.env_steps=$budget" validation.every=0 validation.every_steps=2500 validation.race=false "${first[@]}"

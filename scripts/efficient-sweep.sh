@@ -54,18 +54,6 @@ case "$family" in
   *) echo "efficient-sweep.sh: unknown family $family (plain or guided)" >&2; exit 2 ;;
 esac
 only=${ONLY:-}
-for combo in "${combos[@]}"; do
-  name=${combo%%|*}
-  if [ -n "$only" ] && [[ " $only " != *" $name "* ]]; then continue; fi
-  sets=(--set "stop.env_steps=$budget")
-  for kv in ${combo#*|}; do sets+=(--set "$kv"); done
-  if [ -f "$out/$name/summary.json" ]; then
-    continue
-  elif [ -d "$out/$name" ]; then
-    "$bin" train --resume "$out/$name" --jobs 2
-  else
-    "$bin" train --preset "$preset" --protocol lunarlab --seeds "$seeds" --jobs 2 \
-      --eval-episodes 10 "${sets[@]}" --out "$out/$name"
-  fi
-done
+source "$(dirname "$0")/_variants.sh"
+train_variants "$bin" "$preset" "$seeds" "$out" "$only" "${combos[@]}" -- "stop.env_steps=$budget"
 python3 scripts/guide-report.py sweep "$out"

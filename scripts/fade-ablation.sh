@@ -39,19 +39,7 @@ variants=(
   "uniform|prioritized.enabled=false"
 )
 
-for v in "${variants[@]}"; do
-  name=${v%%|*}
-  if [ "$only" != "  " ] && [[ "$only" != *" $name "* ]]; then continue; fi
-  sets=(--set "stop.env_steps=$budget" --set validation.every=0 --set validation.every_steps=2500
-    --set validation.race=false)
-  for kv in ${v#*|}; do sets+=(--set "$kv"); done
-  if [ -f "$out/$name/summary.json" ]; then
-    continue
-  elif [ -d "$out/$name" ]; then
-    "$bin" train --resume "$out/$name" --jobs 2
-  else
-    "$bin" train --preset "$preset" --protocol lunarlab --seeds "$seeds" --jobs 2 \
-      --eval-episodes 10 "${sets[@]}" --out "$out/$name"
-  fi
-done
+source "$(dirname "$0")/_variants.sh"
+train_variants "$bin" "$preset" "$seeds" "$out" "$only" "${variants[@]}" -- \
+  "stop.env_steps=$budget" validation.every=0 validation.every_steps=2500 validation.race=false
 python3 scripts/guide-report.py fade "$out"
