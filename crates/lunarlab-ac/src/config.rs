@@ -260,17 +260,14 @@ fn continuous_env<'de, D: Deserializer<'de>>(d: D) -> Result<LunarLanderConfig, 
         .map_err(serde::de::Error::custom)
 }
 
-/// `Ok` if `ok`, else the error naming `key`, its `value` and `allowed`.
+/// [`ConfigError::check`] as this crate's error.
 fn check(
     ok: bool,
     key: &str,
     value: impl std::fmt::Display,
     allowed: &'static str,
 ) -> Result<(), AcError> {
-    match ok {
-        true => Ok(()),
-        false => Err(AcError::Config(ConfigError::new(key, value, allowed))),
-    }
+    ConfigError::check(ok, key, value, allowed).map_err(AcError::Config)
 }
 
 impl AcConfig {

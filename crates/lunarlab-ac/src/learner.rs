@@ -8,7 +8,7 @@
 
 use lunarlab_env::seeds::MAX_RUN_SEED;
 use lunarlab_env::{heuristic_action, Action, Env, Observation};
-use lunarlab_episode::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker};
+use lunarlab_episode::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker, UpdateMeans};
 use lunarlab_rng::Generator;
 use lunarlab_shaping::{Shaping, ShapingMode};
 
@@ -168,7 +168,8 @@ impl<E: Env> AcLearner<E> {
             self.env_steps += 1;
             if !demo_episode && self.update_due() {
                 for _ in 0..self.config.gradient_steps {
-                    means.add(self.learn(weight)?);
+                    let update = self.learn(weight)?;
+                    means.add(update.critic_loss, update.mean_q);
                 }
             }
             if step.done() {
@@ -186,8 +187,8 @@ impl<E: Env> AcLearner<E> {
         let summary = tracker.finish();
         self.episodes_done += 1;
         Ok(EpisodeLog {
-            loss: means.mean(means.loss),
-            mean_q: means.mean(means.q),
+            loss: means.loss(),
+            mean_q: means.mean_q(),
             updates: Some(self.agent.updates),
             ..EpisodeLog::new(start, &summary, shaped_return, self.env_steps)
         })
@@ -327,26 +328,6 @@ fn shape(shaping: &Shaping, batch: &mut Batch, gamma: f64, weight: f64) {
             weight,
         );
         batch.rewards[i] = shaped as f32;
-    }
-}
-
-/// Sums of the critic loss and mean Q over an episode's updates.
-#[derive(Debug, Default)]
-struct UpdateMeans {
-    loss: f64,
-    q: f64,
-    count: u64,
-}
-
-impl UpdateMeans {
-    fn add(&mut self, stats: UpdateStats) {
-        self.loss += f64::from(stats.critic_loss);
-        self.q += f64::from(stats.mean_q);
-        self.count += 1;
-    }
-
-    fn mean(&self, sum: f64) -> Option<f64> {
-        (self.count > 0).then(|| sum / self.count as f64)
     }
 }
 

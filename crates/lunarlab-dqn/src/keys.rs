@@ -6,18 +6,14 @@ use lunarlab_env::ConfigError;
 
 use crate::DqnError;
 
-/// `Ok` if `ok`, else the error naming `key`, its `value` and `allowed`.
+/// [`ConfigError::check`] as this crate's error.
 pub(crate) fn check(
     ok: bool,
     key: &str,
     value: impl std::fmt::Display,
     allowed: &'static str,
 ) -> Result<(), DqnError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(DqnError::Config(ConfigError::new(key, value, allowed)))
-    }
+    ConfigError::check(ok, key, value, allowed).map_err(DqnError::Config)
 }
 
 /// Whether an option is 0, its "off" value (then left out of `config.toml`).

@@ -9,7 +9,7 @@
 
 use lunarlab_env::seeds::MAX_RUN_SEED;
 use lunarlab_env::{Action, Env, Observation};
-use lunarlab_episode::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker};
+use lunarlab_episode::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker, UpdateMeans};
 use lunarlab_rng::Generator;
 use lunarlab_shaping::{HeuristicValue, Shaping, ShapingMode};
 
@@ -203,7 +203,8 @@ impl<E: Env> DqnLearner<E> {
 
             if self.update_due() {
                 for _ in 0..self.config.gradient_steps {
-                    stats.add(self.learn(weight)?);
+                    let update = self.learn(weight)?;
+                    stats.add(update.loss, update.mean_q);
                     self.after_update()?;
                 }
             }
@@ -219,8 +220,8 @@ impl<E: Env> DqnLearner<E> {
         let summary = tracker.finish();
         self.episodes_done += 1;
         Ok(EpisodeLog {
-            loss: stats.mean(stats.loss),
-            mean_q: stats.mean(stats.q),
+            loss: stats.loss(),
+            mean_q: stats.mean_q(),
             updates: Some(self.updates),
             ..EpisodeLog::new(start, &summary, shaped_return, self.env_steps)
         })
@@ -322,26 +323,5 @@ fn shape(shaping: &Shaping, batch: &mut Batch, gamma: f64, weight: f64) {
             weight,
         );
         batch.rewards[i] = shaped as f32;
-    }
-}
-
-/// Sums of the loss and mean Q over an episode's updates.
-#[derive(Debug, Default)]
-struct UpdateMeans {
-    loss: f64,
-    q: f64,
-    count: u64,
-}
-
-impl UpdateMeans {
-    fn add(&mut self, stats: UpdateStats) {
-        self.loss += f64::from(stats.loss);
-        self.q += f64::from(stats.mean_q);
-        self.count += 1;
-    }
-
-    /// The mean of `sum` over the updates, or none if there were none.
-    fn mean(&self, sum: f64) -> Option<f64> {
-        (self.count > 0).then(|| sum / self.count as f64)
     }
 }

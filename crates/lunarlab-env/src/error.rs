@@ -31,6 +31,20 @@ impl ConfigError {
         }
     }
 
+    /// `Ok` if `ok`, else the error naming `key`, its `value` and what is
+    /// `allowed`: how every configuration checks a value.
+    pub fn check(
+        ok: bool,
+        key: &str,
+        value: impl std::fmt::Display,
+        allowed: &str,
+    ) -> Result<(), ConfigError> {
+        match ok {
+            true => Ok(()),
+            false => Err(ConfigError::new(key, value, allowed)),
+        }
+    }
+
     /// The same error with its key inside `table` (`decay` becomes
     /// `heuristic.decay`).
     pub fn in_table(self, table: &str) -> ConfigError {

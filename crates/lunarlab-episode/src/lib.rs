@@ -19,6 +19,6 @@ mod log;
 mod sections;
 mod summary;
 
-pub use log::{first_reached, EpisodeLog, EpisodeSeeds, EpisodeStart, TrailingMean};
+pub use log::{first_reached, EpisodeLog, EpisodeSeeds, EpisodeStart, TrailingMean, UpdateMeans};
 pub use sections::check_shared_sections;
 pub use summary::{EpisodeSummary, EpisodeTracker, SUCCESS_SCORE};

@@ -223,3 +223,31 @@ mod tests {
         assert!(first.iter().all(|&s| s < 1 << 32));
     }
 }
+
+/// The means of an episode's updates' loss and mean Q, for its log row
+/// (the deep agents' `loss` and `mean_q`, both `None` without updates).
+#[derive(Debug, Default, Clone, Copy)]
+pub struct UpdateMeans {
+    loss: f64,
+    q: f64,
+    count: u64,
+}
+
+impl UpdateMeans {
+    /// Counts one update's loss and mean Q.
+    pub fn add(&mut self, loss: f32, mean_q: f32) {
+        self.loss += f64::from(loss);
+        self.q += f64::from(mean_q);
+        self.count += 1;
+    }
+
+    /// The mean loss, if any update ran.
+    pub fn loss(&self) -> Option<f64> {
+        (self.count > 0).then(|| self.loss / self.count as f64)
+    }
+
+    /// The mean of the updates' mean Q, if any ran.
+    pub fn mean_q(&self) -> Option<f64> {
+        (self.count > 0).then(|| self.q / self.count as f64)
+    }
+}
