@@ -146,7 +146,8 @@ def fade(root: Path, md: Path | None, png: Path | None, out_json: Path | None,
         at = "never" if f["reaches_200_at"] is None else f"{f['reaches_200_at'] / 1000:g}k"
         low = "-" if f["lowest_after"] is None else f"{f['lowest_after']:.1f} ({f['lowest_at'] / 1000:g}k)"
         lines.append(f"| {run.name} | {len(dirs)} | " + " | ".join(cells) + f" | {at} | {low} |")
-        data[run.name] = {"seeds": len(dirs), "budget": budget, "grid": grid, "grid_mean": means, **f,
+        grid_mean = [None if math.isnan(m) else m for m in means]  # JSON has no NaN
+        data[run.name] = {"seeds": len(dirs), "budget": budget, "grid": grid, "grid_mean": grid_mean, **f,
                           "window": width, "windows": [list(w) if w else None for w in windows]}
     emit(lines, md, out_json, data)
     if png:

@@ -217,3 +217,62 @@ fn the_few_steps_table_is_the_committed_efficient_report() {
     }
     assert_eq!(checked, 4);
 }
+
+/// The README row of `variant` in results/continuous/README.md's sweep
+/// table must hold each window of its results.json entry (mean [low,
+/// high], one decimal) in order, and its lowest point after 200; `Err`
+/// names the first cell missing.
+fn sweep_row_matches(row: &str, entry: &serde_json::Value) -> Result<(), String> {
+    let cells: Vec<&str> = row.trim_matches('|').split('|').map(str::trim).collect();
+    let windows = entry["windows"].as_array().ok_or("no windows")?;
+    for (k, w) in windows.iter().enumerate() {
+        let w: Vec<f64> = w
+            .as_array()
+            .ok_or("a window without a value")?
+            .iter()
+            .filter_map(|v| v.as_f64())
+            .collect();
+        let expected = format!("{:.1} [{:.1}, {:.1}]", w[0], w[1], w[2]);
+        if cells.get(2 + k) != Some(&expected.as_str()) {
+            return Err(format!(
+                "window {k}: {expected:?} is not the cell {:?}",
+                cells.get(2 + k)
+            ));
+        }
+    }
+    let lowest = format!(
+        "{:.1} ({}k)",
+        entry["lowest_after"].as_f64().ok_or("no lowest point")?,
+        entry["lowest_at"].as_f64().ok_or("no lowest point")? / 1000.0
+    );
+    match cells.last() == Some(&lowest.as_str()) {
+        true => Ok(()),
+        false => Err(format!("{lowest:?} is not the last cell of {row:?}")),
+    }
+}
+
+/// results/continuous/README.md's sweep table is its results.json, every
+/// window of every variant in its row and column; a changed value fails.
+#[test]
+fn the_continuous_sweep_table_is_its_results_json() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../results/continuous");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let data: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("results.json")).unwrap()).unwrap();
+    let variants = data.as_object().unwrap();
+    assert!(variants.len() >= 5, "{} variants", variants.len());
+    for (variant, entry) in variants {
+        let row = readme
+            .lines()
+            .find(|l| l.starts_with(&format!("| {variant} | ")) && l.contains(" ["))
+            .unwrap_or_else(|| panic!("no README row for {variant}"));
+        sweep_row_matches(row, entry).unwrap_or_else(|e| panic!("{variant}: {e}"));
+        let mut changed = entry.clone();
+        changed["windows"][0][0] =
+            serde_json::json!(changed["windows"][0][0].as_f64().unwrap() + 0.1);
+        assert!(
+            sweep_row_matches(row, &changed).is_err(),
+            "{variant}: a changed value passes"
+        );
+    }
+}

@@ -756,7 +756,7 @@ mod tests {
         assert_eq!(fewer.seeds_of(guided), vec![0, 1, 2]);
         let (quick, _) = named_plan("quick", None).unwrap();
         assert_eq!(quick.seeds_of(guided), vec![0]);
-        assert_eq!(config_of(&quick, guided).unwrap().stop.env_steps, 10_000);
+        assert_eq!(config_of(&quick, guided).unwrap().stop.env_steps, 5_000);
         assert!(quick
             .seeds_of(experiment_by_id("continuous-sac"))
             .is_empty());
