@@ -332,3 +332,24 @@ pub fn load_actor(path: &Path, sizes: &[usize]) -> Result<Mlp, AcError> {
     net.params_mut().copy_from_slice(&values);
     Ok(net)
 }
+
+#[cfg(test)]
+mod tests {
+    use lunarlab_env::LunarLander;
+
+    use crate::{load_actor, save_actor, AcConfig, AcLearner};
+
+    #[test]
+    fn exported_actor_loads_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let config = AcConfig::from_toml_str("algorithm = \"td3\"\nhidden = [32, 32]\n").unwrap();
+        let learner =
+            AcLearner::new(config.clone(), 3, LunarLander::new(config.env).unwrap()).unwrap();
+        let path = dir.path().join("model.safetensors");
+        save_actor(learner.agent().actor(), config.algorithm, &path).unwrap();
+        let actor = load_actor(&path, &config.actor_sizes()).unwrap();
+        assert_eq!(&actor, learner.agent().actor());
+        let wrong = load_actor(&path, &[8, 16, 2]).unwrap_err().to_string();
+        assert!(wrong.contains("[8, 16, 2]"), "{wrong}");
+    }
+}

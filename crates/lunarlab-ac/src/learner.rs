@@ -425,19 +425,4 @@ mod tests {
         assert_eq!(learner.updates(), 20, "the pretraining updates");
         assert!(log.score > 100.0, "the controller lands: {}", log.score);
     }
-
-    #[test]
-    fn exported_actor_loads_back() {
-        let dir = tempfile::tempdir().unwrap();
-        let config = config("td3", "");
-        let learner = learner(&config, 1);
-        let path = dir.path().join("model.safetensors");
-        crate::save_actor(learner.agent().actor(), config.algorithm, &path).unwrap();
-        let actor = crate::load_actor(&path, &config.actor_sizes()).unwrap();
-        assert_eq!(&actor, learner.agent().actor());
-        let wrong = crate::load_actor(&path, &[8, 16, 2])
-            .unwrap_err()
-            .to_string();
-        assert!(wrong.contains("[8, 16, 2]"), "{wrong}");
-    }
 }
