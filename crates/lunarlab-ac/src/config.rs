@@ -4,7 +4,7 @@
 //! tuned values for LunarLanderContinuous.
 
 use lunarlab_env::{ConfigError, LunarLanderConfig};
-use lunarlab_episode::check_shared_sections;
+use lunarlab_episode::{check_hidden, check_shared_sections};
 use lunarlab_shaping::HeuristicConfig;
 use serde::{Deserialize, Deserializer, Serialize};
 
@@ -331,14 +331,7 @@ impl AcConfig {
             lr,
             "1e-6 to 1e-2",
         )?;
-        check(
-            !self.hidden.is_empty()
-                && self.hidden.len() <= 8
-                && self.hidden.iter().all(|&h| (1..=4096).contains(&h)),
-            "hidden",
-            format!("{:?}", self.hidden),
-            "1 to 8 layers, each 1 to 4096 units",
-        )?;
+        check_hidden(&self.hidden).map_err(AcError::Config)?;
         check(
             (1..=10_000_000).contains(&self.buffer_size),
             "buffer_size",

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use lunarlab_env::LunarLanderConfig;
-use lunarlab_episode::check_shared_sections;
+use lunarlab_episode::{check_hidden, check_shared_sections};
 use lunarlab_shaping::{HeuristicConfig, ShapingMode};
 use serde::{Deserialize, Serialize};
 
@@ -272,14 +272,7 @@ impl DqnConfig {
             lr,
             "1e-5 to 1e-2 (the paper uses 1e-4 to 1e-3)",
         )?;
-        check(
-            !self.hidden.is_empty()
-                && self.hidden.len() <= 8
-                && self.hidden.iter().all(|&h| (1..=4096).contains(&h)),
-            "hidden",
-            format!("{:?}", self.hidden),
-            "1 to 8 layers, each 1 to 4096 units",
-        )?;
+        check_hidden(&self.hidden).map_err(DqnError::Config)?;
         check(
             (1..=10_000_000).contains(&self.replay_capacity),
             "replay_capacity",

@@ -20,5 +20,5 @@ mod sections;
 mod summary;
 
 pub use log::{first_reached, EpisodeLog, EpisodeSeeds, EpisodeStart, TrailingMean, UpdateMeans};
-pub use sections::check_shared_sections;
+pub use sections::{check_hidden, check_shared_sections};
 pub use summary::{EpisodeSummary, EpisodeTracker, SUCCESS_SCORE};

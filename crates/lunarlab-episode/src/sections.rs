@@ -29,3 +29,14 @@ pub fn check_shared_sections(
     }
     Ok(())
 }
+
+/// Checks a deep agent's `hidden` layer widths: 1 to 8 layers of 1 to 4096
+/// units (the network's sizes are the input, these, and the outputs).
+pub fn check_hidden(hidden: &[usize]) -> Result<(), ConfigError> {
+    ConfigError::check(
+        !hidden.is_empty() && hidden.len() <= 8 && hidden.iter().all(|&h| (1..=4096).contains(&h)),
+        "hidden",
+        format!("{hidden:?}"),
+        "1 to 8 layers, each 1 to 4096 units",
+    )
+}
