@@ -20,7 +20,7 @@
 //! `h = np.maximum(h @ w + b, 0)` for every layer but the last, then
 //! `np.tanh((h @ w + b)[..., :2])`.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
 use std::path::Path;
 
 use lunarlab_env::Env;
@@ -261,13 +261,9 @@ fn restore_agent(path: &Path, st: &SafeTensors, state: &State) -> Result<AcAgent
 /// Saves an actor as an exported model (see the module's documentation).
 pub fn save_actor(actor: &Mlp, algorithm: Algorithm, path: &Path) -> Result<(), AcError> {
     let tensors = actor.tensors();
-    let blobs: Vec<Vec<u8>> = tensors.iter().map(|(_, _, v)| le_bytes(v)).collect();
-    let map: BTreeMap<&str, (Dtype, Vec<usize>, &[u8])> = tensors
+    let tensors: Vec<(&str, &[usize], &[f32])> = tensors
         .iter()
-        .zip(&blobs)
-        .map(|((name, shape, _), blob)| {
-            (name.as_str(), (Dtype::F32, shape.clone(), blob.as_slice()))
-        })
+        .map(|(name, shape, values)| (name.as_str(), shape.as_slice(), *values))
         .collect();
     let metadata = HashMap::from([
         ("format".to_string(), MODEL_FORMAT.to_string()),
@@ -277,10 +273,7 @@ pub fn save_actor(actor: &Mlp, algorithm: Algorithm, path: &Path) -> Result<(), 
             serde_json::to_string(actor.sizes()).expect("sizes serialise"),
         ),
     ]);
-    Ok(tensor_file::write_atomic(
-        path,
-        &tensor_file::serialize(&map, metadata),
-    )?)
+    Ok(tensor_file::write_f32_tensors(path, &tensors, metadata)?)
 }
 
 /// Loads an exported actor of layer sizes `sizes`; refuses another format

@@ -35,7 +35,7 @@
 //! Files are written to `<path>.tmp`, synced, then renamed over `path`, so a
 //! crash leaves either the old file or the new one.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
 use std::path::Path;
 
 use lunarlab_env::Env;
@@ -60,10 +60,6 @@ fn bad(path: &Path, reason: impl Into<String>) -> DqnError {
 
 fn read(path: &Path) -> Result<Vec<u8>, DqnError> {
     Ok(lunarlab_nn::tensor_file::read(path)?)
-}
-
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DqnError> {
-    Ok(lunarlab_nn::tensor_file::write_atomic(path, bytes)?)
 }
 
 fn parse_safetensors<'a>(path: &Path, bytes: &'a [u8]) -> Result<SafeTensors<'a>, DqnError> {
@@ -463,13 +459,9 @@ fn weight_tensors(net: &Mlp, head: Head) -> Vec<(String, Vec<usize>, Vec<f32>)> 
 /// Saves one network with its head as a safetensors weights file (atomically).
 pub fn save_weights(net: &Mlp, head: Head, path: &Path) -> Result<(), DqnError> {
     let tensors = weight_tensors(net, head);
-    let blobs: Vec<Vec<u8>> = tensors.iter().map(|(_, _, v)| le_bytes(v)).collect();
-    let map: BTreeMap<&str, (Dtype, Vec<usize>, &[u8])> = tensors
+    let tensors: Vec<(&str, &[usize], &[f32])> = tensors
         .iter()
-        .zip(&blobs)
-        .map(|((name, shape, _), blob)| {
-            (name.as_str(), (Dtype::F32, shape.clone(), blob.as_slice()))
-        })
+        .map(|(name, shape, values)| (name.as_str(), shape.as_slice(), values.as_slice()))
         .collect();
     let sizes = serde_json::to_string(net.sizes()).expect("sizes serialise");
     let mut metadata = HashMap::from([
@@ -479,7 +471,7 @@ pub fn save_weights(net: &Mlp, head: Head, path: &Path) -> Result<(), DqnError> 
     if head == Head::Dueling {
         metadata.insert("head".to_string(), "dueling".to_string());
     }
-    write_atomic(path, &tensor_file::serialize(&map, metadata))
+    Ok(tensor_file::write_f32_tensors(path, &tensors, metadata)?)
 }
 
 /// Loads a weights file into a network of `sizes` with `head`, layer

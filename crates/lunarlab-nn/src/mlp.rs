@@ -462,22 +462,30 @@ impl Mlp {
                 0 => d_input,
                 _ => &mut lower[l - 1][..batch * layer.fan_in],
             };
-            let product = Gemm {
-                m: batch,
-                k: layer.fan_out,
-                n: layer.fan_in,
-                a: dz,
-                rsa: layer.fan_out,
-                csa: 1,
-                b: &self.params[layer.w..layer.b],
-                b_layout: BLayout::Transposed,
-                // Below the first layer is the input itself, not a ReLU.
-                epilogue: match l {
-                    0 => Epilogue::None,
-                    _ => Epilogue::Gate(a_prev),
-                },
-            };
-            run_rows(product, layer.fan_in, out, pool);
+            // Below the first layer is the input itself, not a ReLU.
+            let gate = (l > 0).then_some(a_prev);
+            run_rows(self.input_product(layer, dz, gate), layer.fan_in, out, pool);
+        }
+    }
+
+    /// `dZ W^T` of `layer` (the delta it passes to its input), masked by
+    /// `gate`'s ReLU (the layer's input) unless that input is the network's.
+    fn input_product<'a>(
+        &'a self,
+        layer: Layer,
+        dz: &'a [f32],
+        gate: Option<&'a [f32]>,
+    ) -> Gemm<'a> {
+        Gemm {
+            m: dz.len() / layer.fan_out,
+            k: layer.fan_out,
+            n: layer.fan_in,
+            a: dz,
+            rsa: layer.fan_out,
+            csa: 1,
+            b: &self.params[layer.w..layer.b],
+            b_layout: BLayout::Transposed,
+            epilogue: gate.map_or(Epilogue::None, Epilogue::Gate),
         }
     }
 
@@ -506,17 +514,7 @@ impl Mlp {
             b_layout: BLayout::Rows,
             epilogue: Epilogue::None,
         };
-        let inputs = (l > 0).then(|| Gemm {
-            m: batch,
-            k: layer.fan_out,
-            n: layer.fan_in,
-            a: dz,
-            rsa: layer.fan_out,
-            csa: 1,
-            b: &self.params[layer.w..layer.b],
-            b_layout: BLayout::Transposed,
-            epilogue: Epilogue::Gate(a_prev),
-        });
+        let inputs = (l > 0).then(|| self.input_product(layer, dz, Some(a_prev)));
         let dz_prev = match l {
             0 => None,
             _ => Some(&mut lower[l - 1][..batch * layer.fan_in]),

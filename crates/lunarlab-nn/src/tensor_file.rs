@@ -151,6 +151,22 @@ pub fn le_bytes(values: &[f32]) -> Vec<u8> {
     }
 }
 
+/// Writes f32 tensors `(name, shape, values)` and `metadata` as a
+/// safetensors file, atomically (a weights file of either deep family).
+pub fn write_f32_tensors(
+    path: &Path,
+    tensors: &[(&str, &[usize], &[f32])],
+    metadata: HashMap<String, String>,
+) -> Result<(), NnError> {
+    let blobs: Vec<Vec<u8>> = tensors.iter().map(|(_, _, v)| le_bytes(v)).collect();
+    let map: BTreeMap<&str, (Dtype, Vec<usize>, &[u8])> = tensors
+        .iter()
+        .zip(&blobs)
+        .map(|((name, shape, _), blob)| (*name, (Dtype::F32, shape.to_vec(), blob.as_slice())))
+        .collect();
+    write_atomic(path, &serialize(&map, metadata))
+}
+
 /// One tensor of a checkpoint: name, dtype, shape, little-endian bytes.
 pub type Blob = (String, Dtype, Vec<usize>, Vec<u8>);
 
