@@ -34,7 +34,7 @@ const FLOWN: [&str; 17] = [
 ];
 
 /// (section id, captions of its tables with their row counts).
-const TABLES: [(&str, &str, usize); 15] = [
+const TABLES: [(&str, &str, usize); 17] = [
     ("table-1", "Table 1: evaluation results", 10),
     ("table-1", "Table 1, extended", 4),
     ("seeds", "rliable style", 15),
@@ -46,6 +46,8 @@ const TABLES: [(&str, &str, usize); 15] = [
     ("heuristic-tested", "Heuristic sweep", 18),
     ("tile-coding", "different tile coding", 5),
     ("epsilon", "different epsilon", 3),
+    ("other-experiments", "The paper's other experiments", 7),
+    ("behaviour", "How they fly", 12),
     ("figure-2", "Figure 2's runs", 2),
     ("few-steps", "Learning to land in few steps", 6),
     ("continuous", "Continuous control", 4),
@@ -210,7 +212,7 @@ fn assert_tables_and_claims(out: &Path) -> f64 {
     let claims = report["sections"][0]["blocks"][1]["Claims"]
         .as_array()
         .expect("the claims block");
-    assert!(claims.len() >= 15, "{} claims", claims.len());
+    assert!(claims.len() >= 27, "{} claims", claims.len());
     for c in claims {
         assert!(!c["evidence"].as_str().unwrap().is_empty());
     }

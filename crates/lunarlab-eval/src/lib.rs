@@ -18,6 +18,9 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+mod flight;
+
+pub use flight::{fly, Flight, PAD_HALF_WIDTH, STILL_SPEED};
 use lunarlab_env::seeds::EVAL_SEED_BASE;
 use lunarlab_episode::{EpisodeSummary, EpisodeTracker};
 use std::convert::Infallible;

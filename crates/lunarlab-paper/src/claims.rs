@@ -15,6 +15,8 @@ use crate::groups::{FIGURE_2, TABLE_1};
 use crate::model::{across, agg, Metric, Reproduction};
 use crate::tables::final_mean;
 
+mod others;
+mod qualitative;
 mod verdicts;
 
 #[cfg(test)]
@@ -74,7 +76,7 @@ struct PaperClaim {
 
 /// Every claim of the paper that its tables and figures can check, in the
 /// order the report lists them.
-const CLAIMS: [PaperClaim; 17] = [
+const CLAIMS: [PaperClaim; 27] = [
     PaperClaim {
         text: "Heuristic DQN has the best performance of all the algorithms (258.23 average score).",
         source: "Quantitative Analysis; Table 1",
@@ -197,6 +199,87 @@ const CLAIMS: [PaperClaim; 17] = [
         rule: "Held needs every heuristic seed and no plain seed to get there; weak, more heuristic seeds than plain ones.",
         rule_shown: RuleShown::AfterEvidence,
         check: heuristic_survives_batch_1024,
+    },
+    PaperClaim {
+        text: "We experimented with batch size of 64, 128 and 1024, and find that batch size 64 gives better results.",
+        source: "Neural Network Setup",
+        rule: "Held when DQN's score interval at batch 64 lies above those at 128 and 1024; \
+             weak when its mean is only above theirs.",
+        rule_shown: RuleShown::AboveClaims,
+        check: others::batch_64_is_best,
+    },
+    PaperClaim {
+        text: "The learning rate ranges from 10^-4 to 10^-3 (read here: DQN does about as well anywhere in that range).",
+        source: "Neural Network Setup",
+        rule: "Held when DQN's mean score at 10^-4 and at 10^-3 is each within 30 of the one at 5 x 10^-4 and \
+             their intervals overlap it; weak when only the means are within 30.",
+        rule_shown: RuleShown::AfterEvidence,
+        check: others::learning_rate_range_works,
+    },
+    PaperClaim {
+        text: "The performance of the first-visit MC is worse than the every-visit one's.",
+        source: "Quantitative Analysis",
+        rule: "Held when every-visit Monte Carlo's score interval lies above first-visit's; \
+             weak when its mean is only higher.",
+        rule_shown: RuleShown::AboveClaims,
+        check: others::first_visit_is_worse,
+    },
+    PaperClaim {
+        text: "The heuristic generalises to all the aforementioned methods (r_t replaced by r_t - alpha_t h): it helps \
+               Q-learning, SARSA and Monte Carlo too.",
+        source: "Heuristic-guided algorithms",
+        rule: "Held when, for each of the three, the score interval with the heuristic lies above the one without; \
+             weak when each mean is only higher.",
+        rule_shown: RuleShown::AboveClaims,
+        check: others::heuristic_helps_classical,
+    },
+    PaperClaim {
+        text: "With 4 tilings at res2, the rocket keeps firing the main engine to hold itself in the air and gradually \
+               touches down.",
+        source: "Quantitative Analysis; tile-coding table",
+        rule: "Held when T=4, res2's share of steps hovering on the main engine lies above every other tile-coding \
+             row's, intervals separated; weak when only its mean is.",
+        rule_shown: RuleShown::AfterEvidence,
+        check: qualitative::four_tilings_hover,
+    },
+    PaperClaim {
+        text: "Both epsilon 0.00 and epsilon 0.05 have a high probability of success.",
+        source: "Quantitative Analysis; epsilon table",
+        rule: "Held when the success intervals at epsilon 0.00 and at 0.05 both lie above the one at 0.01 (the \
+             paper's 0.15 and 0.16 against 0.07 are what it calls high); weak when only the means are.",
+        rule_shown: RuleShown::AfterEvidence,
+        check: qualitative::epsilon_0_and_5_succeed,
+    },
+    PaperClaim {
+        text: "Clipped DQN's training curve oscillates relatively little.",
+        source: "NN-based methods; Figure 1",
+        rule: "Held when Clipped DQN's per-seed spread of training returns about their moving mean lies below \
+             DQN's and Double DQN's, intervals separated; weak when only its mean is lower.",
+        rule_shown: RuleShown::AfterEvidence,
+        check: qualitative::clipped_dqn_oscillates_less,
+    },
+    PaperClaim {
+        text: "When y decreases to 0 the Q-value increases, and as x moves towards 0 it increases too.",
+        source: "Visualization; Q-value figure",
+        rule: "Held when at least 80% of the steps toward the pad raise Q along both axes; weak, at least 50%.",
+        rule_shown: RuleShown::AfterEvidence,
+        check: qualitative::q_rises_toward_pad,
+    },
+    PaperClaim {
+        text: "Only Double DQN goes out of the goal state.",
+        source: "Visualization; game visualization",
+        rule: "Held when Double DQN's share of episodes that leave the pad after touching down on it lies above every \
+             other deep agent's of Table 1, intervals separated; weak when only its mean is.",
+        rule_shown: RuleShown::AfterEvidence,
+        check: qualitative::only_double_dqn_leaves_the_pad,
+    },
+    PaperClaim {
+        text: "DQN changes its orientation a lot, while heuristic DQN moves directly to the goal.",
+        source: "Visualization; game visualization",
+        rule: "Held when DQN's mean |angle| and mean |angular velocity| in flight both lie above heuristic DQN's, \
+             intervals separated; weak when only the means do.",
+        rule_shown: RuleShown::AfterEvidence,
+        check: qualitative::dqn_rotates_more,
     },
     PaperClaim {
         text: "Heuristic DQN's Q-values over (x, y) are highest near the landing pad at [0, 0].",

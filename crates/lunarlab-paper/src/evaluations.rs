@@ -1,14 +1,16 @@
 //! The evaluations a reproduction makes beyond each run's own held-out one:
 //! gymnasium's heuristic controller, the epsilon table's evaluations of the
-//! Q-learning agents and heuristic DQN's Q-surface.
+//! Q-learning agents, heuristic DQN's Q-surface, and how the agents of the
+//! qualitative claims fly.
 
 use lunarlab_env::seeds::EVAL_SEED_BASE;
 use lunarlab_env::{BaselinePolicy, LunarLanderConfig};
-use lunarlab_eval::{evaluate, EvalConfig, Evaluation};
+use lunarlab_eval::{evaluate, EvalConfig, Evaluation, Flight};
 use lunarlab_plot::QSurface;
 use lunarlab_train::in_parallel;
 
-use crate::groups::{EPSILON_OF, Q_SURFACE_OF};
+use crate::groups::{EPSILON_OF, FLOWN, Q_SURFACE_OF};
+use crate::model::Behaviour;
 use crate::{Outcome, PaperError, EPSILONS};
 
 /// Gymnasium's heuristic controller on `episodes` held-out episodes, of
@@ -85,4 +87,36 @@ fn epsilon_evaluations(
         table.push((epsilon, evaluations));
     }
     Ok(table)
+}
+
+/// How every experiment of [`FLOWN`] flies: each seed's greedy flights over
+/// `episodes` held-out episodes (the ones its evaluation played), cached in
+/// `seed-N/eval-flights.json`, `jobs` seeds at once.
+pub(crate) fn behaviour(
+    outcomes: &[Outcome],
+    episodes: usize,
+    jobs: usize,
+) -> Result<Vec<Behaviour>, PaperError> {
+    FLOWN
+        .iter()
+        .map(|&id| {
+            let outcome = outcome_of(outcomes, id)?;
+            let run = &outcome.run;
+            let per_seed = in_parallel(jobs, &outcome.results, |result| {
+                let name = format!("seed-{}/eval-flights.json", result.seed);
+                if let Ok(done) = run.dir().read_json::<Vec<Flight>>(&name) {
+                    if done.len() == episodes {
+                        return Ok(done);
+                    }
+                }
+                let flights = run.fly_seed(result.seed, episodes, EVAL_SEED_BASE)?;
+                run.dir().write_json(&name, &flights)?;
+                Ok(flights)
+            });
+            let per_seed = per_seed
+                .into_iter()
+                .collect::<Result<_, lunarlab_train::TrainError>>()?;
+            Ok(Behaviour { id, per_seed })
+        })
+        .collect()
 }

@@ -35,6 +35,34 @@ pub(crate) const TILES: [&str; 5] = [
 ];
 /// Figure 2's runs.
 pub(crate) const FIGURE_2: [&str; 2] = ["fig2-dqn-b1024", "fig2-dqn-heuristic-b1024"];
+/// The rows of the paper's other experiments (its text's batch sizes,
+/// learning rates, first-visit Monte Carlo and the heuristic on the
+/// classical methods) that no table of the paper shows.
+pub(crate) const OTHER_EXPERIMENTS: [&str; 7] = [
+    "dqn-batch-128",
+    "dqn-lr-1e-4",
+    "dqn-lr-1e-3",
+    "mc-first-visit",
+    "q-learning-heuristic",
+    "sarsa-heuristic",
+    "monte-carlo-heuristic",
+];
+/// The experiments whose flights the qualitative claims measure: the
+/// tile-coding table's and Table 1's deep agents.
+pub(crate) const FLOWN: [&str; 12] = [
+    "tiles-t2-res1",
+    "tiles-t2-res2",
+    "tiles-t2-res3",
+    "tiles-t4-res2",
+    "tiles-t8-res2",
+    "dqn",
+    "dqn-heuristic",
+    "double-dqn",
+    "double-dqn-paper",
+    "double-dqn-heuristic",
+    "clipped-dqn",
+    "clipped-dqn-heuristic",
+];
 
 /// The experiment ids of several groups above, in order.
 pub(crate) fn ids_of(groups: &[&[&'static str]]) -> Vec<&'static str> {
@@ -45,12 +73,12 @@ pub(crate) fn ids_of(groups: &[&[&'static str]]) -> Vec<&'static str> {
 mod tests {
     use lunarlab_train::Protocol;
 
-    use super::{ids_of, FIGURE_2, POTENTIAL, TABLE_1, TILES};
+    use super::{ids_of, FIGURE_2, FLOWN, OTHER_EXPERIMENTS, POTENTIAL, TABLE_1, TILES};
     use crate::plan::{Stage, EXPERIMENTS};
 
     #[test]
     fn every_experiment_is_drawn_or_tabled_once() {
-        let mut ids = ids_of(&[&TABLE_1, &POTENTIAL, &TILES, &FIGURE_2]);
+        let mut ids = ids_of(&[&TABLE_1, &POTENTIAL, &TILES, &FIGURE_2, &OTHER_EXPERIMENTS]);
         ids.sort_unstable();
         let mut all: Vec<&str> = EXPERIMENTS
             .iter()
@@ -59,6 +87,8 @@ mod tests {
             .collect();
         all.sort_unstable();
         assert_eq!(ids, all);
+        let tabled = ids_of(&[&TILES, &TABLE_1[3..]]);
+        assert_eq!(FLOWN.to_vec(), tabled);
         let mut unique: Vec<&str> = EXPERIMENTS.iter().map(|e| e.id).collect();
         unique.sort_unstable();
         unique.dedup();

@@ -44,7 +44,7 @@ pub use figures::{
     curve_figures, draw_charts, draw_figures, flights, CurveFigure, Flight, Q_SURFACE_CSV,
     Q_SURFACE_PNG, STRIP_COLUMNS, STRIP_EVERY,
 };
-pub use model::{Outcome, Reproduction, EPSILONS};
+pub use model::{Behaviour, Outcome, Reproduction, EPSILONS};
 pub use plan::{
     config_of, experiment_by_id, named_plan, Experiment, LunarlabPlan, Plan, Stage, EXPERIMENTS,
 };

@@ -2,11 +2,12 @@
 //! [`Reproduction`], and the paper's four [`Metric`]s aggregated across seeds.
 
 use lunarlab_episode::EpisodeLog;
-use lunarlab_eval::{across_seeds, Aggregate, Evaluation, PaperMetrics};
+use lunarlab_eval::{across_seeds, Aggregate, Evaluation, Flight, PaperMetrics};
 use lunarlab_plot::{QSurface, Series};
 use lunarlab_runs::{SeedResult, ValidationRow};
 use lunarlab_train::{Protocol, Run, RunConfig};
 
+use crate::groups::FLOWN;
 use crate::plan::{Experiment, Plan, EXPERIMENTS};
 use crate::published::PaperRow;
 use crate::PaperError;
@@ -107,6 +108,32 @@ pub struct Reproduction {
     pub gym_continuous: Option<Evaluation>,
     /// Heuristic DQN's Q-surface, seed 0 (the paper's protocol only).
     pub q_surface: Option<QSurface>,
+    /// How the agents of the paper's qualitative claims fly on the
+    /// held-out episodes (the paper's protocol only).
+    pub behaviour: Vec<Behaviour>,
+}
+
+/// How one experiment's agents fly: every seed's greedy flights over the
+/// held-out episodes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Behaviour {
+    /// The experiment.
+    pub id: &'static str,
+    /// Each seed's flights, in seed order.
+    pub per_seed: Vec<Vec<Flight>>,
+}
+
+impl Behaviour {
+    /// A measure of a flight averaged over each seed's episodes, then
+    /// aggregated across seeds.
+    pub(crate) fn measure(&self, of: impl Fn(&Flight) -> f64) -> Aggregate {
+        let per_seed: Vec<f64> = self
+            .per_seed
+            .iter()
+            .map(|flights| flights.iter().map(&of).sum::<f64>() / flights.len().max(1) as f64)
+            .collect();
+        agg(&per_seed)
+    }
 }
 
 impl Reproduction {
@@ -144,6 +171,17 @@ impl Reproduction {
         if paper && self.q_surface.is_none() {
             return Err(PaperError::Incomplete("no Q-surface".into()));
         }
+        if paper {
+            for id in FLOWN {
+                if !self
+                    .behaviour
+                    .iter()
+                    .any(|b| b.id == id && !b.per_seed.is_empty())
+                {
+                    return Err(PaperError::Incomplete(format!("{id} was not flown")));
+                }
+            }
+        }
         if self.gym.episodes.is_empty() {
             return Err(PaperError::Incomplete(
                 "gymnasium's heuristic was not evaluated".into(),
@@ -166,6 +204,17 @@ impl Reproduction {
             .iter()
             .find(|o| o.experiment.id == id)
             .unwrap_or_else(|| panic!("experiment {id} was not run"))
+    }
+
+    /// How experiment `id`'s agents fly.
+    ///
+    /// # Panics
+    /// If it was not flown ([`Reproduction::check`] says so first).
+    pub fn behaviour(&self, id: &str) -> &Behaviour {
+        self.behaviour
+            .iter()
+            .find(|b| b.id == id)
+            .unwrap_or_else(|| panic!("experiment {id} was not flown"))
     }
 }
 

@@ -274,10 +274,12 @@ impl Plan {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Stage {
-    /// Tile-coded agents: Table 1 rows 1-3, the tile-coding and epsilon tables.
+    /// Tile-coded agents: Table 1 rows 1-3, the tile-coding and epsilon
+    /// tables, first-visit Monte Carlo and the heuristic on the three.
     Tabular,
-    /// Deep agents at batch 64: Table 1 rows 4-9, Figure 1, and the
-    /// potential-based rows beyond the paper.
+    /// Deep agents at batch 64: Table 1 rows 4-9, Figure 1, the
+    /// potential-based rows beyond the paper, and DQN at batch 128 and at
+    /// the ends of the paper's learning-rate range.
     Deep,
     /// DQN against heuristic DQN at batch 1024.
     Figure2,
@@ -485,7 +487,7 @@ macro_rules! sweep {
 /// Everything the reproduction trains, in the order it trains and reports
 /// them. The epsilon table evaluates `table1-q-learning` again, so it needs
 /// no runs of its own.
-pub const EXPERIMENTS: [Experiment; 70] = [
+pub const EXPERIMENTS: [Experiment; 77] = [
     tabular("table1-q-learning", "Q Learning"),
     tabular("table1-sarsa", "SARSA"),
     tabular("table1-monte-carlo", "Monte Carlo"),
@@ -494,12 +496,33 @@ pub const EXPERIMENTS: [Experiment; 70] = [
     tabular("tiles-t2-res3", "T=2, res3"),
     tabular("tiles-t4-res2", "T=4, res2"),
     tabular("tiles-t8-res2", "T=8, res2"),
+    tabular("table1-monte-carlo", "Monte Carlo (first visit)")
+        .named("mc-first-visit")
+        .with_sets(&["algorithm=mc-first-visit"]),
+    tabular("table1-q-learning", "Q Learning+Heuristic")
+        .named("q-learning-heuristic")
+        .with_heuristic("vanishing"),
+    tabular("table1-sarsa", "SARSA+Heuristic")
+        .named("sarsa-heuristic")
+        .with_heuristic("vanishing"),
+    tabular("table1-monte-carlo", "Monte Carlo+Heuristic")
+        .named("monte-carlo-heuristic")
+        .with_heuristic("vanishing"),
     deep("dqn", "DQN"),
     deep("dqn-heuristic", "DQN+Heuristic"),
     deep("double-dqn", "Double DQN"),
     deep("double-dqn-heuristic", "Double DQN+Heuristic"),
     deep("clipped-dqn", "Clipped DQN"),
     deep("clipped-dqn-heuristic", "Clipped DQN+Heuristic"),
+    deep("dqn", "DQN, batch 128")
+        .named("dqn-batch-128")
+        .with_sets(&["batch_size=128"]),
+    deep("dqn", "DQN, learning rate 10^-4")
+        .named("dqn-lr-1e-4")
+        .with_sets(&["learning_rate=1e-4"]),
+    deep("dqn", "DQN, learning rate 10^-3")
+        .named("dqn-lr-1e-3")
+        .with_sets(&["learning_rate=1e-3"]),
     deep("dqn-heuristic", "DQN+Potential")
         .named("dqn-potential")
         .with_heuristic("potential"),

@@ -12,8 +12,8 @@ use crate::groups::TABLE_1;
 use crate::model::{Metric, Reproduction};
 use crate::ours;
 use crate::tables::{
-    epsilon_table, figure_2_table, iqm_table, sample_efficiency, table_1, table_1_beyond,
-    tile_table,
+    behaviour_table, epsilon_table, figure_2_table, iqm_table, other_experiments_table,
+    sample_efficiency, table_1, table_1_beyond, tile_table,
 };
 
 /// The plan as TOML, after `--seeds`.
@@ -151,6 +151,16 @@ fn paper_sections(r: &Reproduction) -> Vec<Section> {
             vec![Block::Table(tile_table(r))],
         ),
         section("epsilon", "Epsilon", vec![Block::Table(epsilon_table(r))]),
+        section(
+            "other-experiments",
+            "The paper's other experiments",
+            vec![Block::Table(other_experiments_table(r))],
+        ),
+        section(
+            "behaviour",
+            "How they fly",
+            vec![Block::Table(behaviour_table(r))],
+        ),
     ];
     sections.extend(paper_figures(r));
     sections

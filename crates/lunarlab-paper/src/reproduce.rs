@@ -17,7 +17,7 @@ use lunarlab_train::{
 };
 use serde::Serialize;
 
-use crate::evaluations::{epsilon_table, gym_heuristic, q_surface};
+use crate::evaluations::{behaviour, epsilon_table, gym_heuristic, q_surface};
 use crate::schedule::{longest_first, Job, Tracker};
 use crate::{named_plan, Experiment, Outcome, PaperError, Plan, Reproduction, Stage, EXPERIMENTS};
 
@@ -473,14 +473,18 @@ fn evaluated(
         })?),
         false => None,
     };
-    let (epsilon, q_surface) = if setup.protocols.contains(&Protocol::Paper) {
+    let (epsilon, q_surface, behaviour) = if setup.protocols.contains(&Protocol::Paper) {
         let runs = setup.plan.seeds as usize * 2;
         let epsilon = timed(times, ("epsilon table", runs), on_stage, || {
             epsilon_table(&outcomes, episodes, setup.jobs)
         })?;
-        (epsilon, Some(q_surface(&outcomes)?))
+        let flown = setup.plan.seeds as usize * crate::groups::FLOWN.len();
+        let behaviour = timed(times, ("flights", flown), on_stage, || {
+            behaviour(&outcomes, episodes, setup.jobs)
+        })?;
+        (epsilon, Some(q_surface(&outcomes)?), behaviour)
     } else {
-        (Vec::new(), None)
+        (Vec::new(), None, Vec::new())
     };
     let reproduction = Reproduction {
         preset: setup.preset.to_string(),
@@ -496,6 +500,7 @@ fn evaluated(
         gym,
         gym_continuous,
         q_surface,
+        behaviour,
     };
     reproduction.check()?;
     Ok(reproduction)

@@ -1,10 +1,10 @@
 //! The report's tables: each of the paper's, with its published numbers
 //! beside ours, and the ones that go beyond it.
 
-use lunarlab_eval::{Aggregate, Evaluation, PaperMetrics};
+use lunarlab_eval::{Aggregate, Evaluation, Flight, PaperMetrics, PAD_HALF_WIDTH, STILL_SPEED};
 use lunarlab_report::{Cell, Measured, Table};
 
-use crate::groups::{ids_of, FIGURE_2, POTENTIAL, TABLE_1, TILES};
+use crate::groups::{ids_of, FIGURE_2, FLOWN, OTHER_EXPERIMENTS, POTENTIAL, TABLE_1, TILES};
 use crate::model::{across, agg, Metric, Outcome, Reproduction, RESAMPLES};
 use crate::published::paper_row;
 
@@ -352,6 +352,83 @@ pub(super) fn figure_2_table(r: &Reproduction) -> Table {
                     mean_cell(&o.metric(Metric::Score), None, 2),
                     mean_cell(&o.metric(Metric::Success), None, 2),
                 ]
+            })
+            .collect(),
+        notes: Vec::new(),
+    }
+}
+
+pub(super) fn other_experiments_table(r: &Reproduction) -> Table {
+    let tabular = r.outcome("mc-first-visit");
+    let deep: Vec<&Outcome> = OTHER_EXPERIMENTS[..3]
+        .iter()
+        .map(|id| r.outcome(id))
+        .collect();
+    Table {
+        caption: "The paper's other experiments: batch 128, the ends of its learning-rate range, first-visit Monte \
+                  Carlo and the heuristic on the classical methods"
+            .into(),
+        basis: basis(
+            r,
+            tabular.seeds(),
+            &format!(
+                "tile-coded agents {}, {}",
+                tabular_training(tabular),
+                deep_training(&deep)
+            ),
+        ),
+        columns: metric_columns("Agent"),
+        rows: outcome_rows(r, &OTHER_EXPERIMENTS),
+        notes: vec![
+            "The paper names these experiments in its text but tables none of them. Each row changes one thing of a \
+             Table 1 row, which it is compared with: DQN (batch 64, learning rate 5 x 10^-4), Monte Carlo (every \
+             visit), Q Learning, SARSA; the heuristic is the paper's, with the constants of DQN+Heuristic."
+                .into(),
+            "Batch 1024 is Figure 2's DQN run, below.".into(),
+        ],
+    }
+}
+
+/// A measure of one flight, as a number.
+type FlightMeasure = fn(&Flight) -> f64;
+
+pub(super) fn behaviour_table(r: &Reproduction) -> Table {
+    let measures: [(&str, FlightMeasure); 5] = [
+        (
+            "Hovering on the main engine (share of steps)",
+            Flight::hovering_share,
+        ),
+        ("Mean |angle| in flight (rad)", Flight::mean_abs_angle),
+        (
+            "Mean |angular velocity| in flight",
+            Flight::mean_abs_angular_velocity,
+        ),
+        ("Touched down on the pad", |f| {
+            f64::from(u8::from(f.touched_down_on_pad))
+        }),
+        ("Left the pad after touching down", |f| {
+            f64::from(u8::from(f.left_pad()))
+        }),
+    ];
+    let headings: Vec<&str> = measures.iter().map(|(h, _)| *h).collect();
+    Table {
+        caption: "How they fly: the measures behind the paper's qualitative claims".into(),
+        basis: format!(
+            "Each agent flies the held-out episodes of its evaluation greedily; each cell is the mean across seeds of \
+             the per-seed mean over episodes, with its 95% stratified-bootstrap interval across seeds. In flight: \
+             neither leg on the ground. Hovering: in flight, |vx| and |vy| under {STILL_SPEED} (observation units), \
+             main engine firing. On the pad: both legs down with |x| <= {PAD_HALF_WIDTH}; left it: the episode ends \
+             with |x| beyond that.{}",
+            few_seeds(r.plan.seeds as usize)
+        ),
+        columns: columns("Agent", &headings),
+        rows: FLOWN
+            .iter()
+            .map(|id| {
+                let b = r.behaviour(id);
+                std::iter::once(text(r.outcome(id).experiment.label))
+                    .chain(measures.iter().map(|(_, of)| mean_cell(&b.measure(of), None, 3)))
+                    .collect()
             })
             .collect(),
         notes: Vec::new(),

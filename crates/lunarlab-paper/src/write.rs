@@ -96,6 +96,7 @@ mod tests {
             gym: nothing,
             gym_continuous: None,
             q_surface: None,
+            behaviour: Vec::new(),
         };
         let dir = std::env::temp_dir().join("lunarlab-paper-incomplete-test");
         let err = write(&r, &dir).unwrap_err();

@@ -1,7 +1,7 @@
 //! A run's held-out evaluation and its summary: every seed's agent on the
 //! same held-out episodes, the paper's four metrics across seeds.
 
-use lunarlab_eval::{evaluate, EvalConfig, Evaluation, MetricsAcross, PaperMetrics};
+use lunarlab_eval::{evaluate, fly, EvalConfig, Evaluation, Flight, MetricsAcross, PaperMetrics};
 use lunarlab_runs::SeedResult;
 use serde::Serialize;
 
@@ -89,6 +89,25 @@ impl Run {
         }
         let agent = self.load_seed(seed)?;
         evaluate_agent(agent.as_ref(), &self.config, episodes, seed_base, epsilon)
+    }
+
+    /// Flies one seed's saved agent greedily on `episodes` held-out
+    /// episodes from reset seed `seed_base` (the episodes
+    /// [`Run::evaluate_seed`] plays) and measures how it flies.
+    pub fn fly_seed(
+        &self,
+        seed: u64,
+        episodes: usize,
+        seed_base: u64,
+    ) -> Result<Vec<Flight>, TrainError> {
+        let agent = self.load_seed(seed)?;
+        let eval = EvalConfig {
+            episodes,
+            seed_base,
+            env: self.config.agent.env(),
+        };
+        let mut policy = agent.policy(0.0);
+        Ok(fly(policy.as_mut(), &eval)?)
     }
 
     /// The summary of a finished run, from its seeds' results, written to
