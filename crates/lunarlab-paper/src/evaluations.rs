@@ -9,7 +9,7 @@ use lunarlab_eval::{evaluate, EvalConfig, Evaluation, Flight};
 use lunarlab_plot::QSurface;
 use lunarlab_train::in_parallel;
 
-use crate::groups::{EPSILON_OF, FLOWN, Q_SURFACE_OF};
+use crate::groups::{BEHAVIOUR_OF, EPSILON_OF, Q_SURFACE_OF};
 use crate::model::Behaviour;
 use crate::{Outcome, PaperError, EPSILONS};
 
@@ -89,7 +89,7 @@ fn epsilon_evaluations(
     Ok(table)
 }
 
-/// How every experiment of [`FLOWN`] flies: each seed's greedy flights over
+/// How every experiment of [`BEHAVIOUR_OF`] flies: each seed's greedy flights over
 /// `episodes` held-out episodes (the ones its evaluation played), cached in
 /// `seed-N/eval-flights.json`, `jobs` seeds at once.
 pub(crate) fn behaviour(
@@ -97,7 +97,7 @@ pub(crate) fn behaviour(
     episodes: usize,
     jobs: usize,
 ) -> Result<Vec<Behaviour>, PaperError> {
-    FLOWN
+    BEHAVIOUR_OF
         .iter()
         .map(|&id| {
             let outcome = outcome_of(outcomes, id)?;

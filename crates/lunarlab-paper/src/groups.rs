@@ -49,7 +49,7 @@ pub(crate) const OTHER_EXPERIMENTS: [&str; 7] = [
 ];
 /// The experiments whose flights the qualitative claims measure: the
 /// tile-coding table's and Table 1's deep agents.
-pub(crate) const FLOWN: [&str; 12] = [
+pub(crate) const BEHAVIOUR_OF: [&str; 12] = [
     "tiles-t2-res1",
     "tiles-t2-res2",
     "tiles-t2-res3",
@@ -73,7 +73,7 @@ pub(crate) fn ids_of(groups: &[&[&'static str]]) -> Vec<&'static str> {
 mod tests {
     use lunarlab_train::Protocol;
 
-    use super::{ids_of, FIGURE_2, FLOWN, OTHER_EXPERIMENTS, POTENTIAL, TABLE_1, TILES};
+    use super::{ids_of, BEHAVIOUR_OF, FIGURE_2, OTHER_EXPERIMENTS, POTENTIAL, TABLE_1, TILES};
     use crate::plan::{Stage, EXPERIMENTS};
 
     #[test]
@@ -88,7 +88,7 @@ mod tests {
         all.sort_unstable();
         assert_eq!(ids, all);
         let tabled = ids_of(&[&TILES, &TABLE_1[3..]]);
-        assert_eq!(FLOWN.to_vec(), tabled);
+        assert_eq!(BEHAVIOUR_OF.to_vec(), tabled);
         let mut unique: Vec<&str> = EXPERIMENTS.iter().map(|e| e.id).collect();
         unique.sort_unstable();
         unique.dedup();

@@ -7,7 +7,7 @@ use lunarlab_plot::{QSurface, Series};
 use lunarlab_runs::{SeedResult, ValidationRow};
 use lunarlab_train::{Protocol, Run, RunConfig};
 
-use crate::groups::FLOWN;
+use crate::groups::BEHAVIOUR_OF;
 use crate::plan::{Experiment, Plan, EXPERIMENTS};
 use crate::published::PaperRow;
 use crate::PaperError;
@@ -172,7 +172,7 @@ impl Reproduction {
             return Err(PaperError::Incomplete("no Q-surface".into()));
         }
         if paper {
-            for id in FLOWN {
+            for id in BEHAVIOUR_OF {
                 if !self
                     .behaviour
                     .iter()

@@ -107,6 +107,11 @@ pub struct LunarlabPlan {
     /// quick preset's short form of it); every id must be one of them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub only: Option<Vec<String>>,
+    /// Experiments of lunarlab's part this plan leaves to a preset of their
+    /// own (the full preset's guidance rows: the guide preset); every id
+    /// must be one of them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub skip: Vec<String>,
 }
 
 impl LunarlabPlan {
@@ -115,6 +120,7 @@ impl LunarlabPlan {
         self.only
             .as_ref()
             .is_none_or(|only| only.iter().any(|o| o == id))
+            && !self.skip.iter().any(|s| s == id)
     }
 }
 
@@ -172,19 +178,25 @@ impl Plan {
                     .into(),
             });
         }
-        if let Some(only) = plan.lunarlab.as_ref().and_then(|l| l.only.as_ref()) {
+        if let Some(l) = plan.lunarlab.as_ref() {
             let ours = |id: &str| {
                 EXPERIMENTS
                     .iter()
                     .any(|e| e.id == id && e.stage.part() == Protocol::Lunarlab)
             };
-            if let Some(bad) = only.iter().find(|id| !ours(id)) {
-                return Err(PaperError::Plan {
-                    origin: origin.to_string(),
-                    message: format!(
-                        "[lunarlab] only: {bad:?} is not an experiment of lunarlab's protocol"
-                    ),
-                });
+            let named = [
+                ("only", l.only.as_deref().unwrap_or_default()),
+                ("skip", &l.skip),
+            ];
+            for (key, ids) in named {
+                if let Some(bad) = ids.iter().find(|id| !ours(id)) {
+                    return Err(PaperError::Plan {
+                        origin: origin.to_string(),
+                        message: format!(
+                            "[lunarlab] {key}: {bad:?} is not an experiment of lunarlab's protocol"
+                        ),
+                    });
+                }
             }
         }
         if let Some(l) = &plan.lunarlab {
@@ -746,6 +758,53 @@ mod tests {
             .to_string();
         assert!(
             err.contains("s.toml") && err.contains("[lunarlab]"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn the_guidance_rows_are_a_preset_of_their_own_and_full_trains_none_of_them() {
+        let guided = [
+            "lunarlab-dqn-demos",
+            "lunarlab-dqn-guided-explore",
+            "lunarlab-dqn-jumpstart",
+            "lunarlab-dqn-guided",
+            "lunarlab-dqn-strong-guided-explore",
+            "lunarlab-dqn-strong-jumpstart",
+        ];
+        let (guide, _) = named_plan("guide", None).unwrap();
+        let (full, _) = named_plan("full", None).unwrap();
+        assert_eq!(guide.protocols(), vec![Protocol::Lunarlab]);
+        for e in &EXPERIMENTS {
+            let section =
+                guided.contains(&e.id) || ["lunarlab-dqn", "lunarlab-dqn-strong"].contains(&e.id);
+            let seeds = guide.seeds_of(e);
+            if section {
+                assert_eq!(seeds, (0..10).collect::<Vec<u64>>(), "{}", e.id);
+                assert_eq!(
+                    config_of(&guide, e).unwrap(),
+                    config_of(&full, e).unwrap(),
+                    "{}",
+                    e.id
+                );
+            } else {
+                assert!(seeds.is_empty(), "{}", e.id);
+            }
+            let in_full = !full.seeds_of(e).is_empty();
+            if guided.contains(&e.id) {
+                assert!(!in_full, "{}", e.id);
+            }
+        }
+        assert_eq!(
+            full.seeds_of(experiment_by_id("lunarlab-dqn-strong")).len(),
+            10
+        );
+        let text = "paper = false\neval_episodes = 1\n[lunarlab]\nseeds = 1\nverdict_seeds = 1\nskip = [\"dqn\"]";
+        let err = Plan::from_toml(text, "g.toml", None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("g.toml") && err.contains("skip") && err.contains("\"dqn\""),
             "{err}"
         );
     }

@@ -478,7 +478,7 @@ fn evaluated(
         let epsilon = timed(times, ("epsilon table", runs), on_stage, || {
             epsilon_table(&outcomes, episodes, setup.jobs)
         })?;
-        let flown = setup.plan.seeds as usize * crate::groups::FLOWN.len();
+        let flown = setup.plan.seeds as usize * crate::groups::BEHAVIOUR_OF.len();
         let behaviour = timed(times, ("flights", flown), on_stage, || {
             behaviour(&outcomes, episodes, setup.jobs)
         })?;

@@ -4,7 +4,7 @@
 use lunarlab_eval::{Aggregate, Evaluation, Flight, PaperMetrics, PAD_HALF_WIDTH, STILL_SPEED};
 use lunarlab_report::{Cell, Measured, Table};
 
-use crate::groups::{ids_of, FIGURE_2, FLOWN, OTHER_EXPERIMENTS, POTENTIAL, TABLE_1, TILES};
+use crate::groups::{ids_of, BEHAVIOUR_OF, FIGURE_2, OTHER_EXPERIMENTS, POTENTIAL, TABLE_1, TILES};
 use crate::model::{across, agg, Metric, Outcome, Reproduction, RESAMPLES};
 use crate::published::paper_row;
 
@@ -422,7 +422,7 @@ pub(super) fn behaviour_table(r: &Reproduction) -> Table {
             few_seeds(r.plan.seeds as usize)
         ),
         columns: columns("Agent", &headings),
-        rows: FLOWN
+        rows: BEHAVIOUR_OF
             .iter()
             .map(|id| {
                 let b = r.behaviour(id);

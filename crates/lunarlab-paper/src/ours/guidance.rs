@@ -39,8 +39,12 @@ const BASELINES: [&str; 2] = ["lunarlab-dqn", "lunarlab-dqn-strong"];
 /// Where the section's figure goes.
 pub(super) const GUIDE_PNG: &str = "figures/validation-guidance.png";
 
-/// The section's rows that were trained, baselines first.
+/// The section's rows that were trained, baselines first; none when no
+/// guided row was (the full preset leaves them to the guide preset).
 fn rows(r: &Reproduction) -> Vec<&'static str> {
+    if !PAIRS.iter().any(|(row, _)| has(r, row)) {
+        return Vec::new();
+    }
     BASELINES
         .into_iter()
         .chain(PAIRS.iter().map(|(row, _)| *row))
