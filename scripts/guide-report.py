@@ -522,6 +522,7 @@ def efficient(root: Path, md: Path | None, png: Path | None, out_json: Path | No
         data[name] = {"seeds": r["seeds"], "budget": r["budget"], "to200": r["to200"],
                       "score": r["score"], "success": r["success"], "bad": r["bad"],
                       "to200_median": list(to200), "score_mean": list(score),
+                      "success_mean": list(success), "bad_mean": list(bad),
                       "updates_per_env_step": ratio, "no_fall": low}
     lines += ["", "| claim | verdict | evidence |", "| --- | --- | --- |"]
     for name, base in EFFICIENT_BASE.items():

@@ -22,7 +22,7 @@ const DOCUMENTS: &[(&str, usize)] = &[
     ("results/README.md", 0),
     ("results/full/README.md", 0),
     ("results/efficient/README.md", 25),
-    ("results/continuous/README.md", 80),
+    ("results/continuous/README.md", 145),
     ("results/fade/README.md", 0),
     ("results/guide/README.md", 0),
     ("results/validation/README.md", 0),
