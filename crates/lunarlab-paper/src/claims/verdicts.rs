@@ -118,17 +118,79 @@ pub(crate) fn aggregate_of(mean: f64, lo: f64, hi: f64) -> Aggregate {
 
 #[cfg(test)]
 mod tests {
-    use super::{above, above_all, aggregate_of, negate, Verdict};
+    use super::{
+        above, above_all, aggregate_of, at_least, below_all, gain, negate, under, weakest, Verdict,
+    };
+    use Verdict::{Held, NotHeld, Weak};
+
+    /// Made-up aggregates: `high` and `low` apart, `close` overlapping both
+    /// with its mean between them.
+    fn made_up() -> [lunarlab_eval::Aggregate; 3] {
+        [
+            aggregate_of(250.0, 240.0, 260.0),
+            aggregate_of(200.0, 190.0, 210.0),
+            aggregate_of(245.0, 200.0, 255.0),
+        ]
+    }
 
     #[test]
-    fn verdicts_need_separated_intervals_to_hold() {
-        let high = aggregate_of(250.0, 240.0, 260.0);
-        let low = aggregate_of(200.0, 190.0, 210.0);
-        let close = aggregate_of(245.0, 200.0, 255.0);
-        assert_eq!(above(&high, &low), Verdict::Held);
-        assert_eq!(above(&high, &close), Verdict::Weak);
-        assert_eq!(above(&low, &high), Verdict::NotHeld);
-        assert_eq!(above_all(&high, &[low, close]), Verdict::Weak);
-        assert_eq!(above(&negate(&low), &negate(&high)), Verdict::Held);
+    fn above_holds_on_separated_intervals_is_weak_on_means_and_fails_otherwise() {
+        let [high, low, close] = made_up();
+        assert_eq!(above(&high, &low), Held);
+        assert_eq!(above(&high, &close), Weak);
+        assert_eq!(above(&low, &high), NotHeld);
+        assert_eq!(above(&negate(&low), &negate(&high)), Held);
+    }
+
+    #[test]
+    fn gain_holds_only_when_separated_by_at_least_the_gain() {
+        let [high, low, close] = made_up();
+        assert_eq!(gain(&high, &low, 50.0), Held);
+        assert_eq!(gain(&high, &low, 60.0), Weak);
+        assert_eq!(gain(&high, &close, 1.0), Weak);
+        assert_eq!(gain(&low, &high, 0.0), NotHeld);
+    }
+
+    #[test]
+    fn above_all_and_below_all_are_their_weakest_comparison() {
+        let [high, low, close] = made_up();
+        assert_eq!(above_all(&high, &[low]), Held);
+        assert_eq!(above_all(&high, &[low, close]), Weak);
+        assert_eq!(above_all(&close, &[low, high]), NotHeld);
+        assert_eq!(below_all(&low, &[high]), Held);
+        assert_eq!(below_all(&close, &[high]), Weak);
+        assert_eq!(below_all(&close, &[high, low]), NotHeld);
+    }
+
+    #[test]
+    fn bounds_hold_on_the_whole_interval_and_are_weak_on_the_mean() {
+        let [high, _, close] = made_up();
+        assert_eq!(at_least(&high, 240.0), Held);
+        assert_eq!(at_least(&close, 240.0), Weak);
+        assert_eq!(at_least(&close, 250.0), NotHeld);
+        assert_eq!(under(&high, 261.0), Held);
+        assert_eq!(under(&close, 250.0), Weak);
+        assert_eq!(under(&high, 250.0), NotHeld);
+    }
+
+    #[test]
+    fn one_seed_is_never_held() {
+        let one = lunarlab_eval::Aggregate {
+            n: 1,
+            ..aggregate_of(250.0, 250.0, 250.0)
+        };
+        let [_, low, _] = made_up();
+        assert_eq!(above(&one, &low), Weak);
+        assert_eq!(at_least(&one, 200.0), Weak);
+        assert_eq!(under(&one, 300.0), Weak);
+    }
+
+    #[test]
+    fn weakest_is_not_held_then_weak_then_held() {
+        assert_eq!(weakest(Held, Held), Held);
+        assert_eq!(weakest(Held, Weak), Weak);
+        assert_eq!(weakest(Weak, Held), Weak);
+        assert_eq!(weakest(Weak, NotHeld), NotHeld);
+        assert_eq!(weakest(NotHeld, Held), NotHeld);
     }
 }
