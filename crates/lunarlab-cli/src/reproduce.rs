@@ -1,22 +1,24 @@
 //! `lunarlab reproduce`: every table and figure of the paper from one
-//! command. [`lunarlab_paper::reproduce::reproduce`] does the work (trains
-//! each experiment on several seeds into run folders under `<out>/runs/`
-//! with the same machinery as `lunarlab train`, so an interrupted
-//! reproduction resumes and finished seeds are reused, then draws the
-//! figures and writes the report); this module turns the flags into its
-//! request, shows progress, handles Ctrl-C and the Slurm backend, and
-//! prints what was done.
+//! command. [`lunarlab_reproduce::reproduce`] does the work (trains each
+//! experiment on several seeds into run folders under `<out>/runs/` with
+//! the same machinery as `lunarlab train`, so an interrupted reproduction
+//! resumes and finished seeds are reused, then draws the figures and has
+//! `lunarlab-paper` write the report and its data file); `--report-only`
+//! has [`lunarlab_paper::render_again`] render the report again from that
+//! file, without training. This module turns the flags into a request,
+//! shows progress, handles Ctrl-C and the Slurm backend, and prints what
+//! was done.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use clap::Args;
-use lunarlab_paper::reproduce::{
+use lunarlab_reproduce::reproduce::{
     prepare, reproduce, seeds_to_train, Hooks, Reproduced, Request, Setup, StageTime,
     CHECKPOINT_EVERY,
 };
-use lunarlab_paper::schedule::longest_first;
+use lunarlab_reproduce::schedule::longest_first;
 use lunarlab_train::Origin;
 
 use crate::interrupt;
@@ -36,7 +38,14 @@ Presets: quick (about 6 minutes on 2 cores, both protocols in short form), full
 (the paper's budgets, 5 seeds, both protocols; its swept rows use the
 sweep's recorded choice), sweep (lunarlab's heuristic sweep alone; it
 writes its choice to sweep-chosen.toml), tiny (a smoke test of all). Run the same command again to resume after
-Ctrl-C or to rebuild the report: finished seeds are reused.";
+Ctrl-C or to rebuild the report: finished seeds are reused.
+
+  lunarlab reproduce --report-only --out results/full
+
+renders a report again from the data file its reproduction wrote beside it
+(data/reproduction.json.gz), without training or runs/: its pages,
+results.json, charts and CSVs. Its strips and GIFs, which need the trained
+weights, are kept as they are.";
 
 /// Flags of `lunarlab reproduce`.
 #[derive(Debug, Args)]
@@ -74,6 +83,11 @@ pub struct ReproduceArgs {
     /// finishing job runs this).
     #[arg(long, hide = true)]
     finished_only: bool,
+    /// Render the report in --out again from its data file
+    /// (data/reproduction.json.gz), without training: its pages,
+    /// results.json, charts and CSVs; its strips and GIFs are kept.
+    #[arg(long, conflicts_with_all = ["preset", "seeds", "force", "protocol", "sweep", "status", "finished_only"])]
+    report_only: bool,
     #[command(flatten)]
     slurm: SlurmArgs,
 }
@@ -146,8 +160,25 @@ fn print_stage(t: &StageTime) {
     );
 }
 
+/// `--report-only`: the report in `out` rendered again from its data file.
+fn report_only(args: &ReproduceArgs) -> Result<()> {
+    let built_by = lunarlab_paper::built_by(&crate::version());
+    let written = lunarlab_paper::render_again(&args.out, &built_by)?;
+    for path in written {
+        println!("wrote {}", path.display());
+    }
+    eprintln!(
+        "rendered from {}; strips, GIFs and timings.json kept as they were (the strips and GIFs need the trained weights: reproduce without --report-only to redraw them)",
+        args.out.join(lunarlab_paper::DATA_FILE).display()
+    );
+    Ok(())
+}
+
 /// Runs `lunarlab reproduce`.
 pub fn run(args: &ReproduceArgs) -> Result<()> {
+    if args.report_only {
+        return report_only(args);
+    }
     if args.status {
         return crate::slurm::status(&StatusArgs {
             out: args.out.clone(),

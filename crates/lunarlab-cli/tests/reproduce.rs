@@ -1,9 +1,11 @@
 //! `lunarlab reproduce --preset tiny` end to end: every table, figure and
-//! file of the report exists and holds numbers computed in that run, and a
-//! second run reuses the finished runs and rebuilds the same report.
+//! file of the report exists and holds numbers computed in that run, a
+//! second run reuses the finished runs and rebuilds the same report, and
+//! `--report-only` renders it again from its data file alone, the same.
 
+use std::collections::BTreeMap;
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
 use serde_json::Value;
@@ -176,6 +178,101 @@ fn tiny_reproduction_writes_every_table_figure_and_file() {
     assert_documents(&out, shown);
     assert_raw_data(&out);
     assert_rebuilt_the_same(&out);
+    assert_rendered_again(&out);
+}
+
+/// Every file under `dir`, by its path relative to `dir`, with its bytes.
+fn files_under(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
+    let mut files = BTreeMap::new();
+    let mut folders = vec![dir.to_path_buf()];
+    while let Some(folder) = folders.pop() {
+        for entry in fs::read_dir(&folder).unwrap().flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                folders.push(path);
+            } else {
+                let relative = path.strip_prefix(dir).unwrap().to_path_buf();
+                files.insert(relative, fs::read(&path).unwrap());
+            }
+        }
+    }
+    files
+}
+
+/// What `--report-only` leaves as it is: the runs, the strips and GIFs
+/// (they need trained weights), the stages' times and the data file itself.
+fn kept_by_report_only(path: &Path) -> bool {
+    ["runs", "strips", "gifs"]
+        .iter()
+        .any(|dir| path.starts_with(dir))
+        || path == Path::new("timings.json")
+        || path == Path::new("data/reproduction.json.gz")
+}
+
+/// `--report-only` on the report, with its runs moved away and every file
+/// it rewrites deleted, writes each of them again byte for byte (the same
+/// program: its commit line too).
+fn assert_rendered_again(out: &Path) {
+    let before = files_under(out);
+    let rewritten: Vec<&PathBuf> = before
+        .keys()
+        .filter(|path| !kept_by_report_only(path))
+        .collect();
+    for path in [
+        "README.md",
+        "index.html",
+        "results.json",
+        "data/summary.csv",
+        "figures/figure1.png",
+    ] {
+        assert!(rewritten.contains(&&PathBuf::from(path)), "{path}");
+    }
+    for path in &rewritten {
+        fs::remove_file(out.join(path)).unwrap();
+    }
+    let aside = out.with_file_name("runs-aside");
+    fs::rename(out.join("runs"), &aside).unwrap();
+    let output = lunarlab()
+        .args(["reproduce", "--report-only", "--out"])
+        .arg(out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "--report-only failed: {stderr}");
+    assert!(stderr.contains("strips, GIFs"), "{stderr}");
+    fs::rename(&aside, out.join("runs")).unwrap();
+    let after = files_under(out);
+    for path in rewritten {
+        let again = after
+            .get(path)
+            .unwrap_or_else(|| panic!("--report-only did not write {}", path.display()));
+        assert!(
+            again == &before[path],
+            "{} differs when rendered again",
+            path.display()
+        );
+    }
+    assert_eq!(
+        after.keys().collect::<Vec<_>>(),
+        before.keys().collect::<Vec<_>>()
+    );
+}
+
+#[test]
+fn report_only_without_a_data_file_names_it_and_how_to_make_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = lunarlab()
+        .args(["reproduce", "--report-only", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let message = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        message.contains("data/reproduction.json.gz")
+            && message.contains("lunarlab reproduce --out"),
+        "{message}"
+    );
 }
 
 /// The report as data: every table has its rows, every cell a number;

@@ -1,5 +1,5 @@
-//! Why a reproduction's report could not be made: each error names the
-//! preset, experiment, file or folder it is about.
+//! Why a reproduction's report could not be made or rendered again: each
+//! error names the preset, experiment, file or folder it is about.
 
 use std::path::PathBuf;
 
@@ -29,9 +29,6 @@ pub enum PaperError {
     /// Training, evaluating or loading a run failed.
     #[error(transparent)]
     Train(#[from] lunarlab_train::TrainError),
-    /// The environment refused an evaluation.
-    #[error(transparent)]
-    Env(#[from] lunarlab_env::EnvError),
     /// A chart could not be drawn.
     #[error(transparent)]
     Plot(#[from] lunarlab_plot::PlotError),
@@ -44,9 +41,6 @@ pub enum PaperError {
         #[source]
         source: std::io::Error,
     },
-    /// An agent's GIF or strip could not be recorded.
-    #[error(transparent)]
-    Render(#[from] lunarlab_env::PlayError<lunarlab_render::RenderError>),
     /// A file could not be written.
     #[error("cannot write {path}")]
     Write {
@@ -62,4 +56,42 @@ pub enum PaperError {
     /// `results.json` could not be serialised.
     #[error("cannot serialise results.json")]
     Json(#[from] serde_json::Error),
+    /// The reproduction could not be serialised into its data file.
+    #[error("cannot serialise {path}")]
+    Serialise {
+        /// The data file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// A report has no data file to be rendered again from.
+    #[error(
+        "no {path}: a report is rendered again from the data file its reproduction wrote; \
+         run lunarlab reproduce --out {out} with the report's preset to make it"
+    )]
+    NoData {
+        /// The data file.
+        path: PathBuf,
+        /// The report folder.
+        out: PathBuf,
+    },
+    /// A data file could not be read.
+    #[error("cannot read {path}")]
+    Read {
+        /// The data file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A data file does not hold a reproduction.
+    #[error("{path} does not hold a reproduction")]
+    Parse {
+        /// The data file.
+        path: PathBuf,
+        /// What is wrong, and where.
+        #[source]
+        source: serde_json::Error,
+    },
 }

@@ -1,13 +1,11 @@
 //! The report's figures: the learning-curve charts and their captions, the
-//! Q-surface, and the agents flown for the gallery's strips and GIFs.
+//! Q-surface, and which agents the gallery's strips and GIFs show (flying
+//! them needs their weights: `lunarlab-reproduce` does).
 
-use lunarlab_env::seeds::EVAL_SEED_BASE;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use lunarlab_env::{BaselinePolicy, Episode, LunarLanderConfig, Pilot, Policy};
 use lunarlab_plot::{learning_curves, q_surface_heatmaps, Smoothing};
-use lunarlab_render::Targets;
-use lunarlab_train::{Protocol, Run};
+use lunarlab_train::Protocol;
 
 use crate::files::write_file;
 use crate::groups::{ids_of, FIGURE_2, POTENTIAL, TABLE_1};
@@ -112,7 +110,7 @@ pub fn curve_figures(r: &Reproduction) -> Vec<CurveFigure> {
 
 /// Draws the report's charts into `out`: every learning-curve figure and
 /// the Q-surface (with its values as CSV). The strips and GIFs of
-/// [`flights`] are [`draw_figures`]'s.
+/// [`flights`] need trained weights: `lunarlab-reproduce` flies them.
 pub fn draw_charts(r: &Reproduction, out: &Path) -> Result<(), PaperError> {
     create_dirs(out, &["figures", "data"])?;
     if r.has(Protocol::Paper) {
@@ -148,12 +146,14 @@ fn draw_curves(
     Ok(())
 }
 
-/// One agent flown on the first held-out episode for its strip and GIF.
+/// One agent flown on the first held-out episode (`EVAL_SEED_BASE`) for
+/// its strip and GIF.
 pub struct Flight {
     /// The agent's label.
     pub label: String,
-    /// Its run (seed 0 flies), or none for gymnasium's heuristic.
-    pub run: Option<Run>,
+    /// Its run folder, relative to the report (seed 0 flies), or none for
+    /// gymnasium's heuristic.
+    pub run: Option<PathBuf>,
     /// Which policy flew, for the caption.
     pub pilot: String,
     /// The GIF, relative to the report.
@@ -200,51 +200,11 @@ pub fn flights(r: &Reproduction) -> Vec<Flight> {
     flights
 }
 
-/// Every figure of the report into `out`: the charts ([`draw_charts`]) and
-/// a strip and GIF of one held-out episode (the first, [`EVAL_SEED_BASE`])
-/// of every [`flights`] agent, `jobs` flown at once.
-pub fn draw_figures(r: &Reproduction, out: &Path, jobs: usize) -> Result<(), PaperError> {
-    create_dirs(out, &["figures", "strips", "gifs", "data"])?;
-    draw_charts(r, out)?;
-    let flown = lunarlab_train::in_parallel(jobs, &flights(r), |flight| fly(flight, out));
-    flown.into_iter().collect()
-}
-
 /// Makes the folders `dirs` under `out`.
 fn create_dirs(out: &Path, dirs: &[&str]) -> Result<(), PaperError> {
     for dir in dirs {
         let path = out.join(dir);
         std::fs::create_dir_all(&path).map_err(|source| PaperError::Create { path, source })?;
     }
-    Ok(())
-}
-
-/// Records one flight's episode: its run's seed 0 acting greedily in the
-/// environment it was trained in, or gymnasium's heuristic in the default
-/// one.
-fn fly(flight: &Flight, out: &Path) -> Result<(), PaperError> {
-    let targets = Targets {
-        gif: Some(&out.join(&flight.gif)),
-        strip: Some(&out.join(&flight.strip)),
-        every: STRIP_EVERY,
-        columns: STRIP_COLUMNS,
-    };
-    let trained = match &flight.run {
-        Some(run) => Some((run.load_seed(0)?, run.config().agent.env())),
-        None => None,
-    };
-    let (policy, config): (Box<dyn Policy + '_>, _) = match &trained {
-        Some((agent, config)) => (agent.policy(0.0), *config),
-        None => (
-            Box::new(BaselinePolicy::heuristic(false)),
-            LunarLanderConfig::default(),
-        ),
-    };
-    let episode = Episode {
-        config,
-        seed: EVAL_SEED_BASE,
-        pilot: Pilot::Policy(policy),
-    };
-    lunarlab_render::record(episode, targets)?;
     Ok(())
 }

@@ -1,9 +1,9 @@
 //! Which experiments make which of the paper's tables and figures.
 
 /// The experiment whose Q-values the report pictures (its seed 0).
-pub(crate) const Q_SURFACE_OF: &str = "dqn-heuristic";
+pub const Q_SURFACE_OF: &str = "dqn-heuristic";
 /// The experiment the epsilon table evaluates again.
-pub(crate) const EPSILON_OF: &str = "table1-q-learning";
+pub const EPSILON_OF: &str = "table1-q-learning";
 
 /// The rows of Table 1, in the paper's order, with the paper's own Double
 /// DQN (its Algorithm 2) beside the standard one.
@@ -49,7 +49,7 @@ pub(crate) const OTHER_EXPERIMENTS: [&str; 7] = [
 ];
 /// The experiments whose flights the qualitative claims measure: the
 /// tile-coding table's and Table 1's deep agents.
-pub(crate) const FLOWN: [&str; 12] = [
+pub const FLOWN: [&str; 12] = [
     "tiles-t2-res1",
     "tiles-t2-res2",
     "tiles-t2-res3",

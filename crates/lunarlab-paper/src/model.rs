@@ -1,11 +1,16 @@
 //! What the report is made of: every experiment's [`Outcome`] gathered in a
 //! [`Reproduction`], and the paper's four [`Metric`]s aggregated across seeds.
+//! A reproduction serialises (its experiments by id, each configuration as
+//! its `config.toml` text), so the report can be rendered again from it.
+
+use std::path::PathBuf;
 
 use lunarlab_episode::EpisodeLog;
 use lunarlab_eval::{across_seeds, Aggregate, Evaluation, Flight, PaperMetrics};
 use lunarlab_plot::{QSurface, Series};
 use lunarlab_runs::{SeedResult, ValidationRow};
-use lunarlab_train::{Protocol, Run, RunConfig};
+use lunarlab_train::{Protocol, RunConfig};
+use serde::{Deserialize, Serialize};
 
 use crate::groups::FLOWN;
 use crate::plan::{Experiment, Plan, EXPERIMENTS};
@@ -18,11 +23,17 @@ pub const EPSILONS: [f64; 3] = [0.0, 0.01, 0.05];
 pub(crate) const RESAMPLES: usize = lunarlab_eval::BOOTSTRAP_RESAMPLES;
 
 /// One experiment, trained and evaluated on every seed.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Outcome {
-    /// What was trained.
+    /// What was trained (stored as its id).
+    #[serde(with = "crate::serialised::experiment")]
     pub experiment: Experiment,
-    /// Its run folder, with its configuration.
-    pub run: Run,
+    /// Its configuration (stored as its `config.toml` text).
+    #[serde(with = "crate::serialised::config")]
+    pub config: RunConfig,
+    /// Its run folder, relative to the report.
+    pub run: PathBuf,
     /// Each seed's result, in seed order.
     pub results: Vec<SeedResult>,
     /// Each seed's training log.
@@ -34,7 +45,7 @@ pub struct Outcome {
 impl Outcome {
     /// Its configuration.
     pub fn config(&self) -> &RunConfig {
-        self.run.config()
+        &self.config
     }
 
     /// Its training episode budget.
@@ -79,6 +90,8 @@ impl Outcome {
 }
 
 /// Everything the report is made of.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Reproduction {
     /// The preset's name.
     pub preset: String,
@@ -107,18 +120,25 @@ pub struct Reproduction {
     /// were trained (their teacher).
     pub gym_continuous: Option<Evaluation>,
     /// Heuristic DQN's Q-surface, seed 0 (the paper's protocol only).
+    #[serde(with = "crate::serialised::surface")]
     pub q_surface: Option<QSurface>,
     /// How the agents of the paper's qualitative claims fly on the
     /// held-out episodes (the paper's protocol only).
     pub behaviour: Vec<Behaviour>,
 }
 
+/// An experiment's id, named apart so that serde does not take the field
+/// for text borrowed from what it reads.
+type Id = &'static str;
+
 /// How one experiment's agents fly: every seed's greedy flights over the
 /// held-out episodes.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Behaviour {
     /// The experiment.
-    pub id: &'static str,
+    #[serde(with = "crate::serialised::id")]
+    pub id: Id,
     /// Each seed's flights, in seed order.
     pub per_seed: Vec<Vec<Flight>>,
 }

@@ -1,31 +1,32 @@
 //! Writing the report: its pages, its data as CSV (the training log
-//! gzip-compressed) and `results.json`.
+//! gzip-compressed), `results.json`, and the reproduction itself as the
+//! data file the report can be rendered again from ([`crate::DATA_FILE`]).
 
 use std::path::{Path, PathBuf};
 
 use lunarlab_report::{html, markdown};
 
 use crate::data::{evaluation_csv, summary_csv, training_csv, validation_csv};
-use crate::files::write_file;
+use crate::files::{gzip, write_file};
 use crate::model::Reproduction;
 use crate::report::build;
 use crate::{ours, sweep, PaperError};
 
-/// `bytes` gzip-compressed (deterministically: no file name or time in
-/// the header), so the training log of a full run is small enough to
-/// commit beside the report that links it.
-fn gzip(bytes: &[u8]) -> Vec<u8> {
-    use std::io::Write as _;
-    let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
-    encoder.write_all(bytes).expect("writing to memory");
-    encoder.finish().expect("writing to memory")
-}
-
-/// Writes `index.html`, `README.md`, `results.json` and the CSVs into
-/// `out` (the figures must be drawn already: see [`crate::curve_figures`],
-/// [`crate::flights`], [`crate::Q_SURFACE_PNG`]) and returns their paths.
+/// Writes `index.html`, `README.md`, `results.json`, the CSVs and the
+/// data file ([`crate::DATA_FILE`]) into `out` (the figures must be drawn
+/// already: see [`crate::curve_figures`], [`crate::flights`],
+/// [`crate::Q_SURFACE_PNG`]) and returns their paths.
 pub fn write(r: &Reproduction, out: &Path) -> Result<Vec<PathBuf>, PaperError> {
     r.check()?;
+    let data = crate::stored::write_data(r, out)?;
+    let mut written = write_report(r, out)?;
+    written.insert(0, data);
+    Ok(written)
+}
+
+/// Writes the report of a checked `r` into `out`: everything [`write()`]
+/// does but the data file.
+fn write_report(r: &Reproduction, out: &Path) -> Result<Vec<PathBuf>, PaperError> {
     let report = build(r);
     let mut written = vec![
         write_file(
@@ -60,6 +61,27 @@ pub fn write(r: &Reproduction, out: &Path) -> Result<Vec<PathBuf>, PaperError> {
     written.push(markdown::write_markdown(&report, out, "README.md")?);
     written.push(html::write_html(&report, out)?);
     Ok(written)
+}
+
+/// The program as the report names it: "lunarlab 0.1.0, commit abc".
+pub fn built_by((version, commit): &(String, String)) -> String {
+    format!("lunarlab {version}, commit {commit}")
+}
+
+/// Renders the report in `out` again from its data file
+/// ([`crate::DATA_FILE`]), without training: the charts, the Q-surface,
+/// the pages, `results.json` and the CSVs, as [`write()`] wrote them. The
+/// strips and GIFs, which need the trained weights, and `timings.json` are
+/// left as they are. The report names `built_by` as its program, with the
+/// data's own when that differs. Returns the files written.
+pub fn render_again(out: &Path, built_by: &str) -> Result<Vec<PathBuf>, PaperError> {
+    let mut r = crate::stored::read(out)?;
+    r.check()?;
+    if r.built_by != built_by {
+        r.built_by = format!("{built_by}, from the data of {}", r.built_by);
+    }
+    crate::draw_charts(&r, out)?;
+    write_report(&r, out)
 }
 
 #[cfg(test)]

@@ -1,12 +1,14 @@
 //! `lunarlab.reproduce` from Python: the library call `lunarlab reproduce`
-//! makes (`lunarlab_paper::reproduce`), watched as training is (progress,
+//! makes (`lunarlab_reproduce::reproduce`), watched as training is (progress,
 //! Ctrl-C that checkpoints and raises `KeyboardInterrupt`).
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use lunarlab_paper::reproduce::{reproduce as reproduce_paper, Hooks, Reproduced, Request};
 use lunarlab_paper::PaperError;
+use lunarlab_reproduce::{
+    reproduce as reproduce_paper, Hooks, ReproduceError, Reproduced, Request,
+};
 use lunarlab_train::Origin;
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
@@ -48,7 +50,7 @@ pub(crate) fn reproduce(
     let progress = Shown::default();
     let stop = AtomicBool::new(false);
     let interrupted = || stop.load(Ordering::SeqCst);
-    let on_stage = |t: &lunarlab_paper::reproduce::StageTime| {
+    let on_stage = |t: &lunarlab_reproduce::StageTime| {
         progress.note(
             "stage done",
             &format!("{}: {} runs in {:.1} s", t.stage, t.runs, t.seconds),
@@ -94,10 +96,14 @@ pub(crate) fn reproduce(
 /// A reproduction's error as the Python exception a user catches: a bad
 /// preset, seed count or protocol as `lunarlab.InvalidConfig`, a training
 /// error as `train_run` raises it, anything else as `RuntimeError`.
-fn paper_error(py: Python<'_>, err: PaperError) -> PyErr {
+fn paper_error(py: Python<'_>, err: ReproduceError) -> PyErr {
     match err {
-        PaperError::Plan { .. } => errors::invalid_config(py, errors::chain(&err)),
-        PaperError::Train(err) => train_error(py, err),
+        ReproduceError::Paper(PaperError::Plan { .. }) => {
+            errors::invalid_config(py, errors::chain(&err))
+        }
+        ReproduceError::Paper(PaperError::Train(err)) | ReproduceError::Train(err) => {
+            train_error(py, err)
+        }
         err => pyo3::exceptions::PyRuntimeError::new_err(errors::chain(&err)),
     }
 }

@@ -6,16 +6,18 @@
 use lunarlab_env::seeds::EVAL_SEED_BASE;
 use lunarlab_env::{BaselinePolicy, LunarLanderConfig};
 use lunarlab_eval::{evaluate, EvalConfig, Evaluation, Flight};
+use lunarlab_paper::{Behaviour, Outcome, EPSILONS, EPSILON_OF, FLOWN, Q_SURFACE_OF};
 use lunarlab_plot::QSurface;
-use lunarlab_train::in_parallel;
+use lunarlab_train::{in_parallel, Run};
 
-use crate::groups::{EPSILON_OF, FLOWN, Q_SURFACE_OF};
-use crate::model::Behaviour;
-use crate::{Outcome, PaperError, EPSILONS};
+use crate::ReproduceError;
 
 /// Gymnasium's heuristic controller on `episodes` held-out episodes, of
 /// the discrete lander or (`continuous`) the continuous one.
-pub(crate) fn gym_heuristic(episodes: usize, continuous: bool) -> Result<Evaluation, PaperError> {
+pub(crate) fn gym_heuristic(
+    episodes: usize,
+    continuous: bool,
+) -> Result<Evaluation, ReproduceError> {
     let eval = EvalConfig {
         episodes,
         seed_base: EVAL_SEED_BASE,
@@ -27,29 +29,32 @@ pub(crate) fn gym_heuristic(episodes: usize, continuous: bool) -> Result<Evaluat
     Ok(evaluate(&mut BaselinePolicy::heuristic(continuous), &eval)?)
 }
 
-/// The outcome of experiment `id`, or an error naming it.
-fn outcome_of<'a>(outcomes: &'a [Outcome], id: &str) -> Result<&'a Outcome, PaperError> {
+/// The outcome of experiment `id` with its run, or an error naming it.
+fn outcome_of<'a>(
+    outcomes: &'a [(Outcome, Run)],
+    id: &str,
+) -> Result<&'a (Outcome, Run), ReproduceError> {
     outcomes
         .iter()
-        .find(|o| o.experiment.id == id)
-        .ok_or_else(|| PaperError::Incomplete(format!("no runs of {id}")))
+        .find(|(o, _)| o.experiment.id == id)
+        .ok_or_else(|| ReproduceError::incomplete(format!("no runs of {id}")))
 }
 
 /// The epsilon table's evaluations of [`EPSILON_OF`] on `episodes`
 /// held-out episodes, `jobs` seeds at once.
 pub(crate) fn epsilon_table(
-    outcomes: &[Outcome],
+    outcomes: &[(Outcome, Run)],
     episodes: usize,
     jobs: usize,
-) -> Result<Vec<(f64, Vec<Evaluation>)>, PaperError> {
+) -> Result<Vec<(f64, Vec<Evaluation>)>, ReproduceError> {
     epsilon_evaluations(outcome_of(outcomes, EPSILON_OF)?, episodes, jobs)
 }
 
 /// The Q-surface of [`Q_SURFACE_OF`]'s seed 0 on the paper's grid.
-pub(crate) fn q_surface(outcomes: &[Outcome]) -> Result<QSurface, PaperError> {
-    let outcome = outcome_of(outcomes, Q_SURFACE_OF)?;
-    let agent = outcome.run.load_seed(0)?;
-    let algorithm = outcome.run.config().agent.algorithm();
+pub(crate) fn q_surface(outcomes: &[(Outcome, Run)]) -> Result<QSurface, ReproduceError> {
+    let (_, run) = outcome_of(outcomes, Q_SURFACE_OF)?;
+    let agent = run.load_seed(0)?;
+    let algorithm = run.config().agent.algorithm();
     let values = lunarlab_train::action_values_at(agent.as_ref(), algorithm)?;
     Ok(QSurface::paper_grid(values))
 }
@@ -58,10 +63,10 @@ pub(crate) fn q_surface(outcomes: &[Outcome]) -> Result<QSurface, PaperError> {
 /// [`EPSILONS`], cached in `seed-N/eval-epsilon-E.json` (epsilon 0 is their
 /// greedy evaluation).
 fn epsilon_evaluations(
-    q_learning: &Outcome,
+    (q_learning, run): &(Outcome, Run),
     episodes: usize,
     jobs: usize,
-) -> Result<Vec<(f64, Vec<Evaluation>)>, PaperError> {
+) -> Result<Vec<(f64, Vec<Evaluation>)>, ReproduceError> {
     let mut table = Vec::new();
     for epsilon in EPSILONS {
         if epsilon == 0.0 {
@@ -69,7 +74,6 @@ fn epsilon_evaluations(
             table.push((epsilon, greedy.collect()));
             continue;
         }
-        let run = &q_learning.run;
         let evaluations = in_parallel(jobs, &q_learning.results, |result| {
             let name = format!("seed-{}/eval-epsilon-{epsilon:.2}.json", result.seed);
             if let Ok(done) = run.dir().read_json::<Evaluation>(&name) {
@@ -93,15 +97,14 @@ fn epsilon_evaluations(
 /// `episodes` held-out episodes (the ones its evaluation played), cached in
 /// `seed-N/eval-flights.json`, `jobs` seeds at once.
 pub(crate) fn behaviour(
-    outcomes: &[Outcome],
+    outcomes: &[(Outcome, Run)],
     episodes: usize,
     jobs: usize,
-) -> Result<Vec<Behaviour>, PaperError> {
+) -> Result<Vec<Behaviour>, ReproduceError> {
     FLOWN
         .iter()
         .map(|&id| {
-            let outcome = outcome_of(outcomes, id)?;
-            let run = &outcome.run;
+            let (outcome, run) = outcome_of(outcomes, id)?;
             let per_seed = in_parallel(jobs, &outcome.results, |result| {
                 let name = format!("seed-{}/eval-flights.json", result.seed);
                 if let Ok(done) = run.dir().read_json::<Vec<Flight>>(&name) {

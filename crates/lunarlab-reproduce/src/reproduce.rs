@@ -5,7 +5,8 @@
 //! as `lunarlab train`, so an interrupted reproduction resumes and finished
 //! seeds are reused), runs the evaluations only the report needs (the
 //! epsilon table, gymnasium's controller and the Q-surface), draws the
-//! figures and writes the report and `timings.json`.
+//! figures and hands the [`Reproduction`] to `lunarlab-paper`, which writes
+//! the report and its data file; then `timings.json`.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -17,9 +18,13 @@ use lunarlab_train::{
 };
 use serde::Serialize;
 
+use lunarlab_paper::{
+    named_plan, Experiment, Outcome, PaperError, Plan, Reproduction, Stage, EXPERIMENTS,
+};
+
 use crate::evaluations::{behaviour, epsilon_table, gym_heuristic, q_surface};
 use crate::schedule::{longest_first, Job, Tracker};
-use crate::{named_plan, Experiment, Outcome, PaperError, Plan, Reproduction, Stage, EXPERIMENTS};
+use crate::ReproduceError;
 
 /// Episodes between checkpoints of every reproduction run.
 pub const CHECKPOINT_EVERY: u64 = 50;
@@ -146,18 +151,18 @@ impl<'a> Request<'a> {
     /// The preset's plan, merged with the sweep preset's sweep if
     /// [`Request::sweep`], and the protocols to train; fails for an unknown
     /// preset or protocol, or one the preset does not plan.
-    pub fn plan(&self) -> Result<Planned, PaperError> {
+    pub fn plan(&self) -> Result<Planned, ReproduceError> {
         let (mut plan, plan_text) = named_plan(self.preset, self.seeds)?;
         if self.sweep {
             let (sweep, _) = named_plan("sweep", None)?;
             let (Some(ours), Some(swept)) = (plan.lunarlab.as_mut(), sweep.lunarlab) else {
-                return Err(PaperError::Plan {
+                return Err(ReproduceError::Paper(PaperError::Plan {
                     origin: "--sweep".into(),
                     message: format!(
                         "preset {} plans no lunarlab protocol (its [lunarlab] table is missing)",
                         self.preset
                     ),
-                });
+                }));
             };
             ours.sweep_seeds = swept.sweep_seeds;
             ours.sweep_sets = swept.sweep_sets;
@@ -165,15 +170,15 @@ impl<'a> Request<'a> {
         let protocols = match self.protocol {
             None => plan.protocols(),
             Some(name) => {
-                let protocol = Protocol::from_name(name)?;
+                let protocol = Protocol::from_name(name).map_err(PaperError::Train)?;
                 if !plan.protocols().contains(&protocol) {
-                    return Err(PaperError::Plan {
+                    return Err(ReproduceError::Paper(PaperError::Plan {
                         origin: format!("--protocol {name}"),
                         message: format!(
                             "preset {} plans no {name} experiments (its [lunarlab] table is missing)",
                             self.preset
                         ),
-                    });
+                    }));
                 }
                 vec![protocol]
             }
@@ -192,7 +197,6 @@ impl<'a> Request<'a> {
     /// The setup that runs what `planned` (this request's [`Request::plan`])
     /// says, told to `hooks`.
     pub fn setup(&self, planned: Planned, hooks: Hooks<'a>) -> Setup<'a> {
-        let (version, commit) = &hooks.origin.version;
         Setup {
             preset: self.preset,
             plan: planned.plan,
@@ -202,8 +206,7 @@ impl<'a> Request<'a> {
             out: self.out,
             jobs: planned.jobs,
             force: self.force,
-            built_by: format!("lunarlab {version}, commit {commit}"),
-
+            built_by: lunarlab_paper::built_by(&hooks.origin.version),
             machine: machine(),
             train: self.train,
             hooks,
@@ -215,7 +218,7 @@ impl<'a> Request<'a> {
 pub enum Reproduced {
     /// The report is written.
     Done {
-        /// The report's files, as [`crate::write`] lists them.
+        /// The report's files, as [`lunarlab_paper::write()`] lists them.
         written: Vec<PathBuf>,
         /// Every stage's time, ending with the total (as in `timings.json`).
         times: Vec<StageTime>,
@@ -230,8 +233,9 @@ pub const TIMINGS_JSON: &str = "timings.json";
 
 /// Runs the whole reproduction `setup` describes: trains and evaluates
 /// ([`train`]), draws the figures ([`crate::draw_figures`]), writes the
-/// report ([`crate::write`]) and the stages' times to [`TIMINGS_JSON`].
-pub fn reproduce(setup: &Setup) -> Result<Reproduced, PaperError> {
+/// report and its data file ([`lunarlab_paper::write()`]) and the stages'
+/// times to [`TIMINGS_JSON`].
+pub fn reproduce(setup: &Setup) -> Result<Reproduced, ReproduceError> {
     let started = Instant::now();
     let mut times = Vec::new();
     let trained = train(setup, &mut times);
@@ -249,7 +253,7 @@ pub fn reproduce(setup: &Setup) -> Result<Reproduced, PaperError> {
         crate::draw_figures(&reproduction, out, setup.jobs)
     })?;
     let written = timed(&mut times, ("report", 0), setup.hooks.on_stage, || {
-        crate::write(&reproduction, out)
+        lunarlab_paper::write(&reproduction, out)
     })?;
     times.push(StageTime {
         stage: "total".into(),
@@ -264,7 +268,7 @@ pub fn reproduce(setup: &Setup) -> Result<Reproduced, PaperError> {
     let written_times = serde_json::to_string_pretty(&times)
         .map_err(std::io::Error::from)
         .and_then(|json| lunarlab_io::write_atomic(&path, json.as_bytes()));
-    written_times.map_err(|source| PaperError::Write { path, source })?;
+    written_times.map_err(|source| ReproduceError::Write { path, source })?;
     Ok(Reproduced::Done { written, times })
 }
 
@@ -320,24 +324,24 @@ pub fn machine() -> String {
 /// The plan's experiments for the setup's protocols, each with its run
 /// folder under `<out>/runs/`, made or checked against its configuration
 /// before anything trains (what both backends start from).
-pub fn prepare(setup: &Setup) -> Result<Vec<(&'static Experiment, Run)>, PaperError> {
+pub fn prepare(setup: &Setup) -> Result<Vec<(&'static Experiment, Run)>, ReproduceError> {
     let root = setup.out.join("runs");
-    std::fs::create_dir_all(&root).map_err(|source| PaperError::Write {
+    std::fs::create_dir_all(&root).map_err(|source| ReproduceError::Write {
         path: root.clone(),
         source,
     })?;
     let plan = &setup.plan;
     if plan.lunarlab.is_some() {
-        let recorded = crate::sweep::SweepChoice::recorded()?;
-        crate::sweep::check_rows(plan, &recorded, crate::sweep::RECORDED_PATH)?;
+        let recorded = lunarlab_paper::sweep::SweepChoice::recorded()?;
+        lunarlab_paper::sweep::check_rows(plan, &recorded, lunarlab_paper::sweep::RECORDED_PATH)?;
     }
     EXPERIMENTS
         .iter()
         .filter(|e| setup.protocols.contains(&e.stage.part()))
         .filter(|e| !plan.seeds_of(e).is_empty())
         .map(|e| {
-            let in_experiment = |source| PaperError::Experiment { id: e.id, source };
-            let config = crate::plan::config_of(plan, e).map_err(in_experiment)?;
+            let in_experiment = |source| ReproduceError::Experiment { id: e.id, source };
+            let config = lunarlab_paper::config_of(plan, e).map_err(in_experiment)?;
             let origin = Origin {
                 preset: Some(e.preset.to_string()),
                 ..setup.hooks.origin.clone()
@@ -391,7 +395,7 @@ pub fn seeds_to_train(
 /// Trains and evaluates every experiment of the plan and gathers what the
 /// report is made of; the stages' times are appended to `times`. Every run
 /// folder is checked (or made) before any training starts.
-pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, PaperError> {
+pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, ReproduceError> {
     let prepared = prepare(setup)?;
     let (planned, runs): (Vec<&Experiment>, Vec<Run>) = prepared.into_iter().unzip();
     let plan = &setup.plan;
@@ -445,7 +449,7 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
         results[k] = Some(result);
     }
     let results = results.into_iter().map(|r| r.expect("every seed trained"));
-    let outcomes = outcomes(&planned, &runs, results)?;
+    let outcomes = outcomes(setup.out, &planned, &runs, results)?;
     let reproduction = evaluated(setup, outcomes, times)?;
     Ok(Trained::Done {
         reproduction: Box::new(reproduction),
@@ -453,20 +457,21 @@ pub fn train(setup: &Setup, times: &mut Vec<StageTime>) -> Result<Trained, Paper
     })
 }
 
-/// The reproduction of the trained `outcomes`, with the evaluations only
-/// the report needs, each timed as a stage appended to `times`.
+/// The reproduction of the trained `outcomes` (each with its run), with
+/// the evaluations only the report needs, each timed as a stage appended
+/// to `times`.
 fn evaluated(
     setup: &Setup,
-    outcomes: Vec<Outcome>,
+    outcomes: Vec<(Outcome, Run)>,
     times: &mut Vec<StageTime>,
-) -> Result<Reproduction, PaperError> {
+) -> Result<Reproduction, ReproduceError> {
     let (episodes, on_stage) = (setup.plan.eval_episodes, setup.hooks.on_stage);
     let gym = timed(times, ("gymnasium heuristic", 1), on_stage, || {
         gym_heuristic(episodes, false)
     })?;
-    let continuous = crate::plan::EXPERIMENTS
+    let continuous = EXPERIMENTS
         .iter()
-        .any(|e| e.stage == crate::Stage::Continuous && !setup.plan.seeds_of(e).is_empty());
+        .any(|e| e.stage == Stage::Continuous && !setup.plan.seeds_of(e).is_empty());
     let gym_continuous = match continuous {
         true => Some(timed(times, ("continuous heuristic", 1), on_stage, || {
             gym_heuristic(episodes, true)
@@ -478,7 +483,7 @@ fn evaluated(
         let epsilon = timed(times, ("epsilon table", runs), on_stage, || {
             epsilon_table(&outcomes, episodes, setup.jobs)
         })?;
-        let flown = setup.plan.seeds as usize * crate::groups::FLOWN.len();
+        let flown = setup.plan.seeds as usize * lunarlab_paper::FLOWN.len();
         let behaviour = timed(times, ("flights", flown), on_stage, || {
             behaviour(&outcomes, episodes, setup.jobs)
         })?;
@@ -495,7 +500,7 @@ fn evaluated(
         protocols: setup.protocols.clone(),
         machine: setup.machine.clone(),
         built_by: setup.built_by.clone(),
-        outcomes,
+        outcomes: outcomes.into_iter().map(|(outcome, _)| outcome).collect(),
         epsilon,
         gym,
         gym_continuous,
@@ -524,7 +529,7 @@ fn stage_times(jobs: &[Job], tracker: &Tracker) -> Vec<StageTime> {
 
 /// Refuses to build the report from runs with seeds left to train (without
 /// `--train`), naming every one of them.
-fn refuse_unfinished(planned: &[&Experiment], runs: &[Run]) -> Result<(), PaperError> {
+fn refuse_unfinished(planned: &[&Experiment], runs: &[Run]) -> Result<(), ReproduceError> {
     let unfinished: Vec<String> = planned
         .iter()
         .zip(runs)
@@ -538,20 +543,22 @@ fn refuse_unfinished(planned: &[&Experiment], runs: &[Run]) -> Result<(), PaperE
     if unfinished.is_empty() {
         return Ok(());
     }
-    Err(PaperError::Incomplete(format!(
+    Err(ReproduceError::incomplete(format!(
         "{} seeds are not trained: {}",
         unfinished.len(),
         unfinished.join(", ")
     )))
 }
 
-/// Every planned experiment's outcome, from its seeds' `results` in plan
-/// order and its run folder's logs, sorted as [`EXPERIMENTS`].
+/// Every planned experiment's outcome with its run, from its seeds'
+/// `results` in plan order and its run folder's logs, sorted as
+/// [`EXPERIMENTS`]; each names its run folder relative to the report `out`.
 fn outcomes(
+    out: &Path,
     planned: &[&Experiment],
     runs: &[Run],
     mut results: impl Iterator<Item = SeedResult>,
-) -> Result<Vec<Outcome>, PaperError> {
+) -> Result<Vec<(Outcome, Run)>, ReproduceError> {
     let mut outcomes = Vec::new();
     for (e, run) in planned.iter().zip(runs) {
         let results = results.by_ref().take(run.seeds().len()).collect();
@@ -565,14 +572,17 @@ fn outcomes(
             .iter()
             .map(|&s| run.validation(s))
             .collect::<Result<_, _>>()?;
-        outcomes.push(Outcome {
+        let folder = run.path().strip_prefix(out).unwrap_or(run.path());
+        let outcome = Outcome {
             experiment: **e,
             validation,
-            run: run.clone(),
+            config: run.config().clone(),
+            run: folder.to_path_buf(),
             results,
             logs,
-        });
+        };
+        outcomes.push((outcome, run.clone()));
     }
-    outcomes.sort_by_key(|o| EXPERIMENTS.iter().position(|e| e.id == o.experiment.id));
+    outcomes.sort_by_key(|(o, _)| EXPERIMENTS.iter().position(|e| e.id == o.experiment.id));
     Ok(outcomes)
 }

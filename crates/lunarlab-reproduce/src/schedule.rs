@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use lunarlab_train::{Budget, Progress, SeedProgress, Snapshot};
 
-use crate::Stage;
+use lunarlab_paper::Stage;
 
 /// One seed to train, as the schedule sees it.
 #[derive(Debug, Clone)]
