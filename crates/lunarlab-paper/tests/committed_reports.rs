@@ -1,0 +1,108 @@
+//! Every committed report under `results/` that has its data file
+//! (`data/reproduction.json.gz`) renders again, in a copy, into exactly the
+//! files committed: its pages, `results.json`, charts and CSVs, byte for
+//! byte (its strips, GIFs and `timings.json` are left as they are by
+//! rendering again, so they compare equal too).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fs;
+use std::path::{Path, PathBuf};
+
+/// The report folders under `results/` that must have a data file, and
+/// are checked. None is listed yet: the committed reports were made before
+/// reproductions wrote their data, and are listed here once they are made
+/// again. A folder with a data file is checked whether listed or not.
+const REPORTS: &[&str] = &[];
+
+/// The repository's `results/`.
+fn results() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../results")
+}
+
+/// Every file under `dir`, by its path relative to `dir`, with its bytes.
+fn files_under(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
+    let mut files = BTreeMap::new();
+    let mut folders = vec![dir.to_path_buf()];
+    while let Some(folder) = folders.pop() {
+        for entry in fs::read_dir(&folder).unwrap().flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                folders.push(path);
+            } else {
+                let relative = path.strip_prefix(dir).unwrap().to_path_buf();
+                files.insert(relative, fs::read(&path).unwrap());
+            }
+        }
+    }
+    files
+}
+
+/// The folders to check: [`REPORTS`], and every folder of `results/` with
+/// a data file.
+fn reports_to_check() -> Vec<String> {
+    let mut names: Vec<String> = REPORTS.iter().map(|n| n.to_string()).collect();
+    for entry in fs::read_dir(results()).unwrap().flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if entry.path().join(lunarlab_paper::DATA_FILE).exists() && !names.contains(&name) {
+            names.push(name);
+        }
+    }
+    names.sort();
+    names
+}
+
+/// Renders the committed report `name` again in a copy and returns the
+/// files that differ from the committed ones, or are new or missing.
+fn rendered_again_differs(name: &str) -> Vec<String> {
+    let committed = results().join(name);
+    let files = files_under(&committed);
+    let copy = tempfile::tempdir().unwrap();
+    for (path, bytes) in &files {
+        let to = copy.path().join(path);
+        fs::create_dir_all(to.parent().unwrap()).unwrap();
+        fs::write(to, bytes).unwrap();
+    }
+    // As the program that made the data, so the report's commit line stays.
+    let built_by = lunarlab_paper::read(copy.path())
+        .unwrap_or_else(|e| panic!("results/{name}: {e}"))
+        .built_by;
+    lunarlab_paper::render_again(copy.path(), &built_by)
+        .unwrap_or_else(|e| panic!("results/{name}: {e}"));
+    let again = files_under(copy.path());
+    let paths: BTreeSet<&PathBuf> = files.keys().chain(again.keys()).collect();
+    paths
+        .into_iter()
+        .filter(|path| files.get(*path) != again.get(*path))
+        .map(|path| format!("results/{name}/{}", path.display()))
+        .collect()
+}
+
+#[test]
+fn every_committed_report_with_its_data_renders_again_the_same() {
+    for name in REPORTS {
+        let data = results().join(name).join(lunarlab_paper::DATA_FILE);
+        assert!(
+            data.exists(),
+            "results/{name} is listed but has no {}: make it again with lunarlab reproduce --out results/{name} (with its preset)",
+            lunarlab_paper::DATA_FILE
+        );
+    }
+    let checked = reports_to_check();
+    eprintln!(
+        "committed reports rendered again: {}",
+        if checked.is_empty() {
+            "none (no folder of results/ has its data file yet)".to_string()
+        } else {
+            checked.join(", ")
+        }
+    );
+    let differ: Vec<String> = checked
+        .iter()
+        .flat_map(|name| rendered_again_differs(name))
+        .collect();
+    assert!(
+        differ.is_empty(),
+        "rendered again, these files differ from the committed ones: {}",
+        differ.join(", ")
+    );
+}
