@@ -53,7 +53,8 @@ enum Command {
     /// Draw a trained agent's Q-values over x and y, one heat map per action.
     #[command(after_help = plot::QSURFACE_EXAMPLES)]
     Qsurface(plot::QSurfaceArgs),
-    /// Reproduce every table and figure of the paper into an HTML report.
+    /// Reproduce every table and figure of the paper into an HTML report,
+    /// or render one again from its data (--report-only).
     #[command(after_help = reproduce::EXAMPLES)]
     Reproduce(reproduce::ReproduceArgs),
     /// Show where a Slurm sweep (`--backend slurm`) stands: each task done,

@@ -50,5 +50,5 @@ pub use plan::{
     config_of, experiment_by_id, named_plan, Experiment, LunarlabPlan, Plan, Stage, EXPERIMENTS,
 };
 pub use report::build;
-pub use stored::{read, DATA_FILE};
+pub use stored::{read_data, DATA_FILE};
 pub use write::{built_by, render_again, write};

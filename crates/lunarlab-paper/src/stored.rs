@@ -24,7 +24,7 @@ pub(crate) fn write_data(r: &Reproduction, out: &Path) -> Result<PathBuf, PaperE
 
 /// The reproduction `out`'s [`DATA_FILE`] holds; a missing file is an
 /// error that says how to make it.
-pub fn read(out: &Path) -> Result<Reproduction, PaperError> {
+pub fn read_data(out: &Path) -> Result<Reproduction, PaperError> {
     let path = out.join(DATA_FILE);
     let file = match std::fs::File::open(&path) {
         Ok(file) => file,
@@ -48,13 +48,13 @@ pub fn read(out: &Path) -> Result<Reproduction, PaperError> {
 
 #[cfg(test)]
 mod tests {
-    use super::{read, DATA_FILE};
+    use super::{read_data, DATA_FILE};
     use crate::PaperError;
 
     #[test]
     fn a_missing_data_file_names_itself_and_how_to_make_it() {
-        let dir = std::env::temp_dir().join("lunarlab-paper-no-data-test");
-        let err = read(&dir).unwrap_err();
+        let dir = tempfile::tempdir().unwrap();
+        let err = read_data(dir.path()).unwrap_err();
         assert!(matches!(err, PaperError::NoData { .. }), "{err}");
         let text = err.to_string();
         assert!(text.contains(DATA_FILE), "{text}");
@@ -63,20 +63,13 @@ mod tests {
 
     #[test]
     fn a_data_file_that_is_not_a_reproduction_names_the_file() {
-        let dir = tempfile_dir("lunarlab-paper-bad-data-test");
+        let dir = tempfile::tempdir().unwrap();
+        let dir = dir.path();
         let path = dir.join(DATA_FILE);
         std::fs::create_dir_all(path.parent().unwrap()).unwrap();
         std::fs::write(&path, crate::files::gzip(b"{\"preset\": 1}")).unwrap();
-        let err = read(&dir).unwrap_err();
+        let err = read_data(dir).unwrap_err();
         assert!(matches!(err, PaperError::Parse { .. }), "{err}");
         assert!(err.to_string().contains(DATA_FILE), "{err}");
-    }
-
-    /// A fresh folder under the system's temporary one.
-    fn tempfile_dir(name: &str) -> std::path::PathBuf {
-        let dir = std::env::temp_dir().join(format!("{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
     }
 }

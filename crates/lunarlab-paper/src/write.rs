@@ -75,7 +75,7 @@ pub fn built_by((version, commit): &(String, String)) -> String {
 /// left as they are. The report names `built_by` as its program, with the
 /// data's own when that differs. Returns the files written.
 pub fn render_again(out: &Path, built_by: &str) -> Result<Vec<PathBuf>, PaperError> {
-    let mut r = crate::stored::read(out)?;
+    let mut r = crate::stored::read_data(out)?;
     r.check()?;
     if r.built_by != built_by {
         r.built_by = format!("{built_by}, from the data of {}", r.built_by);

@@ -63,7 +63,7 @@ fn rendered_again_differs(name: &str) -> Vec<String> {
         fs::write(to, bytes).unwrap();
     }
     // As the program that made the data, so the report's commit line stays.
-    let built_by = lunarlab_paper::read(copy.path())
+    let built_by = lunarlab_paper::read_data(copy.path())
         .unwrap_or_else(|e| panic!("results/{name}: {e}"))
         .built_by;
     lunarlab_paper::render_again(copy.path(), &built_by)

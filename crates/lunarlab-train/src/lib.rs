@@ -1,6 +1,6 @@
 //! One training seam for every lunarlab agent, between the agent crates
 //! (`lunarlab-tabular`, `lunarlab-dqn`) and their users (the command line,
-//! `lunarlab-paper`'s reproduction, scripts):
+//! `lunarlab-reproduce`'s reproduction, scripts):
 //!
 //! * [`RunConfig`]: a run's configuration, parsed once into typed values
 //!   ([`AgentConfig`] and [`StopRule`]) by [`resolve`] from a preset, a file
