@@ -112,3 +112,49 @@ pub(crate) mod surface {
         }))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use lunarlab_train::RunConfig;
+    use serde::{Deserialize, Serialize};
+
+    use crate::plan::{config_of, experiment_by_id, named_plan, Experiment};
+
+    /// An experiment and its configuration, stored as an outcome stores them.
+    #[derive(Debug, Serialize, Deserialize)]
+    struct Stored {
+        #[serde(with = "super::experiment")]
+        experiment: Experiment,
+        #[serde(with = "super::config")]
+        config: RunConfig,
+    }
+
+    #[test]
+    fn an_experiment_and_its_configuration_come_back_as_they_were() {
+        let (plan, _) = named_plan("tiny", None).unwrap();
+        let experiment = *experiment_by_id("dqn-heuristic");
+        let config = config_of(&plan, &experiment).unwrap();
+        let json = serde_json::to_string(&Stored { experiment, config }).unwrap();
+        assert!(
+            json.starts_with("{\"experiment\":\"dqn-heuristic\""),
+            "{json}"
+        );
+        let back: Stored = serde_json::from_str(&json).unwrap();
+        assert_eq!(back.experiment, experiment);
+        assert_eq!(back.config, config_of(&plan, &experiment).unwrap());
+    }
+
+    #[test]
+    fn an_unknown_experiment_is_an_error_naming_it() {
+        let (plan, _) = named_plan("tiny", None).unwrap();
+        let config = config_of(&plan, experiment_by_id("dqn")).unwrap();
+        let json = serde_json::to_string(&Stored {
+            experiment: *experiment_by_id("dqn"),
+            config,
+        })
+        .unwrap()
+        .replace("\"dqn\"", "\"no-such-row\"");
+        let err = serde_json::from_str::<Stored>(&json).unwrap_err();
+        assert!(err.to_string().contains("\"no-such-row\""), "{err}");
+    }
+}
