@@ -106,6 +106,7 @@ def create_run(
     out: str | None,
     force: bool,
     command: list[str],
+    tensorboard: str | None = None,
 ) -> str:
     """Creates a run folder as ``lunarlab train`` does before training."""
 def train_run(

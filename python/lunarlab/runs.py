@@ -257,6 +257,7 @@ def train(
     eval_episodes: int = 100,
     wait: bool = False,
     progress: bool = True,
+    tensorboard: PathLike | None = None,
 ) -> Run:
     """Trains ``preset`` (``lunarlab presets`` lists them) on ``seeds`` into
     the run folder ``out``, as ``lunarlab train`` does, and returns the run.
@@ -269,6 +270,8 @@ def train(
     ``{"env.enable_wind": True}``). ``out``: default ``runs/<preset>``; an
     existing folder raises ``FileExistsError`` unless ``force`` replaces it.
     ``jobs``: seeds trained at once (default: one per core).
+    ``tensorboard``: a folder for TensorBoard scalars too (``[log]
+    tensorboard``), one run per seed in ``tensorboard/seed-N``.
 
     A bad preset, key, value or seed raises :class:`lunarlab.InvalidConfig`
     naming it, with nothing written. Progress shows as tqdm bars when tqdm is
@@ -278,6 +281,7 @@ def train(
         "preset": preset, "seeds": seeds, "out": out, "protocol": protocol, "config": config,
         "algo": algo, "heuristic": heuristic, "config_file": config_file, "jobs": jobs,
         "force": force, "checkpoint_every": checkpoint_every, "eval_episodes": eval_episodes,
+        "tensorboard": tensorboard,
     }
     defaults = {"seeds": 0, "protocol": "paper", "force": False, "checkpoint_every": 50, "eval_episodes": 100}
     shown = ", ".join(
@@ -301,6 +305,7 @@ def train(
         out=None if out is None else os.fspath(out),
         force=force,
         command=[f"lunarlab.train({shown})"],
+        tensorboard=None if tensorboard is None else os.fspath(tensorboard),
     )
     return Run(path).resume(
         jobs=jobs, checkpoint_every=checkpoint_every, eval_episodes=eval_episodes,

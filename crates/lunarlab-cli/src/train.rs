@@ -22,6 +22,7 @@ pub const EXAMPLES: &str = "Examples:
   lunarlab train --algo q-learning --set episodes=500 --out runs/q
   lunarlab train --algo dqn --heuristic potential --set batch_size=128 --out runs/dqn-pot
   lunarlab train --preset dqn --set env.enable_wind=true --set env.wind_power=15
+  lunarlab train --preset dqn --seeds 0..3 --out runs/dqn --tensorboard tb/dqn
   lunarlab train --resume runs/dqn-h
   lunarlab train --resume runs/dqn-h --wait
 
@@ -55,6 +56,10 @@ pub struct TrainArgs {
     /// env.gravity=-5, stop.rule=budget); repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
+    /// Also write TensorBoard scalars (`[log] tensorboard`): one run per
+    /// seed in DIR/seed-N; kept outside the run folder.
+    #[arg(long, value_name = "DIR")]
+    tensorboard: Option<PathBuf>,
     /// Training seeds: 0..5 (0 to 4), 1,3,7, or one number.
     #[arg(long, default_value = "0")]
     seeds: String,
@@ -65,7 +70,7 @@ pub struct TrainArgs {
     #[arg(long)]
     force: bool,
     /// Continue an interrupted run (all other flags come from its folder).
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["algo", "heuristic", "preset", "config", "sets", "out", "force", "protocol"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["algo", "heuristic", "preset", "config", "sets", "out", "force", "protocol", "tensorboard"])]
     resume: Option<PathBuf>,
     /// Seeds trained at once [default: min(seeds, cores)].
     #[arg(long)]
@@ -115,6 +120,7 @@ fn create(args: &TrainArgs) -> Result<Run> {
         algo: args.algo.as_deref(),
         heuristic: args.heuristic.as_deref(),
         protocol: Protocol::from_name(&args.protocol)?,
+        tensorboard: args.tensorboard.as_deref(),
         sets: &args.sets,
     })?;
     let seeds = parse_seeds(&args.seeds)?;

@@ -40,10 +40,11 @@ pub(crate) enum Seeds {
 
 /// Creates a run folder as `lunarlab train` does before training: the
 /// configuration resolved from `preset`, `config_file` and `sets` (`key=value`
-/// strings, as `--set` takes them), checked, with nothing written if any of
-/// it is invalid. Returns the folder's path.
+/// strings, as `--set` takes them) and `tensorboard` (`--tensorboard`),
+/// checked, with nothing written if any of it is invalid. Returns the
+/// folder's path.
 #[pyfunction]
-#[pyo3(signature = (*, preset, algo, heuristic, protocol, config_file, sets, seeds, out, force, command))]
+#[pyo3(signature = (*, preset, algo, heuristic, protocol, config_file, sets, seeds, out, force, command, tensorboard=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn create_run(
     py: Python<'_>,
@@ -57,6 +58,7 @@ pub(crate) fn create_run(
     out: Option<PathBuf>,
     force: bool,
     command: Vec<String>,
+    tensorboard: Option<PathBuf>,
 ) -> PyResult<PathBuf> {
     let created = (|| {
         let config = resolve(&Overrides {
@@ -65,6 +67,7 @@ pub(crate) fn create_run(
             algo: algo.as_deref(),
             heuristic: heuristic.as_deref(),
             protocol: Protocol::from_name(protocol)?,
+            tensorboard: tensorboard.as_deref(),
             sets: &sets,
         })?;
         let seeds = match seeds {

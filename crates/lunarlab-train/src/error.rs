@@ -90,6 +90,16 @@ pub enum TrainError {
         /// The run's seeds.
         seeds: Vec<u64>,
     },
+    /// A seed's TensorBoard marks have none for the state it resumes from.
+    #[error("{marks} records no length of the TensorBoard event file for episode {episodes} with {checks} validation checks, where the checkpoint resumes; remove it to write the steps from here on to a new event file")]
+    NoTensorboardMark {
+        /// The seed's `tensorboard.json`.
+        marks: PathBuf,
+        /// Episodes the checkpoint had trained.
+        episodes: u64,
+        /// Validation checks it had made.
+        checks: usize,
+    },
     /// A run folder of an older format.
     #[error("{path} was made by an older lunarlab (run folder format {format}; this build reads format {}); train it again with\n  {retrain}", lunarlab_runs::RUN_FORMAT)]
     OldRun {

@@ -36,14 +36,15 @@ mod run;
 mod trainer;
 
 pub use config::{
-    family_of, leading_comment, preset, resolve, AgentConfig, Family, Overrides, Protocol, Race,
-    RunConfig, Select, StopKind, StopRule, Validation, ALGORITHMS, PRESETS,
+    family_of, leading_comment, preset, resolve, AgentConfig, Family, Log, Overrides, Protocol,
+    Race, RunConfig, Select, StopKind, StopRule, Validation, ALGORITHMS, PRESETS,
 };
 pub use error::TrainError;
 pub use run::{
     best_check, check_seeds, default_out, in_parallel, jobs_for, parse_seeds, threads_per_seed,
     Budget, Busy, Ended, Existing, Origin, Progress, Quiet, Run, RunEvaluation, RunSummary,
     SeedMetrics, SeedProgress, Snapshot, Task, TrainOptions, EVALUATION, PAUSE_VAR,
+    TENSORBOARD_MARKS,
 };
 pub use run::{expected_cost, train_all};
 pub use trainer::{action_values_at, checkpoint_path, Trainer, CHECKPOINT_FILE};

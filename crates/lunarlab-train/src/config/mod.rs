@@ -8,6 +8,7 @@
 //! Both families speak one vocabulary: `algorithm`, `episodes`,
 //! `[heuristic]`, `[env]` and `[stop]` mean the same thing in each.
 
+mod log;
 mod protocol;
 mod resolve;
 mod stop;
@@ -21,6 +22,7 @@ use lunarlab_tabular::TabularConfig;
 use serde::{Deserialize, Serialize};
 use toml::{Table, Value};
 
+pub use log::Log;
 pub use protocol::Protocol;
 pub use resolve::{leading_comment, preset, resolve, Overrides, PRESETS};
 pub use stop::{StopKind, StopRule};
@@ -178,7 +180,8 @@ impl AgentConfig {
     }
 }
 
-/// Everything a run is configured with: the agent and its stop rule.
+/// Everything a run is configured with: the agent, its stop rule, its
+/// validation checks and its logs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunConfig {
     /// The agent's hyperparameters and environment.
@@ -187,6 +190,8 @@ pub struct RunConfig {
     pub stop: StopRule,
     /// Greedy checks during training, and which weights count.
     pub validation: Validation,
+    /// Logs beside the run folder's own (TensorBoard scalars).
+    pub log: Log,
 }
 
 impl RunConfig {
@@ -263,6 +268,10 @@ impl RunConfig {
         };
         validation.validate().map_err(in_origin)?;
         stop.validate(&validation).map_err(in_origin)?;
+        let log = match table.remove("log") {
+            Some(value) => Log::from_value(value).map_err(in_origin)?,
+            None => Log::default(),
+        };
         let text = toml::to_string(&table).expect("a TOML table serialises");
         let agent = match family {
             Family::Tabular => TabularConfig::from_toml_str(&text, "the tabular configuration")
@@ -279,6 +288,7 @@ impl RunConfig {
             agent,
             stop,
             validation,
+            log,
         })
     }
 
@@ -290,6 +300,9 @@ impl RunConfig {
         table.insert("stop".into(), stop);
         let validation = Value::try_from(self.validation).expect("validation serialises");
         table.insert("validation".into(), validation);
+        if let Some(log) = self.log.to_value() {
+            table.insert("log".into(), log);
+        }
         toml::to_string(&table).expect("a TOML table serialises")
     }
 }

@@ -105,6 +105,8 @@ pub struct Overrides<'a> {
     pub algo: Option<&'a str>,
     /// `--heuristic off|vanishing|potential`.
     pub heuristic: Option<&'a str>,
+    /// `--tensorboard DIR`: `log.tensorboard`, applied before `--set`.
+    pub tensorboard: Option<&'a Path>,
     /// `--set key=value`, in order.
     pub sets: &'a [String],
 }
@@ -180,6 +182,10 @@ pub fn resolve(o: &Overrides) -> Result<RunConfig, TrainError> {
     }
     sources.extend(o.algo.map(|a| format!("--algo {a}")));
     sources.extend(o.heuristic.map(|h| format!("--heuristic {h}")));
+    sources.extend(
+        o.tensorboard
+            .map(|d| format!("--tensorboard {}", d.display())),
+    );
     sources.extend(o.sets.iter().map(|s| format!("--set {s}")));
     let origin = if sources.is_empty() {
         "the configuration (no preset, file or flag given)".to_string()
@@ -239,6 +245,10 @@ pub fn resolve(o: &Overrides) -> Result<RunConfig, TrainError> {
     }
     if let Some(mode) = o.heuristic {
         set_path(&mut table, "heuristic.mode", Value::String(mode.into()))?;
+    }
+    if let Some(dir) = o.tensorboard {
+        let dir = Value::String(dir.to_string_lossy().into_owned());
+        set_path(&mut table, "log.tensorboard", dir)?;
     }
     for assignment in o.sets {
         let (key, value) = parse_set(assignment)?;

@@ -6,12 +6,14 @@
 //! parallel, which `lunarlab train` and `lunarlab reproduce` both use.
 
 mod evaluation;
+mod events;
 mod pause;
 mod progress;
 mod schedule;
 mod seed;
 
 pub use evaluation::{RunEvaluation, RunSummary, SeedMetrics, EVALUATION};
+pub use events::TENSORBOARD_MARKS;
 pub use pause::PAUSE_VAR;
 pub use progress::{
     in_parallel, jobs_for, threads_per_seed, Budget, Ended, Progress, Quiet, SeedProgress,

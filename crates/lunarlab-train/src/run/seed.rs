@@ -13,6 +13,7 @@ use crate::trainer::{checkpoint_path, CHECKPOINT_FILE};
 use crate::{Select, StopKind, TrainError, Trainer};
 
 use super::evaluation::evaluate_agent;
+use super::events::Scalars;
 use super::pause::Pause;
 use super::{
     Budget, Busy, Ended, Run, RunSummary, SeedProgress, Snapshot, Task, TrainOptions,
@@ -35,6 +36,8 @@ struct SeedState {
     dir: PathBuf,
     log: Vec<EpisodeLog>,
     checks: Vec<ValidationRow>,
+    /// The TensorBoard event file, if the run writes one.
+    scalars: Option<Scalars>,
 }
 
 /// A finished seed's last progress line: its episodes, evaluation, and
@@ -161,6 +164,7 @@ impl Run {
                 dir,
                 log: Vec::new(),
                 checks: Vec::new(),
+                scalars: self.scalars(seed, (0, 0, 0))?,
             });
         }
         let trainer = self.config.agent.resume(&checkpoint)?;
@@ -178,13 +182,26 @@ impl Run {
         log.truncate(done as usize);
         let mut checks = self.validation(seed)?;
         checks.retain(|c| c.episode <= done);
+        let scalars = self.scalars(seed, (done, checks.len(), trainer.env_steps()))?;
         Ok(SeedState {
             seed,
             trainer,
             dir,
             log,
             checks,
+            scalars,
         })
+    }
+
+    /// Seed `seed`'s TensorBoard event file if the run writes one, opened
+    /// for the state of (episodes, checks, env steps) it resumes from.
+    fn scalars(&self, seed: u64, at: (u64, usize, u64)) -> Result<Option<Scalars>, TrainError> {
+        self.config
+            .log
+            .tensorboard
+            .as_deref()
+            .map(|dir| Scalars::open(&self.dir, dir, seed, at))
+            .transpose()
     }
 
     /// What a seed's progress bar runs to: env steps under that stop rule,
@@ -250,6 +267,9 @@ impl Run {
                     source: Box::new(source),
                 })?;
             let epsilon = row.epsilon;
+            if let Some(scalars) = &mut state.scalars {
+                scalars.episode(&row)?;
+            }
             mean_100.push(row.score);
             stop_mean.push(row.score);
             state.log.push(row);
@@ -286,7 +306,11 @@ impl Run {
 
     /// Stops an interrupted seed: writes its checkpoint and ends its
     /// display; `false`, as [`Run::train_to_stop`] returns then.
-    fn interrupt(&self, state: &SeedState, bar: &mut dyn SeedProgress) -> Result<bool, TrainError> {
+    fn interrupt(
+        &self,
+        state: &mut SeedState,
+        bar: &mut dyn SeedProgress,
+    ) -> Result<bool, TrainError> {
         self.save(state)?;
         bar.finish(&format!(
             "interrupted at episode {}, checkpoint written",
@@ -426,6 +450,9 @@ impl Run {
             played: (count < validation.episodes).then_some(count as u32),
             steps: Some(played.episodes.iter().map(|e| u64::from(e.length)).sum()),
         };
+        if let Some(scalars) = &mut state.scalars {
+            scalars.check(&row)?;
+        }
         if row.is_full() && best_check(checks).is_none_or(|best| row.score > best.score) {
             trainer.save_policy(&seed_dir.join(trainer.best_file()))?;
         }
@@ -433,11 +460,16 @@ impl Run {
         Ok(())
     }
 
-    /// Writes the logs, then the checkpoint. In that order a crash between
-    /// them leaves logs that are ahead of the checkpoint, which resuming
-    /// cuts back, never behind it.
-    fn save(&self, state: &SeedState) -> Result<(), TrainError> {
+    /// Writes the TensorBoard mark (if the run logs scalars), the logs,
+    /// then the checkpoint. In that order a crash between them leaves logs
+    /// that are ahead of the checkpoint, which resuming cuts back, never
+    /// behind it, and a mark for whichever state it resumes from.
+    fn save(&self, state: &mut SeedState) -> Result<(), TrainError> {
         let seed = state.seed;
+        if let Some(scalars) = &mut state.scalars {
+            let episodes = state.trainer.episodes_done();
+            scalars.mark(&self.dir, seed, (episodes, state.checks.len()))?;
+        }
         self.dir.write_log(seed, &state.log)?;
         if self.config.validation.is_on() {
             self.dir.write_rows(seed, VALIDATION_ROWS, &state.checks)?;
