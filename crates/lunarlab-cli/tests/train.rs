@@ -553,3 +553,111 @@ fn every_kernel_path_trains_the_same_bits() {
         "{stderr}"
     );
 }
+
+/// Every scalar of the one event file in `dir` as (tag, step, value), in
+/// file order, without the wall-clock ones (`time/`), which differ from
+/// run to run.
+fn scalars_in(dir: &Path) -> Vec<(String, i64, f32)> {
+    let files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(files.len(), 1, "one event file in {}", dir.display());
+    let name = files[0].file_name().unwrap().to_string_lossy().into_owned();
+    assert!(name.starts_with("events.out.tfevents."), "{name}");
+    let events = lunarlab_tensorboard::read_events(&std::fs::read(&files[0]).unwrap()).unwrap();
+    assert_eq!(
+        events[0].file_version.as_deref(),
+        Some(lunarlab_tensorboard::FILE_VERSION)
+    );
+    let mut scalars = lunarlab_tensorboard::scalars(&events);
+    scalars.retain(|(tag, _, _)| !tag.starts_with("time/"));
+    scalars
+}
+
+/// The arguments as `ok` and `paused` take them.
+fn strs(args: &[String]) -> Vec<&str> {
+    args.iter().map(String::as_str).collect()
+}
+
+/// Trains the same DQN run whole and stopped by `signal` after episode 7
+/// (SIGKILL: no handler runs; then stray bytes, a torn record, are left at
+/// the event file's end as a crash mid-write would), resumes the stopped one, and
+/// checks that both event files hold the same scalars, each step once.
+fn resumed_scalars_match(signal: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let base = [
+        "train",
+        "--algo",
+        "dqn",
+        "--set",
+        "episodes=14",
+        "--set",
+        "validation.every=4",
+        "--set",
+        "validation.episodes=2",
+        "--checkpoint-every",
+        "5",
+        "--eval-episodes",
+        "2",
+    ];
+    let run = |name: &str| {
+        let (out, tb) = (
+            path(dir.path(), name),
+            path(dir.path(), &format!("tb-{name}")),
+        );
+        [&base[..], &["--out", &out, "--tensorboard", &tb]]
+            .concat()
+            .iter()
+            .map(|s| s.to_string())
+            .collect::<Vec<String>>()
+    };
+    let whole = run("whole");
+    ok(&strs(&whole));
+    let cut = run("cut");
+    let child = paused(&strs(&cut), 7);
+    child.signal(signal);
+    let (status, stderr) = child.finish();
+    let tb = dir.path().join("tb-cut/seed-0");
+    if signal == "KILL" {
+        assert_eq!(status.code(), None, "killed by a signal");
+        let file = std::fs::read_dir(&tb)
+            .unwrap()
+            .next()
+            .unwrap()
+            .unwrap()
+            .path();
+        let mut bytes = std::fs::read(&file).unwrap();
+        let tail = bytes[bytes.len() - 30..].to_vec();
+        bytes.extend_from_slice(&tail);
+        std::fs::write(&file, bytes).unwrap();
+    } else {
+        assert_eq!(status.code(), Some(130), "{stderr}");
+    }
+    ok(&["train", "--resume", &path(dir.path(), "cut")]);
+    let (whole, cut) = (
+        scalars_in(&dir.path().join("tb-whole/seed-0")),
+        scalars_in(&tb),
+    );
+    assert_eq!(cut, whole);
+    let mut once: Vec<(&str, i64)> = cut.iter().map(|(t, s, _)| (t.as_str(), *s)).collect();
+    let count = once.len();
+    once.sort_unstable();
+    once.dedup();
+    assert_eq!(once.len(), count, "a (tag, step) written twice");
+    for tag in ["episode/return", "episode/length", "episode/epsilon"] {
+        assert_eq!(cut.iter().filter(|(t, _, _)| t == tag).count(), 14, "{tag}");
+    }
+    let checks = cut.iter().filter(|(t, _, _)| t == "validation/score");
+    assert_eq!(checks.count(), 4, "checks after episodes 4, 8, 12 and 14");
+}
+
+#[test]
+fn tensorboard_scalars_resume_after_ctrl_c_with_every_step_once() {
+    resumed_scalars_match("INT");
+}
+
+#[test]
+fn tensorboard_scalars_resume_after_sigkill_with_every_step_once() {
+    resumed_scalars_match("KILL");
+}

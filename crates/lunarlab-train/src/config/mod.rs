@@ -696,6 +696,39 @@ mod tests {
         assert!(!off.validation.is_on());
     }
 
+    #[test]
+    fn the_log_table_is_written_only_when_set_and_bad_values_are_named() {
+        let dqn = |sets: &[&str], tensorboard: Option<&str>| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            resolve(&Overrides {
+                algo: Some("dqn"),
+                sets: &sets,
+                tensorboard: tensorboard.map(std::path::Path::new),
+                ..Overrides::default()
+            })
+        };
+        let off = dqn(&[], None).unwrap();
+        assert_eq!(off.log, Log::default());
+        assert!(!off.to_toml().contains("[log]"), "{}", off.to_toml());
+        let on = dqn(&[], Some("tb/dqn")).unwrap();
+        let dir = on.log.tensorboard.as_deref().map(std::path::Path::to_str);
+        assert_eq!(dir, Some(Some("tb/dqn")));
+        assert!(on.to_toml().contains("[log]\ntensorboard = \"tb/dqn\""));
+        assert_eq!(RunConfig::from_toml(&on.to_toml(), "again").unwrap(), on);
+        // --set goes over the flag, as over every other source.
+        let set = dqn(&["log.tensorboard=tb/other"], Some("tb/dqn")).unwrap();
+        assert_eq!(set.log.tensorboard, Some("tb/other".into()));
+        for (sets, key, value) in [
+            (&["log.tensorboard=3"][..], "log.tensorboard", "= 3"),
+            (&["log.tensorboard=\"\""][..], "log.tensorboard", "= \"\""),
+            (&["log.tensorbord=\"tb\""][..], "log.tensorbord", "= \"tb\""),
+            (&["log=true"][..], "log", "= true"),
+        ] {
+            let e = chain(&dqn(sets, None).unwrap_err());
+            assert!(e.contains(key) && e.contains(value), "{sets:?}: {e}");
+        }
+    }
+
     /// The error and its causes, joined as the command line prints them.
     fn chain(err: &dyn std::error::Error) -> String {
         let mut text = err.to_string();
