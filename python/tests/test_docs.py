@@ -259,8 +259,9 @@ SWITCHES = {
         "reset.every_updates=1",
         "validation.race=true",
         "validation.every_steps=1",
+        "log.tensorboard=tb",
     ],
-    "q-learning": ["validation.race=true", "validation.every_steps=1"],
+    "q-learning": ["validation.race=true", "validation.every_steps=1", "log.tensorboard=tb"],
 }
 
 

@@ -22,7 +22,8 @@ pub struct Log {
 
 impl Log {
     /// Parses the `[log]` table, refusing an unknown key or a value that is
-    /// not a non-empty path, naming the key and the value.
+    /// not a path, naming the key and the value. `tensorboard = ""` is off
+    /// (so `--set log.tensorboard=""` turns off a file's folder).
     pub(super) fn from_value(value: Value) -> Result<Log, TrainError> {
         let Value::Table(table) = value else {
             return Err(TrainError::Range(ConfigError::new(
@@ -34,6 +35,9 @@ impl Log {
         let mut log = Log::default();
         for (key, value) in table {
             match (key.as_str(), value) {
+                ("tensorboard", Value::String(dir)) if dir.is_empty() => {
+                    log.tensorboard = None;
+                }
                 ("tensorboard", Value::String(dir)) if !dir.trim().is_empty() => {
                     log.tensorboard = Some(PathBuf::from(dir));
                 }
@@ -41,7 +45,7 @@ impl Log {
                     return Err(TrainError::Range(ConfigError::new(
                         "log.tensorboard",
                         value,
-                        "a folder's path as a string, e.g. \"tb\"",
+                        "a folder's path as a string, e.g. \"tb\" (\"\": off)",
                     )))
                 }
                 (other, value) => {

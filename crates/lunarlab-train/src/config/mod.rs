@@ -718,9 +718,10 @@ mod tests {
         // --set goes over the flag, as over every other source.
         let set = dqn(&["log.tensorboard=tb/other"], Some("tb/dqn")).unwrap();
         assert_eq!(set.log.tensorboard, Some("tb/other".into()));
+        assert_eq!(dqn(&["log.tensorboard=\"\""], Some("tb/dqn")).unwrap(), off);
         for (sets, key, value) in [
             (&["log.tensorboard=3"][..], "log.tensorboard", "= 3"),
-            (&["log.tensorboard=\"\""][..], "log.tensorboard", "= \"\""),
+            (&["log.tensorboard=\" \""][..], "log.tensorboard", "= \" \""),
             (&["log.tensorbord=\"tb\""][..], "log.tensorbord", "= \"tb\""),
             (&["log=true"][..], "log", "= true"),
         ] {
