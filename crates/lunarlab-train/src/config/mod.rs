@@ -8,6 +8,7 @@
 //! Both families speak one vocabulary: `algorithm`, `episodes`,
 //! `[heuristic]`, `[env]` and `[stop]` mean the same thing in each.
 
+mod log;
 mod protocol;
 mod resolve;
 mod stop;
@@ -21,6 +22,7 @@ use lunarlab_tabular::TabularConfig;
 use serde::{Deserialize, Serialize};
 use toml::{Table, Value};
 
+pub use log::Log;
 pub use protocol::Protocol;
 pub use resolve::{leading_comment, preset, resolve, Overrides, PRESETS};
 pub use stop::{StopKind, StopRule};
@@ -178,7 +180,8 @@ impl AgentConfig {
     }
 }
 
-/// Everything a run is configured with: the agent and its stop rule.
+/// Everything a run is configured with: the agent, its stop rule, its
+/// validation checks and its logs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunConfig {
     /// The agent's hyperparameters and environment.
@@ -187,6 +190,8 @@ pub struct RunConfig {
     pub stop: StopRule,
     /// Greedy checks during training, and which weights count.
     pub validation: Validation,
+    /// Logs beside the run folder's own (TensorBoard scalars).
+    pub log: Log,
 }
 
 impl RunConfig {
@@ -263,6 +268,10 @@ impl RunConfig {
         };
         validation.validate().map_err(in_origin)?;
         stop.validate(&validation).map_err(in_origin)?;
+        let log = match table.remove("log") {
+            Some(value) => Log::from_value(value).map_err(in_origin)?,
+            None => Log::default(),
+        };
         let text = toml::to_string(&table).expect("a TOML table serialises");
         let agent = match family {
             Family::Tabular => TabularConfig::from_toml_str(&text, "the tabular configuration")
@@ -279,6 +288,7 @@ impl RunConfig {
             agent,
             stop,
             validation,
+            log,
         })
     }
 
@@ -290,6 +300,9 @@ impl RunConfig {
         table.insert("stop".into(), stop);
         let validation = Value::try_from(self.validation).expect("validation serialises");
         table.insert("validation".into(), validation);
+        if let Some(log) = self.log.to_value() {
+            table.insert("log".into(), log);
+        }
         toml::to_string(&table).expect("a TOML table serialises")
     }
 }
@@ -681,6 +694,40 @@ mod tests {
         })
         .unwrap();
         assert!(!off.validation.is_on());
+    }
+
+    #[test]
+    fn the_log_table_is_written_only_when_set_and_bad_values_are_named() {
+        let dqn = |sets: &[&str], tensorboard: Option<&str>| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            resolve(&Overrides {
+                algo: Some("dqn"),
+                sets: &sets,
+                tensorboard: tensorboard.map(std::path::Path::new),
+                ..Overrides::default()
+            })
+        };
+        let off = dqn(&[], None).unwrap();
+        assert_eq!(off.log, Log::default());
+        assert!(!off.to_toml().contains("[log]"), "{}", off.to_toml());
+        let on = dqn(&[], Some("tb/dqn")).unwrap();
+        let dir = on.log.tensorboard.as_deref().map(std::path::Path::to_str);
+        assert_eq!(dir, Some(Some("tb/dqn")));
+        assert!(on.to_toml().contains("[log]\ntensorboard = \"tb/dqn\""));
+        assert_eq!(RunConfig::from_toml(&on.to_toml(), "again").unwrap(), on);
+        // --set goes over the flag, as over every other source.
+        let set = dqn(&["log.tensorboard=tb/other"], Some("tb/dqn")).unwrap();
+        assert_eq!(set.log.tensorboard, Some("tb/other".into()));
+        assert_eq!(dqn(&["log.tensorboard=\"\""], Some("tb/dqn")).unwrap(), off);
+        for (sets, key, value) in [
+            (&["log.tensorboard=3"][..], "log.tensorboard", "= 3"),
+            (&["log.tensorboard=\" \""][..], "log.tensorboard", "= \" \""),
+            (&["log.tensorbord=\"tb\""][..], "log.tensorbord", "= \"tb\""),
+            (&["log=true"][..], "log", "= true"),
+        ] {
+            let e = chain(&dqn(sets, None).unwrap_err());
+            assert!(e.contains(key) && e.contains(value), "{sets:?}: {e}");
+        }
     }
 
     /// The error and its causes, joined as the command line prints them.
