@@ -30,7 +30,8 @@ import gymnasium
 from lunarlab._lunarlab import Policy, __version__, heuristic_action, load_policy
 from lunarlab.env import LunarLanderEnv
 from lunarlab.errors import InvalidAction, InvalidConfig
-from lunarlab.runs import Evaluation, Interval, Report, Run, evaluate, open_run, reproduce, train
+from lunarlab.runs import Evaluation, Interval, Report, Run, open_run, reproduce, train
+from lunarlab.scoring import compare, evaluate
 from lunarlab.vector import LunarLanderVectorEnv
 
 __all__ = [
@@ -44,6 +45,7 @@ __all__ = [
     "Report",
     "Run",
     "__version__",
+    "compare",
     "evaluate",
     "heuristic_action",
     "load_policy",

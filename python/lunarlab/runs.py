@@ -313,7 +313,7 @@ def train(
     )
 
 
-def evaluate(
+def evaluate_run(
     run: Run | PathLike, *, episodes: int = 100, seed_offset: int = 0, epsilon: float = 0.0
 ) -> Evaluation:
     """Evaluates every seed of ``run`` on ``episodes`` held-out episodes,

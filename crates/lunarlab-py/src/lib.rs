@@ -15,6 +15,7 @@ mod errors;
 mod frames;
 mod policy;
 mod reproduction;
+mod scoring;
 mod training;
 mod vector;
 
@@ -139,6 +140,7 @@ fn _lunarlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(training::run_info, m)?)?;
     m.add_function(wrap_pyfunction!(training::run_table, m)?)?;
     m.add_function(wrap_pyfunction!(reproduction::reproduce, m)?)?;
+    m.add_function(wrap_pyfunction!(scoring::evaluation_of_episodes, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
