@@ -50,7 +50,7 @@ weights, are kept as they are.";
 /// Flags of `lunarlab reproduce`.
 #[derive(Debug, Args)]
 pub struct ReproduceArgs {
-    /// Budget preset: quick, full, sweep or tiny (configs/reproduce/).
+    /// Budget preset: quick, full, tiny, or a study of its own: sweep, guide, efficient, continuous (configs/reproduce/).
     #[arg(long, default_value = "quick")]
     preset: String,
     /// Training seeds per experiment, 0..N [default: the preset's].
