@@ -29,17 +29,9 @@ import lunarlab  # noqa: F401  (registers lunarlab/LunarLander-v3)
 HELD_OUT_SEED_BASE = 2**40
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--env", default="lunarlab/LunarLander-v3")
-    parser.add_argument("--steps", type=int, default=100_000)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--eval-episodes", type=int, default=50)
-    args = parser.parse_args()
-    torch.set_num_threads(1)
-
-    env = gym.make(args.env)
-    model = DQN(
+def rl_zoo_dqn(env: gym.Env, seed: int) -> DQN:
+    """SB3's DQN with RL Zoo's hyperparameters for LunarLander."""
+    return DQN(
         "MlpPolicy",
         env,
         learning_rate=6.3e-4,
@@ -53,9 +45,21 @@ def main() -> None:
         exploration_fraction=0.12,
         exploration_final_eps=0.1,
         policy_kwargs={"net_arch": [256, 256]},
-        seed=args.seed,
+        seed=seed,
         verbose=0,
     )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--env", default="lunarlab/LunarLander-v3")
+    parser.add_argument("--steps", type=int, default=100_000)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--eval-episodes", type=int, default=50)
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+
+    model = rl_zoo_dqn(gym.make(args.env), args.seed)
     started = time.perf_counter()
     model.learn(total_timesteps=args.steps)
     seconds = time.perf_counter() - started

@@ -22,31 +22,9 @@ from pathlib import Path
 
 import gymnasium as gym
 import torch
-from stable_baselines3 import DQN
+from sb3_dqn import rl_zoo_dqn  # examples/sb3_dqn.py, beside this script
 
 import lunarlab
-
-
-def sb3_dqn(steps: int, seed: int) -> DQN:
-    """SB3's DQN with RL Zoo's LunarLander hyperparameters."""
-    model = DQN(
-        "MlpPolicy",
-        gym.make("lunarlab/LunarLander-v3"),
-        learning_rate=6.3e-4,
-        batch_size=128,
-        buffer_size=50_000,
-        learning_starts=0,
-        gamma=0.99,
-        target_update_interval=250,
-        train_freq=4,
-        gradient_steps=-1,
-        exploration_fraction=0.12,
-        exploration_final_eps=0.1,
-        policy_kwargs={"net_arch": [256, 256]},
-        seed=seed,
-        verbose=0,
-    )
-    return model.learn(total_timesteps=steps)
 
 
 def main() -> None:
@@ -58,7 +36,10 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(1)
 
-    models = [sb3_dqn(args.steps, seed) for seed in range(args.seeds)]
+    models = [
+        rl_zoo_dqn(gym.make("lunarlab/LunarLander-v3"), seed).learn(total_timesteps=args.steps)
+        for seed in range(args.seeds)
+    ]
     out = args.out or Path(tempfile.mkdtemp()) / "dqn"
     run = lunarlab.train("dqn", seeds=range(args.seeds), out=out, protocol="lunarlab",
                          config={"stop": {"env_steps": args.steps}}, eval_episodes=args.episodes)

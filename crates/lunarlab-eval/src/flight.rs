@@ -5,9 +5,7 @@
 //! Every measure is read off the observation gymnasium returns,
 //! `[x, y, vx, vy, angle, angular velocity, leg 1, leg 2]`, in its units.
 
-use std::convert::Infallible;
-
-use lunarlab_env::{play, EnvError, Episode, Observation, Pilot, PlayError, Policy, Step};
+use lunarlab_env::{EnvError, Observation, Policy, Step};
 use serde::{Deserialize, Serialize};
 
 use crate::EvalConfig;
@@ -113,20 +111,9 @@ pub fn fly(policy: &mut dyn Policy, config: &EvalConfig) -> Result<Vec<Flight>, 
     (0..config.episodes as u64)
         .map(|i| {
             let mut tracker = FlightTracker::default();
-            let episode = Episode {
-                config: config.env,
-                seed: config.seed_base + i,
-                pilot: Pilot::Policy(Box::new(&mut *policy)),
-            };
-            play::<Infallible>(
-                episode,
-                |_, _| Ok(()),
-                |_, _, step| {
-                    tracker.record(step);
-                    Ok(())
-                },
-            )
-            .map_err(PlayError::into_env_error)?;
+            crate::fly_episode(config.env, config.seed_base + i, policy, |step| {
+                tracker.record(step)
+            })?;
             Ok(tracker.flight.expect("an episode has at least one step"))
         })
         .collect()

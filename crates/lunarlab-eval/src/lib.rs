@@ -25,7 +25,7 @@ use lunarlab_env::seeds::EVAL_SEED_BASE;
 use lunarlab_episode::{EpisodeSummary, EpisodeTracker};
 use std::convert::Infallible;
 
-use lunarlab_env::{play, EnvError, Episode, LunarLanderConfig, Pilot, PlayError, Policy};
+use lunarlab_env::{play, EnvError, Episode, LunarLanderConfig, Pilot, PlayError, Policy, Step};
 use lunarlab_rng::Generator;
 use serde::{Deserialize, Serialize};
 
@@ -120,6 +120,18 @@ pub fn run_episode(
     policy: &mut dyn Policy,
 ) -> Result<EpisodeSummary, EnvError> {
     let mut tracker = EpisodeTracker::new();
+    fly_episode(env, seed, policy, |step| tracker.record(step))?;
+    Ok(tracker.finish())
+}
+
+/// Plays one episode of `env` from reset seed `seed` with `policy`, handing
+/// each step to `record`.
+fn fly_episode(
+    env: LunarLanderConfig,
+    seed: u64,
+    policy: &mut dyn Policy,
+    mut record: impl FnMut(&Step),
+) -> Result<(), EnvError> {
     let episode = Episode {
         config: env,
         seed,
@@ -129,12 +141,11 @@ pub fn run_episode(
         episode,
         |_, _| Ok(()),
         |_, _, step| {
-            tracker.record(step);
+            record(step);
             Ok(())
         },
     )
-    .map_err(PlayError::into_env_error)?;
-    Ok(tracker.finish())
+    .map_err(PlayError::into_env_error)
 }
 
 /// Plays `config.episodes` held-out episodes with `policy`.
