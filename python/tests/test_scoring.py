@@ -103,6 +103,8 @@ def test_bad_policies_are_clear_errors(tmp_path: Path) -> None:
         lunarlab.evaluate(lambda obs: np.zeros((len(obs), 3), dtype=np.int64), episodes=2, batched=True)
     with pytest.raises(lunarlab.InvalidConfig, match="integers"):
         lunarlab.evaluate(lambda obs: np.zeros(len(obs)), episodes=2, batched=True)
+    with pytest.raises(lunarlab.InvalidAction, match="invalid action 7"):
+        lunarlab.evaluate(lambda obs: np.full(len(obs), 7), episodes=2, batched=True)
     with pytest.raises(lunarlab.InvalidConfig, match="episodes"):
         lunarlab.evaluate(lunarlab.heuristic_action, episodes=0)
     with pytest.raises(lunarlab.InvalidConfig, match="epsilon"):
