@@ -1,0 +1,119 @@
+//! Episode files: recorded, written, read back and replayed; refused when
+//! doctored, of another environment, or misshapen, naming the problem.
+
+use lunarlab_demos::{load, record, DemosError, EpisodeFile, Header, RecordedEpisode};
+use lunarlab_env::{BaselinePolicy, LunarLanderConfig};
+
+fn controller_episodes(env: &LunarLanderConfig, seeds: &[u64]) -> Vec<RecordedEpisode> {
+    let mut policy = BaselinePolicy::heuristic(env.continuous);
+    seeds
+        .iter()
+        .map(|&seed| record(env, seed, &mut policy).unwrap())
+        .collect()
+}
+
+fn written(episodes: &[RecordedEpisode], env: LunarLanderConfig) -> tempfile::TempPath {
+    let path = tempfile::NamedTempFile::new().unwrap().into_temp_path();
+    EpisodeFile::write(&path, &Header::new(env, "test"), episodes).unwrap();
+    path
+}
+
+#[test]
+fn a_recorded_file_replays_to_the_steps_it_recorded() {
+    let env = LunarLanderConfig::default();
+    let episodes = controller_episodes(&env, &[0, 1, 2]);
+    let path = written(&episodes, env);
+    let demos = load(&path, &env).unwrap();
+    assert_eq!(demos.replayed(), 3);
+    assert_eq!(
+        demos.sha256,
+        lunarlab_demos::sha256_hex(&std::fs::read(&path).unwrap())
+    );
+    for (demo, recorded) in demos.episodes.iter().zip(&episodes) {
+        assert_eq!(demo.first, recorded.observations[0]);
+        assert_eq!(demo.steps.len(), recorded.actions.len());
+        let rewards: Vec<f64> = demo.steps.iter().map(|(_, s)| s.reward).collect();
+        assert_eq!(rewards, recorded.rewards);
+        assert!(demo.steps.last().unwrap().1.done());
+    }
+}
+
+#[test]
+fn an_episode_without_a_seed_is_taken_as_recorded() {
+    let env = LunarLanderConfig::default();
+    let mut episodes = controller_episodes(&env, &[3]);
+    episodes[0].seed = None;
+    episodes[0].observations[5][0] += 1.0;
+    let demos = load(&written(&episodes, env), &env).unwrap();
+    assert_eq!((demos.replayed(), demos.as_recorded()), (0, 1));
+    assert_eq!(
+        demos.episodes[0].steps[4].1.obs,
+        episodes[0].observations[5]
+    );
+}
+
+#[test]
+fn a_doctored_observation_before_contact_is_refused_naming_its_step() {
+    let env = LunarLanderConfig::default();
+    let mut episodes = controller_episodes(&env, &[0, 4]);
+    episodes[1].observations[7][2] += 1e-3;
+    let err = load(&written(&episodes, env), &env).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            DemosError::Differs {
+                episode: 1,
+                seed: 4,
+                step: 7,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(err.to_string().contains("after step 7"), "{err}");
+}
+
+#[test]
+fn another_environment_or_a_bad_file_is_refused_by_name() {
+    let env = LunarLanderConfig::default();
+    let episodes = controller_episodes(&env, &[0]);
+    let windy = LunarLanderConfig {
+        enable_wind: true,
+        ..env
+    };
+    let err = load(&written(&episodes, env), &windy)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("another environment") && err.contains("\"enable_wind\":true"),
+        "{err}"
+    );
+
+    let missing = load(std::path::Path::new("/nonexistent/demos.jsonl"), &env).unwrap_err();
+    assert!(
+        missing.to_string().contains("/nonexistent/demos.jsonl"),
+        "{missing}"
+    );
+
+    let path = tempfile::NamedTempFile::new().unwrap().into_temp_path();
+    std::fs::write(&path, "{\"format\":\"minari\",\"version\":1,\"env\":{}}\n").unwrap();
+    let err = load(&path, &env).unwrap_err().to_string();
+    assert!(err.contains("format \"minari\""), "{err}");
+
+    let mut short = episodes.clone();
+    short[0].rewards.pop();
+    let err = load(&written(&short, env), &env).unwrap_err().to_string();
+    assert!(
+        err.contains("episode 0") && err.contains("rewards for"),
+        "{err}"
+    );
+
+    let continuous = LunarLanderConfig {
+        continuous: true,
+        ..env
+    };
+    let err = load(&written(&episodes, continuous), &continuous)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("action 0 is Discrete"), "{err}");
+}
