@@ -58,4 +58,29 @@ pub enum DqnError {
     /// The run seed is out of range.
     #[error("run seed {0} is out of range: run seeds must be below 2^32")]
     Seed(u64),
+    /// `guide.demos` names a file, but its episodes were not handed over.
+    #[error(
+        "guide.demos = {0:?}: its demonstrations were not loaded (DqnLearner::set_demonstrations)"
+    )]
+    DemosMissing(String),
+    /// The demonstrations handed over are fewer than `guide.demo_episodes`.
+    #[error("guide.demo_episodes = {want}, but {path} holds only {have} episodes")]
+    FewDemos {
+        /// The episode file.
+        path: String,
+        /// Its episodes.
+        have: usize,
+        /// `guide.demo_episodes`.
+        want: u32,
+    },
+    /// A demonstration's action is not one of the four discrete ones.
+    #[error("{path}, episode {episode}: action {step} is not discrete; DQN agents act discretely")]
+    DemoAction {
+        /// The episode file.
+        path: String,
+        /// The episode.
+        episode: usize,
+        /// The step.
+        step: usize,
+    },
 }

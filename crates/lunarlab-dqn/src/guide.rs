@@ -1,7 +1,7 @@
-//! [`GuideConfig`]: gymnasium's landing controller as a teacher
-//! (lunarlab's; off in the paper), with everything the guide decides: its
-//! schedules, the controller's action, and the jump-start curriculum's
-//! horizon and stages.
+//! [`GuideConfig`]: gymnasium's landing controller, or a file of recorded
+//! demonstrations, as a teacher (lunarlab's; off in the paper), with
+//! everything the guide decides: its schedules, the controller's action,
+//! and the jump-start curriculum's horizon and stages.
 
 use lunarlab_env::{heuristic_action, Action, Observation};
 use serde::{Deserialize, Serialize};
@@ -14,7 +14,10 @@ use crate::DqnError;
 /// three ways that can be combined, each vanishing by a schedule.
 ///
 /// * Demonstrations (DQfD, RLPD): the first `demo_episodes` training
-///   episodes are flown by the controller; their transitions go to a buffer
+///   episodes are flown by the controller, or, with `demos`, are the first
+///   `demo_episodes` episodes of that episode file (`lunarlab-demos`; the
+///   caller loads it and hands it over with
+///   [`crate::DqnLearner::set_demonstrations`]); their transitions go to a buffer
 ///   of their own that is never overwritten, and each batch takes a share
 ///   `demo_ratio` of its rows from it, falling linearly to 0 at
 ///   `demo_decay_steps` env steps, with DQfD's large-margin loss
@@ -29,11 +32,16 @@ use crate::DqnError;
 ///   `jumpstart_steps / jumpstart_stages` after each greedy validation
 ///   check scoring at least `jumpstart_threshold`; it never exceeds a
 ///   linear fall to 0 at `jumpstart_decay_steps`, so it vanishes anyway.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GuideConfig {
-    /// Controller episodes at the start (0: none).
+    /// Demonstration episodes at the start (0: none).
     pub demo_episodes: u32,
+    /// The episode file the demonstrations come from (lunarlab's format;
+    /// none: the controller flies them). A relative path is the working
+    /// directory's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub demos: Option<String>,
     /// Share of each batch drawn from the demonstrations at the start.
     pub demo_ratio: f64,
     /// Env steps at which the share and the margin loss reach 0.
@@ -72,6 +80,7 @@ impl Default for GuideConfig {
     fn default() -> Self {
         GuideConfig {
             demo_episodes: 0,
+            demos: None,
             demo_ratio: 0.5,
             demo_decay_steps: 100_000,
             margin: 0.8,
@@ -226,6 +235,14 @@ impl GuideConfig {
             "in [0, 1]",
         )?;
         self.validate_jumpstart()?;
+        if let Some(path) = &self.demos {
+            check(
+                !path.trim().is_empty() && self.demo_episodes > 0,
+                "guide.demos",
+                format!("{path:?}"),
+                "a file's path, with guide.demo_episodes >= 1 (how many of its episodes to take)",
+            )?;
+        }
         check(
             self.pretrain_updates <= 10_000_000,
             "guide.pretrain_updates",

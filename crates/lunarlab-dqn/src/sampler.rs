@@ -36,7 +36,7 @@ impl Sampler {
     /// `guide.demo_episodes` full episodes of demonstrations, and a
     /// priority per replay slot under `[prioritized]`.
     pub(crate) fn new(config: &DqnConfig) -> Sampler {
-        let guide = config.guide;
+        let guide = config.guide.clone();
         let demo_slots = guide.demo_episodes as usize * config.env.max_episode_steps as usize;
         let p = config.prioritized;
         Sampler {

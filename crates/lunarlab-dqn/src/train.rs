@@ -7,8 +7,11 @@
 //! (`losses.rs`: TD and large margin) and the landing controller as a guide
 //! (`guide.rs`: its schedules, guided exploration, jump-start).
 
+use std::sync::Arc;
+
+use lunarlab_demos::Demonstration;
 use lunarlab_env::seeds::MAX_RUN_SEED;
-use lunarlab_env::{Action, Env, Observation};
+use lunarlab_env::{Action, Env, Observation, Step};
 use lunarlab_episode::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker, UpdateMeans};
 use lunarlab_rng::Generator;
 use lunarlab_shaping::{HeuristicValue, Shaping, ShapingMode};
@@ -43,6 +46,8 @@ pub struct DqnLearner<E> {
     pub(crate) episodes_done: u64,
     pub(crate) env_steps: u64,
     pub(crate) updates: u64,
+    /// The recorded demonstrations (`guide.demos`), once handed over.
+    demonstrations: Option<Arc<[Demonstration]>>,
 }
 
 impl<E: Env> DqnLearner<E> {
@@ -88,8 +93,42 @@ impl<E: Env> DqnLearner<E> {
             episodes_done: 0,
             env_steps: 0,
             updates: 0,
+            demonstrations: None,
             config,
         })
+    }
+
+    /// Hands over the episodes of `guide.demos`, loaded by the caller
+    /// (`lunarlab_demos::load`): the first `guide.demo_episodes` of them
+    /// are the run's demonstration episodes, each taking the place of a
+    /// controller episode (its episode seed is drawn all the same). Refused
+    /// if they are fewer, or an action is not discrete. A resumed run needs
+    /// them again while its demonstration episodes are not done.
+    pub fn set_demonstrations(&mut self, demos: Arc<[Demonstration]>) -> Result<(), DqnError> {
+        let path = self.config.guide.demos.clone().unwrap_or_default();
+        let want = self.config.guide.demo_episodes;
+        if demos.len() < want as usize {
+            return Err(DqnError::FewDemos {
+                path,
+                have: demos.len(),
+                want,
+            });
+        }
+        for (episode, demo) in demos.iter().enumerate().take(want as usize) {
+            if let Some(step) = demo
+                .steps
+                .iter()
+                .position(|(a, _)| !matches!(a, Action::Discrete(0..=3)))
+            {
+                return Err(DqnError::DemoAction {
+                    path,
+                    episode,
+                    step,
+                });
+            }
+        }
+        self.demonstrations = Some(demos);
+        Ok(())
     }
 
     /// The configuration.
@@ -165,26 +204,31 @@ impl<E: Env> DqnLearner<E> {
     /// pretraining updates on the demonstrations, if any.
     pub fn train_episode(&mut self) -> Result<EpisodeLog, DqnError> {
         let episode = self.episodes_done;
+        let demo_episode = episode < u64::from(self.config.guide.demo_episodes);
+        let recorded = self.recording(demo_episode)?;
+        let drawn = self.episode_seeds.next_seed();
         let start = EpisodeStart {
             episode,
-            seed: self.episode_seeds.next_seed(),
+            seed: recorded.as_ref().and_then(|d| d.seed).unwrap_or(drawn),
             epsilon: self.config.epsilon_now(episode, self.env_steps),
             heuristic_weight: self.shaping.weight_at(episode),
             learning_rate: self.config.learning_rate,
         };
         let (weight, gamma) = (start.heuristic_weight, self.config.gamma);
-        let guide = self.config.guide;
         let mut stats = UpdateMeans::default();
         let mut shaped_return = 0.0;
 
-        let demo_episode = episode < u64::from(guide.demo_episodes);
         let guided_steps = self.guided_steps();
-        let mut obs = self.env.reset(Some(start.seed));
+        let mut obs = match &recorded {
+            Some(demo) => demo.first,
+            None => self.env.reset(Some(drawn)),
+        };
         let mut tracker = EpisodeTracker::new();
         for t in 0.. {
-            let epsilon = self.config.epsilon_now(episode, self.env_steps);
-            let action = self.choose_action(&obs, t < guided_steps, epsilon);
-            let step = self.env.step(Action::Discrete(action))?;
+            let (action, step) = match &recorded {
+                Some(demo) => recorded_step(demo, t),
+                None => self.flown_step(&obs, t < guided_steps as usize)?,
+            };
             tracker.record(&step);
             shaped_return +=
                 self.shaping
@@ -214,6 +258,7 @@ impl<E: Env> DqnLearner<E> {
             obs = step.obs;
         }
 
+        let guide = &self.config.guide;
         if guide.pretrain_updates > 0 && episode + 1 == u64::from(guide.demo_episodes) {
             self.pretrain(weight)?;
         }
@@ -225,6 +270,25 @@ impl<E: Env> DqnLearner<E> {
             updates: Some(self.updates),
             ..EpisodeLog::new(start, &summary, shaped_return, self.env_steps)
         })
+    }
+
+    /// The recorded demonstration that is this episode, if it is a
+    /// demonstration episode and `guide.demos` gives them.
+    fn recording(&self, demo_episode: bool) -> Result<Option<Demonstration>, DqnError> {
+        match (&self.config.guide.demos, &self.demonstrations, demo_episode) {
+            (Some(_), Some(demos), true) => Ok(Some(demos[self.episodes_done as usize].clone())),
+            (Some(path), None, true) => Err(DqnError::DemosMissing(path.clone())),
+            _ => Ok(None),
+        }
+    }
+
+    /// One step flown in the environment: the controller's action on a
+    /// guided step, else epsilon-greedy.
+    fn flown_step(&mut self, obs: &Observation, guided: bool) -> Result<(u8, Step), DqnError> {
+        let epsilon = self.config.epsilon_now(self.episodes_done, self.env_steps);
+        let action = self.choose_action(obs, guided, epsilon);
+        let step = self.env.step(Action::Discrete(action))?;
+        Ok((action, step))
     }
 
     /// Whether the step just taken is followed by updates: every
@@ -323,5 +387,15 @@ fn shape(shaping: &Shaping, batch: &mut Batch, gamma: f64, weight: f64) {
             weight,
         );
         batch.rewards[i] = shaped as f32;
+    }
+}
+
+/// Step `t` of a recorded demonstration, its action discrete (checked when
+/// it was handed over).
+fn recorded_step(demo: &Demonstration, t: usize) -> (u8, Step) {
+    let (action, step) = demo.steps[t];
+    match action {
+        Action::Discrete(a) => (a, step),
+        Action::Continuous(_) => unreachable!("set_demonstrations checks every action"),
     }
 }

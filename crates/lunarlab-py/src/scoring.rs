@@ -39,16 +39,18 @@ pub(crate) fn evaluation_of_episodes(
         .map(|(episodes, seed)| {
             let summaries: Vec<EpisodeSummary> = episodes
                 .iter()
-                .map(|&(score, length, fuel, main, side, terminal_reward)| EpisodeSummary {
-                    score,
-                    length,
-                    fuel,
-                    main_engine_steps: main,
-                    side_engine_steps: side,
-                    terminal_reward,
-                    termination: None,
-                    truncated: false,
-                })
+                .map(
+                    |&(score, length, fuel, main, side, terminal_reward)| EpisodeSummary {
+                        score,
+                        length,
+                        fuel,
+                        main_engine_steps: main,
+                        side_engine_steps: side,
+                        terminal_reward,
+                        termination: None,
+                        truncated: false,
+                    },
+                )
                 .collect();
             SeedMetrics {
                 seed,

@@ -185,6 +185,36 @@ pub enum TrainError {
         /// The operating system's error.
         source: std::io::Error,
     },
+    /// The demonstrations of `guide.demos` were refused.
+    #[error("guide.demos = {path:?}")]
+    Demos {
+        /// The file, as the configuration gives it.
+        path: String,
+        /// Why.
+        source: Box<lunarlab_demos::DemosError>,
+    },
+    /// The file of `guide.demos` holds fewer episodes than `guide.demo_episodes`.
+    #[error("guide.demo_episodes = {want}, but guide.demos = {path:?} holds only {have} episodes")]
+    FewDemos {
+        /// The file.
+        path: String,
+        /// Its episodes.
+        have: usize,
+        /// `guide.demo_episodes`.
+        want: u32,
+    },
+    /// The file of `guide.demos` changed since the run began.
+    #[error("guide.demos = {path:?} changed since the run began (sha256 {recorded} in {record}, {now} now); restore it, or retrain with --force")]
+    DemosChanged {
+        /// The file.
+        path: String,
+        /// The run folder's record of it.
+        record: PathBuf,
+        /// Its digest when the run began.
+        recorded: String,
+        /// Its digest now.
+        now: String,
+    },
     /// The tabular crate's error.
     #[error(transparent)]
     Tabular(#[from] lunarlab_tabular::TabularError),

@@ -46,5 +46,5 @@ pub use run::{
     SeedMetrics, SeedProgress, Snapshot, Task, TrainOptions, EVALUATION, PAUSE_VAR,
     TENSORBOARD_MARKS,
 };
-pub use run::{expected_cost, train_all};
+pub use run::{expected_cost, load_demos, train_all, DemosRecord, DEMOS_RECORD};
 pub use trainer::{action_values_at, checkpoint_path, Trainer, CHECKPOINT_FILE};

@@ -6,6 +6,7 @@
 
 use std::path::Path;
 
+use lunarlab_demos::Demos;
 use lunarlab_env::{Env, LunarLander, Observation, Policy, ACTIONS};
 use lunarlab_episode::EpisodeLog;
 use lunarlab_tabular::QFunction;
@@ -318,14 +319,30 @@ impl Policy for GreedyActor<'_> {
 
 impl AgentConfig {
     /// A fresh agent with run seed `seed`, in a Lunar Lander of this
-    /// configuration's environment.
+    /// configuration's environment, with the demonstrations it names
+    /// (`guide.demos`) loaded from their file.
     pub fn start(&self, seed: u64) -> Result<Box<dyn Trainer>, TrainError> {
+        let demos = crate::run::load_demos(self)?.map(|(demos, _)| demos);
+        self.start_with(seed, demos.as_deref())
+    }
+
+    /// A fresh agent with run seed `seed`, taking its demonstration
+    /// episodes from `demos` when the configuration names a file.
+    pub fn start_with(
+        &self,
+        seed: u64,
+        demos: Option<&Demos>,
+    ) -> Result<Box<dyn Trainer>, TrainError> {
         let env = LunarLander::new(self.env())?;
         Ok(match self {
             AgentConfig::Tabular(c) => {
                 Box::new(lunarlab_tabular::TabularLearner::new(c.clone(), seed, env)?)
             }
-            AgentConfig::Dqn(c) => Box::new(lunarlab_dqn::DqnLearner::new(c.clone(), seed, env)?),
+            AgentConfig::Dqn(c) => {
+                let mut learner = lunarlab_dqn::DqnLearner::new(c.clone(), seed, env)?;
+                attach_dqn(&mut learner, demos)?;
+                Box::new(learner)
+            }
             AgentConfig::Continuous(c) => {
                 Box::new(lunarlab_ac::AcLearner::new(c.clone(), seed, env)?)
             }
@@ -333,8 +350,19 @@ impl AgentConfig {
     }
 
     /// The agent saved at `path`, refused if it was trained with another
-    /// configuration than this one.
+    /// configuration than this one. It has no demonstrations: training it
+    /// on takes [`AgentConfig::resume_with`].
     pub fn resume(&self, path: &Path) -> Result<Box<dyn Trainer>, TrainError> {
+        self.resume_with(path, None)
+    }
+
+    /// The agent saved at `path`, with `demos` for the demonstration
+    /// episodes it has still to train.
+    pub fn resume_with(
+        &self,
+        path: &Path,
+        demos: Option<&Demos>,
+    ) -> Result<Box<dyn Trainer>, TrainError> {
         let env = LunarLander::new(self.env())?;
         Ok(match self {
             AgentConfig::Tabular(expected) => {
@@ -344,12 +372,25 @@ impl AgentConfig {
                 }
                 Box::new(lunarlab_tabular::TabularLearner::resume(checkpoint, env)?)
             }
-            AgentConfig::Dqn(expected) => Box::new(lunarlab_dqn::DqnLearner::resume_expecting(
-                path, expected, env,
-            )?),
+            AgentConfig::Dqn(expected) => {
+                let mut learner = lunarlab_dqn::DqnLearner::resume_expecting(path, expected, env)?;
+                attach_dqn(&mut learner, demos)?;
+                Box::new(learner)
+            }
             AgentConfig::Continuous(expected) => Box::new(
                 lunarlab_ac::AcLearner::resume_expecting(path, expected, env)?,
             ),
         })
     }
+}
+
+/// Hands `demos`' episodes to a DQN learner, if there are any.
+fn attach_dqn<E: lunarlab_env::Env>(
+    learner: &mut lunarlab_dqn::DqnLearner<E>,
+    demos: Option<&Demos>,
+) -> Result<(), TrainError> {
+    if let Some(demos) = demos {
+        learner.set_demonstrations(demos.episodes.clone().into())?;
+    }
+    Ok(())
 }

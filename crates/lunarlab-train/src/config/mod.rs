@@ -158,6 +158,16 @@ impl AgentConfig {
         self.heuristic().mode.name()
     }
 
+    /// The episode file the demonstrations come from (`guide.demos`) and
+    /// how many of its episodes are taken (`guide.demo_episodes`), if the
+    /// configuration names one.
+    pub fn demos(&self) -> Option<(&str, u32)> {
+        match self {
+            AgentConfig::Dqn(c) => c.guide.demos.as_deref().map(|p| (p, c.guide.demo_episodes)),
+            AgentConfig::Tabular(_) | AgentConfig::Continuous(_) => None,
+        }
+    }
+
     /// The environment the agent trains (and is evaluated) in.
     pub fn env(&self) -> LunarLanderConfig {
         match self {

@@ -5,6 +5,7 @@
 //! (`progress.rs`); [`crate::train_all`] trains many (run, seed) pairs in
 //! parallel, which `lunarlab train` and `lunarlab reproduce` both use.
 
+mod demos;
 mod evaluation;
 mod events;
 mod pause;
@@ -12,6 +13,7 @@ mod progress;
 mod schedule;
 mod seed;
 
+pub use demos::{load_demos, DemosRecord, DEMOS_RECORD};
 pub use evaluation::{RunEvaluation, RunSummary, SeedMetrics, EVALUATION};
 pub use events::TENSORBOARD_MARKS;
 pub use pause::PAUSE_VAR;
@@ -138,6 +140,7 @@ impl Run {
         existing: Existing,
     ) -> Result<Run, TrainError> {
         check_seeds(seeds)?;
+        let demos = load_demos(&config.agent)?;
         if let Existing::KeepSame { replace_other } = existing {
             if path.join(MANIFEST).exists() {
                 match Run::open(path) {
@@ -184,6 +187,9 @@ impl Run {
                 source,
             }
         })?;
+        if let Some((_, record)) = &demos {
+            demos::write_record(&dir, record)?;
+        }
         dir.write_toml(MANIFEST, &manifest)?;
         Ok(Run {
             dir,

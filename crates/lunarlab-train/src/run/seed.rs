@@ -157,17 +157,21 @@ impl Run {
     fn resume_or_start(&self, seed: u64) -> Result<SeedState, TrainError> {
         let dir = self.dir.seed_dir(seed)?;
         let checkpoint = checkpoint_path(&dir);
+        let demos = super::demos::demos_for_run(&self.dir, &self.config.agent)?;
         if !checkpoint.exists() {
             return Ok(SeedState {
                 seed,
-                trainer: self.config.agent.start(seed)?,
+                trainer: self.config.agent.start_with(seed, demos.as_deref())?,
                 dir,
                 log: Vec::new(),
                 checks: Vec::new(),
                 scalars: self.scalars(seed, (0, 0, 0))?,
             });
         }
-        let trainer = self.config.agent.resume(&checkpoint)?;
+        let trainer = self
+            .config
+            .agent
+            .resume_with(&checkpoint, demos.as_deref())?;
         let mut log = self.log(seed)?;
         let done = trainer.episodes_done();
         if log.len() < done as usize {
