@@ -19,8 +19,10 @@ them (the same run folders, byte for byte)::
     lunarlab.reproduce("quick", out="report")
 
 Also here: :func:`heuristic_action` (gymnasium's landing controller),
-:func:`load_policy` (an agent trained by ``lunarlab train``) and
-:func:`open_run` (any run folder).
+:func:`load_policy` (an agent trained by ``lunarlab train``),
+:func:`open_run` (any run folder), and demonstrations from any teacher:
+:func:`record_demos`, :func:`convert_minari` (a Minari dataset) and
+:func:`training_seeds` (``lunarlab.train(..., demos=PATH)`` trains on them).
 """
 
 from __future__ import annotations
@@ -29,7 +31,8 @@ import gymnasium
 
 from lunarlab._lunarlab import Policy, __version__, heuristic_action, load_policy
 from lunarlab.env import LunarLanderEnv
-from lunarlab.errors import InvalidAction, InvalidConfig
+from lunarlab.demos import convert_minari, record_demos, training_seeds
+from lunarlab.errors import InvalidAction, InvalidConfig, InvalidDemos
 from lunarlab.runs import Evaluation, Interval, Report, Run, open_run, reproduce, train
 from lunarlab.scoring import compare, evaluate
 from lunarlab.vector import LunarLanderVectorEnv
@@ -39,6 +42,7 @@ __all__ = [
     "Interval",
     "InvalidAction",
     "InvalidConfig",
+    "InvalidDemos",
     "LunarLanderEnv",
     "LunarLanderVectorEnv",
     "Policy",
@@ -46,12 +50,15 @@ __all__ = [
     "Run",
     "__version__",
     "compare",
+    "convert_minari",
     "evaluate",
     "heuristic_action",
     "load_policy",
     "open_run",
+    "record_demos",
     "reproduce",
     "train",
+    "training_seeds",
 ]
 
 ENV_ID = "lunarlab/LunarLander-v3"

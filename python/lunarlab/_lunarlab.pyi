@@ -94,6 +94,7 @@ def load_policy(path: str | PathLike[str], seed: int | None = None) -> Policy:
     sha256 its result.json recorded: a damaged one raises ``ValueError``
     naming the file and both checksums."""
 
+def training_seeds(run_seed: int, episodes: int) -> list[int]: ...
 def create_run(
     *,
     preset: str | None,

@@ -18,3 +18,11 @@ class InvalidConfig(ValueError, AssertionError):
     which it asserts) or one that would give NaN observations; or a training
     preset, configuration key, value or seed lunarlab refuses (nothing is
     written then)."""
+
+
+class InvalidDemos(InvalidConfig):
+    """A demonstrations file (``[guide] demos``) lunarlab refuses: missing or
+    unreadable, of another format or environment, misshapen, with an
+    observation that differs from lunarlab's replay before the first leg
+    contact, with fewer episodes than ``guide.demo_episodes``, or changed
+    since the run began. Nothing is written then."""

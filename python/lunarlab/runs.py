@@ -258,6 +258,7 @@ def train(
     wait: bool = False,
     progress: bool = True,
     tensorboard: PathLike | None = None,
+    demos: PathLike | None = None,
 ) -> Run:
     """Trains ``preset`` (``lunarlab presets`` lists them) on ``seeds`` into
     the run folder ``out``, as ``lunarlab train`` does, and returns the run.
@@ -272,6 +273,10 @@ def train(
     ``jobs``: seeds trained at once (default: one per core).
     ``tensorboard``: a folder for TensorBoard scalars too (``[log]
     tensorboard``), one run per seed in ``tensorboard/seed-N``.
+    ``demos``: an episode file (lunarlab's format; ``record_demos`` and
+    ``convert_minari`` write one) whose first ``guide.demo_episodes``
+    episodes are the demonstrations (``[guide] demos``, its absolute path);
+    one lunarlab refuses raises :class:`lunarlab.InvalidDemos`.
 
     A bad preset, key, value or seed raises :class:`lunarlab.InvalidConfig`
     naming it, with nothing written. Progress shows as tqdm bars when tqdm is
@@ -281,7 +286,7 @@ def train(
         "preset": preset, "seeds": seeds, "out": out, "protocol": protocol, "config": config,
         "algo": algo, "heuristic": heuristic, "config_file": config_file, "jobs": jobs,
         "force": force, "checkpoint_every": checkpoint_every, "eval_episodes": eval_episodes,
-        "tensorboard": tensorboard,
+        "tensorboard": tensorboard, "demos": demos,
     }
     defaults = {"seeds": 0, "protocol": "paper", "force": False, "checkpoint_every": 50, "eval_episodes": 100}
     shown = ", ".join(
@@ -300,7 +305,9 @@ def train(
         heuristic=heuristic,
         protocol=protocol,
         config_file=None if config_file is None else os.fspath(config_file),
-        sets=settings(config or {}),
+        sets=settings(config or {}) + (
+            [] if demos is None else [f"guide.demos={json.dumps(os.path.abspath(os.fspath(demos)))}"]
+        ),
         seeds=_seeds(seeds),
         out=None if out is None else os.fspath(out),
         force=force,

@@ -250,6 +250,7 @@ SWITCHES = {
         "layer_norm=true",
         "prioritized.enabled=true",
         "guide.demo_episodes=20",
+        "guide.demos=DEMOS",
         "guide.pretrain_updates=1",
         "guide.margin_decay_steps=1",
         "gradient_steps=2",
@@ -270,7 +271,10 @@ def test_configuration_documents_the_optional_keys(
     tmp_path: Path, algo: str, family: str | None
 ) -> None:
     base = resolved(tmp_path, algo, [])
-    on = resolved(tmp_path, algo, SWITCHES[algo])
+    import lunarlab
+
+    demos = lunarlab.record_demos(lambda obs: 0, seeds=range(20), out=tmp_path / "demos.jsonl", batched=False)
+    on = resolved(tmp_path, algo, [s.replace("DEMOS", toml_text(str(demos))) for s in SWITCHES[algo]])
     optional = {k: v for k, v in on.items() if k not in base}
     docs = dict(documented("shared-optional"))
     if family:

@@ -38,10 +38,10 @@ pub struct GuideConfig {
     /// Demonstration episodes at the start (0: none).
     pub demo_episodes: u32,
     /// The episode file the demonstrations come from (lunarlab's format;
-    /// none: the controller flies them). A relative path is the working
+    /// empty: the controller flies them). A relative path is the working
     /// directory's.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub demos: Option<String>,
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub demos: String,
     /// Share of each batch drawn from the demonstrations at the start.
     pub demo_ratio: f64,
     /// Env steps at which the share and the margin loss reach 0.
@@ -80,7 +80,7 @@ impl Default for GuideConfig {
     fn default() -> Self {
         GuideConfig {
             demo_episodes: 0,
-            demos: None,
+            demos: String::new(),
             demo_ratio: 0.5,
             demo_decay_steps: 100_000,
             margin: 0.8,
@@ -235,14 +235,12 @@ impl GuideConfig {
             "in [0, 1]",
         )?;
         self.validate_jumpstart()?;
-        if let Some(path) = &self.demos {
-            check(
-                !path.trim().is_empty() && self.demo_episodes > 0,
-                "guide.demos",
-                format!("{path:?}"),
-                "a file's path, with guide.demo_episodes >= 1 (how many of its episodes to take)",
-            )?;
-        }
+        check(
+            self.demos.is_empty() || self.demo_episodes > 0,
+            "guide.demos",
+            format!("{:?}", self.demos),
+            "\"\" unless guide.demo_episodes >= 1 (how many of its episodes to take)",
+        )?;
         check(
             self.pretrain_updates <= 10_000_000,
             "guide.pretrain_updates",

@@ -105,7 +105,7 @@ impl<E: Env> DqnLearner<E> {
     /// if they are fewer, or an action is not discrete. A resumed run needs
     /// them again while its demonstration episodes are not done.
     pub fn set_demonstrations(&mut self, demos: Arc<[Demonstration]>) -> Result<(), DqnError> {
-        let path = self.config.guide.demos.clone().unwrap_or_default();
+        let path = self.config.guide.demos.clone();
         let want = self.config.guide.demo_episodes;
         if demos.len() < want as usize {
             return Err(DqnError::FewDemos {
@@ -275,10 +275,11 @@ impl<E: Env> DqnLearner<E> {
     /// The recorded demonstration that is this episode, if it is a
     /// demonstration episode and `guide.demos` gives them.
     fn recording(&self, demo_episode: bool) -> Result<Option<Demonstration>, DqnError> {
-        match (&self.config.guide.demos, &self.demonstrations, demo_episode) {
-            (Some(_), Some(demos), true) => Ok(Some(demos[self.episodes_done as usize].clone())),
-            (Some(path), None, true) => Err(DqnError::DemosMissing(path.clone())),
-            _ => Ok(None),
+        let path = &self.config.guide.demos;
+        match (&self.demonstrations, demo_episode && !path.is_empty()) {
+            (Some(demos), true) => Ok(Some(demos[self.episodes_done as usize].clone())),
+            (None, true) => Err(DqnError::DemosMissing(path.clone())),
+            (_, false) => Ok(None),
         }
     }
 

@@ -42,6 +42,11 @@ pub(crate) fn invalid_config(py: Python<'_>, message: String) -> PyErr {
     raise(py, "lunarlab.errors", "InvalidConfig", message)
 }
 
+/// `lunarlab.InvalidDemos`: a demonstrations file lunarlab refuses.
+pub(crate) fn invalid_demos(py: Python<'_>, message: String) -> PyErr {
+    raise(py, "lunarlab.errors", "InvalidDemos", message)
+}
+
 /// An error's message followed by its causes', joined by `: `, as the
 /// command line prints it.
 pub(crate) fn chain(err: &dyn std::error::Error) -> String {

@@ -135,6 +135,7 @@ fn _lunarlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(cli_main, m)?)?;
     m.add_function(wrap_pyfunction!(policy::load_policy, m)?)?;
     m.add_function(wrap_pyfunction!(training::create_run, m)?)?;
+    m.add_function(wrap_pyfunction!(training::training_seeds, m)?)?;
     m.add_function(wrap_pyfunction!(training::train_run, m)?)?;
     m.add_function(wrap_pyfunction!(training::evaluate_run, m)?)?;
     m.add_function(wrap_pyfunction!(training::run_info, m)?)?;

@@ -401,6 +401,21 @@ impl Shown {
 /// be read or written as `OSError`; anything else as `ValueError` (a
 /// damaged or foreign file). The message is each layer's, joined by `: `,
 /// as the command line prints it.
+/// The reset seeds of the first `episodes` training episodes of run seed
+/// `run_seed`, as every lunarlab trainer draws them: a file of episodes
+/// recorded with them stands where the controller's demonstrations would.
+#[pyfunction]
+pub(crate) fn training_seeds(py: Python<'_>, run_seed: u64, episodes: usize) -> PyResult<Vec<u64>> {
+    if run_seed >= lunarlab_env::seeds::MAX_RUN_SEED {
+        return Err(errors::invalid_config(
+            py,
+            format!("run_seed = {run_seed} is out of range; allowed: below 2^32"),
+        ));
+    }
+    let (_, mut seeds) = lunarlab_episode::EpisodeSeeds::for_run(run_seed);
+    Ok((0..episodes).map(|_| seeds.next_seed()).collect())
+}
+
 pub(crate) fn train_error(py: Python<'_>, err: TrainError) -> PyErr {
     use lunarlab_runs::RunError;
     use pyo3::exceptions::{PyBlockingIOError, PyFileExistsError, PyFileNotFoundError, PyOSError};
@@ -420,6 +435,9 @@ pub(crate) fn train_error(py: Python<'_>, err: TrainError) -> PyErr {
         | TrainError::GreedyOnly(_)
         | TrainError::SeedRange(_)
         | TrainError::NoSeed { .. } => errors::invalid_config(py, message),
+        TrainError::Demos { .. } | TrainError::FewDemos { .. } | TrainError::DemosChanged { .. } => {
+            errors::invalid_demos(py, message)
+        }
         TrainError::Run(RunError::Exists { .. }) | TrainError::OtherConfig(_) => {
             PyFileExistsError::new_err(message)
         }

@@ -163,7 +163,10 @@ impl AgentConfig {
     /// configuration names one.
     pub fn demos(&self) -> Option<(&str, u32)> {
         match self {
-            AgentConfig::Dqn(c) => c.guide.demos.as_deref().map(|p| (p, c.guide.demo_episodes)),
+            AgentConfig::Dqn(c) => {
+                let path = c.guide.demos.as_str();
+                (!path.is_empty()).then_some((path, c.guide.demo_episodes))
+            }
             AgentConfig::Tabular(_) | AgentConfig::Continuous(_) => None,
         }
     }

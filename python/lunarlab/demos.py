@@ -1,0 +1,182 @@
+"""Demonstrations from any teacher, in lunarlab's episode file (JSON Lines:
+a header naming the env, then one episode a line; docs/training.md)::
+
+    import lunarlab
+
+    seeds = lunarlab.training_seeds(0, 20)             # run seed 0's first 20 episodes
+    lunarlab.record_demos(my_policy, seeds=seeds, out="demos.jsonl")
+    lunarlab.train("dqn-guided", seeds=0, demos="demos.jsonl")
+
+A Minari dataset (HDF5) is converted to that file by :func:`convert_minari`,
+with h5py; lunarlab's Rust side reads only its own format.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lunarlab import _lunarlab
+from lunarlab.env import LunarLanderEnv
+from lunarlab.errors import InvalidDemos
+from lunarlab.runs import PathLike
+
+#: The header's ``format`` and ``version``.
+FORMAT, VERSION = "lunarlab-demos", 1
+#: The env keys of a header, with gymnasium's defaults.
+ENV_DEFAULTS: dict[str, Any] = {
+    "continuous": False, "gravity": -10.0, "enable_wind": False, "wind_power": 15.0,
+    "turbulence_power": 1.5, "max_episode_steps": 1000,
+}
+
+
+def training_seeds(run_seed: int, episodes: int) -> list[int]:
+    """The reset seeds of run seed ``run_seed``'s first ``episodes``
+    training episodes: episodes recorded with them stand exactly where the
+    landing controller's demonstrations would."""
+    return list(_lunarlab.training_seeds(run_seed, episodes))
+
+
+def _env_header(env_kwargs: Mapping[str, Any] | None) -> dict[str, Any]:
+    env = dict(ENV_DEFAULTS)
+    for key, value in (env_kwargs or {}).items():
+        if key not in ENV_DEFAULTS:
+            raise InvalidDemos(f"env_kwargs[{key!r}]: unknown; allowed: {', '.join(ENV_DEFAULTS)}")
+        env[key] = value
+    return env
+
+
+def _write(out: PathLike, env: Mapping[str, Any], source: str, episodes: Iterable[Mapping[str, Any]]) -> Path:
+    path = Path(os.fspath(out))
+    header = {"format": FORMAT, "version": VERSION, "env": dict(env), "source": source}
+    lines = [json.dumps(header)] + [json.dumps(e) for e in episodes]
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text("\n".join(lines) + "\n")
+    os.replace(tmp, path)
+    return path
+
+
+def _fly(act: Any, env: LunarLanderEnv, seed: int, limit: int, continuous: bool) -> dict[str, Any]:
+    from lunarlab.scoring import _checked
+
+    obs, _ = env.reset(seed=seed)
+    observations, actions, rewards = [obs], [], []
+    terminated = truncated = False
+    while not (terminated or truncated):
+        action = _checked(np.asarray(act(obs[None])), 1, continuous)[0]
+        obs, reward, terminated, truncated, _ = env.step(action)
+        truncated = truncated or len(actions) + 1 >= limit
+        observations.append(obs)
+        actions.append([float(a) for a in action] if continuous else int(action))
+        rewards.append(float(reward))
+    return {
+        "seed": int(seed), "actions": actions,
+        "observations": [[float(x) for x in o] for o in observations],
+        "rewards": rewards, "terminated": bool(terminated), "truncated": bool(truncated),
+    }
+
+
+def record_demos(
+    policy: Any,
+    *,
+    seeds: Iterable[int],
+    out: PathLike,
+    env_kwargs: Mapping[str, Any] | None = None,
+    batched: bool | None = None,
+    source: str = "",
+) -> Path:
+    """Flies ``policy`` (SB3's ``predict``, or a callable, as
+    :func:`lunarlab.evaluate` takes it) one episode per reset seed in
+    ``seeds`` and writes them to ``out`` as lunarlab's episode file, with
+    their seeds (so that training replays them through the env). The env
+    is ``env_kwargs`` (gymnasium's defaults, ``max_episode_steps`` 1000).
+    Returns ``out``. Writing a Minari dataset too is not done here (see
+    docs/training.md)."""
+    from lunarlab.scoring import _actor
+
+    env_header = _env_header(env_kwargs)
+    kwargs = {k: v for k, v in env_header.items() if k != "max_episode_steps"}
+    continuous = bool(env_header["continuous"])
+    act = _actor(policy, batched, continuous)
+    env = LunarLanderEnv(**kwargs)
+    try:
+        episodes = [_fly(act, env, int(s), int(env_header["max_episode_steps"]), continuous) for s in seeds]
+    finally:
+        env.close()
+    if not episodes:
+        raise InvalidDemos("seeds = []: record at least one episode")
+    return _write(out, env_header, source or type(policy).__name__, episodes)
+
+
+def _minari_file(dataset: PathLike) -> tuple[Path, Path | None]:
+    """A Minari dataset's ``main_data.hdf5`` and ``metadata.json``, from the
+    dataset's folder, its ``data`` folder or the HDF5 file itself."""
+    path = Path(os.fspath(dataset))
+    for data in (path / "data" / "main_data.hdf5", path / "main_data.hdf5", path):
+        if data.is_file():
+            metadata = data.parent / "metadata.json"
+            return data, metadata if metadata.is_file() else None
+    raise InvalidDemos(f"{path}: no Minari dataset (main_data.hdf5) there")
+
+
+def _minari_env(metadata: Path | None, env_kwargs: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The env of a Minari dataset: its metadata's env_spec (refused unless
+    it is a Lunar Lander), overridden by ``env_kwargs``."""
+    kwargs: dict[str, Any] = {}
+    if metadata is not None:
+        spec = json.loads(metadata.read_text()).get("env_spec")
+        if spec:
+            spec = json.loads(spec) if isinstance(spec, str) else spec
+            env_id = str(spec.get("id", ""))
+            if "LunarLander" not in env_id:
+                raise InvalidDemos(f"{metadata}: a dataset of {env_id!r}, not of LunarLander")
+            kwargs = {k: v for k, v in (spec.get("kwargs") or {}).items() if k in ENV_DEFAULTS}
+            if spec.get("max_episode_steps"):
+                kwargs["max_episode_steps"] = int(spec["max_episode_steps"])
+            kwargs.setdefault("continuous", "Continuous" in env_id)
+    kwargs.update(env_kwargs or {})
+    return _env_header(kwargs)
+
+
+def _minari_seed(group: Any) -> int | None:
+    seed = group.attrs.get("seed")
+    if seed is None or isinstance(seed, (str, bytes)):
+        return None
+    return int(seed)
+
+
+def convert_minari(dataset: PathLike, out: PathLike, *, env_kwargs: Mapping[str, Any] | None = None) -> Path:
+    """Converts a Minari dataset (its folder, or its ``main_data.hdf5``:
+    groups ``episode_N`` holding ``observations``, ``actions``, ``rewards``,
+    ``terminations``, ``truncations``, the reset ``seed`` in the group's
+    attributes) to lunarlab's episode file ``out``, in episode order. The
+    env is the metadata's ``env_spec`` (a dataset of another env is
+    refused), overridden by ``env_kwargs``. Needs h5py."""
+    try:
+        import h5py  # type: ignore[import-not-found,import-untyped,unused-ignore]
+    except ImportError as err:
+        raise InvalidDemos("convert_minari needs h5py (pip install h5py)") from err
+    data, metadata = _minari_file(dataset)
+    env = _minari_env(metadata, env_kwargs)
+    episodes = []
+    with h5py.File(data, "r") as f:
+        names = sorted((n for n in f if n.startswith("episode_")), key=lambda n: int(n.split("_")[1]))
+        for name in names:
+            g = f[name]
+            actions = np.asarray(g["actions"])
+            episodes.append({
+                "seed": _minari_seed(g),
+                "actions": actions.astype(float).tolist() if env["continuous"] else actions.astype(int).tolist(),
+                "observations": np.asarray(g["observations"], dtype=np.float32).astype(float).tolist(),
+                "rewards": np.asarray(g["rewards"], dtype=float).tolist(),
+                "terminated": bool(np.asarray(g["terminations"])[-1]),
+                "truncated": bool(np.asarray(g["truncations"])[-1]),
+            })
+    if not episodes:
+        raise InvalidDemos(f"{data}: no episode_N groups")
+    return _write(out, env, f"minari:{data}", episodes)
