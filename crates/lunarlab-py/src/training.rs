@@ -435,9 +435,9 @@ pub(crate) fn train_error(py: Python<'_>, err: TrainError) -> PyErr {
         | TrainError::GreedyOnly(_)
         | TrainError::SeedRange(_)
         | TrainError::NoSeed { .. } => errors::invalid_config(py, message),
-        TrainError::Demos { .. } | TrainError::FewDemos { .. } | TrainError::DemosChanged { .. } => {
-            errors::invalid_demos(py, message)
-        }
+        TrainError::Demos { .. }
+        | TrainError::FewDemos { .. }
+        | TrainError::DemosChanged { .. } => errors::invalid_demos(py, message),
         TrainError::Run(RunError::Exists { .. }) | TrainError::OtherConfig(_) => {
             PyFileExistsError::new_err(message)
         }
