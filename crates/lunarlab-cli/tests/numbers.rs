@@ -18,7 +18,7 @@ const DOCUMENTS: &[(&str, usize)] = &[
     ("README.md", 120),
     ("docs/protocols.md", 25),
     ("docs/reproduce.md", 0),
-    ("docs/performance.md", 0),
+    ("docs/performance.md", 104),
     ("results/README.md", 0),
     ("results/full/README.md", 0),
     ("results/efficient/README.md", 25),
