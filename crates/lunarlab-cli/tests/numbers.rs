@@ -23,7 +23,7 @@ const DOCUMENTS: &[(&str, usize)] = &[
     ("results/full/README.md", 0),
     ("results/efficient/README.md", 25),
     ("results/continuous/README.md", 145),
-    ("results/fade/README.md", 0),
+    ("results/fade/README.md", 214),
     ("results/guide/README.md", 0),
     ("results/validation/README.md", 0),
 ];
