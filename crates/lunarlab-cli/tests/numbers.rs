@@ -21,7 +21,7 @@ const DOCUMENTS: &[(&str, usize)] = &[
     ("docs/performance.md", 104),
     ("results/README.md", 0),
     ("results/full/README.md", 0),
-    ("results/efficient/README.md", 25),
+    ("results/efficient/README.md", 187),
     ("results/continuous/README.md", 145),
     ("results/fade/README.md", 214),
     ("results/guide/README.md", 0),
