@@ -17,7 +17,7 @@ fn root() -> PathBuf {
 const DOCUMENTS: &[(&str, usize)] = &[
     ("README.md", 120),
     ("docs/protocols.md", 25),
-    ("docs/reproduce.md", 0),
+    ("docs/reproduce.md", 1),
     ("docs/performance.md", 104),
     ("results/README.md", 0),
     ("results/full/README.md", 0),
@@ -25,7 +25,7 @@ const DOCUMENTS: &[(&str, usize)] = &[
     ("results/continuous/README.md", 145),
     ("results/fade/README.md", 214),
     ("results/guide/README.md", 0),
-    ("results/validation/README.md", 0),
+    ("results/validation/README.md", 25),
 ];
 
 fn read(doc: &str) -> String {
@@ -180,4 +180,23 @@ fn an_unmarked_number_in_a_checked_stretch_fails() {
     let checked = check(&mut sources, "marked.md", &marked);
     assert!(checked.errors.is_empty(), "{:?}", checked.errors);
     assert_eq!(checked.numbers, 3);
+}
+
+/// `mean COLUMN` and `sum COLUMN` aggregate the rows the filters keep.
+#[test]
+fn a_csv_key_means_and_sums_the_filtered_rows() {
+    let mut sources = Sources::new(&root());
+    let header = ["run", "score"].map(String::from).to_vec();
+    let rows = [("a", "1.5"), ("a", "2.5"), ("b", "10")]
+        .map(|(r, s)| vec![r.to_string(), s.to_string()])
+        .to_vec();
+    sources
+        .files
+        .insert("t.csv".into(), Source::Csv(header, rows));
+    let numbers = |key: &str| sources.clone().resolve("t.csv", key);
+    assert_eq!(numbers("run=a/mean score"), Ok(Found::Numbers(vec![2.0])));
+    assert_eq!(numbers("run=a/sum score"), Ok(Found::Numbers(vec![4.0])));
+    assert_eq!(numbers("sum score"), Ok(Found::Numbers(vec![14.0])));
+    assert!(numbers("run=c/mean score").is_err());
+    assert!(numbers("mean run").is_err());
 }

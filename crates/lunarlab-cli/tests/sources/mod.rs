@@ -24,8 +24,9 @@
 //! file: object keys and array indices. In a CSV file: `column=value`
 //! filters (`column>=value` for a number), then a column (one row must
 //! match), `median first COLUMN by GROUP` (the first value of COLUMN per
-//! GROUP, in file order; their median) or `count by GROUP` (how many GROUPs
-//! the filtered rows hold).
+//! GROUP, in file order; their median), `count by GROUP` (how many GROUPs
+//! the filtered rows hold), or `mean COLUMN` and `sum COLUMN` (over the
+//! filtered rows, every one of which must hold a number).
 //!
 //! A written number is compared with its rounding: `239.3` holds a value in
 //! [239.25, 239.35], `71,555` one in [71,554.5, 71,555.5], `55k` one in
@@ -245,6 +246,9 @@ fn csv_key(header: &[String], rows: &[Vec<String>], segments: &[&str]) -> Result
         let groups: std::collections::BTreeSet<&str> = kept.iter().map(|r| r[g].as_str()).collect();
         return Ok(Found::Numbers(vec![groups.len() as f64]));
     }
+    if let Some(found) = mean_or_sum(header, &kept, last) {
+        return found;
+    }
     if let Some(rest) = last.strip_prefix("median first ") {
         let (column, group) = rest
             .split_once(" by ")
@@ -267,6 +271,39 @@ fn csv_key(header: &[String], rows: &[Vec<String>], segments: &[&str]) -> Result
         [row] => Ok(Found::Numbers(vec![number(&row[c])?])),
         _ => Err(format!("{} rows match, not one", kept.len())),
     }
+}
+
+/// `mean COLUMN` or `sum COLUMN` over `rows`; `None` for another key.
+fn mean_or_sum(
+    header: &[String],
+    rows: &[&Vec<String>],
+    key: &str,
+) -> Option<Result<Found, String>> {
+    let (column, mean) = match (key.strip_prefix("mean "), key.strip_prefix("sum ")) {
+        (Some(c), _) => (c, true),
+        (_, Some(c)) => (c, false),
+        _ => return None,
+    };
+    let found = (|| {
+        let c = header
+            .iter()
+            .position(|h| h == column)
+            .ok_or_else(|| format!("no column {column:?}"))?;
+        let values = rows
+            .iter()
+            .map(|r| {
+                r[c].parse::<f64>()
+                    .map_err(|_| format!("{:?} is not a number", r[c]))
+            })
+            .collect::<Result<Vec<f64>, String>>()?;
+        if values.is_empty() {
+            return Err("no row matches".to_string());
+        }
+        let sum: f64 = values.iter().sum();
+        let n = values.len() as f64;
+        Ok(Found::Numbers(vec![if mean { sum / n } else { sum }]))
+    })();
+    Some(found)
 }
 
 /// A number as the prose writes it, with the half of its last place.
