@@ -31,10 +31,11 @@ def env_kwargs(episode: dict[str, Any]) -> dict[str, Any]:
 @pytest.fixture(scope="session")
 def lunarlab_bin() -> Path:
     """The `lunarlab` command line: $LUNARLAB_BIN, or the debug build
-    `cargo test --workspace` leaves behind, built if it is missing."""
+    `cargo test --workspace` leaves behind ($CARGO_TARGET_DIR/debug where
+    that is set), built if it is missing."""
     if "LUNARLAB_BIN" in os.environ:
         return Path(os.environ["LUNARLAB_BIN"])
-    binary = REPO / "target" / "debug" / "lunarlab"
+    binary = REPO / os.environ.get("CARGO_TARGET_DIR", "target") / "debug" / "lunarlab"
     if not binary.exists():
         cargo = shutil.which("cargo")
         if cargo is None:
