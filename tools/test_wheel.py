@@ -160,7 +160,7 @@ def main() -> int:
         run([python, "-c", code], env=env, cwd=work)
     print(f"test_wheel: {wheel.name} works without Rust or a C compiler "
           f"({args.python}, {time.monotonic() - start:.0f} s)")
-    print("1 passed, 0 failed")
+    print("test_wheel: 1 passed, 0 failed")
     return 0
 
 
