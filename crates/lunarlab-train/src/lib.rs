@@ -31,6 +31,7 @@
 #![warn(missing_docs)]
 
 mod config;
+mod demos;
 mod error;
 mod run;
 mod trainer;
@@ -39,6 +40,7 @@ pub use config::{
     family_of, leading_comment, preset, resolve, AgentConfig, Family, Log, Overrides, Protocol,
     Race, RunConfig, Select, StopKind, StopRule, Validation, ALGORITHMS, PRESETS,
 };
+pub use demos::{load_demos, DemosRecord, DEMOS_RECORD};
 pub use error::TrainError;
 pub use run::{
     best_check, check_seeds, default_out, in_parallel, jobs_for, parse_seeds, threads_per_seed,
@@ -46,5 +48,5 @@ pub use run::{
     SeedMetrics, SeedProgress, Snapshot, Task, TrainOptions, EVALUATION, PAUSE_VAR,
     TENSORBOARD_MARKS,
 };
-pub use run::{expected_cost, load_demos, train_all, DemosRecord, DEMOS_RECORD};
+pub use run::{expected_cost, train_all};
 pub use trainer::{action_values_at, checkpoint_path, Trainer, CHECKPOINT_FILE};

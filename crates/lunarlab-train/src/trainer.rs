@@ -322,7 +322,7 @@ impl AgentConfig {
     /// configuration's environment, with the demonstrations it names
     /// (`guide.demos`) loaded from their file.
     pub fn start(&self, seed: u64) -> Result<Box<dyn Trainer>, TrainError> {
-        let demos = crate::run::load_demos(self)?.map(|(demos, _)| demos);
+        let demos = crate::demos::load_demos(self)?.map(|(demos, _)| demos);
         self.start_with(seed, demos.as_deref())
     }
 

@@ -5,7 +5,6 @@
 //! (`progress.rs`); [`crate::train_all`] trains many (run, seed) pairs in
 //! parallel, which `lunarlab train` and `lunarlab reproduce` both use.
 
-mod demos;
 mod evaluation;
 mod events;
 mod pause;
@@ -13,7 +12,7 @@ mod progress;
 mod schedule;
 mod seed;
 
-pub use demos::{load_demos, DemosRecord, DEMOS_RECORD};
+use crate::demos::{self, load_demos};
 pub use evaluation::{RunEvaluation, RunSummary, SeedMetrics, EVALUATION};
 pub use events::TENSORBOARD_MARKS;
 pub use pause::PAUSE_VAR;

@@ -157,7 +157,7 @@ impl Run {
     fn resume_or_start(&self, seed: u64) -> Result<SeedState, TrainError> {
         let dir = self.dir.seed_dir(seed)?;
         let checkpoint = checkpoint_path(&dir);
-        let demos = super::demos::demos_for_run(&self.dir, &self.config.agent)?;
+        let demos = crate::demos::demos_for_run(&self.dir, &self.config.agent)?;
         if !checkpoint.exists() {
             return Ok(SeedState {
                 seed,
