@@ -22,7 +22,7 @@ const DOCUMENTS: &[(&str, usize)] = &[
     ("results/README.md", 0),
     ("results/full/README.md", 0),
     ("results/efficient/README.md", 187),
-    ("results/continuous/README.md", 145),
+    ("results/continuous/README.md", 157),
     ("results/fade/README.md", 214),
     ("results/guide/README.md", 0),
     ("results/validation/README.md", 25),
