@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use lunarlab_plot::{learning_curves, q_surface_heatmaps, Smoothing};
 use lunarlab_train::Protocol;
 
-use crate::files::write_file;
+use crate::files::{create_dirs, write_file};
 use crate::groups::{ids_of, FIGURE_2, POTENTIAL, TABLE_1};
 use crate::model::{labelled_series, Outcome, Reproduction};
 use crate::ours;
@@ -198,13 +198,4 @@ pub fn flights(r: &Reproduction) -> Vec<Flight> {
         strip: "strips/gym-heuristic.png".into(),
     });
     flights
-}
-
-/// Makes the folders `dirs` under `out`.
-fn create_dirs(out: &Path, dirs: &[&str]) -> Result<(), PaperError> {
-    for dir in dirs {
-        let path = out.join(dir);
-        std::fs::create_dir_all(&path).map_err(|source| PaperError::Create { path, source })?;
-    }
-    Ok(())
 }

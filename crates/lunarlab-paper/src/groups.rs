@@ -49,23 +49,12 @@ pub(crate) const OTHER_EXPERIMENTS: [&str; 7] = [
 ];
 /// The experiments whose flights the qualitative claims measure: the
 /// tile-coding table's and Table 1's deep agents.
-pub const BEHAVIOUR_OF: [&str; 12] = [
-    "tiles-t2-res1",
-    "tiles-t2-res2",
-    "tiles-t2-res3",
-    "tiles-t4-res2",
-    "tiles-t8-res2",
-    "dqn",
-    "dqn-heuristic",
-    "double-dqn",
-    "double-dqn-paper",
-    "double-dqn-heuristic",
-    "clipped-dqn",
-    "clipped-dqn-heuristic",
-];
+pub fn behaviour_of() -> Vec<&'static str> {
+    ids_of(&[&TILES, &TABLE_1[3..]])
+}
 
 /// The experiment ids of several groups above, in order.
-pub(crate) fn ids_of(groups: &[&[&'static str]]) -> Vec<&'static str> {
+pub fn ids_of(groups: &[&[&'static str]]) -> Vec<&'static str> {
     groups.iter().flat_map(|g| g.iter().copied()).collect()
 }
 
@@ -73,7 +62,7 @@ pub(crate) fn ids_of(groups: &[&[&'static str]]) -> Vec<&'static str> {
 mod tests {
     use lunarlab_train::Protocol;
 
-    use super::{ids_of, BEHAVIOUR_OF, FIGURE_2, OTHER_EXPERIMENTS, POTENTIAL, TABLE_1, TILES};
+    use super::{ids_of, FIGURE_2, OTHER_EXPERIMENTS, POTENTIAL, TABLE_1, TILES};
     use crate::plan::{Stage, EXPERIMENTS};
 
     #[test]
@@ -87,8 +76,6 @@ mod tests {
             .collect();
         all.sort_unstable();
         assert_eq!(ids, all);
-        let tabled = ids_of(&[&TILES, &TABLE_1[3..]]);
-        assert_eq!(BEHAVIOUR_OF.to_vec(), tabled);
         let mut unique: Vec<&str> = EXPERIMENTS.iter().map(|e| e.id).collect();
         unique.sort_unstable();
         unique.dedup();

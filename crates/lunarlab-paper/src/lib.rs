@@ -44,7 +44,8 @@ pub use figures::{
     curve_figures, draw_charts, flights, CurveFigure, Flight, Q_SURFACE_CSV, Q_SURFACE_PNG,
     STRIP_COLUMNS, STRIP_EVERY,
 };
-pub use groups::{BEHAVIOUR_OF, EPSILON_OF, Q_SURFACE_OF};
+pub use files::{create_dirs, write_file};
+pub use groups::{behaviour_of, EPSILON_OF, Q_SURFACE_OF};
 pub use model::{Behaviour, Outcome, Reproduction, EPSILONS};
 pub use plan::{
     config_of, experiment_by_id, named_plan, Experiment, LunarlabPlan, Plan, Stage, EXPERIMENTS,

@@ -12,7 +12,7 @@ use lunarlab_runs::{SeedResult, ValidationRow};
 use lunarlab_train::{Protocol, RunConfig};
 use serde::{Deserialize, Serialize};
 
-use crate::groups::BEHAVIOUR_OF;
+use crate::groups::behaviour_of;
 use crate::plan::{Experiment, Plan, EXPERIMENTS};
 use crate::published::PaperRow;
 use crate::PaperError;
@@ -192,7 +192,7 @@ impl Reproduction {
             return Err(PaperError::Incomplete("no Q-surface".into()));
         }
         if paper {
-            for id in BEHAVIOUR_OF {
+            for id in behaviour_of() {
                 if !self
                     .behaviour
                     .iter()

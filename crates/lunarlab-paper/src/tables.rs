@@ -4,7 +4,7 @@
 use lunarlab_eval::{Aggregate, Evaluation, Flight, PaperMetrics, PAD_HALF_WIDTH, STILL_SPEED};
 use lunarlab_report::{Cell, Measured, Table};
 
-use crate::groups::{ids_of, BEHAVIOUR_OF, FIGURE_2, OTHER_EXPERIMENTS, POTENTIAL, TABLE_1, TILES};
+use crate::groups::{behaviour_of, ids_of, FIGURE_2, OTHER_EXPERIMENTS, POTENTIAL, TABLE_1, TILES};
 use crate::model::{across, agg, Metric, Outcome, Reproduction, RESAMPLES};
 use crate::published::paper_row;
 
@@ -120,6 +120,15 @@ pub(super) fn tabular_training(o: &Outcome) -> String {
     format!("{} training episodes each", o.budget())
 }
 
+/// The training of a table of tile-coded and deep rows.
+fn mixed_training(tabular: &Outcome, deep: &[&Outcome]) -> String {
+    format!(
+        "tile-coded agents {}, {}",
+        tabular_training(tabular),
+        deep_training(deep)
+    )
+}
+
 pub(super) fn deep_training(outcomes: &[&Outcome]) -> String {
     let cap = outcomes.iter().map(|o| o.budget()).max().unwrap_or(0);
     let trained: Vec<f64> = outcomes
@@ -141,11 +150,7 @@ pub(super) fn table_1(r: &Reproduction) -> Table {
         basis: basis(
             r,
             tabular.seeds(),
-            &format!(
-                "tile-coded agents {}, {}",
-                tabular_training(tabular),
-                deep_training(&deep)
-            ),
+            &mixed_training(tabular, &deep),
         ),
         columns: metric_columns("Algorithm"),
         rows: outcome_rows(r, &TABLE_1),
@@ -371,11 +376,7 @@ pub(super) fn other_experiments_table(r: &Reproduction) -> Table {
         basis: basis(
             r,
             tabular.seeds(),
-            &format!(
-                "tile-coded agents {}, {}",
-                tabular_training(tabular),
-                deep_training(&deep)
-            ),
+            &mixed_training(tabular, &deep),
         ),
         columns: metric_columns("Agent"),
         rows: outcome_rows(r, &OTHER_EXPERIMENTS),
@@ -422,7 +423,7 @@ pub(super) fn behaviour_table(r: &Reproduction) -> Table {
             few_seeds(r.plan.seeds as usize)
         ),
         columns: columns("Agent", &headings),
-        rows: BEHAVIOUR_OF
+        rows: behaviour_of()
             .iter()
             .map(|id| {
                 let b = r.behaviour(id);

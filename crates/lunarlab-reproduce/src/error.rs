@@ -2,8 +2,6 @@
 //! file or folder it is about; the report's own errors are
 //! [`PaperError`]s.
 
-use std::path::PathBuf;
-
 use lunarlab_paper::PaperError;
 
 /// Why a reproduction could not run.
@@ -30,24 +28,6 @@ pub enum ReproduceError {
     /// An agent's GIF or strip could not be recorded.
     #[error(transparent)]
     Render(#[from] lunarlab_env::PlayError<lunarlab_render::RenderError>),
-    /// A folder could not be made.
-    #[error("cannot create {path}")]
-    Create {
-        /// The folder.
-        path: PathBuf,
-        /// The cause.
-        #[source]
-        source: std::io::Error,
-    },
-    /// A file could not be written.
-    #[error("cannot write {path}")]
-    Write {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        #[source]
-        source: std::io::Error,
-    },
 }
 
 impl ReproduceError {

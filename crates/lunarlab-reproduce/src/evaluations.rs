@@ -6,7 +6,7 @@
 use lunarlab_env::seeds::EVAL_SEED_BASE;
 use lunarlab_env::{BaselinePolicy, LunarLanderConfig};
 use lunarlab_eval::{evaluate, EvalConfig, Evaluation, Flight};
-use lunarlab_paper::{Behaviour, Outcome, BEHAVIOUR_OF, EPSILONS, EPSILON_OF, Q_SURFACE_OF};
+use lunarlab_paper::{behaviour_of, Behaviour, Outcome, EPSILONS, EPSILON_OF, Q_SURFACE_OF};
 use lunarlab_plot::QSurface;
 use lunarlab_train::{in_parallel, Run};
 
@@ -93,7 +93,7 @@ fn epsilon_evaluations(
     Ok(table)
 }
 
-/// How every experiment of [`BEHAVIOUR_OF`] flies: each seed's greedy flights over
+/// How every experiment of [`behaviour_of`] flies: each seed's greedy flights over
 /// `episodes` held-out episodes (the ones its evaluation played), cached in
 /// `seed-N/eval-flights.json`, `jobs` seeds at once.
 pub(crate) fn behaviour(
@@ -101,9 +101,9 @@ pub(crate) fn behaviour(
     episodes: usize,
     jobs: usize,
 ) -> Result<Vec<Behaviour>, ReproduceError> {
-    BEHAVIOUR_OF
-        .iter()
-        .map(|&id| {
+    behaviour_of()
+        .into_iter()
+        .map(|id| {
             let (outcome, run) = outcome_of(outcomes, id)?;
             let per_seed = in_parallel(jobs, &outcome.results, |result| {
                 let name = format!("seed-{}/eval-flights.json", result.seed);

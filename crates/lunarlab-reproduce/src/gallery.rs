@@ -17,19 +17,10 @@ use crate::ReproduceError;
 /// episode (the first, [`EVAL_SEED_BASE`]) of every
 /// [`lunarlab_paper::flights`] agent, `jobs` flown at once.
 pub fn draw_figures(r: &Reproduction, out: &Path, jobs: usize) -> Result<(), ReproduceError> {
-    create_dirs(out, &["figures", "strips", "gifs", "data"])?;
+    lunarlab_paper::create_dirs(out, &["figures", "strips", "gifs", "data"])?;
     draw_charts(r, out)?;
     let flown = lunarlab_train::in_parallel(jobs, &flights(r), |flight| fly(flight, out));
     flown.into_iter().collect()
-}
-
-/// Makes the folders `dirs` under `out`.
-fn create_dirs(out: &Path, dirs: &[&str]) -> Result<(), ReproduceError> {
-    for dir in dirs {
-        let path = out.join(dir);
-        std::fs::create_dir_all(&path).map_err(|source| ReproduceError::Create { path, source })?;
-    }
-    Ok(())
 }
 
 /// Records one flight's episode: its run's seed 0 acting greedily in the

@@ -265,10 +265,8 @@ pub fn reproduce(setup: &Setup) -> Result<Reproduced, ReproduceError> {
     if !trained_any && path.exists() {
         return Ok(Reproduced::Done { written, times });
     }
-    let written_times = serde_json::to_string_pretty(&times)
-        .map_err(std::io::Error::from)
-        .and_then(|json| lunarlab_io::write_atomic(&path, json.as_bytes()));
-    written_times.map_err(|source| ReproduceError::Write { path, source })?;
+    let json = serde_json::to_string_pretty(&times).expect("stage times serialise");
+    lunarlab_paper::write_file(out, TIMINGS_JSON, json.as_bytes())?;
     Ok(Reproduced::Done { written, times })
 }
 
@@ -326,10 +324,7 @@ pub fn machine() -> String {
 /// before anything trains (what both backends start from).
 pub fn prepare(setup: &Setup) -> Result<Vec<(&'static Experiment, Run)>, ReproduceError> {
     let root = setup.out.join("runs");
-    std::fs::create_dir_all(&root).map_err(|source| ReproduceError::Write {
-        path: root.clone(),
-        source,
-    })?;
+    lunarlab_paper::create_dirs(setup.out, &["runs"])?;
     let plan = &setup.plan;
     if plan.lunarlab.is_some() {
         let recorded = lunarlab_paper::sweep::SweepChoice::recorded()?;
@@ -483,7 +478,7 @@ fn evaluated(
         let epsilon = timed(times, ("epsilon table", runs), on_stage, || {
             epsilon_table(&outcomes, episodes, setup.jobs)
         })?;
-        let flown = setup.plan.seeds as usize * lunarlab_paper::BEHAVIOUR_OF.len();
+        let flown = setup.plan.seeds as usize * lunarlab_paper::behaviour_of().len();
         let behaviour = timed(times, ("flights", flown), on_stage, || {
             behaviour(&outcomes, episodes, setup.jobs)
         })?;
