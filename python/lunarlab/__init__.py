@@ -32,7 +32,7 @@ import gymnasium
 from lunarlab._lunarlab import Policy, __version__, heuristic_action, load_policy
 from lunarlab.env import LunarLanderEnv
 from lunarlab.demos import convert_minari, record_demos, training_seeds
-from lunarlab.errors import InvalidAction, InvalidConfig, InvalidDemos
+from lunarlab.errors import InvalidAction, InvalidConfig, InvalidDemos, MissingDependency
 from lunarlab.runs import Evaluation, Interval, Report, Run, open_run, reproduce, train
 from lunarlab.scoring import compare, evaluate
 from lunarlab.vector import LunarLanderVectorEnv
@@ -45,6 +45,7 @@ __all__ = [
     "InvalidDemos",
     "LunarLanderEnv",
     "LunarLanderVectorEnv",
+    "MissingDependency",
     "Policy",
     "Report",
     "Run",

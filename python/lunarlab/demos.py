@@ -8,11 +8,15 @@ a header naming the env, then one episode a line; docs/training.md)::
     lunarlab.train("dqn-guided", seeds=0, demos="demos.jsonl")
 
 A Minari dataset (HDF5) is converted to that file by :func:`convert_minari`,
-with h5py; lunarlab's Rust side reads only its own format.
+with h5py; ``lunarlab.train(demos=...)`` converts one itself (into a cache
+named by the dataset's digest), and ``record_demos(..., minari_id=...)``
+writes one too, with minari. lunarlab's Rust side (``[guide] demos``) reads
+only its own format.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from collections.abc import Iterable, Mapping
@@ -23,7 +27,7 @@ import numpy as np
 
 from lunarlab import _lunarlab
 from lunarlab.env import LunarLanderEnv
-from lunarlab.errors import InvalidDemos
+from lunarlab.errors import InvalidDemos, MissingDependency
 from lunarlab.runs import PathLike
 
 #: The header's ``format`` and ``version``.
@@ -89,17 +93,21 @@ def record_demos(
     env_kwargs: Mapping[str, Any] | None = None,
     batched: bool | None = None,
     source: str = "",
+    minari_id: str | None = None,
 ) -> Path:
     """Flies ``policy`` (SB3's ``predict``, or a callable, as
     :func:`lunarlab.evaluate` takes it) one episode per reset seed in
     ``seeds`` and writes them to ``out`` as lunarlab's episode file, with
     their seeds (so that training replays them through the env). The env
     is ``env_kwargs`` (gymnasium's defaults, ``max_episode_steps`` 1000).
-    Returns ``out``. Writing a Minari dataset too is not done here (see
-    docs/training.md)."""
+    With ``minari_id`` (``"namespace/name-v0"``) the same episodes are also
+    written as a local Minari dataset of ``lunarlab/LunarLander-v3`` (in
+    ``MINARI_DATASETS_PATH``, or ``~/.minari/datasets``); that needs minari
+    and h5py, and an id no local dataset has. Returns ``out``."""
     from lunarlab.scoring import _actor
 
     env_header = _env_header(env_kwargs)
+    minari = None if minari_id is None else _minari_writer(minari_id)
     kwargs = {k: v for k, v in env_header.items() if k != "max_episode_steps"}
     continuous = bool(env_header["continuous"])
     act = _actor(policy, batched, continuous)
@@ -110,7 +118,53 @@ def record_demos(
         env.close()
     if not episodes:
         raise InvalidDemos("seeds = []: record at least one episode")
-    return _write(out, env_header, source or type(policy).__name__, episodes)
+    source = source or type(policy).__name__
+    if minari is not None and minari_id is not None:
+        _write_minari(minari, minari_id, env_header, episodes, source)
+    return _write(out, env_header, source, episodes)
+
+
+def _minari_writer(dataset_id: str) -> Any:
+    """minari, checked able to write a new local dataset ``dataset_id``."""
+    try:
+        import h5py  # type: ignore[import-not-found,import-untyped,unused-ignore]  # noqa: F401
+        import minari  # type: ignore[import-not-found,import-untyped,unused-ignore]
+        from minari.storage.datasets_root_dir import (  # type: ignore[import-not-found,import-untyped,unused-ignore]
+            get_dataset_path,
+        )
+    except ImportError as err:
+        raise MissingDependency(f"minari_id={dataset_id!r} needs minari and h5py (pip install 'minari[hdf5]')") from err
+    if get_dataset_path(dataset_id).exists():
+        raise InvalidDemos(f"minari_id={dataset_id!r}: a local Minari dataset of that id exists ({get_dataset_path(dataset_id)})")
+    return minari
+
+
+def _write_minari(minari: Any, dataset_id: str, env: Mapping[str, Any], episodes: list[dict[str, Any]], source: str) -> None:
+    """``episodes`` as the local Minari dataset ``dataset_id`` of
+    ``lunarlab/LunarLander-v3`` with ``env``'s settings."""
+    import gymnasium
+    from minari.data_collector import EpisodeBuffer  # type: ignore[import-not-found,import-untyped,unused-ignore]
+
+    kwargs = {k: v for k, v in env.items() if k != "max_episode_steps"}
+    gym_env = gymnasium.make("lunarlab/LunarLander-v3", max_episode_steps=int(env["max_episode_steps"]), **kwargs)
+    dtype = np.float64 if env["continuous"] else np.int64
+    buffers = []
+    for i, e in enumerate(episodes):
+        n = len(e["actions"])
+        last = np.arange(n) == n - 1
+        buffers.append(EpisodeBuffer(
+            id=i, seed=e["seed"],
+            observations=np.asarray(e["observations"], dtype=np.float32),
+            actions=np.asarray(e["actions"], dtype=dtype),
+            rewards=list(e["rewards"]),
+            terminations=list(last & e["terminated"]), truncations=list(last & e["truncated"]),
+        ))
+    try:
+        minari.create_dataset_from_buffers(
+            dataset_id, buffers, env=gym_env, eval_env=gym_env, algorithm_name=source, data_format="hdf5",
+        )
+    finally:
+        gym_env.close()
 
 
 def _minari_file(dataset: PathLike) -> tuple[Path, Path | None]:
@@ -160,7 +214,7 @@ def convert_minari(dataset: PathLike, out: PathLike, *, env_kwargs: Mapping[str,
     try:
         import h5py  # type: ignore[import-not-found,import-untyped,unused-ignore]
     except ImportError as err:
-        raise InvalidDemos("convert_minari needs h5py (pip install h5py)") from err
+        raise MissingDependency("convert_minari needs h5py (pip install h5py)") from err
     data, metadata = _minari_file(dataset)
     env = _minari_env(metadata, env_kwargs)
     episodes = []
@@ -180,3 +234,28 @@ def convert_minari(dataset: PathLike, out: PathLike, *, env_kwargs: Mapping[str,
     if not episodes:
         raise InvalidDemos(f"{data}: no episode_N groups")
     return _write(out, env, f"minari:{data}", episodes)
+
+
+def is_minari_dataset(path: PathLike) -> bool:
+    """Whether ``path`` is a Minari dataset (its folder, its ``data``
+    folder or its ``main_data.hdf5``) rather than an episode file."""
+    p = Path(os.fspath(path))
+    return p.is_dir() or p.suffix in (".hdf5", ".h5")
+
+
+def demos_file(demos: PathLike) -> Path:
+    """The episode file that training on ``demos`` reads: ``demos`` itself,
+    or, for a Minari dataset, its conversion, cached by the digest of the
+    dataset's data (``$XDG_CACHE_HOME/lunarlab/minari/``), so that a run
+    resumed on the same dataset names the same file, and one on a changed
+    dataset is refused."""
+    if not is_minari_dataset(demos):
+        return Path(os.path.abspath(os.fspath(demos)))
+    data, metadata = _minari_file(demos)
+    digest = hashlib.sha256(data.read_bytes() + (metadata.read_bytes() if metadata else b"")).hexdigest()[:32]
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "lunarlab" / "minari"
+    out = cache / f"{digest}.jsonl"
+    if not out.exists():
+        cache.mkdir(parents=True, exist_ok=True)
+        convert_minari(demos, out)
+    return out

@@ -26,3 +26,9 @@ class InvalidDemos(InvalidConfig):
     observation that differs from lunarlab's replay before the first leg
     contact, with fewer episodes than ``guide.demo_episodes``, or changed
     since the run began. Nothing is written then."""
+
+
+class MissingDependency(ImportError):
+    """An optional package a call needs is not installed (h5py to read a
+    Minari dataset, minari to write one); the message names the package and
+    the ``pip install`` that adds it. Nothing is written then."""

@@ -274,9 +274,11 @@ def train(
     ``tensorboard``: a folder for TensorBoard scalars too (``[log]
     tensorboard``), one run per seed in ``tensorboard/seed-N``.
     ``demos``: an episode file (lunarlab's format; ``record_demos`` and
-    ``convert_minari`` write one) whose first ``guide.demo_episodes``
-    episodes are the demonstrations (``[guide] demos``, its absolute path);
-    one lunarlab refuses raises :class:`lunarlab.InvalidDemos`.
+    ``convert_minari`` write one) or a Minari dataset's folder (converted
+    first, see :func:`lunarlab.demos.demos_file`), whose first
+    ``guide.demo_episodes`` episodes are the demonstrations (``[guide]
+    demos``, its absolute path); one lunarlab refuses raises
+    :class:`lunarlab.InvalidDemos`.
 
     A bad preset, key, value or seed raises :class:`lunarlab.InvalidConfig`
     naming it, with nothing written. Progress shows as tqdm bars when tqdm is
@@ -299,6 +301,10 @@ def train(
         _count("checkpoint_every", checkpoint_every),
         _count("eval_episodes", eval_episodes),
     )
+    if demos is not None:
+        from lunarlab.demos import demos_file  # demos imports this module
+
+        demos = demos_file(demos)
     path = _lunarlab.create_run(
         preset=preset,
         algo=algo,
@@ -306,7 +312,7 @@ def train(
         protocol=protocol,
         config_file=None if config_file is None else os.fspath(config_file),
         sets=settings(config or {}) + (
-            [] if demos is None else [f"guide.demos={json.dumps(os.path.abspath(os.fspath(demos)))}"]
+            [] if demos is None else [f"guide.demos={json.dumps(os.fspath(demos))}"]
         ),
         seeds=_seeds(seeds),
         out=None if out is None else os.fspath(out),

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from lunarlab import _lunarlab
-from lunarlab.errors import InvalidConfig
+from lunarlab.errors import InvalidAction, InvalidConfig
 from lunarlab.runs import METRICS, Evaluation, PathLike, Run, evaluate_run, table
 from lunarlab.vector import LunarLanderVectorEnv
 
@@ -196,11 +196,11 @@ def _checked(actions: np.ndarray, n: int, continuous: bool) -> np.ndarray:
     """The policy's actions for ``n`` observations, or a clear error."""
     shape = (n, 2) if continuous else (n,)
     if actions.shape != shape:
-        raise InvalidConfig(f"the policy gave actions of shape {actions.shape} for {n} observations; expected {shape}")
+        raise InvalidAction(f"the policy gave actions of shape {actions.shape} for {n} observations; expected {shape}")
     if continuous:
         return actions  # the env widens float32 exactly and takes float64 as given
     if actions.dtype.kind not in "iu":
-        raise InvalidConfig(f"discrete actions must be integers, got an array of {actions.dtype}")
+        raise InvalidAction(f"discrete actions must be integers, got an array of {actions.dtype}")
     return actions.astype(np.int64)
 
 

@@ -62,24 +62,33 @@ def test_bad_files_raise_invalid_demos_with_nothing_written(tmp_path: Path) -> N
     assert not out.exists()
 
 
-def minari_dataset(root: Path, episodes: list[dict[str, Any]], env_id: str = "LunarLander-v3") -> Path:
-    """A Minari dataset folder of `episodes`, as Minari lays one out."""
-    h5py = pytest.importorskip("h5py")
-    (root / "data").mkdir(parents=True)
-    with h5py.File(root / "data" / "main_data.hdf5", "w") as f:
-        for i, e in enumerate(episodes):
-            g = f.create_group(f"episode_{i}")
-            if e["seed"] is not None:
-                g.attrs["seed"] = e["seed"]
-            g.create_dataset("observations", data=np.asarray(e["observations"], dtype=np.float32))
-            g.create_dataset("actions", data=np.asarray(e["actions"], dtype=np.int64))
-            g.create_dataset("rewards", data=np.asarray(e["rewards"]))
-            n = len(e["actions"])
-            g.create_dataset("terminations", data=np.arange(n) == n - 1 if e["terminated"] else np.zeros(n, bool))
-            g.create_dataset("truncations", data=np.arange(n) == n - 1 if e["truncated"] else np.zeros(n, bool))
-    spec = {"id": env_id, "kwargs": {}, "max_episode_steps": 1000}
-    (root / "data" / "metadata.json").write_text(json.dumps({"env_spec": json.dumps(spec)}))
-    return root
+def minari_dataset(root: Path, dataset_id: str, episodes: list[dict[str, Any]], env_id: str = "LunarLander-v3") -> Path:
+    """A local Minari dataset of `episodes` (of gymnasium's env `env_id`),
+    written by minari itself into `root`; returns its folder."""
+    minari = pytest.importorskip("minari")
+    import gymnasium
+    from minari.data_collector import EpisodeBuffer
+
+    env = gymnasium.make(env_id)
+    buffers = [
+        EpisodeBuffer(
+            id=i, seed=e["seed"], observations=np.asarray(e["observations"]),
+            actions=np.asarray(e["actions"]), rewards=e["rewards"],
+            terminations=[e["terminated"] and j == len(e["actions"]) - 1 for j in range(len(e["actions"]))],
+            truncations=[e["truncated"] and j == len(e["actions"]) - 1 for j in range(len(e["actions"]))],
+        )
+        for i, e in enumerate(episodes)
+    ]
+    minari.create_dataset_from_buffers(dataset_id, buffers, env=env, eval_env=env, algorithm_name="random")
+    return root / dataset_id
+
+
+@pytest.fixture
+def minari_root(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """Minari's local datasets and lunarlab's conversion cache, in tmp_path."""
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    return tmp_path / "minari"
 
 
 def gymnasium_episodes(seeds: list[int | None]) -> list[dict[str, Any]]:
@@ -105,14 +114,13 @@ def gymnasium_episodes(seeds: list[int | None]) -> list[dict[str, Any]]:
     return out
 
 
-def test_a_minari_dataset_of_gymnasium_episodes_trains_and_counts_its_steps(tmp_path: Path) -> None:
+def test_a_minari_dataset_of_gymnasium_episodes_trains_and_counts_its_steps(tmp_path: Path, minari_root: Path) -> None:
     episodes = gymnasium_episodes([7, 8, None])
-    dataset = minari_dataset(tmp_path / "random-v0", episodes)
-    file = lunarlab.convert_minari(dataset, tmp_path / "random.jsonl")
+    dataset = minari_dataset(minari_root, "gymnasium/random-v0", episodes)
     out = tmp_path / "run"
     lunarlab.train(
         "dqn-guided", seeds=0, out=out, config={"episodes": 4, "guide.demo_episodes": 3},
-        eval_episodes=2, progress=False, demos=file,
+        eval_episodes=2, progress=False, demos=dataset,
     )
     rows = [json.loads(line) for line in (out / "seed-0" / "episodes.jsonl").read_text().splitlines()]
     # Seeded episodes are lunarlab's replay (which may drift from gymnasium's
@@ -123,8 +131,54 @@ def test_a_minari_dataset_of_gymnasium_episodes_trains_and_counts_its_steps(tmp_
     assert "replayed = 2" in record and "as_recorded = 1" in record
 
 
-def test_a_minari_dataset_of_another_env_is_refused(tmp_path: Path) -> None:
-    dataset = minari_dataset(tmp_path / "cartpole", gymnasium_episodes([1]), env_id="CartPole-v1")
+def test_a_minari_dataset_of_another_env_is_refused(tmp_path: Path, minari_root: Path) -> None:
+    import gymnasium
+
+    env = gymnasium.make("CartPole-v1")
+    obs, _ = env.reset(seed=1)
+    episode = {"seed": 1, "actions": [0], "observations": [obs, env.step(0)[0]], "rewards": [1.0],
+               "terminated": False, "truncated": True}
+    dataset = minari_dataset(minari_root, "gymnasium/cartpole-v0", [episode], env_id="CartPole-v1")
     with pytest.raises(lunarlab.InvalidDemos, match="CartPole-v1"):
         lunarlab.convert_minari(dataset, tmp_path / "x.jsonl")
-    assert not (tmp_path / "x.jsonl").exists()
+    with pytest.raises(lunarlab.InvalidDemos, match="CartPole-v1"):
+        train(tmp_path / "run", dataset)
+    assert not (tmp_path / "x.jsonl").exists() and not (tmp_path / "run").exists()
+
+
+def test_record_demos_writes_a_minari_dataset_that_trains_what_the_controller_trains(
+    tmp_path: Path, minari_root: Path
+) -> None:
+    minari = pytest.importorskip("minari")
+    seeds = lunarlab.training_seeds(0, 2)
+    lunarlab.record_demos(
+        controller, seeds=seeds, out=tmp_path / "demos.jsonl", batched=False, minari_id="lunarlab/controller-v0"
+    )
+    dataset = minari.load_dataset("lunarlab/controller-v0")
+    assert dataset.total_episodes == 2 and dataset.spec.env_spec.id == "lunarlab/LunarLander-v3"
+    assert [e.id for e in dataset.iterate_episodes()] == [0, 1]
+    train(tmp_path / "compiled")
+    train(tmp_path / "from-minari", minari_root / "lunarlab" / "controller-v0")
+    assert seed_files(tmp_path / "compiled") == seed_files(tmp_path / "from-minari")
+    with pytest.raises(lunarlab.InvalidDemos, match="exists"):
+        lunarlab.record_demos(
+            controller, seeds=seeds, out=tmp_path / "again.jsonl", batched=False, minari_id="lunarlab/controller-v0"
+        )
+    assert not (tmp_path / "again.jsonl").exists()
+
+
+def test_a_missing_minari_raises_missing_dependency_with_nothing_written(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import sys
+
+    monkeypatch.setitem(sys.modules, "minari", None)  # import minari raises ImportError
+    with pytest.raises(lunarlab.MissingDependency, match=r"pip install 'minari\[hdf5\]'"):
+        lunarlab.record_demos(controller, seeds=[1], out=tmp_path / "d.jsonl", batched=False, minari_id="x/y-v0")
+    assert not (tmp_path / "d.jsonl").exists()
+
+
+def test_a_policy_acting_outside_the_action_space_raises_invalid_action(tmp_path: Path) -> None:
+    with pytest.raises(lunarlab.InvalidAction):
+        lunarlab.record_demos(lambda obs: 7, seeds=[1], out=tmp_path / "d.jsonl", batched=False)
+    assert not (tmp_path / "d.jsonl").exists()

@@ -99,9 +99,9 @@ def test_the_controller_scores_as_it_flies_in_lunarlabs_env() -> None:
 def test_bad_policies_are_clear_errors(tmp_path: Path) -> None:
     with pytest.raises(lunarlab.InvalidConfig, match="predict"):
         lunarlab.evaluate(42)
-    with pytest.raises(lunarlab.InvalidConfig, match="shape"):
+    with pytest.raises(lunarlab.InvalidAction, match="shape"):
         lunarlab.evaluate(lambda obs: np.zeros((len(obs), 3), dtype=np.int64), episodes=2, batched=True)
-    with pytest.raises(lunarlab.InvalidConfig, match="integers"):
+    with pytest.raises(lunarlab.InvalidAction, match="integers"):
         lunarlab.evaluate(lambda obs: np.zeros(len(obs)), episodes=2, batched=True)
     with pytest.raises(lunarlab.InvalidAction, match="invalid action 7"):
         lunarlab.evaluate(lambda obs: np.full(len(obs), 7), episodes=2, batched=True)

@@ -29,6 +29,13 @@ pub enum DemosError {
         #[source]
         source: std::io::Error,
     },
+    /// The path is a Minari dataset (a folder, or its HDF5 file), which
+    /// the Python side converts (HDF5 needs h5py).
+    #[error("{} is a Minari dataset, not a lunarlab episode file: lunarlab.train(demos=...) takes it as it is; for [guide] demos convert it first with lunarlab.convert_minari", path.display())]
+    Minari {
+        /// The dataset.
+        path: PathBuf,
+    },
     /// The file is not UTF-8 text.
     #[error("{} is not a lunarlab episode file (not UTF-8 text; a Minari dataset is converted by lunarlab.convert_minari)", path.display())]
     NotText {

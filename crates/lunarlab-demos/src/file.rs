@@ -118,6 +118,12 @@ impl EpisodeFile {
     /// Reads the episode file at `path`: a header of this format and
     /// version, then at least one episode whose lengths agree.
     pub fn read(path: &Path) -> Result<EpisodeFile, DemosError> {
+        let hdf5 = path.extension().is_some_and(|e| e == "hdf5" || e == "h5");
+        if path.is_dir() || hdf5 {
+            return Err(DemosError::Minari {
+                path: path.to_path_buf(),
+            });
+        }
         let bytes = std::fs::read(path).map_err(|source| DemosError::Read {
             path: path.to_path_buf(),
             source,

@@ -117,3 +117,21 @@ fn another_environment_or_a_bad_file_is_refused_by_name() {
         .to_string();
     assert!(err.contains("action 0 is Discrete"), "{err}");
 }
+
+#[test]
+fn a_minari_dataset_is_refused_naming_the_conversion() {
+    let env = LunarLanderConfig::default();
+    let dataset = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dataset.path().join("data")).unwrap();
+    let hdf5 = dataset.path().join("data").join("main_data.hdf5");
+    std::fs::write(&hdf5, b"\x89HDF\r\n\x1a\n").unwrap();
+    for path in [dataset.path(), hdf5.as_path()] {
+        let err = load(path, &env).unwrap_err();
+        assert!(matches!(err, DemosError::Minari { .. }), "{err}");
+        assert!(
+            err.to_string().contains("is a Minari dataset")
+                && err.to_string().contains("lunarlab.convert_minari"),
+            "{err}"
+        );
+    }
+}
