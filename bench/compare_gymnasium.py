@@ -170,10 +170,11 @@ def bench_gymnasium(seconds, versions):
 # --------------------------------------------------------------------------- lunarlab
 
 
-def cargo(args, what):
-    """Run cargo at the repo root; exit with a clear message if it fails."""
+def cargo(args, what, cwd=REPO_ROOT, target_dir=None):
+    """Run cargo in ``cwd`` (the repo root); exit with a clear message if it fails."""
     command = ["cargo", *args]
-    result = subprocess.run(command, cwd=REPO_ROOT, capture_output=True, text=True)
+    env = dict(os.environ, **({"CARGO_TARGET_DIR": str(target_dir)} if target_dir else {}))
+    result = subprocess.run(command, cwd=cwd, capture_output=True, text=True, env=env)
     if result.returncode != 0:
         tail = "\n".join(result.stderr.strip().splitlines()[-15:])
         sys.exit(
@@ -184,16 +185,33 @@ def cargo(args, what):
     return result.stdout
 
 
-def build_lunarlab():
-    print("lunarlab: building the throughput example", file=sys.stderr)
-    cargo(["build", "--release", *THROUGHPUT_EXAMPLE], "building lunarlab")
+BASELINE_DIR = REPO_ROOT / "target" / "bench-baseline"
 
 
-def bench_lunarlab(seconds):
-    print(f"lunarlab: running the throughput example (--seconds {seconds:g})", file=sys.stderr)
+def build_lunarlab(rev=None):
+    """Builds the throughput example of this checkout, or of commit ``rev``
+    (checked out in target/bench-baseline/src, built in its own target
+    folder); returns (cwd, target_dir) for bench_lunarlab."""
+    if rev is None:
+        print("lunarlab: building the throughput example", file=sys.stderr)
+        cargo(["build", "--release", *THROUGHPUT_EXAMPLE], "building lunarlab")
+        return REPO_ROOT, None
+    src, target = BASELINE_DIR / "src", BASELINE_DIR / "target"
+    print(f"lunarlab: building the throughput example of {rev} in {src}", file=sys.stderr)
+    if not src.exists():
+        subprocess.run(["git", "worktree", "add", "--detach", str(src), rev], cwd=REPO_ROOT, check=True,
+                       capture_output=True)
+    subprocess.run(["git", "checkout", "--detach", "-q", rev], cwd=src, check=True)
+    cargo(["build", "--release", *THROUGHPUT_EXAMPLE], f"building {rev}", cwd=src, target_dir=target)
+    return src, target
+
+
+def bench_lunarlab(seconds, build=(REPO_ROOT, None)):
+    cwd, target_dir = build
+    print(f"lunarlab: running the throughput example of {cwd} (--seconds {seconds:g})", file=sys.stderr)
     stdout = cargo(
         ["run", "--release", "-q", *THROUGHPUT_EXAMPLE, "--", "--seconds", f"{seconds:g}"],
-        "running lunarlab",
+        "running lunarlab", cwd=cwd, target_dir=target_dir,
     )
     lines = [line for line in stdout.splitlines() if line.strip()]
     try:
@@ -204,6 +222,34 @@ def bench_lunarlab(seconds):
     if missing:
         sys.exit(f"error: the throughput example's JSON lacks {missing}: {lines[-1]}")
     return results
+
+
+BASELINE_ROUNDS = 5  # alternating runs of this checkout and --baseline
+
+
+def against_baseline(seconds, build, baseline_build):
+    """This checkout's and the baseline's throughput, run alternately
+    ``BASELINE_ROUNDS`` times each so that drift in the machine's speed falls
+    on both; returns this checkout's medians and the baseline's, with the
+    ratios this / baseline (> 1: this checkout is faster)."""
+    runs = {"new": [], "old": []}
+    for _ in range(BASELINE_ROUNDS):
+        runs["new"].append(bench_lunarlab(seconds, build))
+        runs["old"].append(bench_lunarlab(seconds, baseline_build))
+
+    def medians(results):
+        return {key: statistics.median(r[key] for r in results) for key in results[0]}
+
+    new, old = medians(runs["new"]), medians(runs["old"])
+    baseline = {
+        "lunarlab": old,
+        "ratios": {
+            "single_steps_per_s": new["single_steps_per_s"] / old["single_steps_per_s"],
+            "reset": old["reset_us"] / new["reset_us"],
+            "vector_steps_per_s": new["vector_steps_per_s"] / old["vector_steps_per_s"],
+        },
+    }
+    return new, baseline
 
 
 # --------------------------------------------------------------------------- report
@@ -263,6 +309,9 @@ def main():
     parser.add_argument("--skip-gymnasium", action="store_true", help="time lunarlab only")
     parser.add_argument("--json-out", type=Path, default=DEFAULT_JSON_OUT,
                         help="where to write the results as JSON (default: %(default)s)")
+    parser.add_argument("--baseline", metavar="REV",
+                        help="also build commit REV's lunarlab and time it in the same run, alternating "
+                             f"with this checkout's {BASELINE_ROUNDS} times; prints this / REV")
     parser.add_argument("--venv", type=Path, default=REPO_ROOT / ".venv-gym",
                         help="virtualenv for gymnasium (default: %(default)s)")
     args = parser.parse_args()
@@ -277,13 +326,23 @@ def main():
 
     machine = machine_info()
     # Build before any timing so that compiling does not compete with the measurements.
-    if not args.skip_lunarlab:
-        build_lunarlab()
+    if args.baseline and args.skip_lunarlab:
+        parser.error("--baseline times lunarlab; drop --skip-lunarlab")
+    build = build_lunarlab() if not args.skip_lunarlab else None
+    baseline_build = build_lunarlab(args.baseline) if args.baseline else None
     gym_results = None if args.skip_gymnasium else bench_gymnasium(args.seconds, versions)
-    lunar_results = None if args.skip_lunarlab else bench_lunarlab(args.seconds)
+    baseline = None
+    if baseline_build is not None:
+        lunar_results, baseline = against_baseline(args.seconds, build, baseline_build)
+    else:
+        lunar_results = None if args.skip_lunarlab else bench_lunarlab(args.seconds, build)
     ratio = ratios(gym_results, lunar_results) if gym_results and lunar_results else None
 
     print_table(machine, gym_results, lunar_results, ratio)
+    if baseline is not None:
+        baseline["rev"] = args.baseline
+        print(f"this checkout / {args.baseline} (medians of {BASELINE_ROUNDS} alternating runs): "
+              + ", ".join(f"{k} {v:.3f}x" for k, v in baseline["ratios"].items()))
     args.json_out.parent.mkdir(parents=True, exist_ok=True)
     report = {
         "machine": machine,
@@ -291,6 +350,7 @@ def main():
         "gymnasium": gym_results,
         "lunarlab": lunar_results,
         "ratios": ratio,
+        "baseline": baseline,
     }
     args.json_out.write_text(json.dumps(report, indent=2) + "\n")
     print(f"wrote {args.json_out}")

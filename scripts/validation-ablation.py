@@ -17,7 +17,12 @@ not record it), and the checks raced out.
         --run "race, every 30=runs/valid-race" --run "race, every 60=runs/valid-race60" \\
         --trace results/validation/data/trace-dqn-100.csv ...
 
-Writes the table (Markdown) to stdout, and with --csv the per-seed rows.
+Writes the table (Markdown) to stdout, with --csv the per-seed rows and
+with --json the table's rows (the study's results.json, one key a table).
+--from-csv rebuilds the table from such a CSV instead of the runs:
+
+    python3 scripts/validation-ablation.py --from-csv results/validation/data/ablation-dqn.csv \
+        --trace results/validation/data/trace-dqn-0.csv ... --json results/validation/results.json
 """
 
 from __future__ import annotations
@@ -112,6 +117,62 @@ def trace_cost(paths: list[str]) -> tuple[int, int, int]:
     return val, sum(train.values()), len(train)
 
 
+def from_csv(path: Path) -> list[tuple[str, dict[int, dict]]]:
+    """The schedules' per-seed rows of a CSV this script wrote (--csv)."""
+    rows: dict[str, dict[int, dict]] = {}
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            rows.setdefault(r["schedule"], {})[int(r["seed"])] = {
+                "score": float(r["score"]), "success": float(r["success"]),
+                "selected": int(r["selected_episode"]), "checks": int(r["checks"]), "raced": int(r["raced"]),
+                "val_steps": int(r["validation_steps"]) if r["validation_steps"] else None,
+                "train_steps": int(r["training_steps"]) if r["training_steps"] else None,
+            }
+    return list(rows.items())
+
+
+def summarize(label: str, per_seed: dict[int, dict], base: dict[int, dict], traces: list[str]) -> dict:
+    """One schedule's row of the table: means with intervals across seeds,
+    agreement with today's selection, checks raced out and validation cost
+    (its own steps, else today's full-check traces, else None)."""
+    seeds = sorted(base)
+    score = bootstrap([per_seed[s]["score"] for s in seeds])
+    success = bootstrap([per_seed[s]["success"] for s in seeds])
+    row = {
+        "schedule": label, "seeds": len(seeds),
+        "score": score[0], "score_low": score[1], "score_high": score[2],
+        "success": success[0], "success_low": success[1], "success_high": success[2],
+        "selects_today": sum(per_seed[s]["selected"] == base[s]["selected"] for s in seeds),
+        "raced": sum(per_seed[s]["raced"] for s in seeds),
+        "checks": sum(per_seed[s]["checks"] for s in seeds),
+        "validation_cost": None, "cost_from_traces": None,
+    }
+    if all(per_seed[s]["val_steps"] is not None for s in seeds):
+        row["validation_cost"] = sum(per_seed[s]["val_steps"] for s in seeds) / sum(
+            per_seed[s]["train_steps"] for s in seeds)
+    elif traces:
+        val, train, n = trace_cost(traces)
+        row["validation_cost"], row["cost_from_traces"] = val / train, n
+    return row
+
+
+def markdown(rows: list[dict]) -> str:
+    lines = [
+        "| schedule | seeds | held-out score (95% CI) | success (95% CI) | selects today's check | checks raced out | validation env steps / training env steps |",
+        "| --- | ---: | --- | --- | ---: | ---: | ---: |",
+    ]
+    for r in rows:
+        cost = "not recorded" if r["validation_cost"] is None else f"{r['validation_cost']:.3f}"
+        if r["cost_from_traces"]:
+            cost += f" (full-check traces of {r['cost_from_traces']} seeds)"
+        lines.append(
+            f"| {r['schedule']} | {r['seeds']} | {r['score']:.1f} ({r['score_low']:.1f} to {r['score_high']:.1f}) | "
+            f"{r['success']:.3f} ({r['success_low']:.3f} to {r['success_high']:.3f}) | "
+            f"{r['selects_today']}/{r['seeds']} | {r['raced']}/{r['checks']} | {cost} |"
+        )
+    return "\n".join(lines)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--today", type=Path, default=Path("results/full/data"))
@@ -122,37 +183,30 @@ def main() -> int:
     parser.add_argument("--run", action="append", default=[], help="LABEL=FOLDER of a candidate")
     parser.add_argument("--trace", action="append", default=[], help="a full-check trace, for today's cost")
     parser.add_argument("--csv", type=Path, help="write per-seed rows here")
+    parser.add_argument("--from-csv", type=Path, help="read every schedule's per-seed rows from a CSV --csv wrote")
+    parser.add_argument("--json", type=Path, help="write the table's rows here as JSON (a study's results.json)")
+    parser.add_argument("--json-key", default="dqn", help="the key of this table in --json (the file is updated)")
     args = parser.parse_args()
-    rows = [(args.today_label, today(args.today, args.experiment))]
-    for item in args.run:
-        label, folder = item.split("=", 1)
-        rows.append((label, run(Path(folder))))
+    if args.from_csv:
+        rows = from_csv(args.from_csv)
+    else:
+        rows = [(args.today_label, today(args.today, args.experiment))]
+        for item in args.run:
+            label, folder = item.split("=", 1)
+            rows.append((label, run(Path(folder))))
     base = rows[0][1]
     seeds = sorted(base)
     for label, per_seed in rows[1:]:
         if sorted(per_seed) != seeds:
             sys.exit(f"{label}: seeds {sorted(per_seed)}, today's are {seeds}")
-    print("| schedule | seeds | held-out score (95% CI) | success (95% CI) | selects today's check | checks raced out | validation env steps / training env steps |")
-    print("| --- | ---: | --- | --- | ---: | ---: | ---: |")
-    for label, per_seed in rows:
-        score = bootstrap([per_seed[s]["score"] for s in seeds])
-        success = bootstrap([per_seed[s]["success"] for s in seeds])
-        same = sum(per_seed[s]["selected"] == base[s]["selected"] for s in seeds)
-        raced = sum(per_seed[s]["raced"] for s in seeds)
-        checks = sum(per_seed[s]["checks"] for s in seeds)
-        if all(per_seed[s]["val_steps"] is not None for s in seeds):
-            cost = sum(per_seed[s]["val_steps"] for s in seeds) / sum(per_seed[s]["train_steps"] for s in seeds)
-            cost_text = f"{cost:.3f}"
-        elif args.trace:
-            val, train, n = trace_cost(args.trace)
-            cost_text = f"{val / train:.3f} (full-check traces of {n} seeds)"
-        else:
-            cost_text = "not recorded"
-        print(
-            f"| {label} | {len(seeds)} | {score[0]:.1f} ({score[1]:.1f} to {score[2]:.1f}) | "
-            f"{success[0]:.3f} ({success[1]:.3f} to {success[2]:.3f}) | {same}/{len(seeds)} | "
-            f"{raced}/{checks} | {cost_text} |"
-        )
+    table = [summarize(label, per_seed, base, args.trace) for label, per_seed in rows]
+    print(markdown(table))
+    if args.json:
+        results = json.loads(args.json.read_text()) if args.json.exists() else {}
+        results[args.json_key] = {r["schedule"]: r for r in table}
+        tmp = args.json.with_name(args.json.name + ".tmp")
+        tmp.write_text(json.dumps(results, indent=2, sort_keys=True) + "\n")
+        tmp.replace(args.json)
     if args.csv:
         with open(args.csv, "w", newline="") as f:
             w = csv.writer(f)

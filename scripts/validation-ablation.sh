@@ -51,10 +51,10 @@ python3 scripts/validation-ablation.py --today results/full/data \
   --run "racing (first 5, z 2), every 60=$out/race-60" \
   --trace "$out"/trace-dqn-0.csv --trace "$out"/trace-dqn-1.csv \
   --trace "$out"/trace-dqn-2.csv --trace "$out"/trace-dqn-3.csv \
-  --csv "$out/ablation-dqn.csv"
+  --csv "$out/ablation-dqn.csv" --json "$out/results.json" --json-key dqn
 python3 scripts/validation-ablation.py --today results/full/data --experiment lunarlab-q-learning \
   --today-label "today: full checks of 10, every 200" \
   --run "racing (first 5, z 2), every 200=$out/tabular-race" \
   --trace "$out/trace-table1-q-learning-100.csv" --trace "$out/trace-table1-q-learning-101.csv" \
-  --csv "$out/ablation-tabular.csv"
+  --csv "$out/ablation-tabular.csv" --json "$out/results.json" --json-key tabular
 python3 scripts/validation-curves.py results/full/data lunarlab-dqn "$out/race"
