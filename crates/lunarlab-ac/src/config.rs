@@ -85,12 +85,18 @@ impl Default for Td3Config {
 /// its demonstrations in a buffer of their own, whose share of each batch
 /// fades; a behaviour-cloning term in the actor's loss whose weight fades
 /// to 0, optionally Q-filtered; pretraining on the demonstrations.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GuideConfig {
     /// Episodes the controller flies first, into the demonstration buffer
     /// (their env steps count toward the budget).
     pub demo_episodes: u32,
+    /// The episode file the demonstrations come from instead (lunarlab's
+    /// format, continuous actions; empty: the controller flies them): its
+    /// first `demo_episodes` episodes, each in the place of a controller
+    /// episode. The proposals (`propose`) stay the controller's.
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub demos: String,
     /// Share of each batch drawn from the demonstrations at env step 0.
     pub demo_share: f64,
     /// Env steps over which that share falls linearly to 0 (0: never).
@@ -121,6 +127,7 @@ impl Default for GuideConfig {
     fn default() -> Self {
         GuideConfig {
             demo_episodes: 0,
+            demos: String::new(),
             demo_share: 0.0,
             demo_decay_steps: 0,
             bc_weight: 0.0,
@@ -396,7 +403,21 @@ impl AcConfig {
         ] {
             check((0.0..=2.0).contains(&value), key, value, "0 to 2")?;
         }
-        let guide = &self.guide;
+        self.guide.validate()
+    }
+}
+
+impl GuideConfig {
+    /// Checks the teacher's keys: ranges, and nothing that uses
+    /// demonstrations without any.
+    fn validate(&self) -> Result<(), AcError> {
+        let guide = self;
+        check(
+            guide.demos.is_empty() || guide.demo_episodes > 0,
+            "guide.demos",
+            format!("{:?}", guide.demos),
+            "\"\" unless guide.demo_episodes >= 1 (how many of its episodes to take)",
+        )?;
         check(
             (0.0..=1.0).contains(&guide.demo_share),
             "guide.demo_share",

@@ -42,6 +42,33 @@ pub enum AcError {
         /// Environment steps taken so far.
         env_step: u64,
     },
+    /// `guide.demos` names a file, but its episodes were not handed over.
+    #[error(
+        "guide.demos = {0:?}: its demonstrations were not loaded (AcLearner::set_demonstrations)"
+    )]
+    DemosMissing(String),
+    /// The demonstrations handed over are fewer than `guide.demo_episodes`.
+    #[error("guide.demo_episodes = {want}, but {path} holds only {have} episodes")]
+    FewDemos {
+        /// The episode file.
+        path: String,
+        /// Its episodes.
+        have: usize,
+        /// `guide.demo_episodes`.
+        want: u32,
+    },
+    /// A demonstration's action is not continuous.
+    #[error(
+        "{path}, episode {episode}: action {step} is discrete; continuous agents act continuously"
+    )]
+    DemoAction {
+        /// The episode file.
+        path: String,
+        /// The episode.
+        episode: usize,
+        /// The step.
+        step: usize,
+    },
     /// The run seed is out of range.
     #[error("run seed {0} is out of range: run seeds must be below 2^32")]
     Seed(u64),

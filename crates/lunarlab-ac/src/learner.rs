@@ -6,6 +6,9 @@
 //! share of each batch fades, its actions cloned with a weight that fades
 //! too, after optional pretraining on them alone.
 
+use std::sync::Arc;
+
+use lunarlab_demos::Demonstration;
 use lunarlab_env::seeds::MAX_RUN_SEED;
 use lunarlab_env::{heuristic_action, Action, Env, Observation};
 use lunarlab_episode::{EpisodeLog, EpisodeSeeds, EpisodeStart, EpisodeTracker, UpdateMeans};
@@ -33,6 +36,8 @@ pub struct AcLearner<E> {
     batch: Batch,
     pub(crate) episodes_done: u64,
     pub(crate) env_steps: u64,
+    /// The recorded demonstrations (`guide.demos`), once handed over.
+    demonstrations: Option<Arc<[Demonstration]>>,
 }
 
 impl<E: Env> AcLearner<E> {
@@ -85,8 +90,42 @@ impl<E: Env> AcLearner<E> {
             seed,
             episodes_done: 0,
             env_steps: 0,
+            demonstrations: None,
             config,
         })
+    }
+
+    /// Hands over the episodes of `guide.demos`, loaded by the caller
+    /// (`lunarlab_demos::load`): the first `guide.demo_episodes` of them
+    /// are the run's demonstration episodes, each taking the place of a
+    /// controller episode (its episode seed is drawn all the same). Refused
+    /// if they are fewer, or an action is not continuous. A resumed run
+    /// needs them again while its demonstration episodes are not done.
+    pub fn set_demonstrations(&mut self, demos: Arc<[Demonstration]>) -> Result<(), AcError> {
+        let path = self.config.guide.demos.clone();
+        let want = self.config.guide.demo_episodes;
+        if demos.len() < want as usize {
+            return Err(AcError::FewDemos {
+                path,
+                have: demos.len(),
+                want,
+            });
+        }
+        for (episode, demo) in demos.iter().enumerate().take(want as usize) {
+            if let Some(step) = demo
+                .steps
+                .iter()
+                .position(|(a, _)| !matches!(a, Action::Continuous(_)))
+            {
+                return Err(AcError::DemoAction {
+                    path,
+                    episode,
+                    step,
+                });
+            }
+        }
+        self.demonstrations = Some(demos);
+        Ok(())
     }
 
     /// The configuration.
@@ -145,42 +184,54 @@ impl<E: Env> AcLearner<E> {
         let mut means = UpdateMeans::default();
         let mut shaped_return = 0.0;
 
-        let mut obs = self.env.reset(Some(start.seed));
         let mut tracker = EpisodeTracker::new();
-        loop {
-            let action = self.choose_action(&obs, demo_episode);
-            let step = self.env.step(Action::Continuous(action.map(f64::from)))?;
-            tracker.record(&step);
-            shaped_return +=
-                self.shaping
-                    .shape(step.reward, &obs, &step.obs, step.terminated, gamma, weight);
-            let transition = Transition {
-                obs,
-                action,
-                reward: step.reward as f32,
-                next_obs: step.obs,
-                terminated: step.terminated,
-            };
-            match (&mut self.demos, demo_episode) {
-                (Some(demos), true) => demos.push(&transition),
-                _ => self.replay.push(&transition),
-            }
-            self.env_steps += 1;
-            if !demo_episode && self.update_due() {
-                for _ in 0..self.config.gradient_steps {
-                    let update = self.learn(weight)?;
-                    means.add(update.critic_loss, update.mean_q);
+        if let Some(recording) = self.recording(demo_episode)? {
+            shaped_return = self.take_recorded(&recording, &mut tracker, weight);
+        } else {
+            let mut obs = self.env.reset(Some(start.seed));
+            loop {
+                let action = self.choose_action(&obs, demo_episode);
+                let step = self.env.step(Action::Continuous(action.map(f64::from)))?;
+                tracker.record(&step);
+                shaped_return += self.shaping.shape(
+                    step.reward,
+                    &obs,
+                    &step.obs,
+                    step.terminated,
+                    gamma,
+                    weight,
+                );
+                let transition = Transition {
+                    obs,
+                    action,
+                    reward: step.reward as f32,
+                    next_obs: step.obs,
+                    terminated: step.terminated,
+                };
+                match (&mut self.demos, demo_episode) {
+                    (Some(demos), true) => demos.push(&transition),
+                    _ => self.replay.push(&transition),
                 }
+                self.env_steps += 1;
+                if !demo_episode && self.update_due() {
+                    for _ in 0..self.config.gradient_steps {
+                        let update = self.learn(weight)?;
+                        means.add(update.critic_loss, update.mean_q);
+                    }
+                }
+                if step.done() {
+                    break;
+                }
+                obs = step.obs;
             }
-            if step.done() {
-                break;
-            }
-            obs = step.obs;
         }
 
-        let guide = self.config.guide;
-        if guide.pretrain_updates > 0 && episode + 1 == u64::from(guide.demo_episodes) {
-            for _ in 0..guide.pretrain_updates {
+        let (pretrain, demo_episodes) = (
+            self.config.guide.pretrain_updates,
+            self.config.guide.demo_episodes,
+        );
+        if pretrain > 0 && episode + 1 == u64::from(demo_episodes) {
+            for _ in 0..pretrain {
                 self.learn(weight)?;
             }
         }
@@ -192,6 +243,58 @@ impl<E: Env> AcLearner<E> {
             updates: Some(self.agent.updates),
             ..EpisodeLog::new(start, &summary, shaped_return, self.env_steps)
         })
+    }
+
+    /// The recorded demonstration that is this episode, if it is a
+    /// demonstration episode and `guide.demos` gives them.
+    fn recording(&self, demo_episode: bool) -> Result<Option<Demonstration>, AcError> {
+        let path = &self.config.guide.demos;
+        match (&self.demonstrations, demo_episode && !path.is_empty()) {
+            (Some(demos), true) => Ok(Some(demos[self.episodes_done as usize].clone())),
+            (None, true) => Err(AcError::DemosMissing(path.clone())),
+            (_, false) => Ok(None),
+        }
+    }
+
+    /// Takes `recording`'s steps into the demonstration buffer as the
+    /// controller's would be (actions rounded to f32, as the buffer stores
+    /// them; every step an env step), without updates; returns the shaped
+    /// return.
+    fn take_recorded(
+        &mut self,
+        recording: &Demonstration,
+        tracker: &mut EpisodeTracker,
+        weight: f64,
+    ) -> f64 {
+        let mut shaped_return = 0.0;
+        let mut obs = recording.first;
+        for (action, step) in &recording.steps {
+            let Action::Continuous(a) = *action else {
+                unreachable!("set_demonstrations refuses discrete actions")
+            };
+            tracker.record(step);
+            shaped_return += self.shaping.shape(
+                step.reward,
+                &obs,
+                &step.obs,
+                step.terminated,
+                self.config.gamma,
+                weight,
+            );
+            let transition = Transition {
+                obs,
+                action: a.map(|x| x as f32),
+                reward: step.reward as f32,
+                next_obs: step.obs,
+                terminated: step.terminated,
+            };
+            if let Some(demos) = &mut self.demos {
+                demos.push(&transition);
+            }
+            self.env_steps += 1;
+            obs = step.obs;
+        }
+        shaped_return
     }
 
     /// One more update exactly as training takes them after an env step (a
@@ -248,14 +351,13 @@ impl<E: Env> AcLearner<E> {
     fn learn(&mut self, weight: f64) -> Result<UpdateStats, AcError> {
         self.sample();
         shape(&self.shaping, &mut self.batch, self.config.gamma, weight);
-        let guide = self.config.guide;
         self.agent
             .set_learning_rate(self.config.learning_rate_at(self.env_steps) as f32);
         let step = Step {
             gamma: self.config.gamma as f32,
             tau: self.config.tau as f32,
-            bc_weight: guide.bc_weight_at(self.env_steps) as f32,
-            q_filter: guide.q_filter,
+            bc_weight: self.config.guide.bc_weight_at(self.env_steps) as f32,
+            q_filter: self.config.guide.q_filter,
         };
         let stats = self.agent.update(&self.batch, step, &mut self.rng);
         let bad = |what, loss: f32| AcError::NonFiniteLoss {

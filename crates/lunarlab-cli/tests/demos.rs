@@ -256,3 +256,72 @@ fn a_changed_file_is_refused_on_resume_naming_both_digests() {
     assert!(err.contains("changed since the run began"), "{err}");
     assert!(err.contains(&before) && err.contains(&after), "{err}");
 }
+
+/// The continuous controller, its actions rounded to f32 as the continuous
+/// agents' buffers store the controller's (and so fly them).
+struct ContinuousController;
+
+impl Policy for ContinuousController {
+    fn act(&mut self, obs: &lunarlab_env::Observation) -> lunarlab_env::Action {
+        match lunarlab_env::heuristic_action(obs, true) {
+            lunarlab_env::Action::Continuous(a) => {
+                lunarlab_env::Action::Continuous(a.map(|x| f64::from(x as f32)))
+            }
+            discrete => discrete,
+        }
+    }
+}
+
+#[test]
+fn continuous_agents_train_the_same_bits_from_a_file_of_the_controllers_episodes() {
+    let dir = tempfile::tempdir().unwrap();
+    let continuous = LunarLanderConfig {
+        continuous: true,
+        ..LunarLanderConfig::default()
+    };
+    let episodes: Vec<RecordedEpisode> = episode_seeds(0, 2)
+        .iter()
+        .map(|&seed| record(&continuous, seed, &mut ContinuousController).unwrap())
+        .collect();
+    let file = write(&dir.path().join("controller.jsonl"), continuous, &episodes);
+    let sac = |out: &Path, demos: Option<&Path>| {
+        let mut args: Vec<String> = ["train", "--preset", "sac-guided", "--seeds", "0"]
+            .map(String::from)
+            .to_vec();
+        let mut sets = vec![
+            "episodes=3".to_string(),
+            "guide.demo_episodes=2".to_string(),
+            "guide.pretrain_updates=20".to_string(),
+        ];
+        sets.extend(demos.map(|f| format!("guide.demos={}", f.display())));
+        for set in sets {
+            args.extend(["--set".to_string(), set]);
+        }
+        args.extend(["--eval-episodes", "1", "--out"].map(String::from));
+        args.push(out.display().to_string());
+        ok(&strs(&args));
+    };
+    let (compiled, from_file) = (dir.path().join("compiled"), dir.path().join("file"));
+    sac(&compiled, None);
+    sac(&from_file, Some(&file));
+    for name in ["episodes.jsonl", "episodes.csv", "model.safetensors"] {
+        let read = |run: &Path| std::fs::read(run.join("seed-0").join(name)).unwrap();
+        assert_eq!(read(&compiled), read(&from_file), "{name} differs");
+    }
+    let record = std::fs::read_to_string(from_file.join("demos.toml")).unwrap();
+    assert!(record.contains("replayed = 2"), "{record}");
+
+    let discrete = write(
+        &dir.path().join("discrete.jsonl"),
+        LunarLanderConfig::default(),
+        &recorded(&mut BaselinePolicy::heuristic(false), &episode_seeds(0, 2)),
+    );
+    let refused = dir.path().join("refused");
+    let err = fails(&strs(&{
+        let mut a = train(&refused, Some(&discrete));
+        a[2] = "sac-guided".to_string();
+        a
+    }));
+    assert!(err.contains("another environment"), "{err}");
+    assert!(!refused.exists());
+}

@@ -340,11 +340,13 @@ impl AgentConfig {
             }
             AgentConfig::Dqn(c) => {
                 let mut learner = lunarlab_dqn::DqnLearner::new(c.clone(), seed, env)?;
-                attach_dqn(&mut learner, demos)?;
+                attach(demos, |d| learner.set_demonstrations(d))?;
                 Box::new(learner)
             }
             AgentConfig::Continuous(c) => {
-                Box::new(lunarlab_ac::AcLearner::new(c.clone(), seed, env)?)
+                let mut learner = lunarlab_ac::AcLearner::new(c.clone(), seed, env)?;
+                attach(demos, |d| learner.set_demonstrations(d))?;
+                Box::new(learner)
             }
         })
     }
@@ -374,23 +376,28 @@ impl AgentConfig {
             }
             AgentConfig::Dqn(expected) => {
                 let mut learner = lunarlab_dqn::DqnLearner::resume_expecting(path, expected, env)?;
-                attach_dqn(&mut learner, demos)?;
+                attach(demos, |d| learner.set_demonstrations(d))?;
                 Box::new(learner)
             }
-            AgentConfig::Continuous(expected) => Box::new(
-                lunarlab_ac::AcLearner::resume_expecting(path, expected, env)?,
-            ),
+            AgentConfig::Continuous(expected) => {
+                let mut learner = lunarlab_ac::AcLearner::resume_expecting(path, expected, env)?;
+                attach(demos, |d| learner.set_demonstrations(d))?;
+                Box::new(learner)
+            }
         })
     }
 }
 
-/// Hands `demos`' episodes to a DQN learner, if there are any.
-fn attach_dqn<E: lunarlab_env::Env>(
-    learner: &mut lunarlab_dqn::DqnLearner<E>,
+/// Hands `demos`' episodes to a learner through `set`, if there are any.
+fn attach<E>(
     demos: Option<&Demos>,
-) -> Result<(), TrainError> {
+    set: impl FnOnce(std::sync::Arc<[lunarlab_demos::Demonstration]>) -> Result<(), E>,
+) -> Result<(), TrainError>
+where
+    TrainError: From<E>,
+{
     if let Some(demos) = demos {
-        learner.set_demonstrations(demos.episodes.clone().into())?;
+        set(demos.episodes.clone().into())?;
     }
     Ok(())
 }

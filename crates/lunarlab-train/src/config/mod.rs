@@ -167,7 +167,11 @@ impl AgentConfig {
                 let path = c.guide.demos.as_str();
                 (!path.is_empty()).then_some((path, c.guide.demo_episodes))
             }
-            AgentConfig::Tabular(_) | AgentConfig::Continuous(_) => None,
+            AgentConfig::Continuous(c) => {
+                let path = c.guide.demos.as_str();
+                (!path.is_empty()).then_some((path, c.guide.demo_episodes))
+            }
+            AgentConfig::Tabular(_) => None,
         }
     }
 
