@@ -197,11 +197,16 @@ def build_lunarlab(rev=None):
         cargo(["build", "--release", *THROUGHPUT_EXAMPLE], "building lunarlab")
         return REPO_ROOT, None
     src, target = BASELINE_DIR / "src", BASELINE_DIR / "target"
-    print(f"lunarlab: building the throughput example of {rev} in {src}", file=sys.stderr)
+    resolved = subprocess.run(["git", "rev-parse", "--verify", f"{rev}^{{commit}}"], cwd=REPO_ROOT,
+                              capture_output=True, text=True)
+    if resolved.returncode != 0:
+        sys.exit(f"error: --baseline {rev}: not a commit of this repository")
+    commit = resolved.stdout.strip()
+    print(f"lunarlab: building the throughput example of {rev} ({commit[:12]}) in {src}", file=sys.stderr)
     if not src.exists():
-        subprocess.run(["git", "worktree", "add", "--detach", str(src), rev], cwd=REPO_ROOT, check=True,
+        subprocess.run(["git", "worktree", "add", "--detach", str(src), commit], cwd=REPO_ROOT, check=True,
                        capture_output=True)
-    subprocess.run(["git", "checkout", "--detach", "-q", rev], cwd=src, check=True)
+    subprocess.run(["git", "checkout", "--detach", "-q", commit], cwd=src, check=True)
     cargo(["build", "--release", *THROUGHPUT_EXAMPLE], f"building {rev}", cwd=src, target_dir=target)
     return src, target
 
@@ -341,6 +346,8 @@ def main():
     print_table(machine, gym_results, lunar_results, ratio)
     if baseline is not None:
         baseline["rev"] = args.baseline
+        baseline["commit"] = subprocess.run(["git", "rev-parse", f"{args.baseline}^{{commit}}"], cwd=REPO_ROOT,
+                                            capture_output=True, text=True, check=True).stdout.strip()
         print(f"this checkout / {args.baseline} (medians of {BASELINE_ROUNDS} alternating runs): "
               + ", ".join(f"{k} {v:.3f}x" for k, v in baseline["ratios"].items()))
     args.json_out.parent.mkdir(parents=True, exist_ok=True)

@@ -8,7 +8,7 @@ a header naming the env, then one episode a line; docs/training.md)::
     lunarlab.train("dqn-guided", seeds=0, demos="demos.jsonl")
 
 A Minari dataset (HDF5) is converted to that file by :func:`convert_minari`,
-with h5py; ``lunarlab.train(demos=...)`` converts one itself (into a cache
+with h5py; ``lunarlab.train(demos=...)`` converts one itself (into a file
 named by the dataset's digest), and ``record_demos(..., minari_id=...)``
 writes one too, with minari. lunarlab's Rust side (``[guide] demos``) reads
 only its own format.
@@ -19,7 +19,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -55,12 +55,24 @@ def _env_header(env_kwargs: Mapping[str, Any] | None) -> dict[str, Any]:
     return env
 
 
-def _write(out: PathLike, env: Mapping[str, Any], source: str, episodes: Iterable[Mapping[str, Any]]) -> Path:
+def _write(
+    out: PathLike, env: Mapping[str, Any], source: str, episodes: Iterable[Mapping[str, Any]],
+    before_replace: Callable[[], None] | None = None,
+) -> Path:
+    """Writes the episode file ``out`` atomically (a temporary file, then
+    renamed); ``before_replace``, if given, runs between the two, and if it
+    raises, the temporary file is removed and ``out`` left as it was."""
     path = Path(os.fspath(out))
     header = {"format": FORMAT, "version": VERSION, "env": dict(env), "source": source}
     lines = [json.dumps(header)] + [json.dumps(e) for e in episodes]
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text("\n".join(lines) + "\n")
+    try:
+        if before_replace is not None:
+            before_replace()
+    except BaseException:
+        tmp.unlink()
+        raise
     os.replace(tmp, path)
     return path
 
@@ -119,9 +131,11 @@ def record_demos(
     if not episodes:
         raise InvalidDemos("seeds = []: record at least one episode")
     source = source or type(policy).__name__
-    if minari is not None and minari_id is not None:
-        _write_minari(minari, minari_id, env_header, episodes, source)
-    return _write(out, env_header, source, episodes)
+
+    def dataset() -> None:
+        _write_minari(minari, str(minari_id), env_header, episodes, source)
+
+    return _write(out, env_header, source, episodes, before_replace=None if minari is None else dataset)
 
 
 def _minari_writer(dataset_id: str) -> Any:
@@ -129,13 +143,11 @@ def _minari_writer(dataset_id: str) -> Any:
     try:
         import h5py  # type: ignore[import-not-found,import-untyped,unused-ignore]  # noqa: F401
         import minari  # type: ignore[import-not-found,import-untyped,unused-ignore]
-        from minari.storage.datasets_root_dir import (  # type: ignore[import-not-found,import-untyped,unused-ignore]
-            get_dataset_path,
-        )
     except ImportError as err:
         raise MissingDependency(f"minari_id={dataset_id!r} needs minari and h5py (pip install 'minari[hdf5]')") from err
-    if get_dataset_path(dataset_id).exists():
-        raise InvalidDemos(f"minari_id={dataset_id!r}: a local Minari dataset of that id exists ({get_dataset_path(dataset_id)})")
+    root = Path(os.environ.get("MINARI_DATASETS_PATH") or Path.home() / ".minari" / "datasets")
+    if (root / dataset_id).exists():
+        raise InvalidDemos(f"minari_id={dataset_id!r}: a local Minari dataset of that id exists ({root / dataset_id})")
     return minari
 
 
@@ -239,23 +251,35 @@ def convert_minari(dataset: PathLike, out: PathLike, *, env_kwargs: Mapping[str,
 def is_minari_dataset(path: PathLike) -> bool:
     """Whether ``path`` is a Minari dataset (its folder, its ``data``
     folder or its ``main_data.hdf5``) rather than an episode file."""
-    p = Path(os.fspath(path))
+    p = Path(os.path.expanduser(os.fspath(path)))
     return p.is_dir() or p.suffix in (".hdf5", ".h5")
+
+
+def _digest(*paths: Path) -> str:
+    h = hashlib.sha256()
+    for path in paths:
+        with open(path, "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                h.update(block)
+    return h.hexdigest()[:32]
 
 
 def demos_file(demos: PathLike) -> Path:
     """The episode file that training on ``demos`` reads: ``demos`` itself,
-    or, for a Minari dataset, its conversion, cached by the digest of the
-    dataset's data (``$XDG_CACHE_HOME/lunarlab/minari/``), so that a run
-    resumed on the same dataset names the same file, and one on a changed
-    dataset is refused."""
-    if not is_minari_dataset(demos):
-        return Path(os.path.abspath(os.fspath(demos)))
-    data, metadata = _minari_file(demos)
-    digest = hashlib.sha256(data.read_bytes() + (metadata.read_bytes() if metadata else b"")).hexdigest()[:32]
-    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "lunarlab" / "minari"
-    out = cache / f"{digest}.jsonl"
+    or, for a Minari dataset, its conversion, kept in
+    ``$XDG_DATA_HOME/lunarlab/minari/`` (default ``~/.local/share``) and
+    named by the digest of the dataset's data and metadata. The run's
+    configuration names that file: resuming reads it (its digest checked),
+    and the same dataset gives the same file."""
+    path = Path(os.path.expanduser(os.fspath(demos)))
+    if not is_minari_dataset(path):
+        return Path(os.path.abspath(path))
+    data, metadata = _minari_file(path)
+    digest = _digest(data, *([metadata] if metadata else []))
+    home = os.environ.get("XDG_DATA_HOME") or Path.home() / ".local" / "share"
+    store = Path(os.path.abspath(home)) / "lunarlab" / "minari"
+    out = store / f"{digest}.jsonl"
     if not out.exists():
-        cache.mkdir(parents=True, exist_ok=True)
-        convert_minari(demos, out)
+        store.mkdir(parents=True, exist_ok=True)
+        convert_minari(path, out)
     return out

@@ -85,9 +85,9 @@ def minari_dataset(root: Path, dataset_id: str, episodes: list[dict[str, Any]], 
 
 @pytest.fixture
 def minari_root(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    """Minari's local datasets and lunarlab's conversion cache, in tmp_path."""
+    """Minari's local datasets and lunarlab's converted datasets, in tmp_path."""
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "data"))
     return tmp_path / "minari"
 
 

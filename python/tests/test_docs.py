@@ -263,23 +263,38 @@ SWITCHES = {
         "log.tensorboard=tb",
     ],
     "q-learning": ["validation.race=true", "validation.every_steps=1", "log.tensorboard=tb"],
+    "sac": [
+        "guide.demo_episodes=20",
+        "guide.pretrain_updates=1",
+        "guide.demos=DEMOS",
+        "validation.race=true",
+        "validation.every_steps=1",
+        "log.tensorboard=tb",
+    ],
 }
 
 
-@pytest.mark.parametrize("algo, family", [("dqn", "dqn-optional"), ("q-learning", None)])
+@pytest.mark.parametrize(
+    "algo, family", [("dqn", "dqn-optional"), ("q-learning", None), ("sac", "continuous-optional")]
+)
 def test_configuration_documents_the_optional_keys(
     tmp_path: Path, algo: str, family: str | None
 ) -> None:
     base = resolved(tmp_path, algo, [])
     import lunarlab
 
-    demos = lunarlab.record_demos(lambda obs: 0, seeds=range(20), out=tmp_path / "demos.jsonl", batched=False)
+    continuous = algo == "sac"
+    demos = lunarlab.record_demos(
+        (lambda obs: [0.0, 0.0]) if continuous else (lambda obs: 0), seeds=range(20),
+        out=tmp_path / "demos.jsonl", batched=False, env_kwargs={"continuous": continuous},
+    )
     on = resolved(tmp_path, algo, [s.replace("DEMOS", toml_text(str(demos))) for s in SWITCHES[algo]])
     optional = {k: v for k, v in on.items() if k not in base}
     docs = dict(documented("shared-optional"))
     if family:
         docs.update(documented(family))
-    switched = {s.split("=")[0] for s in SWITCHES[algo]} - {"validation.race"}
+    # keys always written (guide.demo_episodes of the continuous family) only switch
+    switched = {s.split("=")[0] for s in SWITCHES[algo]} - {"validation.race"} - set(base)
     assert_same(
         {k: v for k, v in docs.items() if k not in switched},
         {k: v for k, v in optional.items() if k not in switched},

@@ -171,22 +171,24 @@ impl<E: Env> AcLearner<E> {
     /// Plays one training episode and learns from it.
     pub fn train_episode(&mut self) -> Result<EpisodeLog, AcError> {
         let episode = self.episodes_done;
+        let demo_episode = self.config.guide.is_demo_episode(episode);
+        let recorded = self.recording(demo_episode)?;
+        let drawn = self.episode_seeds.next_seed();
         let start = EpisodeStart {
             episode,
-            seed: self.episode_seeds.next_seed(),
+            seed: recorded.as_ref().and_then(|d| d.seed).unwrap_or(drawn),
             epsilon: 0.0,
             heuristic_weight: self.shaping.weight_at(episode),
             learning_rate: self.config.learning_rate_at(self.env_steps),
         };
         let weight = start.heuristic_weight;
         let gamma = self.config.gamma;
-        let demo_episode = self.config.guide.is_demo_episode(episode);
         let mut means = UpdateMeans::default();
         let mut shaped_return = 0.0;
 
         let mut tracker = EpisodeTracker::new();
-        if let Some(recording) = self.recording(demo_episode)? {
-            shaped_return = self.take_recorded(&recording, &mut tracker, weight);
+        if let Some(recording) = &recorded {
+            shaped_return = self.take_recorded(recording, &mut tracker, weight);
         } else {
             let mut obs = self.env.reset(Some(start.seed));
             loop {
@@ -257,9 +259,9 @@ impl<E: Env> AcLearner<E> {
     }
 
     /// Takes `recording`'s steps into the demonstration buffer as the
-    /// controller's would be (actions rounded to f32, as the buffer stores
-    /// them; every step an env step), without updates; returns the shaped
-    /// return.
+    /// controller's would be (actions clipped to [-1, 1], as the env flies
+    /// them, and rounded to f32, as the buffer stores them; every step an
+    /// env step), without updates; returns the shaped return.
     fn take_recorded(
         &mut self,
         recording: &Demonstration,
@@ -283,7 +285,7 @@ impl<E: Env> AcLearner<E> {
             );
             let transition = Transition {
                 obs,
-                action: a.map(|x| x as f32),
+                action: a.map(|x| x.clamp(-1.0, 1.0) as f32),
                 reward: step.reward as f32,
                 next_obs: step.obs,
                 terminated: step.terminated,
