@@ -362,7 +362,11 @@ fn assert_raw_data(out: &Path) {
     assert!(checks.contains("\nlunarlab-dqn,0,2,"), "{checks}");
     let summary = fs::read_to_string(out.join("data/summary.csv")).unwrap();
     assert!(summary.lines().count() > 9 * 4);
-    assert!(out.join("timings.json").exists());
+    let timings = fs::read_to_string(out.join("timings.json")).unwrap();
+    assert!(
+        timings.contains("\"every sitting (1), this one included\""),
+        "{timings}"
+    );
 }
 
 /// Again: the runs are reused and the page is rebuilt the same, bit for
@@ -453,4 +457,10 @@ fn ctrl_c_stops_a_reproduction_with_checkpoints_and_the_command_to_resume() {
     assert!(!out.join("index.html").exists());
     let checkpoint = checkpoint().expect("the checkpoint is kept");
     assert!(!checkpoint.with_file_name("result.json").exists());
+    // The sitting's time is kept for the timings of the run that resumes it.
+    let sittings = fs::read_to_string(out.join("runs/sittings.json")).unwrap();
+    let sittings: serde_json::Value = serde_json::from_str(&sittings).unwrap();
+    assert_eq!(sittings.as_array().map(Vec::len), Some(1), "{sittings}");
+    assert_eq!(sittings[0]["finished"], false, "{sittings}");
+    assert!(sittings[0]["seconds"].as_f64().unwrap() > 0.0, "{sittings}");
 }

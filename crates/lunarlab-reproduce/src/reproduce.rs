@@ -16,7 +16,7 @@ use lunarlab_train::{
     leading_comment, threads_per_seed, train_all, Existing, Origin, Progress, Protocol, Run, Task,
     TrainOptions,
 };
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use lunarlab_paper::{
     named_plan, Experiment, Outcome, PaperError, Plan, Reproduction, Stage, EXPERIMENTS,
@@ -231,6 +231,34 @@ pub enum Reproduced {
 /// Where the stages' times are written, relative to the report.
 pub const TIMINGS_JSON: &str = "timings.json";
 
+/// The file under `<out>/runs/` that keeps the wall time of every sitting
+/// that trained (an invocation, until it finished or was interrupted), so
+/// that `timings.json` totals a reproduction done in several.
+pub const SITTINGS_JSON: &str = "sittings.json";
+
+/// One sitting's wall time, in [`SITTINGS_JSON`].
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Sitting {
+    /// Wall time, in seconds.
+    pub seconds: f64,
+    /// Whether it finished the reproduction (else it was interrupted).
+    pub finished: bool,
+}
+
+/// Adds `sitting` to `out`'s record of sittings and returns them all. A
+/// record that cannot be read is started again.
+fn record_sitting(out: &Path, sitting: Sitting) -> Result<Vec<Sitting>, ReproduceError> {
+    let runs = out.join("runs");
+    let mut sittings: Vec<Sitting> = std::fs::read(runs.join(SITTINGS_JSON))
+        .ok()
+        .and_then(|bytes| serde_json::from_slice(&bytes).ok())
+        .unwrap_or_default();
+    sittings.push(sitting);
+    let json = serde_json::to_string_pretty(&sittings).expect("sittings serialise");
+    lunarlab_paper::write_file(&runs, SITTINGS_JSON, json.as_bytes())?;
+    Ok(sittings)
+}
+
 /// Runs the whole reproduction `setup` describes: trains and evaluates
 /// ([`train`]), draws the figures ([`crate::draw_figures`]), writes the
 /// report and its data file ([`lunarlab_paper::write()`]) and the stages'
@@ -245,7 +273,12 @@ pub fn reproduce(setup: &Setup) -> Result<Reproduced, ReproduceError> {
             reproduction,
             trained_any,
         } => (reproduction, trained_any),
-        Trained::Interrupted => return Ok(Reproduced::Interrupted),
+        Trained::Interrupted => {
+            let seconds = started.elapsed().as_secs_f64();
+            let finished = false;
+            record_sitting(setup.out, Sitting { seconds, finished })?;
+            return Ok(Reproduced::Interrupted);
+        }
     };
     let out = setup.out;
     let stage = ("figures, strips and GIFs", 0);
@@ -264,6 +297,21 @@ pub fn reproduce(setup: &Setup) -> Result<Reproduced, ReproduceError> {
     let path = out.join(TIMINGS_JSON);
     if !trained_any && path.exists() {
         return Ok(Reproduced::Done { written, times });
+    }
+    if trained_any {
+        let seconds = started.elapsed().as_secs_f64();
+        let sittings = record_sitting(
+            out,
+            Sitting {
+                seconds,
+                finished: true,
+            },
+        )?;
+        times.push(StageTime {
+            stage: format!("every sitting ({}), this one included", sittings.len()),
+            runs: times.last().map_or(0, |t| t.runs),
+            seconds: sittings.iter().map(|s| s.seconds).sum(),
+        });
     }
     let json = serde_json::to_string_pretty(&times).expect("stage times serialise");
     lunarlab_paper::write_file(out, TIMINGS_JSON, json.as_bytes())?;
@@ -580,4 +628,34 @@ fn outcomes(
     }
     outcomes.sort_by_key(|(o, _)| EXPERIMENTS.iter().position(|e| e.id == o.experiment.id));
     Ok(outcomes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sittings_add_up_and_an_unreadable_record_starts_again() {
+        let out = tempfile::tempdir().unwrap();
+        std::fs::create_dir(out.path().join("runs")).unwrap();
+        let first = Sitting {
+            seconds: 10.0,
+            finished: false,
+        };
+        assert_eq!(record_sitting(out.path(), first).unwrap().len(), 1);
+        let second = Sitting {
+            seconds: 2.5,
+            finished: true,
+        };
+        let all = record_sitting(out.path(), second).unwrap();
+        assert_eq!(all.iter().map(|s| s.seconds).sum::<f64>(), 12.5);
+        assert!(!all[0].finished && all[1].finished);
+
+        std::fs::write(out.path().join("runs").join(SITTINGS_JSON), "not json").unwrap();
+        let again = Sitting {
+            seconds: 1.0,
+            finished: true,
+        };
+        assert_eq!(record_sitting(out.path(), again).unwrap().len(), 1);
+    }
 }
