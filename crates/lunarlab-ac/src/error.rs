@@ -47,28 +47,10 @@ pub enum AcError {
         "guide.demos = {0:?}: its demonstrations were not loaded (AcLearner::set_demonstrations)"
     )]
     DemosMissing(String),
-    /// The demonstrations handed over are fewer than `guide.demo_episodes`.
-    #[error("guide.demo_episodes = {want}, but {path} holds only {have} episodes")]
-    FewDemos {
-        /// The episode file.
-        path: String,
-        /// Its episodes.
-        have: usize,
-        /// `guide.demo_episodes`.
-        want: u32,
-    },
-    /// A demonstration's action is not continuous.
-    #[error(
-        "{path}, episode {episode}: action {step} is discrete; continuous agents act continuously"
-    )]
-    DemoAction {
-        /// The episode file.
-        path: String,
-        /// The episode.
-        episode: usize,
-        /// The step.
-        step: usize,
-    },
+    /// The demonstrations handed over cannot be taken: too few, or of
+    /// the other kind of action.
+    #[error(transparent)]
+    Demos(#[from] lunarlab_demos::TakeError),
     /// The run seed is out of range.
     #[error("run seed {0} is out of range: run seeds must be below 2^32")]
     Seed(u64),

@@ -102,28 +102,8 @@ impl<E: Env> AcLearner<E> {
     /// if they are fewer, or an action is not continuous. A resumed run
     /// needs them again while its demonstration episodes are not done.
     pub fn set_demonstrations(&mut self, demos: Arc<[Demonstration]>) -> Result<(), AcError> {
-        let path = self.config.guide.demos.clone();
-        let want = self.config.guide.demo_episodes;
-        if demos.len() < want as usize {
-            return Err(AcError::FewDemos {
-                path,
-                have: demos.len(),
-                want,
-            });
-        }
-        for (episode, demo) in demos.iter().enumerate().take(want as usize) {
-            if let Some(step) = demo
-                .steps
-                .iter()
-                .position(|(a, _)| !matches!(a, Action::Continuous(_)))
-            {
-                return Err(AcError::DemoAction {
-                    path,
-                    episode,
-                    step,
-                });
-            }
-        }
+        let guide = &self.config.guide;
+        lunarlab_demos::check_taken(&guide.demos, &demos, guide.demo_episodes, true)?;
         self.demonstrations = Some(demos);
         Ok(())
     }

@@ -21,7 +21,9 @@
 mod error;
 mod file;
 mod replay;
+mod take;
 
 pub use error::DemosError;
 pub use file::{sha256_hex, EpisodeFile, Header, RecordedAction, RecordedEpisode, FORMAT, VERSION};
 pub use replay::{load, record, Demonstration, Demos};
+pub use take::{check_taken, TakeError};

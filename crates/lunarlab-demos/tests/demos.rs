@@ -135,3 +135,21 @@ fn a_minari_dataset_is_refused_naming_the_conversion() {
         );
     }
 }
+
+#[test]
+fn a_learner_takes_enough_episodes_of_its_own_kind_of_action() {
+    let env = LunarLanderConfig::default();
+    let demos = load(&written(&controller_episodes(&env, &[0, 1]), env), &env).unwrap();
+    let episodes = &demos.episodes;
+    assert!(lunarlab_demos::check_taken("d.jsonl", episodes, 2, false).is_ok());
+    let few = lunarlab_demos::check_taken("d.jsonl", episodes, 3, false).unwrap_err();
+    assert_eq!(
+        few.to_string(),
+        "guide.demo_episodes = 3, but d.jsonl holds only 2 episodes"
+    );
+    let kind = lunarlab_demos::check_taken("d.jsonl", episodes, 1, true).unwrap_err();
+    assert_eq!(
+        kind.to_string(),
+        "d.jsonl, episode 0: action 0 is not continuous, as the agent's actions are"
+    );
+}

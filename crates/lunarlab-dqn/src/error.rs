@@ -63,24 +63,8 @@ pub enum DqnError {
         "guide.demos = {0:?}: its demonstrations were not loaded (DqnLearner::set_demonstrations)"
     )]
     DemosMissing(String),
-    /// The demonstrations handed over are fewer than `guide.demo_episodes`.
-    #[error("guide.demo_episodes = {want}, but {path} holds only {have} episodes")]
-    FewDemos {
-        /// The episode file.
-        path: String,
-        /// Its episodes.
-        have: usize,
-        /// `guide.demo_episodes`.
-        want: u32,
-    },
-    /// A demonstration's action is not one of the four discrete ones.
-    #[error("{path}, episode {episode}: action {step} is not discrete; DQN agents act discretely")]
-    DemoAction {
-        /// The episode file.
-        path: String,
-        /// The episode.
-        episode: usize,
-        /// The step.
-        step: usize,
-    },
+    /// The demonstrations handed over cannot be taken: too few, or of
+    /// the other kind of action.
+    #[error(transparent)]
+    Demos(#[from] lunarlab_demos::TakeError),
 }

@@ -105,28 +105,8 @@ impl<E: Env> DqnLearner<E> {
     /// if they are fewer, or an action is not discrete. A resumed run needs
     /// them again while its demonstration episodes are not done.
     pub fn set_demonstrations(&mut self, demos: Arc<[Demonstration]>) -> Result<(), DqnError> {
-        let path = self.config.guide.demos.clone();
-        let want = self.config.guide.demo_episodes;
-        if demos.len() < want as usize {
-            return Err(DqnError::FewDemos {
-                path,
-                have: demos.len(),
-                want,
-            });
-        }
-        for (episode, demo) in demos.iter().enumerate().take(want as usize) {
-            if let Some(step) = demo
-                .steps
-                .iter()
-                .position(|(a, _)| !matches!(a, Action::Discrete(0..=3)))
-            {
-                return Err(DqnError::DemoAction {
-                    path,
-                    episode,
-                    step,
-                });
-            }
-        }
+        let guide = &self.config.guide;
+        lunarlab_demos::check_taken(&guide.demos, &demos, guide.demo_episodes, false)?;
         self.demonstrations = Some(demos);
         Ok(())
     }
