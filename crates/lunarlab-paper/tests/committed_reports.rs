@@ -9,10 +9,11 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 /// The report folders under `results/` that must have a data file, and
-/// are checked. None is listed yet: the committed reports were made before
-/// reproductions wrote their data, and are listed here once they are made
-/// again. A folder with a data file is checked whether listed or not.
-const REPORTS: &[&str] = &[];
+/// are checked. `efficient/report` is not among them yet: it was made
+/// before reproductions wrote their data, and is listed here once it is
+/// made again. A folder of `results/` with a data file is checked whether
+/// listed or not.
+const REPORTS: &[&str] = &["full"];
 
 /// The repository's `results/`.
 fn results() -> PathBuf {
