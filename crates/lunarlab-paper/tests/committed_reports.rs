@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 /// before reproductions wrote their data, and is listed here once it is
 /// made again. A folder of `results/` with a data file is checked whether
 /// listed or not.
-const REPORTS: &[&str] = &["full"];
+const REPORTS: &[&str] = &["full", "guide/report"];
 
 /// The repository's `results/`.
 fn results() -> PathBuf {
@@ -47,6 +47,18 @@ fn reports_to_check() -> Vec<String> {
     names
 }
 
+/// The program that rendered the committed report in `dir`: its README's
+/// "Built by" line, up to the data's own program when it names one (a
+/// report rendered again by `--report-only`), else `data_built_by`.
+fn renderer(dir: &Path, data_built_by: &str) -> String {
+    let readme = fs::read_to_string(dir.join("README.md")).unwrap_or_default();
+    readme
+        .lines()
+        .find_map(|line| line.strip_prefix("- Built by "))
+        .map(|line| line.split(", from the data of ").next().unwrap_or(line))
+        .map_or_else(|| data_built_by.to_string(), str::to_string)
+}
+
 /// Renders the committed report `name` again in a copy and returns the
 /// files that differ from the committed ones, or are new or missing.
 fn rendered_again_differs(name: &str) -> Vec<String> {
@@ -58,10 +70,11 @@ fn rendered_again_differs(name: &str) -> Vec<String> {
         fs::create_dir_all(to.parent().unwrap()).unwrap();
         fs::write(to, bytes).unwrap();
     }
-    // As the program that made the data, so the report's commit line stays.
-    let built_by = lunarlab_paper::read_data(copy.path())
+    // As the program that rendered it, so the report's commit line stays.
+    let data_built_by = lunarlab_paper::read_data(copy.path())
         .unwrap_or_else(|e| panic!("results/{name}: {e}"))
         .built_by;
+    let built_by = renderer(&committed, &data_built_by);
     lunarlab_paper::render_again(copy.path(), &built_by)
         .unwrap_or_else(|e| panic!("results/{name}: {e}"));
     let again = files_under(copy.path());

@@ -173,7 +173,7 @@ pub(super) fn section_of(r: &Reproduction) -> Option<Section> {
             "Beyond the paper: gymnasium's landing controller as a teacher whose bias fades to nothing, in the data \
              and actions rather than the reward. Demonstrations: the first 20 episodes are the controller's, kept in \
              a buffer of their own; each batch takes a share of them falling from a half to none by 100,000 env \
-             steps, with DQfD's large-margin loss on the same schedule. Guided exploration: an exploration step \
+             steps (300,000 for dqn-guided), with DQfD's large-margin loss on the same schedule. Guided exploration: an exploration step \
              follows the controller with a probability falling from 0.5 to 0 by 100,000 steps. Jump-start: the \
              controller flies the first steps of each episode, fewer after each passed validation check, none \
              after 150,000 steps. The strong baseline is the paper's Algorithm 2 with 3-step returns, a dueling \
