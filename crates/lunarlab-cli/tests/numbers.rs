@@ -15,16 +15,16 @@ fn root() -> PathBuf {
 /// The documents whose markers are checked, each with the fewest numbers
 /// its markers must check (so that a lost marker is noticed).
 const DOCUMENTS: &[(&str, usize)] = &[
-    ("README.md", 120),
+    ("README.md", 204),
     ("docs/protocols.md", 25),
-    ("docs/reproduce.md", 1),
-    ("docs/performance.md", 104),
+    ("docs/reproduce.md", 3),
+    ("docs/performance.md", 118),
     ("results/README.md", 0),
     ("results/full/README.md", 0),
     ("results/efficient/README.md", 187),
     ("results/continuous/README.md", 157),
     ("results/fade/README.md", 214),
-    ("results/guide/README.md", 0),
+    ("results/guide/README.md", 126),
     ("results/validation/README.md", 25),
 ];
 
