@@ -3,12 +3,15 @@
 //! second run reuses the finished runs and rebuilds the same report, and
 //! `--report-only` renders it again from its data file alone, the same.
 
-use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
 use serde_json::Value;
+
+#[path = "../../lunarlab-paper/tests/support/report_files.rs"]
+mod report_files;
+use report_files::files_under;
 
 fn lunarlab() -> Command {
     Command::cargo_bin("lunarlab").expect("the lunarlab binary is built")
@@ -179,19 +182,6 @@ fn tiny_reproduction_writes_every_table_figure_and_file() {
     assert_raw_data(&out);
     assert_rebuilt_the_same(&out);
     assert_rendered_again(&out);
-}
-
-/// Every file under `dir`, by its path relative to `dir`, with its bytes.
-fn files_under(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    walkdir::WalkDir::new(dir)
-        .into_iter()
-        .map(|entry| entry.unwrap())
-        .filter(|entry| entry.file_type().is_file())
-        .map(|entry| {
-            let relative = entry.path().strip_prefix(dir).unwrap().to_path_buf();
-            (relative, fs::read(entry.path()).unwrap())
-        })
-        .collect()
 }
 
 /// What `--report-only` leaves as it is: the runs, the strips and GIFs

@@ -4,9 +4,13 @@
 //! byte (its strips, GIFs and `timings.json` are left as they are by
 //! rendering again, so they compare equal too).
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 use std::fs;
 use std::path::{Path, PathBuf};
+
+#[path = "support/report_files.rs"]
+mod report_files;
+use report_files::files_under;
 
 /// The report folders under `results/` that must have a data file, and
 /// are checked. `efficient/report` is not among them yet: it was made
@@ -18,19 +22,6 @@ const REPORTS: &[&str] = &["full", "guide/report"];
 /// The repository's `results/`.
 fn results() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../results")
-}
-
-/// Every file under `dir`, by its path relative to `dir`, with its bytes.
-fn files_under(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    walkdir::WalkDir::new(dir)
-        .into_iter()
-        .map(|entry| entry.unwrap())
-        .filter(|entry| entry.file_type().is_file())
-        .map(|entry| {
-            let relative = entry.path().strip_prefix(dir).unwrap().to_path_buf();
-            (relative, fs::read(entry.path()).unwrap())
-        })
-        .collect()
 }
 
 /// The folders to check: [`REPORTS`], and every folder of `results/` with
