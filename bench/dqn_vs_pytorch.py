@@ -179,15 +179,19 @@ def main():
                 r = statistics.median(run[key] for run in runs[(path, threads)])
                 row = extra[(path, threads)][key]
                 gflops = frac = ""
+                measured = {}
                 if key[0] == "update":
                     flop = 4 * key[1] * 43_264 * 2
                     gflops = f"{flop / r / 1e3:.1f}"
                     peak = row["peak_gflops"] * threads
                     frac = f"{flop / r / 1e3 / peak * 100:.0f}%"
+                    measured = {"gflops": round(flop / r / 1e3, 1), "peak_gflops": round(row["peak_gflops"], 1),
+                                "of_peak": round(flop / r / 1e3 / peak, 3)}
                 print(f"{key[0] + ' batch ' + str(key[1]):<18}{threads:>8}{row['path']:>10}{r:>14.1f}{t:>14.1f}"
                       f"{t / r:>9.2f}x{r / t:>18.2f}{gflops:>10}{frac:>9}")
                 table.append({"what": key[0], "batch": key[1], "threads": threads, "path": row["path"],
-                              "lunarlab_us": round(r, 1), "pytorch_us": round(t, 1), "speedup": round(t / r, 2)})
+                              "lunarlab_us": round(r, 1), "pytorch_us": round(t, 1), "speedup": round(t / r, 2),
+                              **measured})
     print(f"peak: one core's FMA rate measured by a plain FMA loop ({first['peak_simd']} vectors, 12 chains) ="
           f" {first['peak_gflops']:.0f} GFLOP/s per thread; an update is 4 x batch x 43.3k x 2 FLOP")
     if args.json:
