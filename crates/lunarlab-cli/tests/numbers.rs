@@ -15,17 +15,17 @@ fn root() -> PathBuf {
 /// The documents whose markers are checked, each with the fewest numbers
 /// its markers must check (so that a lost marker is noticed).
 const DOCUMENTS: &[(&str, usize)] = &[
-    ("README.md", 204),
-    ("docs/protocols.md", 25),
-    ("docs/reproduce.md", 3),
-    ("docs/performance.md", 118),
+    ("README.md", 213),
+    ("docs/protocols.md", 48),
+    ("docs/reproduce.md", 5),
+    ("docs/performance.md", 136),
     ("results/README.md", 0),
     ("results/full/README.md", 0),
-    ("results/efficient/README.md", 187),
+    ("results/efficient/README.md", 188),
     ("results/continuous/README.md", 157),
-    ("results/fade/README.md", 214),
+    ("results/fade/README.md", 217),
     ("results/guide/README.md", 126),
-    ("results/validation/README.md", 25),
+    ("results/validation/README.md", 27),
 ];
 
 fn read(doc: &str) -> String {

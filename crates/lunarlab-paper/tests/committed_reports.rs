@@ -17,7 +17,7 @@ use report_files::files_under;
 /// before reproductions wrote their data, and is listed here once it is
 /// made again. A folder of `results/` with a data file is checked whether
 /// listed or not.
-const REPORTS: &[&str] = &["full", "guide/report"];
+const REPORTS: &[&str] = &["efficient/report", "full", "guide/report"];
 
 /// The repository's `results/`.
 fn results() -> PathBuf {
