@@ -17,7 +17,7 @@ fn root() -> PathBuf {
 const DOCUMENTS: &[(&str, usize)] = &[
     ("README.md", 213),
     ("docs/protocols.md", 48),
-    ("docs/reproduce.md", 5),
+    ("docs/reproduce.md", 8),
     ("docs/performance.md", 136),
     ("results/README.md", 0),
     ("results/full/README.md", 0),
