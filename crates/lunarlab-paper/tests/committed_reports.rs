@@ -13,9 +13,7 @@ mod report_files;
 use report_files::files_under;
 
 /// The report folders under `results/` that must have a data file, and
-/// are checked. `efficient/report` is not among them yet: it was made
-/// before reproductions wrote their data, and is listed here once it is
-/// made again. A folder of `results/` with a data file is checked whether
+/// are checked. A folder of `results/` with a data file is checked whether
 /// listed or not.
 const REPORTS: &[&str] = &["efficient/report", "full", "guide/report"];
 
