@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::groups::behaviour_of;
 use crate::plan::{Experiment, Plan, EXPERIMENTS};
 use crate::published::PaperRow;
+use crate::sweep::SweepChoice;
 use crate::PaperError;
 
 /// Evaluation epsilons of the paper's epsilon table.
@@ -125,6 +126,13 @@ pub struct Reproduction {
     /// How the agents of the paper's qualitative claims fly on the
     /// held-out episodes (the paper's protocol only).
     pub behaviour: Vec<Behaviour>,
+    /// The heuristic sweep's choice as recorded when this ran
+    /// ([`crate::sweep::RECORDED_PATH`]; lunarlab's protocol only): what the
+    /// swept rows were checked against, and what a sweep is compared with,
+    /// so that the report renders the same after the record changes. Data
+    /// from before it was kept reads as `None`: the record built in stands.
+    #[serde(default)]
+    pub recorded_sweep: Option<SweepChoice>,
 }
 
 /// An experiment's id, named apart so that serde does not take the field
@@ -157,6 +165,14 @@ impl Behaviour {
 }
 
 impl Reproduction {
+    /// The sweep choice this reproduction ran with: its own record, or for
+    /// data from before records were kept, the one built in.
+    pub fn sweep_record(&self) -> Option<SweepChoice> {
+        self.recorded_sweep
+            .clone()
+            .or_else(|| SweepChoice::recorded().ok())
+    }
+
     /// Checks that every experiment has results on at least one seed, with
     /// a log per seed, and that the epsilon table and the reference row are
     /// there: what the tables and claims index without looking.

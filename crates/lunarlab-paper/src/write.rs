@@ -91,9 +91,10 @@ mod tests {
 
     use super::{write, PaperError, Reproduction};
     use crate::plan::Plan;
+    use crate::sweep::SweepChoice;
 
-    #[test]
-    fn an_incomplete_reproduction_is_refused_before_anything_is_written() {
+    /// A reproduction of a one-line plan with nothing trained.
+    fn nothing_trained() -> Reproduction {
         let nothing = Evaluation {
             episodes: Vec::new(),
             metrics: PaperMetrics::from_episodes(&[]),
@@ -104,7 +105,7 @@ mod tests {
             None,
         )
         .unwrap();
-        let r = Reproduction {
+        Reproduction {
             preset: "test".into(),
             plan_text: String::new(),
             description: String::new(),
@@ -119,7 +120,24 @@ mod tests {
             gym_continuous: None,
             q_surface: None,
             behaviour: Vec::new(),
-        };
+            recorded_sweep: None,
+        }
+    }
+
+    #[test]
+    fn the_sweep_record_is_the_datas_own_when_it_has_one() {
+        let mut r = nothing_trained();
+        let built_in = SweepChoice::recorded().unwrap();
+        assert_eq!(r.sweep_record(), Some(built_in.clone()));
+        let mut own = built_in;
+        own.built_by = "lunarlab 0.0.1, commit 0123456789ab".into();
+        r.recorded_sweep = Some(own.clone());
+        assert_eq!(r.sweep_record(), Some(own));
+    }
+
+    #[test]
+    fn an_incomplete_reproduction_is_refused_before_anything_is_written() {
+        let r = nothing_trained();
         let dir = std::env::temp_dir().join("lunarlab-paper-incomplete-test");
         let err = write(&r, &dir).unwrap_err();
         assert!(matches!(err, PaperError::Incomplete(_)), "{err}");

@@ -60,10 +60,14 @@ fn rendered_again_differs(name: &str) -> Vec<String> {
         fs::write(to, bytes).unwrap();
     }
     // As the program that rendered it, so the report's commit line stays.
-    let data_built_by = lunarlab_paper::read_data(copy.path())
-        .unwrap_or_else(|e| panic!("results/{name}: {e}"))
-        .built_by;
-    let built_by = renderer(&committed, &data_built_by);
+    let data =
+        lunarlab_paper::read_data(copy.path()).unwrap_or_else(|e| panic!("results/{name}: {e}"));
+    assert!(
+        data.plan.lunarlab.is_none() || data.recorded_sweep.is_some(),
+        "results/{name}: its data holds no sweep record, so its report would change with {}",
+        lunarlab_paper::sweep::RECORDED_PATH
+    );
+    let built_by = renderer(&committed, &data.built_by);
     lunarlab_paper::render_again(copy.path(), &built_by)
         .unwrap_or_else(|e| panic!("results/{name}: {e}"));
     let again = files_under(copy.path());

@@ -549,6 +549,10 @@ fn evaluated(
         gym_continuous,
         q_surface,
         behaviour,
+        recorded_sweep: match setup.plan.lunarlab {
+            Some(_) => Some(lunarlab_paper::sweep::SweepChoice::recorded()?),
+            None => None,
+        },
     };
     reproduction.check()?;
     Ok(reproduction)

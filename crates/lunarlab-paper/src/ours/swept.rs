@@ -102,7 +102,7 @@ pub(super) fn provenance(r: &Reproduction) -> Option<String> {
     {
         return None;
     }
-    provenance_of(&SweepChoice::recorded().ok()?, &rows, &r.preset)
+    provenance_of(&r.sweep_record()?, &rows, &r.preset)
 }
 
 /// The provenance paragraph of `choice` for the swept `rows` of a
@@ -224,7 +224,7 @@ fn sweep_notes(r: &Reproduction, [vanishing, hurl]: [Option<&Experiment>; 2]) ->
             ));
         }
     }
-    if let (Some(ran), Ok(recorded)) = (sweep_choice(r), SweepChoice::recorded()) {
+    if let (Some(ran), Some(recorded)) = (sweep_choice(r), r.sweep_record()) {
         let winners = |c: &SweepChoice| {
             c.chosen
                 .iter()
