@@ -357,6 +357,12 @@ fn assert_raw_data(out: &Path) {
         timings.contains("\"every sitting (1), this one included\""),
         "{timings}"
     );
+    // The data keeps the sweep record its swept rows were checked against.
+    let data = lunarlab_paper::read_data(out).unwrap();
+    assert_eq!(
+        data.recorded_sweep,
+        Some(lunarlab_paper::sweep::SweepChoice::recorded().unwrap())
+    );
 }
 
 /// Again: the runs are reused and the page is rebuilt the same, bit for
